@@ -1,0 +1,180 @@
+"""Peak finding in a layer-count plane: local maxima with plateau clustering.
+
+A bin is a candidate when it holds at least ``threshold`` layers and no 8-neighbour
+is higher (phi wraps around; beyond the q/pT edges counts are 0). Candidates that
+touch (8-connectivity) and have the same count form one plateau; each plateau gives
+one peak at the member nearest to the plateau's centroid, so a flat top yields a
+single candidate and nothing depends on the scan order.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numba
+import numpy as np
+
+
+@dataclass(frozen=True)
+class PeakFinderConfig:
+    #: Minimum number of distinct layers in a peak bin.
+    threshold: int = 6
+    #: Merge touching equal-height maxima into one peak (the paper's plateau clustering).
+    plateau_clustering: bool = True
+
+    def __post_init__(self):
+        if not 1 <= self.threshold <= 255:
+            raise ValueError("threshold must be between 1 and 255 layers")
+
+
+@numba.njit(nogil=True, cache=True)
+def _local_maxima(plane, threshold):
+    n_qpt, n_phi = plane.shape
+    n = 0
+    cap = 4096
+    qi = np.empty(cap, dtype=np.int32)
+    pj = np.empty(cap, dtype=np.int32)
+    for i in range(n_qpt):
+        row = plane[i]
+        for j in range(n_phi):
+            v = row[j]
+            if v < threshold:
+                continue
+            is_max = True
+            for di in range(-1, 2):
+                ii = i + di
+                if ii < 0 or ii >= n_qpt:
+                    continue
+                for dj in range(-1, 2):
+                    if di == 0 and dj == 0:
+                        continue
+                    jj = j + dj
+                    if jj < 0:
+                        jj += n_phi
+                    elif jj >= n_phi:
+                        jj -= n_phi
+                    if plane[ii, jj] > v:
+                        is_max = False
+                        break
+                if not is_max:
+                    break
+            if is_max:
+                if n == cap:
+                    cap *= 2
+                    qi2 = np.empty(cap, dtype=np.int32)
+                    pj2 = np.empty(cap, dtype=np.int32)
+                    qi2[:n] = qi[:n]
+                    pj2[:n] = pj[:n]
+                    qi = qi2
+                    pj = pj2
+                qi[n] = i
+                pj[n] = j
+                n += 1
+    return qi[:n].copy(), pj[:n].copy()
+
+
+@numba.njit(inline="always")
+def _find_root(parent, a):
+    while parent[a] != a:
+        parent[a] = parent[parent[a]]
+        a = parent[a]
+    return a
+
+
+@numba.njit(nogil=True, cache=True)
+def _cluster_plateaux(plane, qi, pj, cand_map):
+    """Union touching equal-height candidates; return representatives and sizes."""
+    n_qpt, n_phi = plane.shape
+    n = len(qi)
+    for c in range(n):
+        cand_map[qi[c], pj[c]] = c
+    parent = np.arange(n)
+    for c in range(n):
+        i = qi[c]
+        j = pj[c]
+        v = plane[i, j]
+        for di in range(-1, 2):
+            ii = i + di
+            if ii < 0 or ii >= n_qpt:
+                continue
+            for dj in range(-1, 2):
+                jj = j + dj
+                if jj < 0:
+                    jj += n_phi
+                elif jj >= n_phi:
+                    jj -= n_phi
+                o = cand_map[ii, jj]
+                if o > c and plane[ii, jj] == v:
+                    ra = _find_root(parent, c)
+                    rb = _find_root(parent, o)
+                    if ra != rb:
+                        if ra < rb:
+                            parent[rb] = ra
+                        else:
+                            parent[ra] = rb
+    for c in range(n):
+        cand_map[qi[c], pj[c]] = -1  # leave the map clean for reuse
+    # centroid per root, phi unwrapped relative to the root member
+    root = np.empty(n, dtype=np.int64)
+    size = np.zeros(n, dtype=np.int64)
+    sum_i = np.zeros(n, dtype=np.float64)
+    sum_j = np.zeros(n, dtype=np.float64)
+    for c in range(n):
+        rt = _find_root(parent, c)
+        root[c] = rt
+        dj = pj[c] - pj[rt]
+        if dj > n_phi // 2:
+            dj -= n_phi
+        elif dj < -(n_phi // 2):
+            dj += n_phi
+        size[rt] += 1
+        sum_i[rt] += qi[c]
+        sum_j[rt] += dj
+    best = np.full(n, -1, dtype=np.int64)
+    best_d = np.full(n, np.inf)
+    for c in range(n):
+        rt = root[c]
+        ci = sum_i[rt] / size[rt]
+        cj = sum_j[rt] / size[rt]
+        dj = pj[c] - pj[rt]
+        if dj > n_phi // 2:
+            dj -= n_phi
+        elif dj < -(n_phi // 2):
+            dj += n_phi
+        d = (qi[c] - ci) ** 2 + (dj - cj) ** 2
+        if d < best_d[rt]:
+            best_d[rt] = d
+            best[rt] = c
+    n_out = 0
+    for c in range(n):
+        if root[c] == c:
+            n_out += 1
+    out_q = np.empty(n_out, dtype=np.int32)
+    out_p = np.empty(n_out, dtype=np.int32)
+    out_size = np.empty(n_out, dtype=np.int32)
+    k = 0
+    for c in range(n):  # roots are the lowest-index members: scan order is kept
+        if root[c] == c:
+            b = best[c]
+            out_q[k] = qi[b]
+            out_p[k] = pj[b]
+            out_size[k] = size[c]
+            k += 1
+    return out_q, out_p, out_size
+
+
+def find_peaks(plane: np.ndarray, config: PeakFinderConfig = PeakFinderConfig(), cand_map=None):
+    """Peaks of a layer-count plane.
+
+    Returns (qpt_bin, phi_bin, n_layers, plateau_size) arrays in scan order
+    (q/pT bin, then phi bin). ``cand_map`` is an optional int32 scratch plane of
+    the same shape filled with -1 (it is left filled with -1).
+    """
+    qi, pj = _local_maxima(plane, config.threshold)
+    if config.plateau_clustering and len(qi):
+        if cand_map is None:
+            cand_map = np.full(plane.shape, -1, dtype=np.int32)
+        qi, pj, size = _cluster_plateaux(plane, qi, pj, cand_map)
+    else:
+        size = np.ones(len(qi), dtype=np.int32)
+    return qi, pj, plane[qi, pj].astype(np.uint8), size

@@ -1,0 +1,251 @@
+"""The seeder: eta slicing -> accumulator -> peaks -> windows -> classifier -> seeds.
+
+Each stage is a pure function in its own module; this one wires them per event
+and times them. Slices are independent (the paper's first level of parallelism):
+with ``n_threads > 1`` they run on a thread pool, the numba kernels release the
+GIL, and results are gathered in slice order so the output does not depend on
+the number of threads.
+"""
+
+from __future__ import annotations
+
+import time
+from concurrent.futures import ThreadPoolExecutor
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+
+from .accumulator import (
+    AccumulatorConfig,
+    collect_bin_points,
+    fill_layer_count_plane,
+    phi_bin_centres,
+    qpt_bin_centres,
+    qpt_bin_edges,
+)
+from .detector import DetectorProfile, get_profile
+from .peaks import PeakFinderConfig, find_peaks
+from .seeds import SeedConfig, Seeds, build_seeds
+from .slicing import EtaSliceConfig, eta_slice_mask, hough_layer_selection, slice_members
+from .spacepoints import SpacePoints
+from .windows import WindowBatch, WindowConfig, extract_windows
+
+STAGES = ("slicing", "fill", "peaks", "points", "windows", "classifier", "seeds")
+
+
+@dataclass(frozen=True)
+class HoughConfig:
+    detector: str | DetectorProfile = "odd"
+    slices: EtaSliceConfig = EtaSliceConfig()
+    accumulator: AccumulatorConfig = AccumulatorConfig()
+    peaks: PeakFinderConfig = PeakFinderConfig()
+    windows: WindowConfig = WindowConfig()
+    seeds: SeedConfig = SeedConfig()
+    #: Keep the windows of all peaks in the result (for training data); they are
+    #: always made when a classifier is set.
+    keep_windows: bool = False
+    n_threads: int = 1
+
+    @property
+    def profile(self) -> DetectorProfile:
+        return get_profile(self.detector)
+
+    def with_field(self, bfield_tesla: float) -> HoughConfig:
+        return replace(self, accumulator=replace(self.accumulator, bfield_tesla=bfield_tesla))
+
+    @classmethod
+    def colliderml(cls, **kwargs) -> HoughConfig:
+        """The preset for ColliderML data: ODD ids, 3 T."""
+        return cls(detector="odd", **kwargs).with_field(3.0)
+
+
+@dataclass
+class Peaks:
+    """All peaks of an event, slice by slice, with the event rows of their points.
+
+    ``score`` is the classifier's output (1 when none ran) and ``kept`` whether the
+    peak passed it; the points of peak k are ``rows[offsets[k]:offsets[k+1]]``.
+    """
+
+    slice: np.ndarray
+    qpt_bin: np.ndarray
+    phi_bin: np.ndarray
+    qpt: np.ndarray
+    phi: np.ndarray
+    n_layers: np.ndarray
+    plateau_size: np.ndarray
+    offsets: np.ndarray
+    rows: np.ndarray
+    score: np.ndarray
+    kept: np.ndarray
+
+    def __len__(self) -> int:
+        return len(self.slice)
+
+    def points_of(self, k: int) -> np.ndarray:
+        return self.rows[self.offsets[k] : self.offsets[k + 1]]
+
+
+@dataclass
+class EventResult:
+    peaks: Peaks
+    seeds: Seeds
+    windows: WindowBatch | None
+    timings: dict = field(default_factory=dict)
+    n_points_used: int = 0
+    n_slice_entries: int = 0
+
+    def seed_source_indices(self, points: SpacePoints) -> list[np.ndarray]:
+        return [points.source_index[self.seeds.points_of(k)] for k in range(len(self.seeds))]
+
+
+@dataclass
+class _SliceOutput:
+    qpt_bin: np.ndarray
+    phi_bin: np.ndarray
+    n_layers: np.ndarray
+    plateau_size: np.ndarray
+    offsets: np.ndarray
+    rows: np.ndarray
+    windows: np.ndarray | None
+    timings: dict
+
+
+class HoughSeeder:
+    """Runs the Hough seeding of one event at a time.
+
+    ``classifier`` is any callable taking a WindowBatch and returning one score in
+    [0, 1] per window, with a ``threshold`` attribute (see acts_hough.classifier);
+    without one every peak is kept with score 1.
+    """
+
+    def __init__(self, config: HoughConfig = HoughConfig(), classifier=None):
+        self.config = config
+        self.classifier = classifier
+        self.profile = config.profile
+        self.qpt_edges = qpt_bin_edges(config.accumulator)
+        self.qpt_centres = qpt_bin_centres(self.qpt_edges)
+        self.phi_centres = phi_bin_centres(config.accumulator.n_phi)
+        self.layer_used = hough_layer_selection(self.profile, config.slices)
+
+    def run(self, points: SpacePoints) -> EventResult:
+        cfg = self.config
+        timings = dict.fromkeys(STAGES, 0.0)
+        t0 = time.perf_counter()
+        layer = self.profile.layer_index(points.volume_id, points.layer_id)
+        used_rows = np.flatnonzero(self.layer_used[layer])
+        mask = eta_slice_mask(points.r[used_rows], points.z[used_rows], cfg.slices)
+        members = [used_rows[slice_members(mask, s)] for s in range(cfg.slices.n_slices)]
+        timings["slicing"] = time.perf_counter() - t0
+
+        want_windows = cfg.keep_windows or self.classifier is not None
+
+        def work(s):
+            return self._run_slice(points, layer, members[s], want_windows)
+
+        if cfg.n_threads > 1:
+            with ThreadPoolExecutor(cfg.n_threads) as pool:
+                outputs = list(pool.map(work, range(cfg.slices.n_slices)))
+        else:
+            outputs = [work(s) for s in range(cfg.slices.n_slices)]
+        for out in outputs:
+            for k, v in out.timings.items():
+                timings[k] += v
+
+        peaks = self._merge(outputs)
+        windows = None
+        if want_windows:
+            windows = WindowBatch.concatenate(
+                [
+                    WindowBatch(o.windows, self.qpt_centres[o.qpt_bin])
+                    for o in outputs
+                ],
+                cfg.windows.size,
+            )
+
+        t0 = time.perf_counter()
+        if self.classifier is not None and len(peaks):
+            peaks.score = np.asarray(self.classifier(windows), dtype=np.float32)
+            peaks.kept = peaks.score >= self.classifier.threshold
+        timings["classifier"] = time.perf_counter() - t0
+
+        t0 = time.perf_counter()
+        seeds = self._seeds(points, layer, peaks)
+        timings["seeds"] = time.perf_counter() - t0
+        return EventResult(
+            peaks=peaks,
+            seeds=seeds,
+            windows=windows,
+            timings=timings,
+            n_points_used=len(used_rows),
+            n_slice_entries=int(sum(len(m) for m in members)),
+        )
+
+    def _run_slice(self, points, layer, rows, want_windows) -> _SliceOutput:
+        acc = self.config.accumulator
+        t = {}
+        t0 = time.perf_counter()
+        plane = fill_layer_count_plane(
+            points.phi[rows], points.r[rows], layer[rows], self.qpt_edges, acc
+        )
+        t1 = time.perf_counter()
+        qi, pj, n_layers, size = find_peaks(plane, self.config.peaks)
+        t2 = time.perf_counter()
+        offsets, local = collect_bin_points(
+            points.phi[rows], points.r[rows], self.qpt_edges, qi, pj, acc
+        )
+        t3 = time.perf_counter()
+        windows = extract_windows(plane, qi, pj, self.config.windows) if want_windows else None
+        t4 = time.perf_counter()
+        t.update(fill=t1 - t0, peaks=t2 - t1, points=t3 - t2, windows=t4 - t3)
+        return _SliceOutput(qi, pj, n_layers, size, offsets, rows[local], windows, t)
+
+    def _merge(self, outputs) -> Peaks:
+        counts = [len(o.qpt_bin) for o in outputs]
+        qi = np.concatenate([o.qpt_bin for o in outputs]).astype(np.int32)
+        pj = np.concatenate([o.phi_bin for o in outputs]).astype(np.int32)
+        sizes = np.concatenate([np.diff(o.offsets) for o in outputs]).astype(np.int64)
+        offsets = np.zeros(len(qi) + 1, dtype=np.int64)
+        np.cumsum(sizes, out=offsets[1:])
+        n = len(qi)
+        return Peaks(
+            slice=np.repeat(np.arange(len(outputs), dtype=np.int16), counts),
+            qpt_bin=qi,
+            phi_bin=pj,
+            qpt=self.qpt_centres[qi],
+            phi=self.phi_centres[pj],
+            n_layers=np.concatenate([o.n_layers for o in outputs]).astype(np.uint8),
+            plateau_size=np.concatenate([o.plateau_size for o in outputs]).astype(np.int32),
+            offsets=offsets,
+            rows=np.concatenate([o.rows for o in outputs]).astype(np.int64),
+            score=np.ones(n, dtype=np.float32),
+            kept=np.ones(n, dtype=bool),
+        )
+
+    def _seeds(self, points, layer, peaks: Peaks) -> Seeds:
+        # The CKF takes seeds in order and skips those already used by a track:
+        # best-scored peaks first (stable, so equal scores keep slice order).
+        kept = np.flatnonzero(peaks.kept)
+        kept = kept[np.argsort(-peaks.score[kept], kind="stable")]
+        starts = peaks.offsets[kept]
+        ends = peaks.offsets[kept + 1]
+        sub_offsets = np.zeros(len(kept) + 1, dtype=np.int64)
+        np.cumsum(ends - starts, out=sub_offsets[1:])
+        gather = np.repeat(starts - sub_offsets[:-1], ends - starts) + np.arange(sub_offsets[-1])
+        sub_rows = peaks.rows[gather]
+        acc = self.config.accumulator
+        seeds = build_seeds(
+            sub_offsets,
+            sub_rows,
+            layer,
+            points.r,
+            points.z,
+            points.phi,
+            peaks.qpt[kept],
+            peaks.phi[kept],
+            acc.curvature_constant,
+            acc.exact,
+            self.config.seeds,
+        )
+        seeds.peak = kept[seeds.peak]
+        return seeds

@@ -1,0 +1,75 @@
+"""Windows: the 32 x 32 crop of the plane around each peak, the classifier's input.
+
+The peak sits at row/column ``size // 2`` of its window (16, 16 for the default).
+Rows run along q/pT and are zero-padded beyond the plane's q/pT edges; columns run
+along phi and wrap around at +-pi, as the plane itself does.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numba
+import numpy as np
+
+
+@dataclass(frozen=True)
+class WindowConfig:
+    size: int = 32
+
+    def __post_init__(self):
+        if self.size < 2:
+            raise ValueError("window size must be at least 2")
+
+
+@dataclass
+class WindowBatch:
+    """Classifier input: images (N, size, size) float32 of layer counts, and q/pT (N,)."""
+
+    images: np.ndarray
+    qpt: np.ndarray
+
+    def __len__(self) -> int:
+        return len(self.qpt)
+
+    @staticmethod
+    def concatenate(batches, size: int = 32) -> WindowBatch:
+        batches = list(batches)
+        if not batches:
+            return WindowBatch(np.zeros((0, size, size), np.float32), np.zeros(0, np.float32))
+        return WindowBatch(
+            np.concatenate([b.images for b in batches]).astype(np.float32, copy=False),
+            np.concatenate([b.qpt for b in batches]).astype(np.float32, copy=False),
+        )
+
+
+@numba.njit(nogil=True, cache=True)
+def _crop_kernel(plane, qi, pj, size, out):
+    n_qpt, n_phi = plane.shape
+    half = size // 2
+    for k in range(len(qi)):
+        j0 = pj[k] - half
+        contiguous = j0 >= 0 and j0 + size <= n_phi
+        for a in range(size):
+            i = qi[k] - half + a
+            if i < 0 or i >= n_qpt:
+                out[k, a, :] = 0
+            elif contiguous:
+                out[k, a, :] = plane[i, j0 : j0 + size]
+            else:
+                for b in range(size):
+                    j = j0 + b
+                    if j < 0:
+                        j += n_phi
+                    elif j >= n_phi:
+                        j -= n_phi
+                    out[k, a, b] = plane[i, j]
+
+
+def extract_windows(plane: np.ndarray, qpt_bin, phi_bin, config: WindowConfig = WindowConfig()):
+    """(N, size, size) crops of ``plane`` (same dtype) centred on the given bins."""
+    qi = np.asarray(qpt_bin, dtype=np.int64)
+    pj = np.asarray(phi_bin, dtype=np.int64)
+    out = np.empty((len(qi), config.size, config.size), dtype=plane.dtype)
+    _crop_kernel(plane, qi, pj, config.size, out)
+    return out
