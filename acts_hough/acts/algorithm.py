@@ -1,0 +1,252 @@
+"""The Hough seeder as an algorithm of the ACTS examples framework (pyacts).
+
+``HoughSeedingAlgorithm`` reads the whiteboard's ``acts.SpacePointContainer``, runs
+``acts_hough.HoughSeeder`` on its columns and writes an ``acts.SeedContainer`` that
+points at that same container: seeds ordered by descending score, innermost point
+first, as ``TrackParamsEstimationAlgorithm`` (FirstThree) and the CKF's seed
+deduplication expect.
+
+``addHoughSeeding`` adds it in the style of ``acts.examples.reconstruction`` and works
+as the ``customSeeder`` of ``addSeeding(seedingAlgorithm=SeedingAlgorithm.PythonCallable)``.
+"""
+
+from __future__ import annotations
+
+import threading
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+import acts
+import acts.examples
+
+from .. import HoughConfig, HoughSeeder, SpacePoints
+from .convert import SpacePointConverter, measurement_particles
+
+#: the most space points ACTS's SeedContainer stores per seed (uint8 counts)
+MAX_SEED_SIZE = 255
+
+
+@dataclass
+class EventRecord:
+    """What the algorithm keeps of one event for the summary and the dataset."""
+
+    n_space_points: int
+    n_seeds: int
+    n_peaks: int
+    timings: dict
+    convert_s: float
+    write_s: float
+    # truth (only with a measurement-particles map)
+    particle_id: np.ndarray | None = None
+    peaks: object = None
+    points: SpacePoints | None = None
+
+
+@dataclass
+class HoughRunStats:
+    """Per-event records, filled by the algorithm (thread safe), keyed by event number."""
+
+    events: dict = field(default_factory=dict)
+    lock: threading.Lock = field(default_factory=threading.Lock, repr=False)
+
+    def add(self, event: int, rec: EventRecord) -> None:
+        with self.lock:
+            self.events[event] = rec
+
+
+class HoughSeedingAlgorithm(acts.examples.IAlgorithm):
+    """Hough-transform seeding (+ optional CNN filter) on the whiteboard space points.
+
+    Parameters
+    ----------
+    inputSpacePoints, outputSeeds : whiteboard keys
+    config : acts_hough.HoughConfig (detector profile, field, ...)
+    model : path of a classifier model, or None (peak finding only)
+    inputMeasurementParticlesMap : optional key; with it the truth particle of each
+        point is attached to the engine's input and kept for the peak metrics
+    keepEvents : keep per-event peaks and points (for metrics and the dataset)
+    conversion : "bisect" (fast, checked) or "loop" (per-point source links)
+    """
+
+    def __init__(
+        self,
+        inputSpacePoints: str = "spacepoints",
+        outputSeeds: str = "seeds",
+        config: HoughConfig | None = None,
+        model: str | Path | None = None,
+        level: acts.logging.Level = acts.logging.INFO,
+        inputMeasurementParticlesMap: str | None = None,
+        keepEvents: bool = False,
+        conversion: str = "bisect",
+        name: str = "HoughSeedingAlgorithm",
+    ):
+        super().__init__(name, level)
+        self.config = config if config is not None else HoughConfig(detector="generic")
+        self.seeder = HoughSeeder(self.config, classifier=_load_classifier(model))
+        self.model = None if model is None else str(model)
+        self.converter = SpacePointConverter(conversion)
+        self.keepEvents = keepEvents
+        self.stats = HoughRunStats()
+        self.inputSpacePoints = inputSpacePoints
+        self.outputSeeds = outputSeeds
+        self._sp = acts.examples.ReadDataHandle(self, acts.SpacePointContainer, "InputSpacePoints")
+        self._sp.initialize(inputSpacePoints)
+        self._out = acts.examples.WriteDataHandle(self, acts.SeedContainer, "OutputSeeds")
+        self._out.initialize(outputSeeds)
+        self._mp = None
+        if inputMeasurementParticlesMap:
+            self._mp = acts.examples.ReadDataHandle(
+                self, acts.examples.MeasurementParticlesMap, "InputMeasurementParticlesMap"
+            )
+            self._mp.initialize(inputMeasurementParticlesMap)
+
+    def execute(self, ctx):
+        container = self._sp(ctx.eventStore)
+        t0 = time.perf_counter()
+        x, y, z, vol, lay, meas = self.converter.convert(container)
+        particle_id = None
+        if self._mp is not None:
+            mp = measurement_particles(self._mp(ctx.eventStore))
+            particle_id = np.zeros(len(meas), dtype=np.uint64)
+            ok = meas < len(mp)
+            particle_id[ok] = mp[meas[ok]]
+        points = SpacePoints(x, y, z, vol, lay, particle_id=particle_id)
+        t1 = time.perf_counter()
+        res = self.seeder.run(points)
+        t2 = time.perf_counter()
+        seeds = make_seed_container(container, res.seeds.offsets, res.seeds.rows, points,
+                                    res.peaks.score[res.seeds.peak])
+        n_seeds = len(seeds) if hasattr(seeds, "__len__") else seeds.size
+        self._out(ctx, seeds)
+        del seeds
+        t3 = time.perf_counter()
+        rec = EventRecord(
+            n_space_points=len(points),
+            n_seeds=n_seeds,
+            n_peaks=len(res.peaks),
+            timings=dict(res.timings, engine=t2 - t1),
+            convert_s=t1 - t0,
+            write_s=t3 - t2,
+        )
+        if self.keepEvents:
+            rec.particle_id = particle_id
+            rec.peaks = res.peaks
+            rec.points = points
+        self.stats.add(int(ctx.eventNumber), rec)
+        self.logger.debug(
+            f"event {ctx.eventNumber}: {len(points)} space points, {len(res.peaks)} peaks, "
+            f"{n_seeds} seeds; convert {1e3 * (t1 - t0):.1f} ms, engine "
+            f"{1e3 * (t2 - t1):.1f} ms, write {1e3 * (t3 - t2):.1f} ms"
+        )
+        return acts.examples.ProcessCode.SUCCESS
+
+
+def make_seed_container(container, offsets, rows, points: SpacePoints, scores=None):
+    """An ``acts.SeedContainer`` on ``container`` from CSR seeds (rows index ``points``)."""
+    seeds = acts.SeedContainer()
+    seeds.assignSpacePointContainer(container)
+    src = points.source_index[rows]
+    offsets = np.asarray(offsets)
+    sizes = np.diff(offsets)
+    if np.any(sizes > MAX_SEED_SIZE) or np.any(sizes < 3):
+        raise ValueError(
+            f"seeds must have 3..{MAX_SEED_SIZE} space points, got sizes "
+            f"{int(sizes.min())}..{int(sizes.max())}"
+        )
+    src_list = src.tolist()
+    off_list = offsets.tolist()
+    q = None if scores is None else np.asarray(scores, dtype=np.float64).tolist()
+    for k in range(len(sizes)):
+        s = seeds.createSeed()
+        s.assignSpacePointIndices(src_list[off_list[k] : off_list[k + 1]])
+        if q is not None:
+            s.quality = q[k]
+    return seeds
+
+
+def _load_classifier(model):
+    if model is None:
+        return None
+    path = Path(model)
+    if not path.is_file():
+        raise FileNotFoundError(f"Hough classifier model not found: {path}")
+    try:
+        from ..classifier import load_classifier
+    except ImportError as exc:  # the CNN issue has not landed yet
+        raise NotImplementedError(
+            "a classifier model was given but acts_hough.classifier is not available yet"
+        ) from exc
+    return load_classifier(path)
+
+
+def addHoughSeeding(
+    s: acts.examples.Sequencer,
+    spacePoints: str = "spacepoints",
+    outputSeeds: str = "seeds",
+    config=None,
+    model=None,
+    logLevel: acts.logging.Level | None = None,
+    trackingGeometry=None,
+    inputMeasurementParticlesMap: str | None = None,
+    keepEvents: bool = False,
+    name: str = "HoughSeedingAlgorithm",
+    **kwargs,
+) -> str:
+    """Add the Hough seeder to ``s``; returns the output seeds key.
+
+    ``config`` is a HoughConfig, or a dict (as ``customSeederConfig`` of addSeeding),
+    whose keys may be ``hough`` (a HoughConfig), ``detector`` (profile name), ``bField``
+    (T), ``model``, ``inputMeasurementParticlesMap``, ``keepEvents``, ``name``;
+    unknown keys raise. ``trackingGeometry`` is accepted (addSeeding passes it) and
+    unused.
+    """
+    if kwargs:
+        raise TypeError(f"addHoughSeeding: unexpected arguments {sorted(kwargs)}")
+    level = acts.examples.defaultLogging(s, logLevel)()
+    hough = None
+    if isinstance(config, HoughConfig):
+        hough = config
+    elif isinstance(config, dict):
+        cfg = dict(config)
+        hough = cfg.pop("hough", None)
+        detector = cfg.pop("detector", None)
+        bfield = cfg.pop("bField", None)
+        model = cfg.pop("model", model)
+        inputMeasurementParticlesMap = cfg.pop(
+            "inputMeasurementParticlesMap", inputMeasurementParticlesMap
+        )
+        keepEvents = cfg.pop("keepEvents", keepEvents)
+        name = cfg.pop("name", name)
+        if cfg:
+            raise ValueError(f"addHoughSeeding: unknown config keys {sorted(cfg)}")
+        if hough is None:
+            hough = HoughConfig(detector=detector or "generic")
+        if bfield is not None:
+            hough = hough.with_field(float(bfield))
+    elif config is not None:
+        raise TypeError(f"addHoughSeeding: config must be a HoughConfig or a dict, got {config!r}")
+    alg = HoughSeedingAlgorithm(
+        inputSpacePoints=spacePoints,
+        outputSeeds=outputSeeds,
+        config=hough,
+        model=model,
+        level=level,
+        inputMeasurementParticlesMap=inputMeasurementParticlesMap,
+        keepEvents=keepEvents,
+        name=name,
+    )
+    s.addAlgorithm(alg)
+    _ALGORITHMS[outputSeeds] = alg
+    return outputSeeds
+
+
+#: the last algorithm added by addHoughSeeding per output key (for its statistics)
+_ALGORITHMS: dict = {}
+
+
+def lastHoughAlgorithm(outputSeeds: str = "seeds") -> HoughSeedingAlgorithm | None:
+    """The algorithm the last ``addHoughSeeding`` call made for ``outputSeeds``."""
+    return _ALGORITHMS.get(outputSeeds)

@@ -1,0 +1,173 @@
+"""Whiteboard containers -> numpy columns, fast.
+
+``acts.SpacePointContainer`` exposes x, y, z as zero-copy numpy arrays, but the layer
+key (volume, layer) and the measurement index of a point are only reachable through
+each point's source links, one Python call chain per point (about 3 us, so 0.3 s per
+100k points). Two facts make this cheap:
+
+* ``SpacePointMaker`` walks its geometry selection and, inside it, the measurements
+  ordered by geometry id; with a selection sorted by (volume, layer) the points come
+  out with non-decreasing layer keys (and non-decreasing measurement indices, since
+  digitization creates measurements in geometry order).
+* So the key column is a step function of the point index and is found exactly by
+  bisection: O(n_layers * log n) source-link reads instead of n.
+
+Whether the assumption holds is checked on every event with a sample of points (and
+the first and last); if it fails, the converter falls back to the per-point loop and
+says so once. ``method="loop"`` forces the loop.
+"""
+
+from __future__ import annotations
+
+import logging
+
+import numpy as np
+
+log = logging.getLogger(__name__)
+
+
+def _point_info(container, i: int) -> tuple[int, int, int]:
+    """(volume, layer, measurement index) of the first source link of point i."""
+    import acts.examples
+
+    sl = next(iter(container[i].sourceLinks))
+    isl = acts.examples.IndexSourceLink.fromSourceLink(sl)
+    g = isl.geometryId()
+    return g.volume, g.layer, isl.index()
+
+
+def _key(info) -> int:
+    return (int(info[0]) << 16) | int(info[1])
+
+
+class SpacePointConverter:
+    """Converts an ``acts.SpacePointContainer`` into columns for the engine."""
+
+    def __init__(self, method: str = "bisect", n_check: int = 64, seed: int = 0):
+        if method not in ("bisect", "loop"):
+            raise ValueError(f"unknown conversion method {method!r}; use 'bisect' or 'loop'")
+        self.method = method
+        self.n_check = n_check
+        self._rng = np.random.default_rng(seed)
+        self.fallbacks = 0
+
+    def convert(self, container):
+        """Columns x, y, z (float64), volume, layer (int32), measurement index (int64).
+
+        The measurement index is exact for the loop; for the bisection it is exact
+        where the points map one-to-one on consecutive measurements of each layer
+        (checked on the sample; otherwise the loop runs).
+        """
+        n = len(container) if hasattr(container, "__len__") else container.size
+        x = np.asarray(container.x, dtype=np.float64)
+        y = np.asarray(container.y, dtype=np.float64)
+        z = np.asarray(container.z, dtype=np.float64)
+        if n == 0:
+            e = np.zeros(0, dtype=np.int32)
+            return x, y, z, e, e.copy(), np.zeros(0, dtype=np.int64)
+        if self.method == "bisect":
+            out = self._bisect(container, n)
+            if out is not None:
+                return (x, y, z, *out)
+            self.fallbacks += 1
+            if self.fallbacks == 1:
+                log.warning(
+                    "space points are not ordered by layer key: converting with the "
+                    "per-point loop (slow); is the space-point geometry selection sorted?"
+                )
+        return (x, y, z, *self._loop(container, n))
+
+    @staticmethod
+    def _loop(container, n):
+        vol = np.empty(n, dtype=np.int32)
+        lay = np.empty(n, dtype=np.int32)
+        meas = np.empty(n, dtype=np.int64)
+        for i in range(n):
+            vol[i], lay[i], meas[i] = _point_info(container, i)
+        return vol, lay, meas
+
+    def _bisect(self, container, n):
+        cache = {}
+
+        def info(i):
+            v = cache.get(i)
+            if v is None:
+                v = cache[i] = _point_info(container, i)
+            return v
+
+        # starts of each run of equal keys, found by bisection between known points
+        starts = [0]
+        lo = 0
+        while True:
+            k_lo = _key(info(lo))
+            if _key(info(n - 1)) == k_lo:
+                break
+            # first index with key != k_lo in (lo, n-1]
+            a, b = lo, n - 1
+            while b - a > 1:
+                m = (a + b) // 2
+                if _key(info(m)) == k_lo:
+                    a = m
+                else:
+                    b = m
+            starts.append(b)
+            lo = b
+        starts = np.asarray(starts, dtype=np.int64)
+        bounds = np.append(starts, n)
+        run_len = np.diff(bounds)
+        run_info = np.array([info(int(s)) for s in starts], dtype=np.int64)
+        keys = (run_info[:, 0] << 16) | run_info[:, 1]
+        if np.any(np.diff(keys) <= 0):
+            return None
+        vol = np.repeat(run_info[:, 0], run_len).astype(np.int32)
+        lay = np.repeat(run_info[:, 1], run_len).astype(np.int32)
+        # measurement index: consecutive within a run if one point per measurement
+        offset = np.repeat(run_info[:, 2] - starts, run_len)
+        meas = np.arange(n, dtype=np.int64) + offset
+        # check a sample (and every point already read)
+        sample = set(self._rng.integers(0, n, size=min(self.n_check, n)).tolist())
+        sample.update((0, n - 1))
+        sample.update(int(b) - 1 for b in bounds[1:])
+        for i in sorted(sample | set(cache)):
+            v, l_, m = info(i)
+            if v != vol[i] or l_ != lay[i] or m != meas[i]:
+                return None
+        return vol, lay, meas
+
+
+def barcode_id(b) -> int:
+    """A particle barcode packed into one positive integer (0 is reserved for noise).
+
+    Bits: primary vertex 16 | secondary vertex 12 | particle 16 | generation 8 |
+    sub-particle 12 (values beyond a field are an error).
+    """
+    fields = (
+        (b.vertexPrimary, 16),
+        (b.vertexSecondary, 12),
+        (b.particle, 16),
+        (b.generation, 8),
+        (b.subParticle, 12),
+    )
+    out = 0
+    for value, bits in fields:
+        value = int(value)
+        if value >= 1 << bits:
+            raise ValueError(f"barcode field {value} does not fit in {bits} bits")
+        out = (out << bits) | value
+    return out
+
+
+def measurement_particles(mp_map, n_measurements: int | None = None) -> np.ndarray:
+    """Truth particle id of each measurement (the first particle of the multimap; 0 if none)."""
+    pairs = list(mp_map)
+    n = n_measurements
+    if n is None:
+        n = 1 + max((int(p[0]) for p in pairs), default=-1)
+    out = np.zeros(n, dtype=np.uint64)
+    ids = {}
+    for idx, bc in reversed(pairs):  # first entry of each key wins
+        pid = ids.get(bc)
+        if pid is None:
+            pid = ids[bc] = barcode_id(bc)
+        out[int(idx)] = pid
+    return out
