@@ -17,10 +17,9 @@ import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
-import numpy as np
-
 import acts
 import acts.examples
+import numpy as np
 
 from .. import HoughConfig, HoughSeeder, SpacePoints
 from .convert import SpacePointConverter, measurement_particles
@@ -39,6 +38,7 @@ class EventRecord:
     timings: dict
     convert_s: float
     write_s: float
+    truth_s: float = 0.0
     # truth (only with a measurement-particles map)
     particle_id: np.ndarray | None = None
     peaks: object = None
@@ -107,6 +107,7 @@ class HoughSeedingAlgorithm(acts.examples.IAlgorithm):
         container = self._sp(ctx.eventStore)
         t0 = time.perf_counter()
         x, y, z, vol, lay, meas = self.converter.convert(container)
+        t_conv = time.perf_counter() - t0
         particle_id = None
         if self._mp is not None:
             mp = measurement_particles(self._mp(ctx.eventStore))
@@ -128,8 +129,9 @@ class HoughSeedingAlgorithm(acts.examples.IAlgorithm):
             n_seeds=n_seeds,
             n_peaks=len(res.peaks),
             timings=dict(res.timings, engine=t2 - t1),
-            convert_s=t1 - t0,
+            convert_s=t_conv,
             write_s=t3 - t2,
+            truth_s=t1 - t0 - t_conv,
         )
         if self.keepEvents:
             rec.particle_id = particle_id

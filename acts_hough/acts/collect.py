@@ -1,0 +1,192 @@
+"""Per-event truth collection: the particle table, the paper's peak metrics, dataset rows.
+
+``EventCollector`` runs after the Hough seeder in the same event. It reads the
+simulated particles, builds a numpy particle table (ColliderML column names), takes
+the Hough algorithm's record of the event (space points with truth, peaks), computes
+the peak metrics with ``acts_hough.metrics`` (the one place that call happens), and
+keeps the dataset rows; the bulky peaks are dropped once evaluated.
+"""
+
+from __future__ import annotations
+
+import threading
+from dataclasses import dataclass
+
+import numpy as np
+
+import acts
+import acts.examples
+
+from .convert import barcode_id
+
+PARTICLE_COLUMNS = (
+    "particle_id", "pdg_id", "charge", "mass", "energy", "px", "py", "pz",
+    "vx", "vy", "vz", "time", "pt", "eta", "phi", "primary", "num_hits",
+)
+
+
+@dataclass
+class ParticleTable:
+    """Columns of one event's particles (numpy arrays, one entry per particle)."""
+
+    columns: dict
+
+    def __getattr__(self, name):
+        try:
+            return self.__dict__["columns"][name]
+        except KeyError:
+            raise AttributeError(name) from None
+
+    def __len__(self):
+        return len(self.columns["particle_id"])
+
+
+def particle_table(particles) -> ParticleTable:
+    """ColliderML-style columns of a ``SimParticleContainer`` (initial state)."""
+    rows = []
+    for p in particles:
+        pos = p.fourPosition
+        mom = p.momentum  # (px, py, pz, |p|) in GeV
+        rows.append(
+            (
+                barcode_id(p.particleId), int(p.pdg), float(p.charge), float(p.mass),
+                float(p.energy), float(mom[0]), float(mom[1]), float(mom[2]),
+                float(pos[0]), float(pos[1]), float(pos[2]), float(pos[3]),
+                float(p.numberOfHits), 0.0 if p.isSecondary else 1.0,
+            )
+        )
+    n = len(rows)
+    a = np.array(rows, dtype=np.float64).reshape(n, 14)
+    cols = {
+        "particle_id": np.array([r[0] for r in rows], dtype=np.uint64),
+        "pdg_id": a[:, 1].astype(np.int64),
+        "charge": a[:, 2].astype(np.float32),
+        "mass": a[:, 3],
+        "energy": a[:, 4],
+        "px": a[:, 5],
+        "py": a[:, 6],
+        "pz": a[:, 7],
+        "vx": a[:, 8],
+        "vy": a[:, 9],
+        "vz": a[:, 10],
+        "time": a[:, 11],
+        "num_hits": a[:, 12].astype(np.int64),
+        "primary": a[:, 13].astype(bool),
+    }
+    px, py, pz = cols["px"], cols["py"], cols["pz"]
+    pt = np.hypot(px, py)
+    cols["pt"] = pt
+    cols["phi"] = np.arctan2(py, px)
+    # no division by zero (the Sequencer traps floating-point exceptions)
+    safe_pt = np.where(pt > 0, pt, 1.0)
+    cols["eta"] = np.where(pt > 0, np.arcsinh(pz / safe_pt), np.copysign(50.0, pz))
+    return ParticleTable(cols)
+
+
+class EventCollector(acts.examples.IAlgorithm):
+    """Collects the particle table, peak metrics and dataset rows of every event."""
+
+    def __init__(
+        self,
+        houghAlgorithm=None,
+        inputParticles: str = "particles_simulated",
+        inputSelectedParticles: str | None = "particles_selected",
+        keepDataset: bool = True,
+        inputSpacePoints: str | None = None,
+        inputMeasurementParticlesMap: str = "measurement_particles_map",
+        level=acts.logging.INFO,
+        name: str = "HoughEventCollector",
+    ):
+        """Without a Hough algorithm, ``inputSpacePoints`` gives the dataset's hits."""
+        super().__init__(name, level)
+        self.hough = houghAlgorithm
+        self.keepDataset = keepDataset
+        self._sp = self._mp = None
+        if houghAlgorithm is None and inputSpacePoints:
+            from .convert import SpacePointConverter
+
+            self._conv = SpacePointConverter()
+            self._sp = acts.examples.ReadDataHandle(self, acts.SpacePointContainer, "InputSpacePoints")
+            self._sp.initialize(inputSpacePoints)
+            self._mp = acts.examples.ReadDataHandle(
+                self, acts.examples.MeasurementParticlesMap, "InputMeasurementParticlesMap"
+            )
+            self._mp.initialize(inputMeasurementParticlesMap)
+        self._p = acts.examples.ReadDataHandle(self, acts.examples.SimParticleContainer, "InputParticles")
+        self._p.initialize(inputParticles)
+        self._sel = None
+        if inputSelectedParticles:
+            self._sel = acts.examples.ReadDataHandle(
+                self, acts.examples.SimParticleContainer, "InputSelectedParticles"
+            )
+            self._sel.initialize(inputSelectedParticles)
+        self.lock = threading.Lock()
+        self.peak_performance = {}  # event -> {"finding": PeakPerformance, "filtering": ...}
+        self.rows = {}  # event -> (particles dict, hits dict)
+        self.n_selected = {}
+
+    def execute(self, ctx):
+        event = int(ctx.eventNumber)
+        table = particle_table(self._p(ctx.eventStore))
+        n_sel = None
+        selected = np.zeros(len(table), dtype=bool)
+        if self._sel is not None:
+            sel_ids = np.array(
+                [barcode_id(p.particleId) for p in self._sel(ctx.eventStore)], dtype=np.uint64
+            )
+            n_sel = len(sel_ids)
+            selected = np.isin(table.particle_id, sel_ids)
+        table.columns["selected"] = selected
+        perf = None
+        hits = None
+        if self.hough is not None:
+            rec = self.hough.stats.events.get(event)
+            if rec is not None and rec.points is not None:
+                perf = self._evaluate(rec, table)
+                pts = rec.points
+                hits = {
+                    "x": pts.x.astype(np.float32),
+                    "y": pts.y.astype(np.float32),
+                    "z": pts.z.astype(np.float32),
+                    "particle_id": pts.particle_id,
+                    "volume_id": pts.volume_id.astype(np.int32),
+                    "layer_id": pts.layer_id.astype(np.int32),
+                    "space_point_index": pts.source_index,
+                }
+                # the bulky per-event data are no longer needed
+                rec.peaks = None
+                rec.points = None
+        elif self._sp is not None:
+            from .convert import measurement_particles
+
+            x, y, z, vol, lay, meas = self._conv.convert(self._sp(ctx.eventStore))
+            mp = measurement_particles(self._mp(ctx.eventStore))
+            pid = np.zeros(len(meas), dtype=np.uint64)
+            ok = meas < len(mp)
+            pid[ok] = mp[meas[ok]]
+            hits = {
+                "x": x.astype(np.float32), "y": y.astype(np.float32), "z": z.astype(np.float32),
+                "particle_id": pid, "volume_id": vol, "layer_id": lay,
+                "space_point_index": np.arange(len(x), dtype=np.int64),
+            }
+        with self.lock:
+            if perf is not None:
+                self.peak_performance[event] = perf
+            if n_sel is not None:
+                self.n_selected[event] = n_sel
+            if self.keepDataset:
+                self.rows[event] = (table.columns, hits)
+        return acts.examples.ProcessCode.SUCCESS
+
+    def _evaluate(self, rec, table):
+        from .. import metrics
+
+        result = _ResultView(rec.peaks)
+        return metrics.evaluate_peaks(result, rec.points, table, self.hough.seeder.profile)
+
+
+@dataclass
+class _ResultView:
+    """The part of an EventResult that ``acts_hough.metrics.evaluate_peaks`` reads."""
+
+    peaks: object

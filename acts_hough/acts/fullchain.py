@@ -1,0 +1,277 @@
+"""The full chain of ``scripts/full_chain_odd.py``: generation to CKF, Hough and triplet.
+
+With ``--seeding both`` generation, simulation and digitization run once and both
+seeding branches (each with parameter estimation, CKF and performance writers, keys
+prefixed ``hough_`` / ``triplet_``) run on the same events in one Sequencer.
+"""
+
+from __future__ import annotations
+
+import argparse
+import logging
+import os
+import sys
+import time
+from pathlib import Path
+
+log = logging.getLogger("full_chain_odd")
+
+SEEDERS = ("hough", "triplet")
+
+
+def _positive_int(s):
+    try:
+        v = int(s)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected an integer, got {s!r}") from None
+    if v < 1:
+        raise argparse.ArgumentTypeError(f"must be at least 1, got {v}")
+    return v
+
+
+def _non_negative_float(s):
+    try:
+        v = float(s)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number, got {s!r}") from None
+    if not v >= 0 or v == float("inf"):
+        raise argparse.ArgumentTypeError(f"must be a finite number >= 0, got {s}")
+    return v
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(
+        prog="full_chain_odd.py",
+        description=(
+            "Full ACTS chain (Pythia8/muon gun -> Fatras -> smearing digitization -> space "
+            "points -> Hough and/or GridTriplet seeding -> parameter estimation -> CKF) with "
+            "the performance of both seeders on the same events."
+        ),
+    )
+    p.add_argument("-n", "--events", type=_positive_int, default=100, help="number of events (default 100)")
+    p.add_argument("-o", "--output", type=Path, default=Path.cwd() / "odd_output",
+                   help="output folder (default ./odd_output)")
+    p.add_argument("-j", "--jobs", type=int, default=-1, help="Sequencer threads (-1: all cores)")
+    p.add_argument("--seed", type=int, default=42, help="seed of every random source (default 42)")
+    p.add_argument("--ttbar", action="store_true", help="Pythia8 ttbar at 14 TeV instead of the muon gun")
+    p.add_argument("--ttbar-pu", type=_non_negative_float, default=200.0,
+                   help="mean pile-up with --ttbar (Poisson, SoftQCD; default 200)")
+    p.add_argument("--gun-particles", type=_positive_int, default=4, help="muons per gun event (default 4)")
+    p.add_argument("--gun-pt-range", type=float, nargs=2, default=(1.0, 100.0), metavar=("MIN", "MAX"),
+                   help="muon transverse momentum range in GeV (default 1 100)")
+    p.add_argument("--gun-eta-range", type=float, nargs=2, default=(-3.0, 3.0), metavar=("MIN", "MAX"),
+                   help="muon eta range (default -3 3)")
+    p.add_argument("--gun-pu", type=_non_negative_float, default=0.0,
+                   help="mean pile-up under the gun (default 0)")
+    p.add_argument("--seeding", choices=("hough", "triplet", "both"), default="both",
+                   help="seeder(s) to run (default both)")
+    p.add_argument("--model", type=Path, default=None, help="classifier model for the Hough seeder (default none)")
+    p.add_argument("--detector", choices=("odd", "odd-dd4hep", "generic"), default="generic",
+                   help="detector (default generic; odd is not yet available and falls back to generic)")
+    p.add_argument("--cache-dir", type=Path, default=None,
+                   help="generated HepMC3 files (default $ACTS_HOUGH_CACHE or OUTPUT/generated)")
+    p.add_argument("--dataset", action=argparse.BooleanOptionalAction, default=True,
+                   help="write the Parquet dataset (default on)")
+    p.add_argument("--loglevel", choices=("VERBOSE", "DEBUG", "INFO", "WARNING", "ERROR"), default="INFO",
+                   help="ACTS log level (default INFO)")
+    return p
+
+
+def parse_args(argv=None) -> argparse.Namespace:
+    p = build_parser()
+    args = p.parse_args(argv)
+    lo, hi = args.gun_pt_range
+    if not (0 < lo < hi):
+        p.error(f"--gun-pt-range: need 0 < MIN < MAX, got {lo:g} {hi:g}")
+    lo, hi = args.gun_eta_range
+    if not (lo < hi):
+        p.error(f"--gun-eta-range: need MIN < MAX, got {lo:g} {hi:g}")
+    if max(abs(lo), abs(hi)) > 4.0:
+        p.error(f"--gun-eta-range: |eta| beyond 4 is outside the tracker, got {lo:g} {hi:g}")
+    if args.jobs == 0 or args.jobs < -1:
+        p.error(f"--jobs: use a positive number of threads or -1 for all cores, got {args.jobs}")
+    if args.model is not None:
+        if args.seeding == "triplet":
+            p.error("--model is for the Hough seeder; it has no effect with --seeding triplet")
+        if not args.model.is_file():
+            p.error(f"--model: no such file: {args.model}")
+    if args.seed < 0:
+        p.error(f"--seed must be >= 0, got {args.seed}")
+    if args.output.exists() and not args.output.is_dir():
+        p.error(f"--output: {args.output} exists and is not a folder")
+    if args.detector == "odd-dd4hep":
+        from .chain import OptionError, getDetector
+
+        try:
+            args._setup = getDetector("odd-dd4hep")
+        except OptionError as exc:
+            p.error(str(exc))
+    return args
+
+
+def run(args) -> dict:
+    """Build and run the Sequencer; write the outputs; return the summary."""
+    import acts
+    import acts.examples
+
+    from .. import HoughConfig
+    from . import chain, digitization, outputs
+    from .collect import EventCollector
+
+    out = Path(args.output)
+    out.mkdir(parents=True, exist_ok=True)
+    cache = args.cache_dir or (Path(os.environ["ACTS_HOUGH_CACHE"]) if os.environ.get("ACTS_HOUGH_CACHE") else chain.defaultCacheDir(out))
+    level = getattr(acts.logging, args.loglevel)
+    setup = getattr(args, "_setup", None) or chain.getDetector(args.detector)
+    log.info("detector: %s (%s)", setup.name, setup.note)
+    seeders = SEEDERS if args.seeding == "both" else (args.seeding,)
+
+    digi = digitization.write_smearing_config(out / "digi-smearing-config.json", setup.profile)
+    gen = chain.GenerationConfig(
+        ttbar=args.ttbar,
+        pileup=args.ttbar_pu if args.ttbar else args.gun_pu,
+        gunParticles=args.gun_particles,
+        gunPtRange=tuple(args.gun_pt_range),
+        gunEtaRange=tuple(args.gun_eta_range),
+        seed=args.seed,
+    )
+    s = acts.examples.Sequencer(
+        events=args.events,
+        numThreads=args.jobs,
+        outputDir=str(out),
+        logLevel=level,
+    )
+    rnd = acts.examples.RandomNumbers(seed=args.seed)
+    t0 = time.perf_counter()
+    label, files = chain.addGeneration(s, rnd, cache, args.events, gen, logLevel=level)
+    t_gen = time.perf_counter() - t0
+    chain.addSimulation(s, setup, rnd, digi, logLevel=level)
+
+    hough_sp = chain.addSpacePoints(s, setup, chain.houghVolumes(setup), "hough_spacepoints", logLevel=level)
+    branches = {}
+    for name in seeders:
+        if name == "hough":
+            sp = hough_sp
+            hcfg = HoughConfig(detector=setup.profile).with_field(chain.BFIELD_T)
+        else:
+            sp = chain.addSpacePoints(s, setup, chain.tripletVolumes(setup), "triplet_spacepoints", logLevel=level)
+            hcfg = None
+        branches[name] = chain.addSeedingBranch(
+            s, setup, name, sp, houghConfig=hcfg, model=args.model, logLevel=level
+        )
+    hough_alg = branches.get("hough", {}).get("algorithm")
+    collector = EventCollector(
+        houghAlgorithm=hough_alg,
+        keepDataset=args.dataset,
+        inputSpacePoints=None if hough_alg is not None else hough_sp,
+        level=level,
+    )
+    s.addAlgorithm(collector)
+
+    t0 = time.perf_counter()
+    s.run()
+    wall = time.perf_counter() - t0
+    del s
+
+    timing = outputs.read_timing(out / "timing.csv")
+    n = args.events
+    summary = {
+        "detector": setup.name,
+        "detector_requested": setup.requested,
+        "detector_note": setup.note,
+        "events": n,
+        "sample": label,
+        "seed": args.seed,
+        "threads": args.jobs,
+        "field_T": chain.BFIELD_T,
+        "digitization": digitization.describe(setup.profile),
+        "generated_files": {k: Path(v).name for k, v in files.items()},
+        "generation_s": t_gen,
+        "wall_time_s": wall,
+        "selected_particles_per_event": (
+            sum(collector.n_selected.values()) / max(len(collector.n_selected), 1)
+        ),
+        "seeders": {},
+    }
+    writers = {}
+    for i, name in enumerate(seeders):
+        b = branches[name]
+        seed_stats = b["seedWriter"].stats()
+        track_stats = b["trackWriter"].stats()
+        seed_alg = "Algorithm:HoughSeedingAlgorithm" if name == "hough" else "Algorithm:GridTripletSeedingAlgorithm"
+        seeding = outputs.writer_figures(seed_stats)
+        seeding["seeds_per_event"] = seed_stats.get("nTotalTracks", 0) / n
+        seeding["time_per_event_s"] = outputs.nth_time(timing, seed_alg, 0)
+        seeding["param_estimation_time_per_event_s"] = outputs.nth_time(
+            timing, "Algorithm:TrackParamsEstimationAlgorithm", i
+        )
+        tracking = outputs.writer_figures(track_stats)
+        tracking["tracks_per_event"] = track_stats.get("nTotalTracks", 0) / n
+        tracking["time_per_event_s"] = outputs.nth_time(timing, "Algorithm:TrackFindingAlgorithm", i)
+        entry = {"seeding": seeding, "tracking": tracking}
+        if name == "hough":
+            recs = list(hough_alg.stats.events.values())
+            entry["seeding"]["seeds_written_per_event"] = sum(r.n_seeds for r in recs) / n
+            entry["engine"] = {
+                "space_points_per_event": sum(r.n_space_points for r in recs) / n,
+                "conversion_s_per_event": sum(r.convert_s for r in recs) / n,
+                "truth_s_per_event": sum(r.truth_s for r in recs) / n,
+                "container_write_s_per_event": sum(r.write_s for r in recs) / n,
+                "stage_s_per_event": {
+                    k: sum(r.timings.get(k, 0.0) for r in recs) / n for k in recs[0].timings
+                } if recs else {},
+                "classifier": str(args.model) if args.model else None,
+            }
+            peak_stages = outputs.peak_summary(collector.peak_performance)
+            entry["peaks"] = peak_stages
+        entry["acts_writer_stats"] = {"seeding": seed_stats, "tracking": track_stats}
+        summary["seeders"][name] = entry
+        writers[name] = {"seed": b["seedWriter"], "track": b["trackWriter"]}
+
+    peaks_perf = None
+    if hough_alg is not None and collector.peak_performance:
+        from ..metrics import PeakPerformance
+
+        peaks_perf = {
+            stage: PeakPerformance.concatenate(v[stage] for _, v in sorted(collector.peak_performance.items()))
+            for stage in ("finding", "filtering")
+        }
+    hists = outputs.root_histograms(writers, peaks_perf)
+    summary["histograms"] = str(outputs.write_root(out / "performance.root", hists).name)
+    if args.dataset:
+        summary["dataset"] = {
+            k: str(Path(v).relative_to(out))
+            for k, v in outputs.write_dataset(out / "dataset", collector.rows).items()
+        }
+    outputs.write_json(out / "summary.json", summary)
+    log.info("wrote %s", out / "summary.json")
+    _log_table(summary)
+    return summary
+
+
+def _log_table(summary):
+    rows = []
+    for name, e in summary["seeders"].items():
+        sd, tr = e["seeding"], e["tracking"]
+        rows.append(
+            f"{name:8s} seeds/ev {sd['seeds_per_event']:9.1f}  seed eff {_f(sd['efficiency'])}  "
+            f"seed t/ev {_f(sd['time_per_event_s'])} s | track eff {_f(tr['efficiency'])}  "
+            f"fake {_f(tr['fake_ratio'])}  dup {_f(tr['duplicate_ratio'])}  CKF t/ev {_f(tr['time_per_event_s'])} s"
+        )
+    for r in rows:
+        log.info(r)
+
+
+def _f(x):
+    return "  n/a" if x is None else f"{x:.3f}"
+
+
+def main(argv=None) -> int:
+    logging.basicConfig(level=logging.INFO, format="%(asctime)s %(name)s %(levelname)s %(message)s")
+    args = parse_args(argv)
+    run(args)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,19 @@
+#!/usr/bin/env python3
+"""Full ACTS chain with the Hough seeder and/or ACTS's GridTriplet seeder.
+
+Examples:
+    python scripts/full_chain_odd.py --ttbar -n 5 --seeding both -o out/ttbar_pu200
+    python scripts/full_chain_odd.py --gun-particles 4 -n 10 --seeding hough
+See ``--help`` for all options; outputs are described in acts_hough/acts/fullchain.py.
+"""
+
+import sys
+from pathlib import Path
+
+# run from a checkout without installing the package
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
+
+from acts_hough.acts.fullchain import main  # noqa: E402
+
+if __name__ == "__main__":
+    sys.exit(main())
