@@ -9,7 +9,8 @@ Rasterization: in every q/pT column the point fills *all* phi bins between the
 curve's values at the column's lower and upper q/pT edges (plus an optional
 +-k bins), so no point is lost to the discretisation, whatever the column width.
 Each bin counts distinct layers: points are processed sorted by layer and a bin
-is incremented only when its stamp differs from the current layer.
+is incremented only when its stamp (the last layer that counted in it) differs
+from the current point's layer.
 
 The plane does not store per-bin lists of points, which would cost
 N_points x 256 entries; the points of any bin are recovered exactly by
@@ -44,6 +45,9 @@ class AccumulatorConfig:
     exact: bool = True
     #: Extra phi bins filled on each side of a point's curve in every column.
     phi_extension: int = 0
+    #: "span": a point fills every phi bin its curve crosses within the column;
+    #: "centre": only the bin of the curve at the column's centre q/pT.
+    line_mode: str = "span"
 
     def __post_init__(self):
         if self.n_phi < 32 or self.n_qpt < 4:
@@ -57,6 +61,8 @@ class AccumulatorConfig:
             raise ValueError("bfield_tesla must be positive")
         if self.phi_extension < 0:
             raise ValueError("phi_extension must be >= 0")
+        if self.line_mode not in ("span", "centre"):
+            raise ValueError("line_mode must be 'span' or 'centre'")
 
     @property
     def curvature_constant(self) -> float:
@@ -86,6 +92,12 @@ def qpt_bin_edges(config: AccumulatorConfig = AccumulatorConfig()) -> np.ndarray
 
 def qpt_bin_centres(edges: np.ndarray) -> np.ndarray:
     return 0.5 * (edges[1:] + edges[:-1])
+
+
+def _qpt_samples(edges, config):
+    """Where the kernels evaluate the curves: column edges (span) or centres."""
+    edges = np.asarray(edges, dtype=np.float64)
+    return np.ascontiguousarray(qpt_bin_centres(edges) if config.line_mode == "centre" else edges)
 
 
 def phi_bin_centres(n_phi: int) -> np.ndarray:
@@ -122,70 +134,86 @@ def _curve_offset(x, exact):
 
 
 @numba.njit(inline="always")
-def _edge_positions(phi_s, r_a, qpt_edges, exact, inv_dphi, out):
-    """Continuous phi-bin coordinate of the point's curve at every q/pT edge."""
-    for e in range(len(qpt_edges)):
-        off = _curve_offset(r_a * qpt_edges[e], exact)
-        if off > 2.0 * math.pi:
-            out[e] = -1.0e9  # unreachable: marks the column as empty
-        else:
-            out[e] = (phi_s + math.pi + off) * inv_dphi
+def _curve_position(phi_s, r_a, qpt, exact, inv_dphi, pad):
+    """Phi-bin coordinate of the curve at ``qpt`` in a plane padded by ``pad`` bins.
+
+    Returns -1e9 where the curve cannot reach ``qpt`` (|r A q/pT| >= 1).
+    """
+    off = _curve_offset(r_a * qpt, exact)
+    if off > 2.0 * math.pi:
+        return -1.0e9
+    return (phi_s + math.pi + off) * inv_dphi + pad
 
 
 @numba.njit(inline="always")
-def _column_span(u, i, ext, n_phi):
-    """First and last (unwrapped) phi bin of the curve in column i, or (1, 0) if none."""
-    a = u[i]
-    b = u[i + 1]
+def _span(a, b, ext, width):
+    """Bins [jlo, jhi] of the padded plane between positions a and b (jlo > jhi: none).
+
+    Positions below 0 truncate towards 0 and land in the left pad, never in the
+    plane proper, so int() can stand in for floor() here.
+    """
     if a < -1.0e8 or b < -1.0e8:
         return 1, 0
-    lo = min(a, b)
-    hi = max(a, b)
-    jlo = int(math.floor(lo)) - ext
-    jhi = int(math.floor(hi)) + ext
-    if jhi - jlo >= n_phi:
-        jlo = 0
-        jhi = n_phi - 1
+    jlo = max(int(min(a, b)) - ext, 0)
+    jhi = min(int(max(a, b)) + ext, width - 1)
     return jlo, jhi
 
 
-@numba.njit(inline="always")
-def _wrap(j, n_phi):
-    if j < 0:
-        return j + n_phi
-    if j >= n_phi:
-        return j - n_phi
-    return j
+def _wrap_padding(config, r_max):
+    """Pad width (bins) and the points to copy across +-pi so that no kernel wraps.
+
+    A point's curve moves at most asin(r_max A qpt_max) away from phi_s. Points that
+    close to +-pi get a copy 2 pi away; the plane is filled over
+    [-pi - pad, pi + pad) without any wrap-around, and its central n_phi bins are
+    then exactly the wrapped plane: every point reaches a given bin through one
+    copy only, so layer counts stay distinct.
+    """
+    x = min(r_max * config.curvature_constant * config.qpt_max, 0.999999)
+    reach = math.asin(x) if config.exact else x
+    pad = int(math.ceil(reach / config.phi_bin_width)) + config.phi_extension + 2
+    return pad, pad * config.phi_bin_width
+
+
+def _with_wrap_copies(phi, r, layer, config):
+    """Points plus their copies across +-pi; ``source`` maps each back to its row."""
+    r_max = float(r.max()) if len(r) else 0.0
+    pad, reach = _wrap_padding(config, r_max)
+    hi = np.flatnonzero(phi > math.pi - reach)
+    lo = np.flatnonzero(phi < -math.pi + reach)
+    source = np.concatenate([np.arange(len(phi)), hi, lo])
+    shift = np.concatenate([np.zeros(len(phi)), np.full(len(hi), -2.0 * math.pi), np.full(len(lo), 2.0 * math.pi)])
+    return phi[source] + shift, r[source], layer[source], source, pad
 
 
 @numba.njit(nogil=True, cache=True)
-def _fill_kernel(phi, r, layer, qpt_edges, curvature, exact, ext, cells):
-    # A cell packs the layer stamp (high byte) with the layer count (low byte): one
-    # load and one store per update, and one cache line instead of two.
-    n_qpt, n_phi = cells.shape
-    inv_dphi = n_phi / (2.0 * math.pi)
-    u = np.empty(len(qpt_edges), dtype=np.float64)
-    for p in range(len(phi)):
-        tag = np.uint16((layer[p] + 1) << 8)
-        _edge_positions(phi[p], r[p] * curvature, qpt_edges, exact, inv_dphi, u)
-        for i in range(n_qpt):
-            jlo, jhi = _column_span(u, i, ext, n_phi)
-            row = cells[i]
-            for j in range(jlo, jhi + 1):
-                jj = _wrap(j, n_phi)
-                c = row[jj]
-                if (c & np.uint16(0xFF00)) != tag:
-                    row[jj] = tag | ((c & np.uint16(0xFF)) + np.uint16(1))
-
-
-@numba.njit(nogil=True, cache=True)
-def _counts_of(cells):
-    n_qpt, n_phi = cells.shape
-    plane = np.empty((n_qpt, n_phi), dtype=np.uint8)
+def _fill_kernel(phi, r, layer, qpt_samples, curvature, exact, ext, centre, pad, plane):
+    # One q/pT row at a time (the paper's "one kernel per q/pT column"): the row,
+    # its layer stamps and the points' positions stream through L1 cache.
+    n_qpt, width = plane.shape
+    n = len(phi)
+    inv_dphi = (width - 2 * pad) / (2.0 * math.pi)
+    r_a = r * curvature
+    lower = np.empty(n)
+    upper = np.empty(n)
+    stamp = np.empty(width, dtype=np.int16)
+    for p in range(n):
+        lower[p] = _curve_position(phi[p], r_a[p], qpt_samples[0], exact, inv_dphi, pad)
     for i in range(n_qpt):
-        for j in range(n_phi):
-            plane[i, j] = cells[i, j] & 0xFF
-    return plane
+        q = qpt_samples[i] if centre else qpt_samples[i + 1]
+        for p in range(n):
+            upper[p] = _curve_position(phi[p], r_a[p], q, exact, inv_dphi, pad)
+        if centre:
+            lower[:] = upper
+        row = plane[i]
+        stamp[:] = -1
+        for p in range(n):
+            tag = layer[p]
+            jlo, jhi = _span(lower[p], upper[p], ext, width)
+            for j in range(jlo, jhi + 1):
+                # points come sorted by layer: count a bin once per layer
+                row[j] += stamp[j] != tag
+                stamp[j] = tag
+        lower, upper = upper, lower
 
 
 def fill_layer_count_plane(
@@ -200,74 +228,106 @@ def fill_layer_count_plane(
     ``layer`` is a dense layer index (< 255). Points need not be sorted: they are
     ordered by layer here, which the distinct-layer stamp relies on.
     """
-    layer = np.asarray(layer)
     phi = np.asarray(phi, dtype=np.float64)
-    # by layer for the distinct-layer stamp, then by phi so that consecutive
-    # points touch the same cache lines of every q/pT row
-    order = np.lexsort((phi, layer))
+    r = np.asarray(r, dtype=np.float64)
+    layer = np.asarray(layer, dtype=np.int64)
     n_qpt = len(qpt_edges) - 1
-    cells = np.zeros((n_qpt, config.n_phi), dtype=np.uint16)
+    if len(phi) == 0:
+        return np.zeros((n_qpt, config.n_phi), dtype=np.uint8)
+    phi, r, layer, _, pad = _with_wrap_copies(phi, r, layer, config)
+    order = np.argsort(layer, kind="stable")
+    padded = np.zeros((n_qpt, config.n_phi + 2 * pad), dtype=np.uint8)
     _fill_kernel(
         np.ascontiguousarray(phi[order]),
-        np.ascontiguousarray(r[order], dtype=np.float64),
-        np.ascontiguousarray(layer[order], dtype=np.int64),
-        np.ascontiguousarray(qpt_edges, dtype=np.float64),
+        np.ascontiguousarray(r[order]),
+        np.ascontiguousarray(layer[order]),
+        _qpt_samples(qpt_edges, config),
         config.curvature_constant,
         config.exact,
         config.phi_extension,
-        cells,
+        config.line_mode == "centre",
+        pad,
+        padded,
     )
-    return _counts_of(cells)
+    return np.ascontiguousarray(padded[:, pad : pad + config.n_phi])
 
 
 @numba.njit(nogil=True, cache=True)
-def _collect_kernel(phi, r, qpt_edges, curvature, exact, ext, bin_map, occupied, n_bins):
-    n_qpt, n_phi = bin_map.shape
-    inv_dphi = n_phi / (2.0 * math.pi)
-    u = np.empty(len(qpt_edges), dtype=np.float64)
-    cap = max(1024, 16 * n_bins)
-    pair_bin = np.empty(cap, dtype=np.int64)
-    pair_point = np.empty(cap, dtype=np.int64)
+def _collect_kernel(
+    phi, r, original, group_start, group_rmin, group_rmax,
+    qpt_samples, curvature, exact, ext, centre, pad, width, qi, pj,
+):
+    """Points of each peak bin, found by binary search in (layer, phi)-sorted points.
+
+    For the bin's column and each layer, the curve offsets asin(r A q/pT) are
+    bounded by the layer's r range and the column's q/pT range, which bounds the
+    phi_s of any point that can reach the bin; candidates in that phi_s window
+    are then checked with exactly the fill's arithmetic (same positions, same
+    span), so the points found are exactly those the fill counted. Cost is per
+    peak, not per point and column.
+    """
+    n_qpt = len(qpt_samples) - (0 if centre else 1)
+    n_groups = len(group_start) - 1
+    inv_dphi = (width - 2 * pad) / (2.0 * math.pi)
+    dphi = 1.0 / inv_dphi
+    r_a = r * curvature
+    # per column and layer: the range of curve offsets any of its points can have
+    off_min = np.empty((n_qpt, n_groups))
+    off_max = np.empty((n_qpt, n_groups))
+    for i in range(n_qpt):
+        q_lo = qpt_samples[i]
+        q_hi = qpt_samples[i] if centre else qpt_samples[i + 1]
+        for g in range(n_groups):
+            a = _curve_offset(group_rmin[g] * curvature * q_lo, exact)
+            b = _curve_offset(group_rmin[g] * curvature * q_hi, exact)
+            c = _curve_offset(group_rmax[g] * curvature * q_lo, exact)
+            d = _curve_offset(group_rmax[g] * curvature * q_hi, exact)
+            off_min[i, g] = min(min(a, b), min(c, d))
+            off_max[i, g] = max(max(a, b), max(c, d))
+    n_peaks = len(qi)
+    offsets = np.zeros(n_peaks + 1, dtype=np.int64)
+    cap = max(1024, 16 * n_peaks)
+    rows = np.empty(cap, dtype=np.int64)
     n = 0
-    for p in range(len(phi)):
-        _edge_positions(phi[p], r[p] * curvature, qpt_edges, exact, inv_dphi, u)
-        for i in range(n_qpt):
-            jlo, jhi = _column_span(u, i, ext, n_phi)
-            for j in range(jlo, jhi + 1):
-                jj = _wrap(j, n_phi)
-                # the bit plane (a few hundred kB) answers "no peak here" from cache
-                if not (occupied[i, jj >> 6] >> np.uint64(jj & 63)) & np.uint64(1):
-                    continue
-                b = bin_map[i, jj]
-                if n == cap:
-                    cap *= 2
-                    grown_b = np.empty(cap, dtype=np.int64)
-                    grown_p = np.empty(cap, dtype=np.int64)
-                    grown_b[:n] = pair_bin[:n]
-                    grown_p[:n] = pair_point[:n]
-                    pair_bin = grown_b
-                    pair_point = grown_p
-                pair_bin[n] = b
-                pair_point[n] = p
-                n += 1
-    # counting sort by bin keeps each bin's points in input order
-    offsets = np.zeros(n_bins + 1, dtype=np.int64)
-    for k in range(n):
-        offsets[pair_bin[k] + 1] += 1
-    for b in range(n_bins):
-        offsets[b + 1] += offsets[b]
-    fill = offsets[:-1].copy()
-    points = np.empty(n, dtype=np.int64)
-    for k in range(n):
-        b = pair_bin[k]
-        points[fill[b]] = pair_point[k]
-        fill[b] += 1
-    return offsets, points
+    eps = 1.0e-9
+    for k in range(n_peaks):
+        i = qi[k]
+        jc = pj[k] + pad
+        q_lo = qpt_samples[i]
+        q_hi = qpt_samples[i] if centre else qpt_samples[i + 1]
+        # the curve must pass through bins [jc - ext, jc + ext] of the padded plane
+        phi_a = (jc - ext - pad) * dphi - math.pi
+        phi_b = (jc + ext + 1 - pad) * dphi - math.pi
+        for g in range(n_groups):
+            g0 = group_start[g]
+            g1 = group_start[g + 1]
+            if off_max[i, g] > 2.0 * math.pi:  # some point may be unreachable
+                lo = g0
+                hi = g1
+            else:
+                seg = phi[g0:g1]
+                lo = g0 + np.searchsorted(seg, phi_a - off_max[i, g] - eps)
+                hi = g0 + np.searchsorted(seg, phi_b - off_min[i, g] + eps)
+            for p in range(lo, hi):
+                a = _curve_position(phi[p], r_a[p], q_lo, exact, inv_dphi, pad)
+                b = _curve_position(phi[p], r_a[p], q_hi, exact, inv_dphi, pad)
+                jlo, jhi = _span(a, b, ext, width)
+                if jlo <= jc <= jhi:
+                    if n == cap:
+                        cap *= 2
+                        grown = np.empty(cap, dtype=np.int64)
+                        grown[:n] = rows[:n]
+                        rows = grown
+                    rows[n] = original[p]
+                    n += 1
+        offsets[k + 1] = n
+    return offsets, rows[:n].copy()
 
 
 def collect_bin_points(
     phi: np.ndarray,
     r: np.ndarray,
+    layer: np.ndarray,
     qpt_edges: np.ndarray,
     qpt_bin: np.ndarray,
     phi_bin: np.ndarray,
@@ -275,35 +335,39 @@ def collect_bin_points(
 ):
     """The points whose curves fill each of the given bins, as CSR (offsets, rows).
 
-    Rows index into ``phi``/``r`` and are in increasing order within each bin.
-    The given bins must be distinct.
+    Exactly the points that ``fill_layer_count_plane`` counted in those bins (all
+    of them, several per layer where a layer has several). ``rows`` index into
+    ``phi``/``r``/``layer``; within a bin they are grouped by layer.
     """
-    n_qpt = len(qpt_edges) - 1
+    phi = np.asarray(phi, dtype=np.float64)
+    r = np.asarray(r, dtype=np.float64)
+    layer = np.asarray(layer, dtype=np.int64)
     qpt_bin = np.asarray(qpt_bin, dtype=np.int64)
     phi_bin = np.asarray(phi_bin, dtype=np.int64)
-    bin_map = np.full((n_qpt, config.n_phi), -1, dtype=np.int32)
-    bin_map[qpt_bin, phi_bin] = np.arange(len(qpt_bin), dtype=np.int32)
-    if len(qpt_bin) and np.count_nonzero(bin_map >= 0) != len(qpt_bin):
-        raise ValueError("collect_bin_points needs distinct bins")
-    occupied = np.zeros((n_qpt, (config.n_phi + 63) // 64), dtype=np.uint64)
-    np.bitwise_or.at(
-        occupied, (qpt_bin, phi_bin >> 6), np.left_shift(np.uint64(1), (phi_bin & 63).astype(np.uint64))
-    )
-    phi = np.asarray(phi, dtype=np.float64)
-    order = np.argsort(phi, kind="stable")  # cache locality, as in the fill
-    offsets, rows = _collect_kernel(
-        np.ascontiguousarray(phi[order]),
-        np.ascontiguousarray(np.asarray(r, dtype=np.float64)[order]),
-        np.ascontiguousarray(qpt_edges, dtype=np.float64),
+    if len(phi) == 0 or len(qpt_bin) == 0:
+        return np.zeros(len(qpt_bin) + 1, np.int64), np.zeros(0, np.int64)
+    phi, r, layer, source, pad = _with_wrap_copies(phi, r, layer, config)
+    order = np.lexsort((phi, layer))
+    phi, r, layer, source = phi[order], r[order], layer[order], source[order]
+    # contiguous runs of one layer, and the r range of each
+    starts = np.flatnonzero(np.diff(layer, prepend=-1))
+    group_start = np.append(starts, len(layer))
+    group_rmin = np.minimum.reduceat(r, starts)
+    group_rmax = np.maximum.reduceat(r, starts)
+    return _collect_kernel(
+        np.ascontiguousarray(phi),
+        np.ascontiguousarray(r),
+        np.ascontiguousarray(source),
+        group_start,
+        group_rmin,
+        group_rmax,
+        _qpt_samples(qpt_edges, config),
         config.curvature_constant,
         config.exact,
         config.phi_extension,
-        bin_map,
-        occupied,
-        len(qpt_bin),
+        config.line_mode == "centre",
+        pad,
+        config.n_phi + 2 * pad,
+        qpt_bin,
+        phi_bin,
     )
-    rows = order[rows]
-    # restore increasing rows within each bin
-    seg = np.repeat(np.arange(len(qpt_bin)), np.diff(offsets))
-    rows = rows[np.lexsort((rows, seg))]
-    return offsets, rows

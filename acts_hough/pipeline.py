@@ -192,7 +192,7 @@ class HoughSeeder:
         qi, pj, n_layers, size = find_peaks(plane, self.config.peaks)
         t2 = time.perf_counter()
         offsets, local = collect_bin_points(
-            points.phi[rows], points.r[rows], self.qpt_edges, qi, pj, acc
+            points.phi[rows], points.r[rows], layer[rows], self.qpt_edges, qi, pj, acc
         )
         t3 = time.perf_counter()
         windows = extract_windows(plane, qi, pj, self.config.windows) if want_windows else None

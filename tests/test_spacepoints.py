@@ -1,0 +1,65 @@
+import numpy as np
+import pytest
+
+from acts_hough import SpacePoints
+
+
+def _points(n=5, **overrides):
+    cols = dict(
+        x=np.linspace(100, 500, n),
+        y=np.zeros(n),
+        z=np.zeros(n),
+        volume_id=np.full(n, 24),
+        layer_id=np.full(n, 2),
+    )
+    cols.update(overrides)
+    return cols
+
+
+def test_derived_columns():
+    sp = SpacePoints(**_points(x=[3.0, 0.0], y=[4.0, -2.0], z=[1, 2], volume_id=[24, 24], layer_id=[2, 4]))
+    assert np.allclose(sp.r, [5.0, 2.0])
+    assert np.allclose(sp.phi, [np.arctan2(4, 3), -np.pi / 2])
+    assert list(sp.source_index) == [0, 1]
+    assert not sp.has_truth
+
+
+def test_mismatched_lengths_are_named():
+    with pytest.raises(ValueError, match="different lengths.*z=4"):
+        SpacePoints(**_points(z=np.zeros(4)))
+
+
+@pytest.mark.parametrize("bad", [np.nan, np.inf, -np.inf])
+def test_non_finite_coordinates(bad):
+    y = np.zeros(5)
+    y[3] = bad
+    with pytest.raises(ValueError, match=r"'y' has 1 non-finite.*row 3"):
+        SpacePoints(**_points(y=y))
+
+
+def test_non_integer_layer_ids():
+    with pytest.raises(ValueError, match="layer_id"):
+        SpacePoints(**_points(layer_id=np.full(5, 2.5)))
+
+
+def test_two_dimensional_column():
+    with pytest.raises(ValueError, match="1-dimensional"):
+        SpacePoints(**_points(x=np.zeros((5, 2))))
+
+
+def test_unknown_layer_key_names_it(seeder):
+    sp = SpacePoints(**_points(volume_id=[24, 24, 99, 24, 24], layer_id=[2, 2, 7, 2, 2]))
+    with pytest.raises(ValueError, match=r"unknown layer keys.*\(volume 99, layer 7\)"):
+        seeder.run(sp)
+
+
+def test_empty_event_gives_no_seeds(seeder):
+    sp = SpacePoints(**_points(n=0), particle_id=np.zeros(0, np.uint64))
+    res = seeder.run(sp)
+    assert len(res.peaks) == 0 and len(res.seeds) == 0
+
+
+def test_take_keeps_source_index():
+    sp = SpacePoints(**_points(n=6), particle_id=np.arange(6))
+    sub = sp.take(np.array([4, 1]))
+    assert list(sub.source_index) == [4, 1] and list(sub.particle_id) == [4, 1]
