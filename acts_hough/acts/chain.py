@@ -271,6 +271,14 @@ def addSimulation(
     )
 
 
+def geometrySelection(selection):
+    """GeometryIdentifiers of ``selection`` (volume ids or (volume, layer) pairs), sorted."""
+    keys = sorted(
+        {(int(v), 0) if not isinstance(v, (tuple, list)) else (int(v[0]), int(v[1])) for v in selection}
+    )
+    return [acts.GeometryIdentifier(volume=v, layer=l_) for v, l_ in keys]
+
+
 def addSpacePoints(
     s: acts.examples.Sequencer,
     setup: DetectorSetup,
@@ -278,10 +286,11 @@ def addSpacePoints(
     outputSpacePoints: str,
     logLevel=None,
 ) -> str:
-    """One space point per measurement on ``volumes`` (sorted, so points come out
-    ordered by layer key, which the fast conversion relies on)."""
+    """One space point per measurement on ``volumes`` (volume ids or (volume, layer)
+    pairs; sorted, so points come out ordered by layer key, which the fast conversion
+    relies on)."""
     level = acts.examples.defaultLogging(s, logLevel)()
-    selection = [acts.GeometryIdentifier(volume=int(v)) for v in sorted(set(volumes))]
+    selection = geometrySelection(volumes)
     alg = acts.examples.SpacePointMaker(
         level=level,
         inputMeasurements="measurement_subset",
@@ -517,9 +526,40 @@ def houghVolumes(setup: DetectorSetup):
     return tuple(v["pixel"]) + tuple(v["short_strip"]) + tuple(v["long_strip"])
 
 
+#: the usual pixel selection of the triplet seeder (ACTS's generic / ODD seeding
+#: configs): the barrel and the four innermost disks of each pixel end-cap
+TRIPLET_SELECTION = {
+    "generic": tuple((8, l_) for l_ in (2, 4, 6, 8))
+    + tuple((9, l_) for l_ in (2, 4, 6, 8))
+    + tuple((7, l_) for l_ in (8, 10, 12, 14)),
+    "odd": tuple((17, l_) for l_ in (2, 4, 6, 8))
+    + tuple((18, l_) for l_ in (2, 4, 6, 8))
+    + tuple((16, l_) for l_ in (10, 12, 14, 16)),
+}
+
+
 def tripletVolumes(setup: DetectorSetup):
-    """The usual pixel selection of the triplet seeder."""
-    return tuple(setup.volumes["pixel"])
+    """The usual pixel selection of the triplet seeder, as (volume, layer) pairs."""
+    return TRIPLET_SELECTION[setup.profile]
+
+
+def writeGeometrySelection(path, selection) -> Path:
+    """A JSON geometry selection (as ``addSeeding``'s ``geoSelectionConfigFile`` reads)."""
+    import json
+    import os
+
+    entries = []
+    for g in geometrySelection(selection):
+        e = {"volume": g.volume}
+        if g.layer:
+            e["layer"] = g.layer
+        entries.append(e)
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(f".{path.name}.tmp-{os.getpid()}")
+    tmp.write_text(json.dumps(entries, indent=1))
+    os.replace(tmp, path)
+    return path
 
 
 def defaultCacheDir(outputDir) -> Path:

@@ -1,0 +1,249 @@
+"""The Hough seeder in the real ACTS Sequencer (pyacts): full chains, options, threads.
+
+Real pyacts, Pythia8 and Fatras, no mocks; sized for CI on 2 cores (about a minute).
+Generated HepMC3 files are shared by the tests of one session through a common cache.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+acts = pytest.importorskip("acts")
+pytest.importorskip("acts.examples.hepmc3")
+pytest.importorskip("pythia8mc")
+pytest.importorskip("pyhepmc")
+
+import acts.examples  # noqa: E402
+
+pytestmark = pytest.mark.acts
+
+REPO = Path(__file__).resolve().parent.parent
+SCRIPT = REPO / "scripts" / "full_chain_odd.py"
+
+
+@pytest.fixture(scope="session")
+def cache_dir(tmp_path_factory):
+    return tmp_path_factory.mktemp("hepmc3_cache")
+
+
+def _run_chain(argv):
+    from acts_hough.acts.fullchain import parse_args, run
+
+    return run(parse_args(argv))
+
+
+def _in_unit(x):
+    return x is not None and 0.0 <= x <= 1.0
+
+
+# ------------------------------------------------------------------ muon gun, pu 0
+
+
+def test_muon_gun_hough_chain_efficiency(tmp_path, cache_dir):
+    out = tmp_path / "gun"
+    summary = _run_chain(
+        ["-n", "5", "--gun-particles", "4", "--seeding", "hough", "-j", "1",
+         "-o", str(out), "--cache-dir", str(cache_dir), "--seed", "7"]
+    )
+    hough = summary["seeders"]["hough"]
+    assert set(summary["seeders"]) == {"hough"}
+    # the reconstructable muons (ACTS's particles_selected: pT > 1 GeV, |eta| < 3,
+    # >= 9 measurements) are found by the CKF on Hough seeds
+    assert hough["tracking"]["efficiency"] >= 0.95
+    assert hough["seeding"]["efficiency"] >= 0.95
+    assert hough["tracking"]["fake_ratio"] <= 0.05
+    assert hough["peaks"]["finding"]["technical_efficiency"] >= 0.95
+    assert summary["selected_particles_per_event"] > 2
+    on_disk = json.loads((out / "summary.json").read_text())
+    assert on_disk["seeders"]["hough"]["tracking"]["efficiency"] == hough["tracking"]["efficiency"]
+    assert (out / "performance.root").is_file()
+    assert (out / "dataset" / "tracker_hits.parquet").is_file()
+
+
+# ------------------------------------------------------------- ttbar, both seeders
+
+
+SEEDING_KEYS = {"efficiency", "fake_ratio", "duplicate_ratio", "seeds_per_event", "time_per_event_s"}
+TRACKING_KEYS = {"efficiency", "fake_ratio", "duplicate_ratio", "time_per_event_s"}
+PEAK_KEYS = {"technical_efficiency", "duplicate_rate", "fake_rate", "peaks_per_event", "true_peaks_per_event"}
+
+
+def test_ttbar_pu200_both_seeders_summary(tmp_path, cache_dir):
+    out = tmp_path / "ttbar"
+    _run_chain(
+        ["--ttbar", "--ttbar-pu", "200", "-n", "1", "--seeding", "both", "-j", "2",
+         "-o", str(out), "--cache-dir", str(cache_dir)]
+    )
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["detector"] == "generic"
+    assert summary["events"] == 1
+    assert "ttbar" in summary["sample"] and "200" in summary["sample"]
+    assert set(summary["seeders"]) == {"hough", "triplet"}
+    for name, entry in summary["seeders"].items():
+        seeding, tracking = entry["seeding"], entry["tracking"]
+        assert SEEDING_KEYS <= set(seeding), name
+        assert TRACKING_KEYS <= set(tracking), name
+        for key in ("efficiency", "fake_ratio", "duplicate_ratio"):
+            assert _in_unit(seeding[key]), (name, key, seeding[key])
+            assert _in_unit(tracking[key]), (name, key, tracking[key])
+        assert seeding["seeds_per_event"] > 100
+        assert seeding["time_per_event_s"] > 0 and tracking["time_per_event_s"] > 0
+        assert seeding["efficiency"] > 0.8, name
+        assert tracking["efficiency"] > 0.8, name
+        assert tracking["fake_ratio"] < 0.1, name
+    peaks = summary["seeders"]["hough"]["peaks"]
+    assert set(peaks) == {"finding", "filtering"}
+    for stage in peaks.values():
+        assert PEAK_KEYS <= set(stage)
+        assert _in_unit(stage["technical_efficiency"]) and stage["technical_efficiency"] > 0.9
+        assert _in_unit(stage["fake_rate"]) and _in_unit(stage["duplicate_rate"])
+        assert stage["peaks_per_event"] >= stage["true_peaks_per_event"] > 100
+    # the fast conversion is used and cheap
+    assert summary["seeders"]["hough"]["engine"]["conversion_s_per_event"] < 0.1
+
+    import pyarrow.parquet as pq
+    import uproot
+
+    with uproot.open(out / "performance.root") as f:
+        names = set(f.keys(cycle=False))
+    for branch in ("hough", "triplet"):
+        for what in ("seed/seedeff_vs_eta", "track/trackeff_vs_pT", "track/fakeRatio_vs_eta",
+                     "track/duplicationRatio_vs_phi"):
+            assert f"{branch}/{what}" in names, (branch, what)
+    assert "hough/peaks_finding/peakeff_vs_eta" in names
+    hits = pq.read_table(out / "dataset" / "tracker_hits.parquet")
+    parts = pq.read_table(out / "dataset" / "particles.parquet")
+    assert hits.num_rows == parts.num_rows == 1
+    for col in ("x", "y", "z", "particle_id", "volume_id", "layer_id"):
+        assert col in hits.column_names
+    for col in ("particle_id", "pdg_id", "charge", "px", "py", "pz", "vx", "vy", "vz"):
+        assert col in parts.column_names
+    # hits point at known particles
+    hit_ids = np.asarray(hits.column("particle_id")[0].values)
+    part_ids = np.asarray(parts.column("particle_id")[0].values)
+    truth = hit_ids[hit_ids != 0]
+    assert np.isin(truth, part_ids).mean() > 0.99
+
+
+# ---------------------------------------------------------------------- bad options
+
+
+@pytest.mark.parametrize(
+    "argv, message",
+    [
+        (["--seeding", "cnn"], "invalid choice: 'cnn'"),
+        (["-n", "0"], "must be at least 1"),
+        (["--gun-pt-range", "10", "1"], "--gun-pt-range"),
+        (["--gun-eta-range", "2", "-2"], "--gun-eta-range"),
+        (["--ttbar-pu", "-5"], "--ttbar-pu"),
+        (["--detector", "cms"], "invalid choice: 'cms'"),
+        (["--detector", "odd-dd4hep"], "DD4hep"),
+        (["--model", "no/such/model.onnx"], "--model: no such file"),
+        (["-j", "0"], "--jobs"),
+    ],
+)
+def test_bad_options_clear_message(argv, message, tmp_path):
+    proc = subprocess.run(
+        [sys.executable, str(SCRIPT), "-o", str(tmp_path / "out"), *argv],
+        capture_output=True, text=True, timeout=120,
+    )
+    assert proc.returncode == 2, proc.stderr
+    assert message in proc.stderr, proc.stderr
+    assert "Traceback" not in proc.stderr
+    assert not (tmp_path / "out" / "summary.json").exists()
+
+
+def test_odd_falls_back_to_generic_with_a_note():
+    from acts_hough.acts.chain import getDetector
+
+    setup = getDetector("odd")
+    assert setup.name == "generic" and setup.requested == "odd"
+    assert "not yet available" in setup.note
+
+
+# -------------------------------------------------------- threads and addSeeding
+
+
+class SeedRecorder(acts.examples.IAlgorithm):
+    """Keeps the space-point indices of every seed of every event."""
+
+    def __init__(self, key):
+        super().__init__(f"SeedRecorder_{key}", acts.logging.WARNING)
+        self.seeds = {}
+        self._h = acts.examples.ReadDataHandle(self, acts.SeedContainer, "InputSeeds")
+        self._h.initialize(key)
+
+    def execute(self, ctx):
+        seeds = self._h(ctx.eventStore)
+        self.seeds[int(ctx.eventNumber)] = [tuple(np.asarray(s.spacePointIndices).tolist()) for s in seeds]
+        return acts.examples.ProcessCode.SUCCESS
+
+
+def _seeding_sequence(out, cache_dir, n_threads, n_events=2, gun=False):
+    from acts_hough import HoughConfig
+    from acts_hough.acts import chain, digitization
+
+    setup = chain.getDetector("generic")
+    digi = digitization.write_smearing_config(out / "digi.json", "generic")
+    # default FPE monitoring (trackFpes=True, failOnUnmaskedFpe=True)
+    s = acts.examples.Sequencer(events=n_events, numThreads=n_threads, outputDir=str(out),
+                                logLevel=acts.logging.WARNING)
+    rnd = acts.examples.RandomNumbers(seed=11)
+    gen = chain.GenerationConfig(ttbar=not gun, pileup=0.0 if gun else 200.0, gunParticles=10, seed=11)
+    chain.addGeneration(s, rnd, cache_dir, n_events, gen)
+    chain.addSimulation(s, setup, rnd, digi)
+    return s, setup, HoughConfig(detector="generic")
+
+
+def test_identical_seeds_with_one_and_two_threads(tmp_path, cache_dir):
+    from acts_hough.acts import chain
+    from acts_hough.acts.algorithm import addHoughSeeding
+
+    results = {}
+    for n_threads in (1, 2):
+        out = tmp_path / f"t{n_threads}"
+        s, setup, hcfg = _seeding_sequence(out, cache_dir, n_threads)
+        sp = chain.addSpacePoints(s, setup, chain.houghVolumes(setup), "spacepoints")
+        key = addHoughSeeding(s, spacePoints=sp, outputSeeds="seeds", config=hcfg)
+        rec = SeedRecorder(key)
+        s.addAlgorithm(rec)
+        s.run()
+        results[n_threads] = rec.seeds
+    assert sorted(results[1]) == sorted(results[2]) == [0, 1]
+    for ev in (0, 1):
+        assert len(results[1][ev]) > 100
+        assert results[1][ev] == results[2][ev]
+
+
+def test_add_hough_seeding_as_custom_seeder_of_add_seeding(tmp_path, cache_dir):
+    from acts.examples.reconstruction import SeedingAlgorithm, addSeeding
+
+    from acts_hough.acts import chain
+    from acts_hough.acts.algorithm import addHoughSeeding, lastHoughAlgorithm
+
+    s, setup, _ = _seeding_sequence(tmp_path, cache_dir, 1, n_events=2, gun=True)
+    selection = chain.writeGeometrySelection(tmp_path / "hough-selection.json", chain.houghVolumes(setup))
+    addSeeding(
+        s, setup.trackingGeometry, setup.field,
+        geoSelectionConfigFile=selection,
+        seedingAlgorithm=SeedingAlgorithm.PythonCallable,
+        customSeeder=addHoughSeeding,
+        customSeederConfig={"detector": "generic", "bField": 2.0},
+    )
+    rec = SeedRecorder("estimatedseeds")
+    s.addAlgorithm(rec)
+    s.run()
+    alg = lastHoughAlgorithm("seeds")
+    assert alg is not None and len(alg.stats.events) == 2
+    for ev in (0, 1):
+        seeds = rec.seeds[ev]
+        assert len(seeds) >= 10  # 10 muons, about 2 seeds each
+        assert all(len(sd) >= 3 for sd in seeds)
+    assert math.isclose(alg.config.accumulator.bfield_tesla, 2.0)
