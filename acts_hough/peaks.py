@@ -21,14 +21,20 @@ class PeakFinderConfig:
     threshold: int = 6
     #: Merge touching equal-height maxima into one peak (the paper's plateau clustering).
     plateau_clustering: bool = True
+    #: Half-width of the neighbourhood a maximum must dominate: 1 is the 3 x 3
+    #: local maximum; larger values suppress the side maxima that surround
+    #: dense regions (the authors' prototype uses a 16 x 16 sliding window).
+    neighbourhood: int = 1
 
     def __post_init__(self):
         if not 1 <= self.threshold <= 255:
             raise ValueError("threshold must be between 1 and 255 layers")
+        if not 1 <= self.neighbourhood <= 16:
+            raise ValueError("neighbourhood must be between 1 and 16 bins")
 
 
 @numba.njit(nogil=True, cache=True)
-def _local_maxima(plane, threshold):
+def _local_maxima(plane, threshold, w):
     n_qpt, n_phi = plane.shape
     n = 0
     cap = 4096
@@ -41,11 +47,11 @@ def _local_maxima(plane, threshold):
             if v < threshold:
                 continue
             is_max = True
-            for di in range(-1, 2):
+            for di in range(-w, w + 1):
                 ii = i + di
                 if ii < 0 or ii >= n_qpt:
                     continue
-                for dj in range(-1, 2):
+                for dj in range(-w, w + 1):
                     if di == 0 and dj == 0:
                         continue
                     jj = j + dj
@@ -82,7 +88,7 @@ def _find_root(parent, a):
 
 
 @numba.njit(nogil=True, cache=True)
-def _cluster_plateaux(plane, qi, pj, cand_map):
+def _cluster_plateaux(plane, qi, pj, cand_map, w):
     """Union touching equal-height candidates; return representatives and sizes."""
     n_qpt, n_phi = plane.shape
     n = len(qi)
@@ -93,11 +99,11 @@ def _cluster_plateaux(plane, qi, pj, cand_map):
         i = qi[c]
         j = pj[c]
         v = plane[i, j]
-        for di in range(-1, 2):
+        for di in range(-w, w + 1):
             ii = i + di
             if ii < 0 or ii >= n_qpt:
                 continue
-            for dj in range(-1, 2):
+            for dj in range(-w, w + 1):
                 jj = j + dj
                 if jj < 0:
                     jj += n_phi
@@ -170,11 +176,11 @@ def find_peaks(plane: np.ndarray, config: PeakFinderConfig = PeakFinderConfig(),
     (q/pT bin, then phi bin). ``cand_map`` is an optional int32 scratch plane of
     the same shape filled with -1 (it is left filled with -1).
     """
-    qi, pj = _local_maxima(plane, config.threshold)
+    qi, pj = _local_maxima(plane, config.threshold, config.neighbourhood)
     if config.plateau_clustering and len(qi):
         if cand_map is None:
             cand_map = np.full(plane.shape, -1, dtype=np.int32)
-        qi, pj, size = _cluster_plateaux(plane, qi, pj, cand_map)
+        qi, pj, size = _cluster_plateaux(plane, qi, pj, cand_map, config.neighbourhood)
     else:
         size = np.ones(len(qi), dtype=np.int32)
     return qi, pj, plane[qi, pj].astype(np.uint8), size
