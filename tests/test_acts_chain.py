@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-acts = pytest.importorskip("acts")
+pytest.importorskip("acts")
 pytest.importorskip("acts.examples.hepmc3")
 pytest.importorskip("pythia8mc")
 pytest.importorskip("pyhepmc")

@@ -22,7 +22,7 @@ import acts.examples
 import numpy as np
 
 from .. import HoughConfig, HoughSeeder, SpacePoints
-from .convert import SpacePointConverter, measurement_particles
+from .convert import SpacePointConverter
 
 #: the most space points ACTS's SeedContainer stores per seed (uint8 counts)
 MAX_SEED_SIZE = 255
@@ -38,9 +38,9 @@ class EventRecord:
     timings: dict
     convert_s: float
     write_s: float
-    truth_s: float = 0.0
-    # truth (only with a measurement-particles map)
-    particle_id: np.ndarray | None = None
+    # with keepEvents: the engine's input and peaks, and each point's measurement index
+    # (the EventCollector attaches the truth particles, outside the seeding time)
+    measurement_index: np.ndarray | None = None
     peaks: object = None
     points: SpacePoints | None = None
 
@@ -65,9 +65,8 @@ class HoughSeedingAlgorithm(acts.examples.IAlgorithm):
     inputSpacePoints, outputSeeds : whiteboard keys
     config : acts_hough.HoughConfig (detector profile, field, ...)
     model : path of a classifier model, or None (peak finding only)
-    inputMeasurementParticlesMap : optional key; with it the truth particle of each
-        point is attached to the engine's input and kept for the peak metrics
-    keepEvents : keep per-event peaks and points (for metrics and the dataset)
+    keepEvents : keep per-event peaks, points and measurement indices (for the truth
+        metrics and the dataset, see ``acts_hough.acts.collect.EventCollector``)
     conversion : "bisect" (fast, checked) or "loop" (per-point source links)
     """
 
@@ -78,7 +77,6 @@ class HoughSeedingAlgorithm(acts.examples.IAlgorithm):
         config: HoughConfig | None = None,
         model: str | Path | None = None,
         level: acts.logging.Level = acts.logging.INFO,
-        inputMeasurementParticlesMap: str | None = None,
         keepEvents: bool = False,
         conversion: str = "bisect",
         name: str = "HoughSeedingAlgorithm",
@@ -96,25 +94,12 @@ class HoughSeedingAlgorithm(acts.examples.IAlgorithm):
         self._sp.initialize(inputSpacePoints)
         self._out = acts.examples.WriteDataHandle(self, acts.SeedContainer, "OutputSeeds")
         self._out.initialize(outputSeeds)
-        self._mp = None
-        if inputMeasurementParticlesMap:
-            self._mp = acts.examples.ReadDataHandle(
-                self, acts.examples.MeasurementParticlesMap, "InputMeasurementParticlesMap"
-            )
-            self._mp.initialize(inputMeasurementParticlesMap)
 
     def execute(self, ctx):
         container = self._sp(ctx.eventStore)
         t0 = time.perf_counter()
         x, y, z, vol, lay, meas = self.converter.convert(container)
-        t_conv = time.perf_counter() - t0
-        particle_id = None
-        if self._mp is not None:
-            mp = measurement_particles(self._mp(ctx.eventStore))
-            particle_id = np.zeros(len(meas), dtype=np.uint64)
-            ok = meas < len(mp)
-            particle_id[ok] = mp[meas[ok]]
-        points = SpacePoints(x, y, z, vol, lay, particle_id=particle_id)
+        points = SpacePoints(x, y, z, vol, lay)
         t1 = time.perf_counter()
         res = self.seeder.run(points)
         t2 = time.perf_counter()
@@ -129,12 +114,11 @@ class HoughSeedingAlgorithm(acts.examples.IAlgorithm):
             n_seeds=n_seeds,
             n_peaks=len(res.peaks),
             timings=dict(res.timings, engine=t2 - t1),
-            convert_s=t_conv,
+            convert_s=t1 - t0,
             write_s=t3 - t2,
-            truth_s=t1 - t0 - t_conv,
         )
         if self.keepEvents:
-            rec.particle_id = particle_id
+            rec.measurement_index = meas
             rec.peaks = res.peaks
             rec.points = points
         self.stats.add(int(ctx.eventNumber), rec)
@@ -192,7 +176,6 @@ def addHoughSeeding(
     model=None,
     logLevel: acts.logging.Level | None = None,
     trackingGeometry=None,
-    inputMeasurementParticlesMap: str | None = None,
     keepEvents: bool = False,
     name: str = "HoughSeedingAlgorithm",
     **kwargs,
@@ -201,7 +184,7 @@ def addHoughSeeding(
 
     ``config`` is a HoughConfig, or a dict (as ``customSeederConfig`` of addSeeding),
     whose keys may be ``hough`` (a HoughConfig), ``detector`` (profile name), ``bField``
-    (T), ``model``, ``inputMeasurementParticlesMap``, ``keepEvents``, ``name``;
+    (T), ``model``, ``keepEvents``, ``name``;
     unknown keys raise. ``trackingGeometry`` is accepted (addSeeding passes it) and
     unused.
     """
@@ -217,9 +200,6 @@ def addHoughSeeding(
         detector = cfg.pop("detector", None)
         bfield = cfg.pop("bField", None)
         model = cfg.pop("model", model)
-        inputMeasurementParticlesMap = cfg.pop(
-            "inputMeasurementParticlesMap", inputMeasurementParticlesMap
-        )
         keepEvents = cfg.pop("keepEvents", keepEvents)
         name = cfg.pop("name", name)
         if cfg:
@@ -236,7 +216,6 @@ def addHoughSeeding(
         config=hough,
         model=model,
         level=level,
-        inputMeasurementParticlesMap=inputMeasurementParticlesMap,
         keepEvents=keepEvents,
         name=name,
     )

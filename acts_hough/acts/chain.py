@@ -184,16 +184,17 @@ def addGeneration(
     rnd: acts.examples.RandomNumbers,
     cacheDir,
     nEvents: int,
-    cfg: GenerationConfig = GenerationConfig(),
+    cfg: GenerationConfig | None = None,
     logLevel=None,
-) -> str:
+):
     """HepMC3Reader (hard scatter + pile-up, beam spot) and the HepMC3 -> particle converter.
 
-    Returns a label of the sample.
+    Returns a label of the sample and the HepMC3 files used.
     """
     import acts.examples.hepmc3 as hepmc3
 
     level = acts.examples.defaultLogging(s, logLevel)()
+    cfg = cfg or GenerationConfig()
     inputs, files, label = generationInputs(cacheDir, nEvents, cfg)
     vtxGen = acts.examples.GaussianVertexGenerator(
         mean=acts.Vector4(0, 0, 0, 0),
@@ -337,7 +338,6 @@ def addHoughBranchSeeding(
         config=config,
         model=model,
         level=level,
-        inputMeasurementParticlesMap="measurement_particles_map",
         keepEvents=keepEvents,
     )
     s.addAlgorithm(alg)
@@ -413,12 +413,14 @@ def addCkf(
     s: acts.examples.Sequencer,
     setup: DetectorSetup,
     prefix: str,
-    ckf: CkfSetup = CkfSetup(),
-    selection: TrackSelection = TrackSelection(),
+    ckf: CkfSetup | None = None,
+    selection: TrackSelection | None = None,
     logLevel=None,
 ):
     """CKF on the branch's estimated parameters, truth matching and performance writer."""
     level = acts.examples.defaultLogging(s, logLevel)()
+    ckf = ckf or CkfSetup()
+    selection = selection or TrackSelection()
     vols = setup.volumes
     selector = acts.TrackSelector.Config(
         ptMin=selection.ptMin * u.GeV,
@@ -493,8 +495,8 @@ def addSeedingBranch(
     spacePoints: str,
     houghConfig: HoughConfig | None = None,
     model=None,
-    ckf: CkfSetup = CkfSetup(),
-    selection: TrackSelection = TrackSelection(),
+    ckf: CkfSetup | None = None,
+    selection: TrackSelection | None = None,
     logLevel=None,
 ):
     """One seeding branch (``hough`` or ``triplet``) up to the CKF and its writers.

@@ -10,14 +10,15 @@ keeps the dataset rows; the bulky peaks are dropped once evaluated.
 from __future__ import annotations
 
 import threading
+import time
 from dataclasses import dataclass
-
-import numpy as np
 
 import acts
 import acts.examples
+import numpy as np
 
-from .convert import barcode_id
+from .. import SpacePoints
+from .convert import barcode_id, measurement_particles
 
 PARTICLE_COLUMNS = (
     "particle_id", "pdg_id", "charge", "mass", "energy", "px", "py", "pz",
@@ -101,17 +102,18 @@ class EventCollector(acts.examples.IAlgorithm):
         super().__init__(name, level)
         self.hough = houghAlgorithm
         self.keepDataset = keepDataset
-        self._sp = self._mp = None
+        self._sp = None
+        self._mp = acts.examples.ReadDataHandle(
+            self, acts.examples.MeasurementParticlesMap, "InputMeasurementParticlesMap"
+        )
+        self._mp.initialize(inputMeasurementParticlesMap)
         if houghAlgorithm is None and inputSpacePoints:
             from .convert import SpacePointConverter
 
             self._conv = SpacePointConverter()
             self._sp = acts.examples.ReadDataHandle(self, acts.SpacePointContainer, "InputSpacePoints")
             self._sp.initialize(inputSpacePoints)
-            self._mp = acts.examples.ReadDataHandle(
-                self, acts.examples.MeasurementParticlesMap, "InputMeasurementParticlesMap"
-            )
-            self._mp.initialize(inputMeasurementParticlesMap)
+        self.truth_s = {}
         self._p = acts.examples.ReadDataHandle(self, acts.examples.SimParticleContainer, "InputParticles")
         self._p.initialize(inputParticles)
         self._sel = None
@@ -139,9 +141,13 @@ class EventCollector(acts.examples.IAlgorithm):
         table.columns["selected"] = selected
         perf = None
         hits = None
+        t0 = time.perf_counter()
+        mp = measurement_particles(self._mp(ctx.eventStore))
+        t_truth = time.perf_counter() - t0
         if self.hough is not None:
             rec = self.hough.stats.events.get(event)
             if rec is not None and rec.points is not None:
+                rec.points = _with_truth(rec.points, rec.measurement_index, mp)
                 perf = self._evaluate(rec, table)
                 pts = rec.points
                 hits = {
@@ -156,20 +162,17 @@ class EventCollector(acts.examples.IAlgorithm):
                 # the bulky per-event data are no longer needed
                 rec.peaks = None
                 rec.points = None
+                rec.measurement_index = None
         elif self._sp is not None:
-            from .convert import measurement_particles
-
             x, y, z, vol, lay, meas = self._conv.convert(self._sp(ctx.eventStore))
-            mp = measurement_particles(self._mp(ctx.eventStore))
-            pid = np.zeros(len(meas), dtype=np.uint64)
-            ok = meas < len(mp)
-            pid[ok] = mp[meas[ok]]
+            pid = _lookup(mp, meas)
             hits = {
                 "x": x.astype(np.float32), "y": y.astype(np.float32), "z": z.astype(np.float32),
                 "particle_id": pid, "volume_id": vol, "layer_id": lay,
                 "space_point_index": np.arange(len(x), dtype=np.int64),
             }
         with self.lock:
+            self.truth_s[event] = t_truth
             if perf is not None:
                 self.peak_performance[event] = perf
             if n_sel is not None:
@@ -190,3 +193,18 @@ class _ResultView:
     """The part of an EventResult that ``acts_hough.metrics.evaluate_peaks`` reads."""
 
     peaks: object
+
+
+def _lookup(mp: np.ndarray, meas: np.ndarray) -> np.ndarray:
+    pid = np.zeros(len(meas), dtype=np.uint64)
+    ok = (meas >= 0) & (meas < len(mp))
+    pid[ok] = mp[meas[ok]]
+    return pid
+
+
+def _with_truth(points: SpacePoints, meas: np.ndarray, mp: np.ndarray) -> SpacePoints:
+    """The same points with the truth particle of each one's measurement."""
+    return SpacePoints(
+        points.x, points.y, points.z, points.volume_id, points.layer_id,
+        points.source_index, _lookup(mp, meas),
+    )

@@ -8,6 +8,7 @@ prefixed ``hough_`` / ``triplet_``) run on the same events in one Sequencer.
 from __future__ import annotations
 
 import argparse
+import importlib
 import logging
 import os
 import sys
@@ -95,6 +96,13 @@ def parse_args(argv=None) -> argparse.Namespace:
             p.error("--model is for the Hough seeder; it has no effect with --seeding triplet")
         if not args.model.is_file():
             p.error(f"--model: no such file: {args.model}")
+        try:
+            importlib.import_module("acts_hough.classifier")
+        except ImportError:
+            p.error(
+                "--model: the CNN classifier (acts_hough.classifier) is not available in "
+                "this version yet; run without --model (peak finding only)"
+            )
     if args.seed < 0:
         p.error(f"--seed must be >= 0, got {args.seed}")
     if args.output.exists() and not args.output.is_dir():
@@ -215,7 +223,7 @@ def run(args) -> dict:
             entry["engine"] = {
                 "space_points_per_event": sum(r.n_space_points for r in recs) / n,
                 "conversion_s_per_event": sum(r.convert_s for r in recs) / n,
-                "truth_s_per_event": sum(r.truth_s for r in recs) / n,
+                "truth_association_s_per_event": sum(collector.truth_s.values()) / n,
                 "container_write_s_per_event": sum(r.write_s for r in recs) / n,
                 "stage_s_per_event": {
                     k: sum(r.timings.get(k, 0.0) for r in recs) / n for k in recs[0].timings
