@@ -145,6 +145,35 @@ def _curve_position(phi_s, r_a, qpt, exact, inv_dphi, pad):
     return (phi_s + math.pi + off) * inv_dphi + pad
 
 
+@numba.njit(nogil=True, cache=True)
+def _row_positions(phi, r_a, qpt, exact, inv_dphi, pad, out):
+    """_curve_position for all points, branch-free when every |r A q/pT| < 0.6.
+
+    The series branch of _curve_offset is then always taken; writing it without
+    the branch lets LLVM vectorize the loop. The arithmetic is the same
+    expression, so the positions are bit-identical to _curve_position's.
+    """
+    x_max = 0.0
+    for p in range(len(r_a)):
+        x_max = max(x_max, abs(r_a[p] * qpt))
+    if exact and x_max < 0.6:
+        for p in range(len(phi)):
+            x = r_a[p] * qpt
+            x2 = x * x
+            off = x * (
+                1.0
+                + x2
+                * (
+                    1.0 / 6.0
+                    + x2 * (3.0 / 40.0 + x2 * (5.0 / 112.0 + x2 * (35.0 / 1152.0 + x2 * (63.0 / 2816.0))))
+                )
+            )
+            out[p] = (phi[p] + math.pi + off) * inv_dphi + pad
+    else:
+        for p in range(len(phi)):
+            out[p] = _curve_position(phi[p], r_a[p], qpt, exact, inv_dphi, pad)
+
+
 @numba.njit(inline="always")
 def _span(a, b, ext, width):
     """Bins [jlo, jhi] of the padded plane between positions a and b (jlo > jhi: none).
@@ -196,12 +225,10 @@ def _fill_kernel(phi, r, layer, qpt_samples, curvature, exact, ext, centre, pad,
     lower = np.empty(n)
     upper = np.empty(n)
     stamp = np.empty(width, dtype=np.int16)
-    for p in range(n):
-        lower[p] = _curve_position(phi[p], r_a[p], qpt_samples[0], exact, inv_dphi, pad)
+    _row_positions(phi, r_a, qpt_samples[0], exact, inv_dphi, pad, lower)
     for i in range(n_qpt):
         q = qpt_samples[i] if centre else qpt_samples[i + 1]
-        for p in range(n):
-            upper[p] = _curve_position(phi[p], r_a[p], q, exact, inv_dphi, pad)
+        _row_positions(phi, r_a, q, exact, inv_dphi, pad, upper)
         if centre:
             lower[:] = upper
         row = plane[i]
