@@ -95,6 +95,17 @@ class HoughSeedingAlgorithm(acts.examples.IAlgorithm):
         self._out = acts.examples.WriteDataHandle(self, acts.SeedContainer, "OutputSeeds")
         self._out.initialize(outputSeeds)
 
+    def initialize(self):
+        """Warm the engine up (numba kernels load or compile) outside the event loop,
+        so that per-event timings measure seeding only."""
+        t0 = time.perf_counter()
+        try:
+            warm_up(self.seeder)
+        except Exception as exc:  # the warm-up is an optimisation only
+            self.logger.warning(f"engine warm-up failed ({type(exc).__name__}: {exc})")
+        self.logger.info(f"Hough engine ready ({time.perf_counter() - t0:.2f} s warm-up)")
+        return acts.examples.ProcessCode.SUCCESS
+
     def execute(self, ctx):
         container = self._sp(ctx.eventStore)
         t0 = time.perf_counter()
@@ -151,6 +162,27 @@ def make_seed_container(container, offsets, rows, points: SpacePoints, scores=No
         if q is not None:
             s.quality = q[k]
     return seeds
+
+
+#: ODD (volume, layer) -> Generic detector (volume, layer) of the same layer
+_ODD_TO_GENERIC_VOLUME = {16: 7, 17: 8, 18: 9, 23: 12, 24: 13, 25: 14, 28: 16, 29: 17, 30: 18}
+
+
+def warm_up(seeder: HoughSeeder, n_particles: int = 20) -> None:
+    """Run the seeder once on a small toy event (helices through the ODD-like layers)."""
+    from .. import toy
+
+    rng = np.random.default_rng(0)
+    ev = toy.make_event(toy.particle_gun(n_particles, rng, eta_range=(-2.5, 2.5)), rng)
+    pts = ev.points
+    vol, lay = pts.volume_id.copy(), pts.layer_id.copy()
+    if seeder.profile.name == "generic":
+        # the ODD's negative pixel end-cap counts its end-plate as layer 2
+        lay = np.where(vol == 16, lay - 2, lay)
+        vol = np.vectorize(_ODD_TO_GENERIC_VOLUME.get, otypes=[np.int32])(vol)
+    known = {(sp.volume_id, sp.layer_id) for sp in seeder.profile.layers}
+    keep = np.array([(int(v), int(l_)) in known for v, l_ in zip(vol, lay)], dtype=bool)
+    seeder.run(SpacePoints(pts.x[keep], pts.y[keep], pts.z[keep], vol[keep], lay[keep]))
 
 
 def _load_classifier(model):
