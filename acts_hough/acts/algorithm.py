@@ -181,7 +181,7 @@ def warm_up(seeder: HoughSeeder, n_particles: int = 20) -> None:
         lay = np.where(vol == 16, lay - 2, lay)
         vol = np.vectorize(_ODD_TO_GENERIC_VOLUME.get, otypes=[np.int32])(vol)
     known = {(sp.volume_id, sp.layer_id) for sp in seeder.profile.layers}
-    keep = np.array([(int(v), int(l_)) in known for v, l_ in zip(vol, lay)], dtype=bool)
+    keep = np.array([(int(v), int(l_)) in known for v, l_ in zip(vol, lay, strict=True)], dtype=bool)
     seeder.run(SpacePoints(pts.x[keep], pts.y[keep], pts.z[keep], vol[keep], lay[keep]))
 
 
