@@ -1,0 +1,42 @@
+"""The Open Data Detector tracker without DD4hep: built in Python on pyacts.
+
+``build_odd()`` is the one call a chain needs::
+
+    from acts_hough.odd import build_odd
+    odd = build_odd(bfield_tesla=2.0, digiConfigPath="digi.json")
+    odd.trackingGeometry, odd.field, odd.digiConfig   # keep ``odd`` alive while in use
+
+:mod:`.layout` is the description (numbers of the ODD, pure data), :mod:`.builder`
+the ACTS geometry, :mod:`.digitization` the smearing configuration, :mod:`.checks`
+numpy helpers of the validation (hits on surfaces, material along rays).
+"""
+
+from __future__ import annotations
+
+from collections import namedtuple
+
+from .layout import BFIELD_COLLIDERML_T, BFIELD_DEFAULT_T, VOLUMES  # noqa: F401
+
+OddSetup = namedtuple("OddSetup", ["detector", "trackingGeometry", "field", "digiConfig"])
+
+
+def build_odd(bfield_tesla: float = BFIELD_DEFAULT_T, logLevel=None, digiConfigPath=None) -> OddSetup:
+    """The ODD replica: (detector handle, tracking geometry, constant field, digitization).
+
+    ``detector`` owns the detector elements the sensitive surfaces point at: keep the
+    returned tuple (or ``detector``) alive as long as the geometry is used.
+    ``digiConfig`` is the path written when ``digiConfigPath`` is given, else the
+    configuration as a dict. ``bfield_tesla``: 2 T (ODD up to v5, the paper) by
+    default, 3 T for ColliderML.
+    """
+    import acts
+
+    from . import builder, digitization
+
+    geo = builder.build_odd_geometry(logLevel=logLevel)
+    field = acts.ConstantBField(acts.Vector3(0.0, 0.0, bfield_tesla * acts.UnitConstants.T))
+    if digiConfigPath is not None:
+        digi = digitization.write_smearing_config(digiConfigPath)
+    else:
+        digi = digitization.smearing_config()
+    return OddSetup(geo, geo.trackingGeometry, field, digi)

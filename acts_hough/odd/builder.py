@@ -1,0 +1,334 @@
+"""Build the ODD tracker of :mod:`acts_hough.odd.layout` as an ACTS (Gen3) tracking geometry.
+
+No DD4hep: the sensitive modules are ACTS JSON detector elements (planes with a
+thickness, which the digitization needs, and homogeneous material), placed with the
+layout's stave / ring formulas and put into a blueprint whose volume and layer ids are
+the ODD's (Gen1) ids. The module positions are pure numpy (:func:`barrel_modules`,
+:func:`endcap_modules`) so they can be checked without acts.
+
+Material: each sensitive surface carries the layer's x/X0 divided by the mean number of
+surfaces a straight track crosses in that layer (barrels: the x/X0 at z = 0, which is
+what the ODD's Geant4 reference gives at eta = 0; end-caps: the area average), as
+silicon of the equivalent thickness. Passive: the beam pipe, the pixel support tube
+and the two pixel end-plates. Services and the long-strip support rings are not in.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import tempfile
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from . import layout as L
+
+#: disc modules are tilted by this angle about their radial axis: ACTS's surface
+#: array refuses flat modules that sit exactly on a disc layer's outer z planes
+DISC_TILT_RAD = 2e-4
+
+
+@dataclass
+class Module:
+    """One sensitive surface: centre, rotation columns (local x, local y, normal)."""
+
+    volume_id: int
+    layer_id: int
+    centre: np.ndarray
+    rotation: np.ndarray  # 3x3, columns = local axes
+    bounds: tuple  # ("rect", hx, hy) or ("trap", hx_inner, hx_outer, hy)
+    x0_fraction: float
+    ring: int = 0
+    stereo: float = 0.0
+
+
+def _rot_about(axis, angle):
+    axis = np.asarray(axis, float) / np.linalg.norm(axis)
+    x, y, z = axis
+    c, s = math.cos(angle), math.sin(angle)
+    C = 1 - c
+    return np.array(
+        [
+            [c + x * x * C, x * y * C - z * s, x * z * C + y * s],
+            [y * x * C + z * s, c + y * y * C, y * z * C - x * s],
+            [z * x * C - y * s, z * y * C + x * s, c + z * z * C],
+        ]
+    )
+
+
+def barrel_modules(lay: L.BarrelLayer) -> list[Module]:
+    """The sensors of a barrel layer (stave by stave, module by module along z)."""
+    out = []
+    # coverage is sensor area over layer area (mean modules per radial ray); a ray
+    # crosses every sensor of a double-sided module, so they share the module's part
+    x0_per_sensor = lay.x0_at_z0 / (lay.coverage * len(lay.sensors))
+    ez = np.array([0.0, 0.0, 1.0])
+    for k in range(lay.n_staves):
+        phi = lay.phi0 + 2 * math.pi * k / lay.n_staves
+        stave = lay.r * np.array([math.cos(phi), math.sin(phi), 0.0])
+        a = phi + lay.tilt
+        normal = np.array([math.cos(a), math.sin(a), 0.0])
+        lx = np.array([-math.sin(a), math.cos(a), 0.0])
+        for z in lay.module_z:
+            for offset, stereo in lay.sensors:
+                c = stave + offset * normal + z * ez
+                R = np.column_stack([lx, ez, normal])
+                if stereo:
+                    R = _rot_about(normal, stereo) @ R
+                out.append(
+                    Module(lay.volume_id, lay.layer_id, c, R,
+                           ("rect", 0.5 * lay.width, 0.5 * lay.length), x0_per_sensor,
+                           stereo=stereo)
+                )
+    return out
+
+
+def endcap_modules(lay: L.EndcapLayer, disc_tilt: float = DISC_TILT_RAD) -> list[Module]:
+    """The sensors of an end-cap layer (ring by ring, module by module in phi).
+
+    Module m of a ring sits on the z plane(s) of index p = 1 - m % 2 (even modules on
+    the second plane(s): what the real ColliderML hits show); for double-sided modules
+    the two sensors are the consecutive planes ``z_planes[2p]``, ``z_planes[2p+1]``
+    with the ring's stereo angles in that order.
+    """
+    out = []
+    ez = np.array([0.0, 0.0, 1.0])
+    for iring, ring in enumerate(lay.rings):
+        ns = ring.sensors_per_module
+        x0_per_sensor = lay.x0 / (ring.coverage * ns)
+        for m in range(ring.n_phi):
+            phi = ring.phi0 + 2 * math.pi * m / ring.n_phi
+            radial = np.array([math.cos(phi), math.sin(phi), 0.0])
+            across = np.array([math.sin(phi), -math.cos(phi), 0.0])
+            parity = 1 - m % 2
+            for s in range(ns):
+                z = ring.z_planes[parity * ns + s]
+                stereo = ring.stereo[s]
+                R = np.column_stack([across, radial, ez])
+                if disc_tilt:
+                    R = _rot_about(radial, disc_tilt) @ R
+                if stereo:
+                    R = _rot_about(ez, stereo) @ R
+                c = ring.r_centre * radial + z * ez
+                out.append(
+                    Module(lay.volume_id, lay.layer_id, c, R,
+                           ("trap", ring.hx_inner, ring.hx_outer, ring.hy), x0_per_sensor,
+                           ring=iring, stereo=stereo)
+                )
+    return out
+
+
+def layer_modules(lay) -> list[Module]:
+    return barrel_modules(lay) if lay.kind == "barrel" else endcap_modules(lay)
+
+
+def _material_json(x0_fraction, mat=L.SILICON):
+    return {
+        "data": [[{"material": list(mat), "thickness": float(x0_fraction * mat[0])}]],
+        "mapMaterial": True,
+        "mappingType": "Default",
+        "type": "homogeneous",
+    }
+
+
+def _transform_json(centre, R):
+    return {"rotation": [float(v) for v in np.asarray(R).reshape(-1)], "translation": [float(v) for v in centre]}
+
+
+def _module_json(m: Module, material=True):
+    if m.bounds[0] == "rect":
+        hx, hy = m.bounds[1:]
+        bounds = {"type": "RectangleBounds", "values": [-hx, -hy, hx, hy]}
+    else:
+        hxi, hxo, hy = m.bounds[1:]
+        bounds = {"type": "TrapezoidBounds", "values": [hxi, hxo, hy, 0.0]}
+    e = {
+        "type": "PlaneSurface",
+        "bounds": bounds,
+        "transform": _transform_json(m.centre, m.rotation),
+        "sensitive": True,
+    }
+    if material:
+        e["material"] = _material_json(m.x0_fraction)
+    return e
+
+
+@dataclass
+class OddGeometry:
+    """What :func:`build_odd_geometry` made: keep it alive as long as the geometry."""
+
+    trackingGeometry: object
+    elements: list  # JSON detector elements: the sensitive surfaces point at them
+    passives: list  # passive surfaces
+    modules: dict  # (volume, layer) -> list[Module], in the order given to ACTS
+    build_s: float
+    blueprint: object = None
+    extra: dict = field(default_factory=dict)
+
+    def surfaces(self, sensitive=True):
+        out = []
+        self.trackingGeometry.visitSurfaces(out.append, sensitive)
+        return out
+
+
+def _read_elements(acts_json, tmp, name, entries, thickness):
+    path = os.path.join(tmp, f"{name}.json")
+    with open(path, "w") as f:
+        json.dump({"surfaces": entries}, f)
+    opt = acts_json.SurfaceJsonOptions()
+    opt.inputFile = path
+    opt.jsonEntryPath = ["surfaces"]
+    return acts_json.readDetectorElementsFromJson(opt, float(thickness))
+
+
+def _read_passive(acts_json, tmp, name, entry):
+    path = os.path.join(tmp, f"{name}.json")
+    with open(path, "w") as f:
+        json.dump({"surfaces": [entry]}, f)
+    opt = acts_json.SurfaceJsonOptions()
+    opt.inputFile = path
+    opt.jsonEntryPath = ["surfaces"]
+    return acts_json.readSurfaceVectorFromJson(opt)
+
+
+def _cylinder_json(c: L.PassiveCylinder):
+    return {
+        "type": "CylinderSurface",
+        "bounds": {"type": "CylinderBounds", "values": [c.r, c.half_length, math.pi, 0.0, 0.0, 0.0]},
+        "transform": _transform_json((0, 0, 0), np.eye(3)),
+        "sensitive": False,
+        "material": _material_json(c.x0, c.material),
+    }
+
+
+def _disc_json(d: L.PassiveDisc):
+    return {
+        "type": "DiscSurface",
+        "bounds": {"type": "RadialBounds", "values": [d.rmin, d.rmax, math.pi, 0.0]},
+        "transform": _transform_json((0, 0, d.z), np.eye(3)),
+        "sensitive": False,
+        "material": _material_json(d.x0, d.material),
+    }
+
+
+def _barrel_policy(acts, lay):
+    c = acts.SurfaceArrayNavigationPolicy.Config()
+    c.layerType = acts.SurfaceArrayNavigationPolicy.LayerType.Cylinder
+    c.bins = (lay.n_staves, lay.n_modules_z)
+    return c
+
+
+def _disc_policy(acts, lay):
+    c = acts.SurfaceArrayNavigationPolicy.Config()
+    c.layerType = acts.SurfaceArrayNavigationPolicy.LayerType.Disc
+    c.bins = (len(lay.rings), max(r.n_phi for r in lay.rings))
+    return c
+
+
+def _navigation(acts, policy_cfg):
+    f = acts.NavigationPolicyFactory.make().add(acts.TryAllNavigationPolicy, _portals_only(acts))
+    if policy_cfg is None:
+        return acts.NavigationPolicyFactory.make().add(acts.TryAllNavigationPolicy)
+    return f.add(acts.SurfaceArrayNavigationPolicy, policy_cfg)
+
+
+def _portals_only(acts):
+    c = acts.TryAllNavigationPolicy.Config()
+    c.portals = True
+    c.sensitives = False
+    return c
+
+
+_SUBDETECTORS = (
+    ("pixel", "Pixel", L.PIXEL_VOLUMES),
+    ("short_strip", "ShortStrip", L.SHORT_STRIP_VOLUMES),
+    ("long_strip", "LongStrip", L.LONG_STRIP_VOLUMES),
+)
+
+
+def build_odd_geometry(logLevel=None, envelope=1.0) -> OddGeometry:
+    """The ODD tracker as an ``acts.TrackingGeometry`` with the ODD's ids."""
+    import acts
+    import acts.json as acts_json
+
+    level = logLevel if logLevel is not None else acts.logging.WARNING
+    t0 = time.perf_counter()
+    elements, passives, modules = [], [], {}
+    cfg = acts.Blueprint.Config()
+    cfg.envelope = acts.ExtentEnvelope(r=[0, 10], z=[10, 10])
+    root = acts.Blueprint(cfg)
+    det = root.addCylinderContainer("Detector", acts.AxisDirection.AxisR)
+    env = acts.ExtentEnvelope(r=[envelope, envelope], z=[envelope, envelope])
+    disc_env = acts.ExtentEnvelope(r=[envelope, envelope], z=[envelope, envelope])
+
+    with tempfile.TemporaryDirectory(prefix="acts_hough_odd_") as tmp:
+        # beam line: a volume around the origin (Fatras needs a start volume) with the pipe
+        bp = det.addCylinderContainer("BeamLine", acts.AxisDirection.AxisR)
+        pipe = _read_passive(acts_json, tmp, "beampipe", _cylinder_json(L.BEAM_PIPE))
+        passives += pipe
+        inner = bp.addStaticVolume(
+            acts.Transform3.Identity(), acts.CylinderVolumeBounds(0.0, 22.0, L.BEAM_PIPE.half_length), "BeamLineInner"
+        )
+        del inner
+        lyr = bp.addLayer("BeamPipe")
+        lyr.surfaces = pipe
+        lyr.layerType = acts.LayerBlueprintNode.LayerType.Cylinder
+        lyr.envelope = acts.ExtentEnvelope(r=[0.5, 0.5], z=[0, 0])
+        lyr.navigationPolicyFactory = _navigation(acts, None)
+
+        for key, name, (vneg, vbar, vpos) in _SUBDETECTORS:
+            sub = det.addCylinderContainer(name, acts.AxisDirection.AxisZ)
+            for vid, side in ((vneg, "NegativeEndcap"), (vbar, "Barrel"), (vpos, "PositiveEndcap")):
+                g = sub.withGeometryIdentifier()
+                g.setAllVolumeIdsTo(vid)
+                barrel = side == "Barrel"
+                cont = g.addCylinderContainer(
+                    f"{name}{side}", acts.AxisDirection.AxisR if barrel else acts.AxisDirection.AxisZ
+                )
+                lays = sorted(L.layers(vid), key=lambda l_: l_.layer_id)
+                entries_by_layer = []
+                for lay in lays:
+                    mods = layer_modules(lay)
+                    els = _read_elements(
+                        acts_json, tmp, f"v{vid}_l{lay.layer_id}", [_module_json(m) for m in mods],
+                        lay.sensor_thickness,
+                    )
+                    elements += els
+                    modules[(vid, lay.layer_id)] = mods
+                    entries_by_layer.append((lay.layer_id, lay, [e.surface() for e in els]))
+                for pd in L.PIXEL_ENDPLATES:
+                    if pd.volume_id == vid:
+                        srf = _read_passive(acts_json, tmp, pd.name, _disc_json(pd))
+                        passives += srf
+                        entries_by_layer.append((pd.layer_id, pd, srf))
+                entries_by_layer.sort(key=lambda t: t[0])
+                for lid, lay, surfs in entries_by_layer:
+                    gl = cont.withGeometryIdentifier()
+                    gl.setLayerIdTo(lid)
+                    layer = gl.addLayer(f"{name}{side}_L{lid}")
+                    layer.surfaces = surfs
+                    if barrel:
+                        layer.layerType = acts.LayerBlueprintNode.LayerType.Cylinder
+                        layer.envelope = env
+                        layer.navigationPolicyFactory = _navigation(acts, _barrel_policy(acts, lay))
+                    else:
+                        layer.layerType = acts.LayerBlueprintNode.LayerType.Disc
+                        layer.envelope = disc_env
+                        policy = _disc_policy(acts, lay) if isinstance(lay, L.EndcapLayer) else None
+                        layer.navigationPolicyFactory = _navigation(acts, policy)
+            if key == "pixel":
+                # pixel support tube: its own thin volume between the pixels and the strips
+                pst = _read_passive(acts_json, tmp, "pst", _cylinder_json(L.PST))
+                passives += pst
+                lyr = det.addLayer("PST")
+                lyr.surfaces = pst
+                lyr.layerType = acts.LayerBlueprintNode.LayerType.Cylinder
+                lyr.envelope = acts.ExtentEnvelope(r=[0.5, 0.5], z=[0, 0])
+                lyr.navigationPolicyFactory = _navigation(acts, None)
+
+        gctx = acts.GeometryContext.dangerouslyDefaultConstruct()
+        tg = root.construct(options=acts.BlueprintOptions(), gctx=gctx, level=level)
+    return OddGeometry(tg, elements, passives, modules, time.perf_counter() - t0, blueprint=root)
