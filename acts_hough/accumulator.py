@@ -26,6 +26,8 @@ from dataclasses import dataclass
 import numba
 import numpy as np
 
+from .peaks import is_local_max
+
 #: Speed of light in the units used here: A = C_MM_GEV * B[T] / 2.
 C_GEV_PER_T_MM = 0.299792458e-3
 
@@ -214,33 +216,201 @@ def _with_wrap_copies(phi, r, layer, config):
     return phi[source] + shift, r[source], layer[source], source, pad
 
 
+#: Bins of a span updated without a loop in the fill (see _fill_kernel).
+UNROLL = 3
+
+
+@numba.njit(inline="always")
+def _fill_row(row, stamp, lower, upper, layer, ext, width, span_lo, span_hi):
+    """Fill one row; keep each point's span (jlo > jhi: none) for the maxima's points."""
+    stamp[:] = -1
+    for p in range(len(layer)):
+        tag = layer[p]
+        jlo, jhi = _span(lower[p], upper[p], ext, width)
+        span_lo[p] = jlo
+        span_hi[p] = jhi
+        if jlo > jhi:
+            continue
+        # Points come sorted by layer, so a bin counts once per layer: the stamp
+        # makes a repeated update a no-op. That also lets the first UNROLL bins
+        # be updated unconditionally (clamped to jhi), which removes the
+        # mispredicted short loop of the common narrow spans.
+        for t in range(UNROLL):
+            j = min(jlo + t, jhi)
+            row[j] += stamp[j] != tag
+            stamp[j] = tag
+        for j in range(jlo + UNROLL, jhi + 1):
+            row[j] += stamp[j] != tag
+            stamp[j] = tag
+
+
 @numba.njit(nogil=True, cache=True)
-def _fill_kernel(phi, r, layer, qpt_samples, curvature, exact, ext, centre, pad, plane):
-    # One q/pT row at a time (the paper's "one kernel per q/pT column"): the row,
-    # its layer stamps and the points' positions stream through L1 cache.
+def _fill_kernel(phi, r, layer, source, qpt_samples, curvature, exact, ext, centre, pad,
+                 threshold, w, plane):
+    """Fill the padded plane row by row; with threshold > 0 also find its maxima.
+
+    One q/pT row at a time (the paper's "one kernel per q/pT column"): the row,
+    its layer stamps and the points' positions stream through L1 cache. Row c's
+    local maxima are known once row c + w is filled; its points are then
+    collected from the spans the fill used (kept for the last w + 1 rows), so
+    the points of a maximum are exactly those counted in it, at the cost of one
+    sweep per row instead of one search per peak.
+    """
     n_qpt, width = plane.shape
+    n_phi = width - 2 * pad
     n = len(phi)
-    inv_dphi = (width - 2 * pad) / (2.0 * math.pi)
+    inv_dphi = n_phi / (2.0 * math.pi)
     r_a = r * curvature
+    ring = w + 1
     lower = np.empty(n)
     upper = np.empty(n)
+    span_lo = np.empty((ring, n), dtype=np.int32)
+    span_hi = np.empty((ring, n), dtype=np.int32)
     stamp = np.empty(width, dtype=np.int16)
-    _row_positions(phi, r_a, qpt_samples[0], exact, inv_dphi, pad, lower)
-    for i in range(n_qpt):
-        q = qpt_samples[i] if centre else qpt_samples[i + 1]
-        _row_positions(phi, r_a, q, exact, inv_dphi, pad, upper)
-        if centre:
-            lower[:] = upper
-        row = plane[i]
-        stamp[:] = -1
-        for p in range(n):
-            tag = layer[p]
-            jlo, jhi = _span(lower[p], upper[p], ext, width)
-            for j in range(jlo, jhi + 1):
-                # points come sorted by layer: count a bin once per layer
-                row[j] += stamp[j] != tag
-                stamp[j] = tag
-        lower, upper = upper, lower
+    cand_id = np.full(width, -1, dtype=np.int64)
+    bits = np.zeros((width + 63) // 64, dtype=np.uint64)
+    cand_q = np.empty(1024, dtype=np.int32)
+    cand_p = np.empty(1024, dtype=np.int32)
+    n_cand = 0
+    pair_c = np.empty(4096, dtype=np.int64)
+    pair_p = np.empty(4096, dtype=np.int64)
+    n_pairs = 0
+    if not centre:
+        _row_positions(phi, r_a, qpt_samples[0], exact, inv_dphi, pad, lower)
+    for i in range(n_qpt + w):
+        if i < n_qpt:
+            _row_positions(phi, r_a, qpt_samples[i if centre else i + 1], exact, inv_dphi, pad, upper)
+            if centre:
+                lower[:] = upper
+            _fill_row(plane[i], stamp, lower, upper, layer, ext, width, span_lo[i % ring], span_hi[i % ring])
+            lower, upper = upper, lower
+        c = i - w
+        if threshold <= 0 or c < 0:
+            continue
+        first = n_cand
+        row = plane[c]
+        for j in range(pad, pad + n_phi):
+            if row[j] < threshold or not is_local_max(plane, c, j, w, pad, n_phi):
+                continue
+            if n_cand == len(cand_q):
+                cand_q = _grown(cand_q, n_cand)
+                cand_p = _grown(cand_p, n_cand)
+            cand_q[n_cand] = c
+            cand_p[n_cand] = j - pad
+            cand_id[j] = n_cand
+            n_cand += 1
+        if n_cand == first:
+            continue
+        row_lo = span_lo[c % ring]
+        row_hi = span_hi[c % ring]
+        for k in range(first, n_cand):
+            j = cand_p[k] + pad
+            bits[j >> 6] |= np.uint64(1) << np.uint64(j & 63)
+        pair_c, pair_p, n_pairs = _collect_row(
+            row_lo, row_hi, bits, cand_id, pad, n_phi, source, pair_c, pair_p, n_pairs
+        )
+        for k in range(first, n_cand):
+            j = cand_p[k] + pad
+            cand_id[j] = -1
+            bits[j >> 6] = np.uint64(0)
+    # pairs come candidate-ordered within a row and rows in order: already grouped
+    offsets = np.zeros(n_cand + 1, dtype=np.int64)
+    for k in range(n_pairs):
+        offsets[pair_c[k] + 1] += 1
+    for k in range(n_cand):
+        offsets[k + 1] += offsets[k]
+    fill = offsets[:-1].copy()
+    rows = np.empty(n_pairs, dtype=np.int64)
+    for k in range(n_pairs):
+        rows[fill[pair_c[k]]] = pair_p[k]
+        fill[pair_c[k]] += 1
+    return cand_q[:n_cand].copy(), cand_p[:n_cand].copy(), offsets, rows
+
+
+@numba.njit(nogil=True, cache=True)
+def _collect_row(row_lo, row_hi, bits, cand_id, pad, n_phi, source, pair_c, pair_p, n_pairs):
+    """Append (candidate, point) for every point whose span covers a candidate bin."""
+    for p in range(len(row_lo)):
+        jlo = max(row_lo[p], pad)
+        jhi = min(row_hi[p], pad + n_phi - 1)
+        if jlo > jhi or not _any_bit(bits, jlo, jhi):  # the common case, from L1
+            continue
+        for j in range(jlo, jhi + 1):
+            k = cand_id[j]
+            if k >= 0:
+                if n_pairs == len(pair_c):
+                    pair_c = _grown(pair_c, n_pairs)
+                    pair_p = _grown(pair_p, n_pairs)
+                pair_c[n_pairs] = k
+                pair_p[n_pairs] = source[p]
+                n_pairs += 1
+    return pair_c, pair_p, n_pairs
+
+
+@numba.njit(inline="always")
+def _any_bit(bits, jlo, jhi):
+    """Is any bit in [jlo, jhi] set?"""
+    w0 = jlo >> 6
+    w1 = jhi >> 6
+    lo_mask = ~np.uint64(0) << np.uint64(jlo & 63)
+    hi_mask = ~np.uint64(0) >> np.uint64(63 - (jhi & 63))
+    if w0 == w1:
+        return (bits[w0] & lo_mask & hi_mask) != 0
+    if bits[w0] & lo_mask or bits[w1] & hi_mask:
+        return True
+    for w in range(w0 + 1, w1):
+        if bits[w]:
+            return True
+    return False
+
+
+@numba.njit(inline="always")
+def _grown(a, n):
+    b = np.empty(2 * len(a), dtype=a.dtype)
+    b[:n] = a[:n]
+    return b
+
+
+def _run_fill(phi, r, layer, qpt_edges, config, threshold=0, neighbourhood=1):
+    phi = np.asarray(phi, dtype=np.float64)
+    r = np.asarray(r, dtype=np.float64)
+    layer = np.asarray(layer, dtype=np.int64)
+    n_qpt = len(qpt_edges) - 1
+    if len(phi) == 0:
+        empty = np.zeros(0, np.int32)
+        return np.zeros((n_qpt, config.n_phi), np.uint8), empty, empty, np.zeros(1, np.int64), np.zeros(0, np.int64)
+    phi, r, layer, source, pad = _with_wrap_copies(phi, r, layer, config)
+    order = np.argsort(layer, kind="stable")
+    padded = np.zeros((n_qpt, config.n_phi + 2 * pad), dtype=np.uint8)
+    qi, pj, offsets, rows = _fill_kernel(
+        np.ascontiguousarray(phi[order]),
+        np.ascontiguousarray(r[order]),
+        np.ascontiguousarray(layer[order]),
+        np.ascontiguousarray(source[order]),
+        _qpt_samples(qpt_edges, config),
+        config.curvature_constant,
+        config.exact,
+        config.phi_extension,
+        config.line_mode == "centre",
+        pad,
+        threshold,
+        neighbourhood,
+        padded,
+    )
+    return np.ascontiguousarray(padded[:, pad : pad + config.n_phi]), qi, pj, offsets, rows
+
+
+def fill_and_find_maxima(phi, r, layer, qpt_edges, config: AccumulatorConfig, threshold: int,
+                         neighbourhood: int = 1):
+    """The plane, its local maxima above ``threshold`` and the points of each, in one pass.
+
+    Returns (plane, qpt_bin, phi_bin, offsets, rows): the same maxima as
+    ``peaks._local_maxima`` on the plane (scan order) and, as CSR, the rows of
+    ``phi``/``r``/``layer`` whose curves fill each of them (grouped by layer).
+    """
+    if threshold < 1:
+        raise ValueError("threshold must be >= 1")
+    return _run_fill(phi, r, layer, qpt_edges, config, threshold, neighbourhood)
 
 
 def fill_layer_count_plane(
@@ -255,28 +425,7 @@ def fill_layer_count_plane(
     ``layer`` is a dense layer index (< 255). Points need not be sorted: they are
     ordered by layer here, which the distinct-layer stamp relies on.
     """
-    phi = np.asarray(phi, dtype=np.float64)
-    r = np.asarray(r, dtype=np.float64)
-    layer = np.asarray(layer, dtype=np.int64)
-    n_qpt = len(qpt_edges) - 1
-    if len(phi) == 0:
-        return np.zeros((n_qpt, config.n_phi), dtype=np.uint8)
-    phi, r, layer, _, pad = _with_wrap_copies(phi, r, layer, config)
-    order = np.argsort(layer, kind="stable")
-    padded = np.zeros((n_qpt, config.n_phi + 2 * pad), dtype=np.uint8)
-    _fill_kernel(
-        np.ascontiguousarray(phi[order]),
-        np.ascontiguousarray(r[order]),
-        np.ascontiguousarray(layer[order]),
-        _qpt_samples(qpt_edges, config),
-        config.curvature_constant,
-        config.exact,
-        config.phi_extension,
-        config.line_mode == "centre",
-        pad,
-        padded,
-    )
-    return np.ascontiguousarray(padded[:, pad : pad + config.n_phi])
+    return _run_fill(phi, r, layer, qpt_edges, config)[0]
 
 
 @numba.njit(nogil=True, cache=True)

@@ -33,6 +33,33 @@ class PeakFinderConfig:
             raise ValueError("neighbourhood must be between 1 and 16 bins")
 
 
+@numba.njit(inline="always")
+def is_local_max(plane, i, j, w, col0, n_cols):
+    """No bin within +-w of (i, j) is higher; columns col0..col0+n_cols-1 wrap around.
+
+    ``col0`` lets the accumulator test its padded plane (whose central n_cols
+    columns are the real phi range) without copying it.
+    """
+    n_rows = plane.shape[0]
+    v = plane[i, j]
+    jc = j - col0
+    for di in range(-w, w + 1):
+        ii = i + di
+        if ii < 0 or ii >= n_rows:
+            continue
+        for dj in range(-w, w + 1):
+            if di == 0 and dj == 0:
+                continue
+            jj = jc + dj
+            if jj < 0:
+                jj += n_cols
+            elif jj >= n_cols:
+                jj -= n_cols
+            if plane[ii, col0 + jj] > v:
+                return False
+    return True
+
+
 @numba.njit(nogil=True, cache=True)
 def _local_maxima(plane, threshold, w):
     n_qpt, n_phi = plane.shape
@@ -43,39 +70,19 @@ def _local_maxima(plane, threshold, w):
     for i in range(n_qpt):
         row = plane[i]
         for j in range(n_phi):
-            v = row[j]
-            if v < threshold:
+            if row[j] < threshold or not is_local_max(plane, i, j, w, 0, n_phi):
                 continue
-            is_max = True
-            for di in range(-w, w + 1):
-                ii = i + di
-                if ii < 0 or ii >= n_qpt:
-                    continue
-                for dj in range(-w, w + 1):
-                    if di == 0 and dj == 0:
-                        continue
-                    jj = j + dj
-                    if jj < 0:
-                        jj += n_phi
-                    elif jj >= n_phi:
-                        jj -= n_phi
-                    if plane[ii, jj] > v:
-                        is_max = False
-                        break
-                if not is_max:
-                    break
-            if is_max:
-                if n == cap:
-                    cap *= 2
-                    qi2 = np.empty(cap, dtype=np.int32)
-                    pj2 = np.empty(cap, dtype=np.int32)
-                    qi2[:n] = qi[:n]
-                    pj2[:n] = pj[:n]
-                    qi = qi2
-                    pj = pj2
-                qi[n] = i
-                pj[n] = j
-                n += 1
+            if n == cap:
+                cap *= 2
+                qi2 = np.empty(cap, dtype=np.int32)
+                pj2 = np.empty(cap, dtype=np.int32)
+                qi2[:n] = qi[:n]
+                pj2[:n] = pj[:n]
+                qi = qi2
+                pj = pj2
+            qi[n] = i
+            pj[n] = j
+            n += 1
     return qi[:n].copy(), pj[:n].copy()
 
 
@@ -155,32 +162,38 @@ def _cluster_plateaux(plane, qi, pj, cand_map, w):
     for c in range(n):
         if root[c] == c:
             n_out += 1
-    out_q = np.empty(n_out, dtype=np.int32)
-    out_p = np.empty(n_out, dtype=np.int32)
+    out_rep = np.empty(n_out, dtype=np.int64)
     out_size = np.empty(n_out, dtype=np.int32)
     k = 0
     for c in range(n):  # roots are the lowest-index members: scan order is kept
         if root[c] == c:
-            b = best[c]
-            out_q[k] = qi[b]
-            out_p[k] = pj[b]
+            out_rep[k] = best[c]
             out_size[k] = size[c]
             k += 1
-    return out_q, out_p, out_size
+    return out_rep, out_size
+
+
+def cluster_plateaux(plane, qi, pj, config: PeakFinderConfig = PeakFinderConfig(), cand_map=None):
+    """One representative per plateau of the candidate maxima (qi, pj).
+
+    Returns (index of each representative in the candidates, plateau size).
+    ``cand_map`` is an optional int32 scratch plane shaped like ``plane`` and
+    filled with -1 (it is left that way).
+    """
+    if not config.plateau_clustering or len(qi) == 0:
+        return np.arange(len(qi)), np.ones(len(qi), dtype=np.int32)
+    if cand_map is None:
+        cand_map = np.full(plane.shape, -1, dtype=np.int32)
+    return _cluster_plateaux(plane, qi, pj, cand_map, config.neighbourhood)
 
 
 def find_peaks(plane: np.ndarray, config: PeakFinderConfig = PeakFinderConfig(), cand_map=None):
     """Peaks of a layer-count plane.
 
     Returns (qpt_bin, phi_bin, n_layers, plateau_size) arrays in scan order
-    (q/pT bin, then phi bin). ``cand_map`` is an optional int32 scratch plane of
-    the same shape filled with -1 (it is left filled with -1).
+    (q/pT bin, then phi bin).
     """
     qi, pj = _local_maxima(plane, config.threshold, config.neighbourhood)
-    if config.plateau_clustering and len(qi):
-        if cand_map is None:
-            cand_map = np.full(plane.shape, -1, dtype=np.int32)
-        qi, pj, size = _cluster_plateaux(plane, qi, pj, cand_map, config.neighbourhood)
-    else:
-        size = np.ones(len(qi), dtype=np.int32)
+    rep, size = cluster_plateaux(plane, qi, pj, config, cand_map)
+    qi, pj = qi[rep], pj[rep]
     return qi, pj, plane[qi, pj].astype(np.uint8), size

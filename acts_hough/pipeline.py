@@ -9,6 +9,7 @@ the number of threads.
 
 from __future__ import annotations
 
+import threading
 import time
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field, replace
@@ -17,20 +18,32 @@ import numpy as np
 
 from .accumulator import (
     AccumulatorConfig,
-    collect_bin_points,
-    fill_layer_count_plane,
+    fill_and_find_maxima,
     phi_bin_centres,
     qpt_bin_centres,
     qpt_bin_edges,
 )
 from .detector import DetectorProfile, get_profile
-from .peaks import PeakFinderConfig, find_peaks
+from .peaks import PeakFinderConfig, cluster_plateaux
 from .seeds import SeedConfig, Seeds, build_seeds
 from .slicing import EtaSliceConfig, eta_slice_mask, hough_layer_selection, slice_members
 from .spacepoints import SpacePoints
 from .windows import WindowBatch, WindowConfig, extract_windows
 
-STAGES = ("slicing", "fill", "peaks", "points", "windows", "classifier", "seeds")
+#: Timed stages. "fill" is one pass that fills the plane, finds its local maxima
+#: and collects their points; "peaks" is the plateau clustering.
+STAGES = ("slicing", "fill", "peaks", "windows", "classifier", "seeds")
+
+
+def csr_take(offsets, rows, idx):
+    """The CSR sub-table of the groups ``idx`` (in that order)."""
+    idx = np.asarray(idx, dtype=np.int64)
+    starts = offsets[idx]
+    lengths = offsets[idx + 1] - starts
+    new_offsets = np.zeros(len(idx) + 1, dtype=np.int64)
+    np.cumsum(lengths, out=new_offsets[1:])
+    gather = np.repeat(starts - new_offsets[:-1], lengths) + np.arange(new_offsets[-1])
+    return new_offsets, rows[gather]
 
 
 @dataclass(frozen=True)
@@ -127,6 +140,7 @@ class HoughSeeder:
         self.qpt_centres = qpt_bin_centres(self.qpt_edges)
         self.phi_centres = phi_bin_centres(config.accumulator.n_phi)
         self.layer_used = hough_layer_selection(self.profile, config.slices)
+        self._scratch = threading.local()
 
     def run(self, points: SpacePoints) -> EventResult:
         cfg = self.config
@@ -183,22 +197,29 @@ class HoughSeeder:
 
     def _run_slice(self, points, layer, rows, want_windows) -> _SliceOutput:
         acc = self.config.accumulator
-        t = {}
         t0 = time.perf_counter()
-        plane = fill_layer_count_plane(
-            points.phi[rows], points.r[rows], layer[rows], self.qpt_edges, acc
+        # one pass: the plane, its local maxima and the points of each maximum
+        plane, cand_q, cand_p, cand_offsets, cand_rows = fill_and_find_maxima(
+            points.phi[rows], points.r[rows], layer[rows], self.qpt_edges, acc,
+            self.config.peaks.threshold, self.config.peaks.neighbourhood,
         )
         t1 = time.perf_counter()
-        qi, pj, n_layers, size = find_peaks(plane, self.config.peaks)
+        rep, size = cluster_plateaux(plane, cand_q, cand_p, self.config.peaks, self._cand_map(plane.shape))
+        qi, pj = cand_q[rep], cand_p[rep]
+        offsets, local = csr_take(cand_offsets, cand_rows, rep)
         t2 = time.perf_counter()
-        offsets, local = collect_bin_points(
-            points.phi[rows], points.r[rows], layer[rows], self.qpt_edges, qi, pj, acc
-        )
-        t3 = time.perf_counter()
         windows = extract_windows(plane, qi, pj, self.config.windows) if want_windows else None
-        t4 = time.perf_counter()
-        t.update(fill=t1 - t0, peaks=t2 - t1, points=t3 - t2, windows=t4 - t3)
-        return _SliceOutput(qi, pj, n_layers, size, offsets, rows[local], windows, t)
+        t3 = time.perf_counter()
+        t = dict(fill=t1 - t0, peaks=t2 - t1, windows=t3 - t2)
+        return _SliceOutput(qi, pj, plane[qi, pj], size, offsets, rows[local], windows, t)
+
+    def _cand_map(self, shape):
+        """A -1 filled int32 scratch plane per thread (the clustering leaves it at -1)."""
+        cached = getattr(self._scratch, "cand_map", None)
+        if cached is None or cached.shape != shape:
+            cached = np.full(shape, -1, dtype=np.int32)
+            self._scratch.cand_map = cached
+        return cached
 
     def _merge(self, outputs) -> Peaks:
         counts = [len(o.qpt_bin) for o in outputs]
@@ -227,12 +248,7 @@ class HoughSeeder:
         # best-scored peaks first (stable, so equal scores keep slice order).
         kept = np.flatnonzero(peaks.kept)
         kept = kept[np.argsort(-peaks.score[kept], kind="stable")]
-        starts = peaks.offsets[kept]
-        ends = peaks.offsets[kept + 1]
-        sub_offsets = np.zeros(len(kept) + 1, dtype=np.int64)
-        np.cumsum(ends - starts, out=sub_offsets[1:])
-        gather = np.repeat(starts - sub_offsets[:-1], ends - starts) + np.arange(sub_offsets[-1])
-        sub_rows = peaks.rows[gather]
+        sub_offsets, sub_rows = csr_take(peaks.offsets, peaks.rows, kept)
         acc = self.config.accumulator
         seeds = build_seeds(
             sub_offsets,

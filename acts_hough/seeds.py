@@ -68,35 +68,57 @@ class Seeds:
         return Seeds(np.zeros(1, np.int64), np.zeros(0, np.int64), np.zeros(0, np.int64))
 
 
+@numba.njit(inline="always")
+def _insertion_sort_by(idx, n, key):
+    """Sort idx[:n] in place by key[idx] (stable); seeds are short, so this wins."""
+    for a in range(1, n):
+        v = idx[a]
+        kv = key[v]
+        b = a - 1
+        while b >= 0 and key[idx[b]] > kv:
+            idx[b + 1] = idx[b]
+            b -= 1
+        idx[b + 1] = v
+
+
+@numba.njit(inline="always")
+def _median_of(values, n, scratch):
+    scratch[:n] = values[:n]
+    scratch[:n].sort()
+    if n % 2:
+        return scratch[n // 2]
+    return 0.5 * (scratch[n // 2 - 1] + scratch[n // 2])
+
+
 @numba.njit(cache=True)
-def _outliers(r, z, theta_tol, sigma):
-    """Boolean outlier flags of one seed's points by pairwise polar-angle consistency."""
-    n = len(r)
-    bad = np.zeros(n, dtype=np.bool_)
+def _outliers_into(r, z, rows, n, theta_tol, sigma, bad, theta, tol, scratch, agree, alive):
+    """Flag outliers among rows[:n] (sorted by r) in ``bad[:n]``; see the module docstring."""
+    bad[:n] = False
     for _ in range(n):
-        alive = np.flatnonzero(~bad)
-        m = len(alive)
+        m = 0
+        for a in range(n):
+            if not bad[a]:
+                alive[m] = a
+                m += 1
         if m < 3:
-            return bad
-        npair = m * (m - 1) // 2
-        theta = np.empty(npair)
-        tol = np.empty(npair)
+            return
         k = 0
         for a in range(m):
+            pa = rows[alive[a]]
             for b in range(a + 1, m):
-                dr = r[alive[b]] - r[alive[a]]
-                dz = z[alive[b]] - z[alive[a]]
+                pb = rows[alive[b]]
+                dr = r[pb] - r[pa]
+                dz = z[pb] - z[pa]
                 theta[k] = math.atan2(dr, dz)
                 tol[k] = theta_tol + sigma / max(math.hypot(dr, dz), 1e-6)
                 k += 1
-        ref = np.median(theta)
-        agree = np.zeros(m, dtype=np.int64)
+        ref = _median_of(theta, k, scratch)
+        agree[:m] = 0
         k = 0
         for a in range(m):
             for b in range(a + 1, m):
                 d = theta[k] - ref
-                # theta lies in (-pi, pi]; a pair taken the "wrong way" round is
-                # the same line, so compare modulo pi
+                # a pair taken the "wrong way" round is the same line: compare modulo pi
                 if d > 0.5 * math.pi:
                     d -= math.pi
                 elif d < -0.5 * math.pi:
@@ -111,7 +133,17 @@ def _outliers(r, z, theta_tol, sigma):
                 bad[alive[a]] = True
                 changed = True
         if not changed:
-            return bad
+            return
+
+
+@numba.njit(cache=True)
+def _outliers(r, z, theta_tol, sigma):
+    n = len(r)
+    rows = np.arange(n)
+    bad = np.zeros(n, dtype=np.bool_)
+    npair = max(n * (n - 1) // 2, 1)
+    _outliers_into(r, z, rows, n, theta_tol, sigma, bad, np.empty(npair), np.empty(npair),
+                   np.empty(npair), np.empty(n, np.int64), np.empty(n, np.int64))
     return bad
 
 
@@ -138,42 +170,66 @@ def _build_seeds_kernel(
     out_offsets = np.zeros(n_peaks + 1, dtype=np.int64)
     out_rows = np.empty(len(peak_rows), dtype=np.int64)
     out_peak = np.empty(n_peaks, dtype=np.int64)
+    # scratch buffers sized once for the largest peak: no allocation per peak
+    m_max = 1
+    for k in range(n_peaks):
+        m_max = max(m_max, peak_offsets[k + 1] - peak_offsets[k])
+    npair = max(m_max * (m_max - 1) // 2, 1)
+    buf = np.empty(m_max, dtype=np.int64)
+    resid = np.empty(m_max)
+    sel = np.empty(m_max, dtype=np.int64)
+    bad = np.empty(m_max, dtype=np.bool_)
+    theta = np.empty(npair)
+    tol = np.empty(npair)
+    scratch = np.empty(npair)
+    agree = np.empty(m_max, dtype=np.int64)
+    alive = np.empty(m_max, dtype=np.int64)
     n_seeds = 0
     n_out = 0
     for k in range(n_peaks):
-        rows = peak_rows[peak_offsets[k] : peak_offsets[k + 1]]
+        start = peak_offsets[k]
+        m = peak_offsets[k + 1] - start
+        if m < min_points:
+            continue
+        for a in range(m):
+            buf[a] = peak_rows[start + a]
+        c = 0
         if one_per_layer:
-            m = len(rows)
-            resid = np.empty(m)
+            _insertion_sort_by(buf, m, layer)
             for a in range(m):
-                q = rows[a]
+                q = buf[a]
                 d = phi[q] + _curve_offset(r[q] * curvature * peak_qpt[k], exact) - peak_phi[k]
-                d = (d + math.pi) % (2.0 * math.pi) - math.pi
-                resid[a] = abs(d)
-            keep = np.zeros(m, dtype=np.bool_)
-            order = np.argsort(layer[rows], kind="mergesort")
+                resid[a] = abs((d + math.pi) % (2.0 * math.pi) - math.pi)
             a = 0
             while a < m:
-                b = a
                 best = a
-                while b < m and layer[rows[order[b]]] == layer[rows[order[a]]]:
-                    if resid[order[b]] < resid[order[best]]:
+                b = a + 1
+                while b < m and layer[buf[b]] == layer[buf[a]]:
+                    if resid[b] < resid[best]:
                         best = b
                     b += 1
-                keep[order[best]] = True
+                sel[c] = buf[best]
+                c += 1
                 a = b
-            rows = rows[keep]
-        if len(rows) < min_points:
+        else:
+            sel[:m] = buf[:m]
+            c = m
+        if c < min_points:
             continue
-        rows = rows[np.argsort(r[rows], kind="mergesort")]
+        _insertion_sort_by(sel, c, r)
         if clean:
-            bad = _outliers(r[rows], z[rows], theta_tol, sigma)
-            rows = rows[~bad]
-        if len(rows) < min_points:
+            _outliers_into(r, z, sel, c, theta_tol, sigma, bad, theta, tol, scratch, agree, alive)
+            kept = 0
+            for a in range(c):
+                if not bad[a]:
+                    sel[kept] = sel[a]
+                    kept += 1
+            c = kept
+        if c < min_points:
             continue
-        rows = rows[:max_points]
-        out_rows[n_out : n_out + len(rows)] = rows
-        n_out += len(rows)
+        c = min(c, max_points)
+        out_rows[n_out : n_out + c] = sel[:c]
+        n_out += c
         out_peak[n_seeds] = k
         n_seeds += 1
         out_offsets[n_seeds] = n_out

@@ -114,3 +114,25 @@ def test_bad_accumulator_config():
         AccumulatorConfig(n_qpt_fine=63)
     with pytest.raises(ValueError):
         AccumulatorConfig(line_mode="diagonal")
+
+
+@pytest.mark.parametrize("cfg", [CFG, AccumulatorConfig(phi_extension=1, exact=False)])
+def test_one_pass_maxima_and_points_match_the_separate_stages(rng, cfg):
+    from acts_hough.accumulator import fill_and_find_maxima
+    from acts_hough.peaks import PeakFinderConfig, _local_maxima
+
+    n = 5000
+    layer = rng.integers(0, 10, n)
+    r = 170.0 + 80.0 * layer + rng.uniform(-20, 20, n)
+    phi = rng.uniform(-np.pi, np.pi, n)
+    phi[:80] = rng.uniform(np.pi - 0.02, np.pi, 80)
+    edges = qpt_bin_edges(cfg)
+    for w in (1, 2):
+        plane, qi, pj, offsets, rows = fill_and_find_maxima(phi, r, layer, edges, cfg, 4, w)
+        assert np.array_equal(plane, fill_layer_count_plane(phi, r, layer, edges, cfg))
+        ref_q, ref_p = _local_maxima(plane, PeakFinderConfig(threshold=4).threshold, w)
+        assert np.array_equal(qi, ref_q) and np.array_equal(pj, ref_p) and len(qi) > 10
+        ref_offsets, ref_rows = collect_bin_points(phi, r, layer, edges, qi, pj, cfg)
+        assert np.array_equal(offsets, ref_offsets)
+        for k in range(len(qi)):
+            assert sorted(rows[offsets[k]:offsets[k + 1]]) == sorted(ref_rows[ref_offsets[k]:ref_offsets[k + 1]])
