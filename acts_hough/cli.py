@@ -51,6 +51,11 @@ def main(argv=None) -> int:
     demo.add_argument("--seed", type=int, default=1)
     demo.add_argument("-q", "--quiet", action="store_true")
     demo.set_defaults(func=_demo)
+    from .dataset import process as _process
+
+    proc = sub.add_parser("process", help="seed ColliderML-style Parquet datasets: seeds, peaks and metrics")
+    _process.add_arguments(proc)
+    proc.set_defaults(func=_process.main)
     args = ap.parse_args(argv)
     if getattr(args, "events", 1) < 0:
         ap.error("--events must be >= 0")

@@ -1,0 +1,542 @@
+"""``acts-hough process``: seeds, peaks and truth metrics of Parquet datasets.
+
+Work unit: one shard (reader.Shard). ``process_shard`` is a pure function of the
+shard, the output folder and the options; the local process pool and a Dask
+distributed cluster both just map it over the shards, so they write the same
+files. Per shard, in ``OUT/shards/``:
+
+* ``NAME.seeds.parquet``: one row per event: event_id, seed_hits (list of lists:
+  rows of the event's tracker_hits lists, innermost first), seed_qpt (e/GeV),
+  seed_phi (rad), seed_slice, seed_score, seed_peak (index into the peaks);
+* ``NAME.peaks.parquet``: event_id, peak_slice, peak_qpt, peak_phi, peak_n_layers,
+  peak_score, peak_kept, peak_hits, and peak_particle (the truth particle holding
+  > 50% of the bin's hits, 0 for fakes) when truth is present;
+* ``NAME.perf.npz``: the PeakPerformance arrays of acts_hough.metrics (finding
+  and filtering) when truth is present, so the run summary is computed exactly;
+* ``NAME.done.json``: counts, timings, failed events, input fingerprint; written
+  last, it is what marks a shard done (resume).
+
+Every file is written to a temporary name and moved into place (os.replace).
+``OUT/summary.json`` aggregates all shards of the inputs (also those done by
+earlier runs) with the paper's metrics, the failed shards and the throughput.
+With ``--scheduler`` OUT must be on a file system the workers share.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import sys
+import time
+import traceback
+from dataclasses import dataclass, fields, is_dataclass, replace
+from pathlib import Path
+
+import numpy as np
+
+from ..metrics import PeakPerformance, associate, evaluate_peaks
+from ..pipeline import HoughConfig, HoughSeeder
+from ..spacepoints import SpacePoints
+from .reader import Shard, ShardError, discover_shards, read_shard
+from .strips import LongStripMode, apply_long_strips
+from .writer import EventTableWriter, write_json
+
+FORMAT_VERSION = 1
+STAGES = ("finding", "filtering")
+
+
+@dataclass(frozen=True)
+class ProcessOptions:
+    config: HoughConfig = HoughConfig.colliderml()
+    long_strips: str = LongStripMode.AUTO.value
+    batch_events: int = 16
+
+    def fingerprint(self) -> str:
+        text = repr((FORMAT_VERSION, self.config, str(LongStripMode(self.long_strips).value)))
+        return hashlib.sha1(text.encode()).hexdigest()[:16]
+
+
+# --------------------------------------------------------------- configuration
+
+
+def build_config(preset="colliderml", bfield=None, detector=None, threads=1, settings=()):
+    """HoughConfig from a preset and overrides; ``settings``: 'section.field=value'."""
+    if preset == "colliderml":
+        cfg = HoughConfig.colliderml()
+    elif preset in (None, "none", "default"):
+        cfg = HoughConfig()
+    else:
+        raise ValueError(f"unknown preset {preset!r}; known: colliderml, none")
+    if detector is not None:
+        cfg = replace(cfg, detector=detector)
+        cfg.profile  # noqa: B018 - validates the name
+    if bfield is not None:
+        cfg = cfg.with_field(float(bfield))
+    cfg = replace(cfg, n_threads=int(threads))
+    for item in settings:
+        cfg = _apply_setting(cfg, item)
+    return cfg
+
+
+def _apply_setting(cfg, item: str):
+    key, sep, raw = item.partition("=")
+    if not sep:
+        raise ValueError(f"--set {item!r}: expected section.field=value")
+    try:
+        value = json.loads(raw)
+    except ValueError:
+        value = raw
+    if isinstance(value, list):
+        value = tuple(value)
+    path = key.strip().split(".")
+
+    def set_in(obj, path):
+        names = {f.name for f in fields(obj)}
+        if path[0] not in names:
+            raise ValueError(f"--set {item!r}: {type(obj).__name__} has no field {path[0]!r}; "
+                             f"known: {', '.join(sorted(names))}")
+        if len(path) == 1:
+            return replace(obj, **{path[0]: value})
+        inner = getattr(obj, path[0])
+        if not is_dataclass(inner):
+            raise ValueError(f"--set {item!r}: {path[0]!r} is not a section")
+        return replace(obj, **{path[0]: set_in(inner, path[1:])})
+
+    return set_in(cfg, path)
+
+
+# ---------------------------------------------------------------------- worker
+
+_SEEDERS: dict = {}
+
+
+def _seeder(options: ProcessOptions) -> HoughSeeder:
+    key = options.fingerprint()
+    s = _SEEDERS.get(key)
+    if s is None:
+        s = _SEEDERS[key] = HoughSeeder(options.config)
+    return s
+
+
+def shard_paths(out_dir, name) -> dict:
+    d = Path(out_dir) / "shards"
+    return {k: d / f"{name}.{k}.{ext}" for k, ext in
+            (("seeds", "parquet"), ("peaks", "parquet"), ("perf", "npz"), ("done", "json"))}
+
+
+def is_done(shard: Shard, out_dir, options: ProcessOptions) -> dict | None:
+    """The done record of a shard when its outputs match these inputs and options."""
+    paths = shard_paths(out_dir, shard.name)
+    try:
+        rec = json.loads(paths["done"].read_text())
+    except (OSError, ValueError):
+        return None
+    if rec.get("options") != options.fingerprint() or rec.get("inputs") != _jsonable(shard.fingerprint()):
+        return None
+    if not all(paths[k].is_file() for k in ("seeds", "peaks")):
+        return None
+    return rec
+
+
+def _jsonable(x):
+    return json.loads(json.dumps(x))
+
+
+def process_shard(shard: Shard, out_dir, options: ProcessOptions, progress=None) -> dict:
+    """Seed every event of a shard and write its outputs; a report dict, never raises.
+
+    ``progress``: optional callable (or queue with ``put``) told the number of events done.
+    """
+    rec = is_done(shard, out_dir, options)
+    if rec is not None:
+        return {**rec, "status": "skipped"}
+    t_start = time.perf_counter()
+    tick = getattr(progress, "put", progress)
+    paths = shard_paths(out_dir, shard.name)
+    writers = {k: EventTableWriter(paths[k]) for k in ("seeds", "peaks")}
+    seeder = _seeder(options)
+    perfs = {s: [] for s in STAGES}
+    stats = dict(events=0, hits=0, hits_used=0, hits_dropped=0, seeds=0, peaks=0,
+                 strips_paired=0, strips_unpaired=0, seed_s=0.0, truth_events=0)
+    failed_events = []
+    pending = 0
+    try:
+        for ev in read_shard(shard, options.batch_events):
+            try:
+                rows, perf, st = _process_event(ev, seeder, options)
+            except ValueError as e:
+                failed_events.append({"event_id": ev.event_id, "reason": str(e)})
+                continue
+            for k in ("seeds", "peaks"):
+                writers[k].add(rows[k])
+            for k, v in st.items():
+                stats[k] += v
+            if perf is not None:
+                stats["truth_events"] += 1
+                for s in STAGES:
+                    perfs[s].append(perf[s])
+            stats["events"] += 1
+            pending += 1
+            if pending >= options.batch_events:
+                for w in writers.values():
+                    w.flush()
+                if tick is not None:
+                    tick(pending)
+                pending = 0
+        if tick is not None and pending:
+            tick(pending)
+        for w in writers.values():
+            w.commit()
+        if stats["truth_events"]:
+            _write_perf(paths["perf"], perfs)
+        else:
+            paths["perf"].unlink(missing_ok=True)
+    except ShardError as e:
+        for w in writers.values():
+            w.abort()
+        return {"status": "failed", "name": shard.name, "file": e.path, "reason": e.reason}
+    except Exception as e:  # a bug or an unexpected file: report it, keep the others going
+        for w in writers.values():
+            w.abort()
+        where = traceback.extract_tb(e.__traceback__)[-1]
+        return {"status": "failed", "name": shard.name, "file": shard.hits,
+                "reason": f"{type(e).__name__}: {e} (at {Path(where.filename).name}:{where.lineno})"}
+    rec = {
+        "status": "done",
+        "name": shard.name,
+        "file": shard.hits,
+        "particles_file": shard.particles,
+        "options": options.fingerprint(),
+        "inputs": _jsonable(shard.fingerprint()),
+        "stats": stats,
+        "failed_events": failed_events,
+        "wall_s": time.perf_counter() - t_start,
+        "worker": f"{os.uname().nodename}:{os.getpid()}",
+    }
+    write_json(paths["done"], rec)
+    return rec
+
+
+def _process_event(ev, seeder: HoughSeeder, options: ProcessOptions):
+    profile = seeder.profile
+    h = ev.hits
+    x, y, n_pair, n_single = apply_long_strips(h, profile, options.long_strips, ev.layout)
+    known = _known_layers(profile, h["volume_id"], h["layer_id"])
+    rows = np.flatnonzero(known)
+    pid = h.get("particle_id")
+    points = SpacePoints(
+        x[rows], y[rows], np.asarray(h["z"], np.float64)[rows],
+        np.asarray(h["volume_id"])[rows], np.asarray(h["layer_id"])[rows],
+        source_index=rows, particle_id=None if pid is None else pid[rows],
+    )
+    t0 = time.perf_counter()
+    res = seeder.run(points)
+    dt = time.perf_counter() - t0
+    peaks, seeds = res.peaks, res.seeds
+    src = points.source_index
+    seed_rows = src[seeds.rows]
+    peak_rows = src[peaks.rows]
+    sp = seeds.peak
+    seeds_row = {
+        "event_id": ev.event_id,
+        "seed_hits": (seeds.offsets, seed_rows.astype(np.int64)),
+        "seed_qpt": peaks.qpt[sp].astype(np.float32),
+        "seed_phi": peaks.phi[sp].astype(np.float32),
+        "seed_slice": peaks.slice[sp].astype(np.int16),
+        "seed_score": peaks.score[sp].astype(np.float32),
+        "seed_peak": sp.astype(np.int32),
+    }
+    peaks_row = {
+        "event_id": ev.event_id,
+        "peak_slice": peaks.slice.astype(np.int16),
+        "peak_qpt": peaks.qpt.astype(np.float32),
+        "peak_phi": peaks.phi.astype(np.float32),
+        "peak_n_layers": peaks.n_layers.astype(np.uint8),
+        "peak_score": peaks.score.astype(np.float32),
+        "peak_kept": peaks.kept.astype(bool),
+        "peak_hits": (peaks.offsets, peak_rows.astype(np.int64)),
+    }
+    perf = None
+    if points.has_truth:
+        peaks_row["peak_particle"] = associate(peaks.offsets, peaks.rows, points.particle_id)
+        if ev.particles is not None:
+            perf = evaluate_peaks(res, points, ev.particles, profile)
+    st = dict(hits=ev.n_hits, hits_used=res.n_points_used, hits_dropped=int(ev.n_hits - len(rows)),
+              seeds=len(seeds), peaks=len(peaks), strips_paired=n_pair, strips_unpaired=n_single,
+              seed_s=dt)
+    return {"seeds": seeds_row, "peaks": peaks_row}, perf, st
+
+
+def _known_layers(profile, volume_id, layer_id) -> np.ndarray:
+    from ..detector import layer_key
+
+    table = np.array([layer_key(s.volume_id, s.layer_id) for s in profile.layers], np.int64)
+    return np.isin(layer_key(np.asarray(volume_id), np.asarray(layer_id)), table)
+
+
+def _write_perf(path, perfs):
+    arrays = {}
+    for s in STAGES:
+        p = PeakPerformance.concatenate(perfs[s])
+        for f in fields(PeakPerformance):
+            arrays[f"{s}__{f.name}"] = np.asarray(getattr(p, f.name))
+    tmp = path.with_name(f".{path.name}.tmp-{os.getpid()}.npz")
+    np.savez(tmp, **arrays)
+    os.replace(tmp, path)
+
+
+def read_perf(path) -> dict[str, PeakPerformance]:
+    with np.load(path) as z:
+        out = {}
+        for s in STAGES:
+            kw = {f.name: z[f"{s}__{f.name}"] for f in fields(PeakPerformance)}
+            kw["n_events"] = int(kw["n_events"])
+            out[s] = PeakPerformance(**kw)
+        return out
+
+
+# ---------------------------------------------------------------------- driver
+
+
+def run(inputs, out_dir, options: ProcessOptions = ProcessOptions(), jobs=None, scheduler=None,
+        progress=True, log=sys.stderr) -> dict:
+    """Process all shards of ``inputs`` into ``out_dir``; returns (and writes) the summary."""
+    from tqdm import tqdm
+
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    shards = discover_shards(inputs)
+    if not shards:
+        raise ValueError(f"no Parquet or event-display files in {', '.join(map(str, inputs))}")
+    _remove_stale_temporaries(out_dir / "shards")
+    t0 = time.perf_counter()
+    bars = [
+        tqdm(total=len(shards), desc="shards", unit="shard", position=0, disable=not progress, file=log),
+        tqdm(desc="events", unit="event", position=1, disable=not progress, file=log),
+    ]
+    reports = {}
+
+    def finished(rep):
+        reports[rep["name"]] = rep
+        bars[0].update(1)
+        if rep["status"] == "failed":
+            tqdm.write(f"FAILED {rep['file']}: {rep['reason']}", file=log)
+        elif rep["status"] == "skipped":
+            bars[1].update(rep["stats"]["events"])
+        if rep.get("failed_events"):
+            for fe in rep["failed_events"][:5]:
+                tqdm.write(f"event {fe['event_id']} of {rep['file']} skipped: {fe['reason']}", file=log)
+
+    if scheduler:
+        n_workers = _run_dask(scheduler, shards, out_dir, options, finished, bars[1])
+    else:
+        n_workers = jobs or min(len(shards), os.cpu_count() or 1)
+        _run_local(shards, out_dir, options, n_workers, finished, bars[1])
+    for b in bars:
+        b.close()
+    wall = time.perf_counter() - t0
+    summary = summarize(shards, reports, out_dir, options, wall, n_workers, scheduler)
+    write_json(out_dir / "summary.json", summary)
+    return summary
+
+
+def _remove_stale_temporaries(folder: Path):
+    """Temporary files of an interrupted earlier run (never of a shard in progress:
+    this runs before any worker starts)."""
+    if folder.is_dir():
+        for p in folder.glob(".*.tmp-*"):
+            p.unlink(missing_ok=True)
+
+
+def _run_local(shards, out_dir, options, jobs, finished, event_bar):
+    if jobs <= 1:
+        for sh in shards:
+            finished(process_shard(sh, out_dir, options, progress=event_bar.update))
+        return
+    import multiprocessing as mp
+    import queue
+    from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+
+    ctx = mp.get_context("spawn")
+    with ctx.Manager() as manager:
+        ticks = manager.Queue()
+        with ProcessPoolExecutor(max_workers=jobs, mp_context=ctx) as pool:
+            todo = {pool.submit(process_shard, sh, out_dir, options, ticks): sh for sh in shards}
+            while todo:
+                done, _ = wait(todo, timeout=0.25, return_when=FIRST_COMPLETED)
+                _drain(ticks, event_bar, queue.Empty)
+                for f in done:
+                    sh = todo.pop(f)
+                    try:
+                        rep = f.result()
+                    except Exception as e:  # a worker that died
+                        rep = {"status": "failed", "name": sh.name, "file": sh.hits,
+                               "reason": f"worker failed: {type(e).__name__}: {e}"}
+                    finished(rep)
+            _drain(ticks, event_bar, queue.Empty)
+
+
+def _drain(q, bar, empty):
+    n = 0
+    while True:
+        try:
+            n += q.get_nowait()
+        except empty:
+            break
+    if n:
+        bar.update(n)
+
+
+def _run_dask(address, shards, out_dir, options, finished, event_bar) -> int:
+    try:
+        from distributed import Client, as_completed
+    except ImportError:
+        raise RuntimeError("--scheduler needs dask: pip install 'acts-hough[dask]'") from None
+    with Client(address) as client:
+        n_workers = max(len(client.scheduler_info().get("workers", {})), 1)
+        futures = [
+            client.submit(process_shard, sh, str(out_dir), options, pure=False, key=f"shard-{sh.name}")
+            for sh in shards
+        ]
+        by_key = {f.key: sh for f, sh in zip(futures, shards, strict=True)}
+        for f in as_completed(futures):
+            sh = by_key[f.key]
+            try:
+                rep = f.result()
+            except Exception as e:
+                rep = {"status": "failed", "name": sh.name, "file": sh.hits,
+                       "reason": f"worker failed: {type(e).__name__}: {e}"}
+            if rep["status"] == "done":
+                event_bar.update(rep["stats"]["events"])
+            finished(rep)
+    return n_workers
+
+
+def summarize(shards, reports, out_dir, options, wall, n_workers, scheduler) -> dict:
+    totals = dict(events=0, hits=0, hits_used=0, hits_dropped=0, seeds=0, peaks=0,
+                  strips_paired=0, strips_unpaired=0, seed_s=0.0, truth_events=0)
+    perfs = {s: [] for s in STAGES}
+    new_events = 0
+    worker_s = 0.0
+    failed, failed_events = [], []
+    status = {"done": 0, "skipped": 0, "failed": 0}
+    for sh in shards:
+        rep = reports.get(sh.name, {"status": "failed", "name": sh.name, "file": sh.hits,
+                                    "reason": "no report"})
+        status[rep["status"]] += 1
+        if rep["status"] == "failed":
+            failed.append({"file": rep["file"], "reason": rep["reason"]})
+            continue
+        for k in totals:
+            totals[k] += rep["stats"][k]
+        failed_events += [{"file": rep["file"], **fe} for fe in rep.get("failed_events", [])]
+        if rep["status"] == "done":
+            new_events += rep["stats"]["events"]
+            worker_s += rep["wall_s"]
+        perf_path = shard_paths(out_dir, sh.name)["perf"]
+        if rep["stats"]["truth_events"] and perf_path.is_file():
+            p = read_perf(perf_path)
+            for s in STAGES:
+                perfs[s].append(p[s])
+    n_slices = options.config.slices.n_slices
+    metrics = {}
+    if perfs["finding"]:
+        for s in STAGES:
+            metrics[s] = PeakPerformance.concatenate(perfs[s]).summary(n_slices)
+    ev = max(totals["events"], 1)
+    throughput = {
+        "workers": n_workers,
+        "scheduler": scheduler or "local process pool",
+        "wall_s": wall,
+        "events_processed_now": new_events,
+        "events_per_s": new_events / wall if wall > 0 else None,
+        "events_per_s_per_worker": new_events / (wall * n_workers) if wall > 0 and n_workers else None,
+        "events_per_worker_busy_s": new_events / worker_s if worker_s > 0 else None,
+        "seeding_s_per_event": totals["seed_s"] / ev,
+    }
+    return {
+        "format_version": FORMAT_VERSION,
+        "options": {"fingerprint": options.fingerprint(), "long_strips": options.long_strips,
+                    "bfield_tesla": options.config.accumulator.bfield_tesla,
+                    "detector": options.config.profile.name, "config": repr(options.config)},
+        "shards": {"total": len(shards), **status},
+        "failed_shards": failed,
+        "failed_events": failed_events,
+        "totals": totals,
+        "per_event": {k: totals[k] / ev for k in ("hits", "hits_used", "seeds", "peaks")},
+        "metrics": metrics,
+        "throughput": throughput,
+    }
+
+
+# -------------------------------------------------------------------- command
+
+
+def add_arguments(ap):
+    ap.add_argument("inputs", nargs="+", metavar="INPUT",
+                    help="Parquet shards (tracker_hits files, their particles beside them), "
+                         "folders of them, or ColliderML event-display JSON files")
+    ap.add_argument("-o", "--output", required=True, help="output folder")
+    ap.add_argument("--preset", default="colliderml", choices=("colliderml", "none"),
+                    help="colliderml: ODD ids, 3 T (default); none: HoughConfig() defaults (2 T)")
+    ap.add_argument("--bfield", type=float, default=None, help="solenoid field in T (overrides the preset)")
+    ap.add_argument("--detector", default=None, help="detector profile: odd or generic")
+    ap.add_argument("--set", dest="settings", action="append", default=[], metavar="SECTION.FIELD=VALUE",
+                    help="seeder option, e.g. peaks.threshold=7 or slices.z0_max_mm=200 (repeatable)")
+    ap.add_argument("--long-strips", default="auto", choices=[m.value for m in LongStripMode],
+                    help="end-cap long-strip hits: stereo crossing of the two sides (auto: for "
+                         "measurements, not for space points) or strip centre")
+    ap.add_argument("-j", "--jobs", type=int, default=None, help="local worker processes (default: cores)")
+    ap.add_argument("--scheduler", default=None, metavar="ADDRESS",
+                    help="Dask distributed scheduler (tcp://host:8786) instead of the local pool")
+    ap.add_argument("--threads", type=int, default=1, help="threads per event (slices in parallel)")
+    ap.add_argument("--batch-events", type=int, default=16, help="events read and written at a time")
+    ap.add_argument("-q", "--quiet", action="store_true", help="no progress bars")
+
+
+def main(args) -> int:
+    try:
+        cfg = build_config(args.preset, args.bfield, args.detector, args.threads, args.settings)
+    except ValueError as e:
+        print(f"acts-hough process: {e}", file=sys.stderr)
+        return 2
+    if args.jobs is not None and args.jobs < 1:
+        print("acts-hough process: --jobs must be >= 1", file=sys.stderr)
+        return 2
+    options = ProcessOptions(cfg, args.long_strips, max(1, args.batch_events))
+    try:
+        summary = run(args.inputs, args.output, options, args.jobs, args.scheduler, not args.quiet)
+    except (ValueError, RuntimeError) as e:
+        print(f"acts-hough process: {e}", file=sys.stderr)
+        return 2
+    print(format_summary(summary, Path(args.output) / "summary.json"))
+    return 1 if summary["failed_shards"] else 0
+
+
+def format_summary(s, path) -> str:
+    sh, t, tp = s["shards"], s["totals"], s["throughput"]
+    lines = [
+        f"shards: {sh['done']} processed, {sh['skipped']} already done, {sh['failed']} failed "
+        f"(of {sh['total']}); events: {t['events']}, seeds/event {s['per_event']['seeds']:.1f}, "
+        f"peaks/event {s['per_event']['peaks']:.1f}",
+    ]
+    for f in s["failed_shards"]:
+        lines.append(f"  failed: {f['file']}: {f['reason']}")
+    for stage, m in s["metrics"].items():
+        lines.append(
+            f"{stage}: technical efficiency {_fmt(m['technical_efficiency'])}, duplicate rate "
+            f"{_fmt(m['duplicate_rate'])}, fake rate {_fmt(m['fake_rate'])}, peaks/particle "
+            f"{_fmt(m['peaks_per_particle'])} ({m['reconstructable_particles']} reconstructable particles)"
+        )
+    eps = tp["events_per_s_per_worker"]
+    lines.append(
+        f"throughput: {tp['events_processed_now']} events in {tp['wall_s']:.1f} s on {tp['workers']} "
+        f"worker(s) = {_fmt(eps, 2)} events/s/worker (seeding {1e3 * tp['seeding_s_per_event']:.1f} ms/event)"
+    )
+    lines.append(f"summary: {path}")
+    return "\n".join(lines)
+
+
+def _fmt(x, digits=4):
+    return "n/a" if x is None or (isinstance(x, float) and not np.isfinite(x)) else f"{x:.{digits}f}"

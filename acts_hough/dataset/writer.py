@@ -1,0 +1,124 @@
+"""Atomic Parquet and JSON outputs (a temporary file in the same folder, then os.replace)."""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+from pathlib import Path
+
+import numpy as np
+
+
+def temp_path(path: Path) -> Path:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    return path.with_name(f".{path.name}.tmp-{os.getpid()}")
+
+
+def write_json(path, data) -> Path:
+    path = Path(path)
+    tmp = temp_path(path)
+    tmp.write_text(json.dumps(clean(data), indent=2) + "\n")
+    os.replace(tmp, path)
+    return path
+
+
+def clean(x):
+    """JSON-safe: numpy to Python, NaN/inf to None."""
+    if isinstance(x, dict):
+        return {str(k): clean(v) for k, v in x.items()}
+    if isinstance(x, (list, tuple)):
+        return [clean(v) for v in x]
+    if isinstance(x, np.ndarray):
+        return clean(x.tolist())
+    if isinstance(x, (bool, np.bool_)):
+        return bool(x)
+    if isinstance(x, np.integer):
+        return int(x)
+    if isinstance(x, (float, np.floating)):
+        x = float(x)
+        return x if math.isfinite(x) else None
+    return x
+
+
+def write_table(path, columns: dict) -> Path:
+    """One row per event: ``event_id`` and list columns given as lists of arrays."""
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
+    path = Path(path)
+    arrays = {"event_id": pa.array(np.asarray(columns["event_id"], np.int64))}
+    for k, v in columns.items():
+        if k != "event_id":
+            arrays[k] = pa.array([np.asarray(a) for a in v])
+    tmp = temp_path(path)
+    pq.write_table(pa.table(arrays), tmp)
+    os.replace(tmp, path)
+    return path
+
+
+def list_array(offsets, values):
+    import pyarrow as pa
+
+    return pa.ListArray.from_arrays(pa.array(np.asarray(offsets, np.int32)), pa.array(values))
+
+
+class EventTableWriter:
+    """Writes a table one batch of events at a time into a temporary file; ``commit``
+    moves it into place, ``abort`` removes it."""
+
+    def __init__(self, path):
+        self.path = Path(path)
+        self.tmp = temp_path(self.path)
+        self._writer = None
+        self._rows = []
+
+    def add(self, row: dict):
+        """row: event_id, flat columns (1D arrays) and nested ones ((offsets, values))."""
+        self._rows.append(row)
+
+    def flush(self):
+        import pyarrow as pa
+        import pyarrow.parquet as pq
+
+        if not self._rows:
+            return
+        names = list(self._rows[0])
+        arrays = {}
+        for n in names:
+            vals = [r[n] for r in self._rows]
+            if n == "event_id":
+                arrays[n] = pa.array(np.asarray(vals, np.int64))
+            elif isinstance(vals[0], tuple):  # nested: per event (offsets, values)
+                inner = [list_array(off, v) for off, v in vals]
+                outer = np.zeros(len(inner) + 1, np.int32)
+                np.cumsum([len(a) for a in inner], out=outer[1:])
+                flat = pa.concat_arrays(inner) if inner else pa.array([], pa.list_(pa.int64()))
+                arrays[n] = pa.ListArray.from_arrays(pa.array(outer), flat)
+            else:
+                lens = np.array([len(v) for v in vals])
+                off = np.zeros(len(vals) + 1, np.int32)
+                np.cumsum(lens, out=off[1:])
+                flat = np.concatenate(vals) if vals else np.zeros(0)
+                arrays[n] = pa.ListArray.from_arrays(pa.array(off), pa.array(flat))
+        table = pa.table(arrays)
+        if self._writer is None:
+            self._writer = pq.ParquetWriter(self.tmp, table.schema)
+        self._writer.write_table(table)
+        self._rows = []
+
+    def commit(self):
+        import pyarrow as pa
+        import pyarrow.parquet as pq
+
+        self.flush()
+        if self._writer is None:  # no event: an empty table
+            pq.write_table(pa.table({"event_id": pa.array([], pa.int64())}), self.tmp)
+        else:
+            self._writer.close()
+        os.replace(self.tmp, self.path)
+
+    def abort(self):
+        if self._writer is not None:
+            self._writer.close()
+        self.tmp.unlink(missing_ok=True)
