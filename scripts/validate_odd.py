@@ -79,7 +79,7 @@ def particle_eta(x, y, z):
 def hits_per_particle(eta, n):
     eta, n = np.asarray(eta), np.asarray(n)
     rows = []
-    for lo, hi in zip(ETA_BINS[:-1], ETA_BINS[1:]):
+    for lo, hi in zip(ETA_BINS[:-1], ETA_BINS[1:], strict=True):
         s = (eta >= lo) & (eta < hi)
         rows.append({
             "abs_eta": [lo, hi],
@@ -115,7 +115,12 @@ def simulate_muons(n_events, n_muons, bfield, seed=7, threads=1):
     import acts
     import acts.examples
     from acts.examples.simulation import (
-        EtaConfig, MomentumConfig, ParticleConfig, PhiConfig, addFatras, addParticleGun,
+        EtaConfig,
+        MomentumConfig,
+        ParticleConfig,
+        PhiConfig,
+        addFatras,
+        addParticleGun,
     )
 
     from acts_hough.odd import build_odd
@@ -236,7 +241,7 @@ def check_table(path):
                       ("half_z_mm", lay.half_z), ("thickness_x0_at_z0", lay.x0_at_z0)]
         else:
             pairs += [("z_mm", lay.z)]
-            for tr, ring in zip(t["rings"], lay.rings):
+            for tr, ring in zip(t["rings"], lay.rings, strict=True):
                 if tr["r_centre_mm"] != ring.r_centre:
                     problems.append(f"({lay.volume_id},{lay.layer_id}) ring r_centre table "
                                     f"{tr['r_centre_mm']} layout {ring.r_centre}")
@@ -295,7 +300,7 @@ def main(argv=None):
         print(f"Fatras on the replica ({a.bfield:g} T): build {info['build_s']:.2f} s, "
               f"run {info['run_s']:.1f} s, {info['particles']} muons, layers with hits {info['layers_with_hits']}")
         print("hits per particle: |eta| bin: replica muons (n) | real particles > 1 GeV (n)")
-        for s_, r_ in zip(sim, real):
+        for s_, r_ in zip(sim, real, strict=True):
             f = lambda x: "  n/a" if x["mean_hits"] is None else f"{x['mean_hits']:5.1f} +- {x['std_hits']:4.1f}"  # noqa: E731
             print(f"  {s_['abs_eta'][0]:.1f}-{s_['abs_eta'][1]:.1f}: {f(s_)} ({s_['particles']:3d}) | "
                   f"{f(r_)} ({r_['particles']:3d})")

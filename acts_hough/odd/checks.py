@@ -80,7 +80,7 @@ def hit_distances(volume_id, x, y, z):
     Returns (distances, layer ids) for the hits (arrays of one volume).
     """
     x, y, z = (np.asarray(a, float) for a in (x, y, z))
-    lids = np.array([assign_layer(volume_id, *p) for p in zip(x, y, z)], dtype=int)
+    lids = np.array([assign_layer(volume_id, *p) for p in zip(x, y, z, strict=True)], dtype=int)
     d = np.full(len(x), np.inf)
     for lid in np.unique(lids):
         sel = lids == lid
