@@ -112,8 +112,8 @@ def getDetector(name: str = "generic") -> DetectorSetup:
 
     ``generic``: ACTS's Generic detector (ODD layout, volumes 7-9/12-14/16-18).
     ``odd-dd4hep``: the real ODD through DD4hep, where the installed acts has it.
-    ``odd``: the ODD built in Python is not yet available; falls back to ``generic``
-    and says so.
+    ``odd``: the ODD tracker built in Python without DD4hep (:mod:`acts_hough.odd`),
+    the ODD's volume and layer ids.
     """
     field = acts.ConstantBField(acts.Vector3(0.0, 0.0, BFIELD_T * u.T))
     if name == "generic":
@@ -124,13 +124,14 @@ def getDetector(name: str = "generic") -> DetectorSetup:
             "ACTS Generic detector (ODD-like layer layout)",
         )
     if name == "odd":
-        note = (
-            "the ODD built in Python (without DD4hep) is not yet available (separate "
-            "issue): running the ACTS Generic detector instead"
+        from ..odd import build_odd
+
+        odd = build_odd(bfield_tesla=BFIELD_T)
+        return DetectorSetup(
+            "odd", name, odd.detector, odd.trackingGeometry, [], odd.field,
+            "odd", digitization.VOLUMES["odd"],
+            "Open Data Detector tracker built in Python without DD4hep (acts_hough.odd)",
         )
-        log.warning(note)
-        setup = getDetector("generic")
-        return setup._replace(requested="odd", note=note)
     if name == "odd-dd4hep":
         try:
             import importlib

@@ -67,8 +67,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--seeding", choices=("hough", "triplet", "both"), default="both",
                    help="seeder(s) to run (default both)")
     p.add_argument("--model", type=Path, default=None, help="classifier model for the Hough seeder (default none)")
-    p.add_argument("--detector", choices=("odd", "odd-dd4hep", "generic"), default="generic",
-                   help="detector (default generic; odd is not yet available and falls back to generic)")
+    p.add_argument("--detector", choices=("odd", "odd-dd4hep", "generic"), default="odd",
+                   help="detector (default odd: the ODD built in Python; odd-dd4hep: the real ODD "
+                        "through DD4hep; generic: ACTS's Generic detector)")
     p.add_argument("--cache-dir", type=Path, default=None,
                    help="generated HepMC3 files (default $ACTS_HOUGH_CACHE or OUTPUT/generated)")
     p.add_argument("--dataset", action=argparse.BooleanOptionalAction, default=True,
