@@ -1,0 +1,64 @@
+"""Toy events (acts_hough.toy) written as a ColliderML-schema shard, for tests and benchmarks."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from ..toy import Particles, make_event, particle_gun, pileup_like
+from .writer import write_table
+
+#: ColliderML's ``detector`` code of each ODD tracker volume.
+DETECTOR_CODE = {16: 0, 17: 1, 18: 2, 23: 3, 24: 4, 25: 5, 28: 6, 29: 7, 30: 8}
+MUON_MASS = 0.1056583755
+
+
+def toy_events(n_events, seed=0, n_muons=5, n_pileup=0, bfield_tesla=3.0):
+    """(event_id, ToyEvent) pairs: muons (pT 1-100 GeV) plus soft pile-up-like particles."""
+    rng = np.random.default_rng(seed)
+    for event_id in range(n_events):
+        gun = particle_gun(n_muons, rng, z0_sigma=55.5)
+        parts = gun
+        if n_pileup:
+            pu = pileup_like(n_pileup, rng)
+            pu.particle_id += np.uint64(len(gun))
+            parts = Particles(*(np.concatenate([getattr(gun, f), getattr(pu, f)])
+                                for f in gun.__dataclass_fields__))
+        yield event_id, make_event(parts, rng, bfield_tesla=bfield_tesla)
+
+
+def write_toy_shard(folder, name="toy", n_events=4, seed=0, first_event=0, **kw) -> tuple[Path, Path]:
+    """``folder/tracker_hits/NAME.tracker_hits.parquet`` and ``folder/particles/NAME.particles.parquet``."""
+    folder = Path(folder)
+    hits = {k: [] for k in ("event_id", "x", "y", "z", "true_x", "true_y", "true_z", "time",
+                            "particle_id", "detector", "volume_id", "layer_id", "surface_id")}
+    parts = {k: [] for k in ("event_id", "particle_id", "pdg_id", "mass", "energy", "charge", "vx",
+                             "vy", "vz", "time", "px", "py", "pz", "perigee_d0", "perigee_z0",
+                             "vertex_primary", "parent_id", "primary")}
+    for event_id, ev in toy_events(n_events, seed, **kw):
+        sp, p = ev.points, ev.particles
+        n = len(sp)
+        hits["event_id"].append(first_event + event_id)
+        for k, v in (("x", sp.x), ("y", sp.y), ("z", sp.z), ("true_x", sp.x), ("true_y", sp.y),
+                     ("true_z", sp.z), ("time", np.zeros(n)), ("particle_id", sp.particle_id),
+                     ("detector", np.array([DETECTOR_CODE[int(v)] for v in sp.volume_id], np.uint8)),
+                     ("volume_id", sp.volume_id.astype(np.uint8)),
+                     ("layer_id", sp.layer_id.astype(np.uint16)),
+                     ("surface_id", np.zeros(n, np.uint32))):
+            hits[k].append(np.asarray(v))
+        m = len(p)
+        px, py, pz = p.pt * np.cos(p.phi), p.pt * np.sin(p.phi), p.pt * np.sinh(p.eta)
+        parts["event_id"].append(first_event + event_id)
+        for k, v in (("particle_id", p.particle_id), ("pdg_id", np.where(p.charge > 0, -13, 13)),
+                     ("mass", np.full(m, MUON_MASS)),
+                     ("energy", np.sqrt(px**2 + py**2 + pz**2 + MUON_MASS**2)),
+                     ("charge", p.charge.astype(np.float32)), ("vx", np.zeros(m)), ("vy", np.zeros(m)),
+                     ("vz", p.vz), ("time", np.zeros(m)), ("px", px), ("py", py), ("pz", pz),
+                     ("perigee_d0", np.zeros(m)), ("perigee_z0", p.vz),
+                     ("vertex_primary", np.ones(m, np.uint16)), ("parent_id", np.zeros(m, np.int64)),
+                     ("primary", np.ones(m, bool))):
+            parts[k].append(np.asarray(v))
+    h = write_table(folder / "tracker_hits" / f"{name}.tracker_hits.parquet", hits)
+    q = write_table(folder / "particles" / f"{name}.particles.parquet", parts)
+    return h, q

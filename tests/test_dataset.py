@@ -1,0 +1,211 @@
+"""acts_hough.dataset: ColliderML-layout shards in, seeds / peaks / metrics out."""
+
+import json
+import math
+import pathlib
+
+import numpy as np
+import pyarrow as pa
+import pyarrow.parquet as pq
+import pytest
+
+from acts_hough import HoughSeeder, SpacePoints
+from acts_hough.dataset import discover_shards, read_shard
+from acts_hough.dataset.process import ProcessOptions, build_config, process_shard, run, shard_paths
+from acts_hough.dataset.strips import STEREO_HALF_ANGLE, strip_crossing
+from acts_hough.dataset.synthetic import write_toy_shard
+from acts_hough.metrics import PeakPerformance, evaluate_peaks
+
+REPO = pathlib.Path(__file__).resolve().parents[1]
+DISPLAY = REPO.parent / "shared" / "data" / "colliderml_event_display"
+GEOMETRY_JSON = REPO.parent / "shared" / "data" / "odd_tracker_geometry.json"
+
+OPTIONS = ProcessOptions(build_config("colliderml"), batch_events=2)
+
+
+def _shards(folder, n=2, events=3, **kw):
+    kw = {"n_muons": 4, "n_pileup": 30, **kw}
+    return [write_toy_shard(folder, f"toy{k}", n_events=events, seed=k, first_event=10 * k, **kw)
+            for k in range(n)]
+
+
+def _tables(out):
+    return {p.name: pq.read_table(p) for p in sorted((pathlib.Path(out) / "shards").glob("*.parquet"))}
+
+
+def test_round_trip_matches_the_engine(tmp_path):
+    (hits, parts), = _shards(tmp_path / "in", n=1, events=3)
+    summary = run([hits], tmp_path / "out", OPTIONS, jobs=1, progress=False)
+    assert summary["shards"] == {"total": 1, "done": 1, "skipped": 0, "failed": 0}
+    assert summary["totals"]["events"] == 3 and summary["totals"]["truth_events"] == 3
+
+    shard, = discover_shards([hits])
+    assert shard.particles == str(parts)
+    seeder = HoughSeeder(OPTIONS.config)
+    seeds = pq.read_table(shard_paths(tmp_path / "out", shard.name)["seeds"]).to_pylist()
+    peaks = pq.read_table(shard_paths(tmp_path / "out", shard.name)["peaks"]).to_pylist()
+    perfs = []
+    for ev, srow, prow in zip(read_shard(shard), seeds, peaks, strict=True):
+        assert srow["event_id"] == prow["event_id"] == ev.event_id
+        h = ev.hits
+        sp = SpacePoints(h["x"], h["y"], h["z"], h["volume_id"], h["layer_id"], particle_id=h["particle_id"])
+        res = seeder.run(sp)
+        assert len(srow["seed_hits"]) == len(res.seeds) > 0
+        for k, hits_k in enumerate(srow["seed_hits"]):
+            assert hits_k == res.seeds.points_of(k).tolist()
+        np.testing.assert_allclose(srow["seed_qpt"], res.peaks.qpt[res.seeds.peak], rtol=1e-6)
+        assert srow["seed_slice"] == res.peaks.slice[res.seeds.peak].tolist()
+        assert [len(p) for p in prow["peak_hits"]] == np.diff(res.peaks.offsets).tolist()
+        perfs.append(evaluate_peaks(res, sp, ev.particles, seeder.profile)["finding"])
+    direct = PeakPerformance.concatenate(perfs).summary()
+    got = summary["metrics"]["finding"]
+    for key in ("technical_efficiency", "duplicate_rate", "fake_rate", "reconstructable_particles"):
+        assert got[key] == pytest.approx(direct[key])
+    assert got["technical_efficiency"] > 0.9
+    on_disk = json.loads((tmp_path / "out" / "summary.json").read_text())
+    assert on_disk["metrics"]["finding"]["reconstructable_particles"] == direct["reconstructable_particles"]
+
+
+def test_reader_keeps_the_colliderml_columns(tmp_path):
+    (hits, _), = _shards(tmp_path, n=1, events=2)
+    names = pq.read_schema(hits).names
+    assert names[0] == "event_id"
+    assert {"true_x", "time", "detector", "surface_id", "particle_id"} <= set(names)
+    ev = next(read_shard(discover_shards([tmp_path])[0]))
+    assert ev.particles is not None and len(ev.particles) == 34
+    assert np.all(ev.particles.pt > 0) and ev.hits["particle_id"].dtype == np.uint64
+
+
+def test_corrupt_and_incomplete_shards_are_reported_and_the_others_processed(tmp_path, capsys):
+    from acts_hough.cli import main
+
+    _shards(tmp_path / "in", n=2, events=2)
+    bad = tmp_path / "in" / "tracker_hits" / "broken.tracker_hits.parquet"
+    bad.write_bytes(b"PAR1 this is not parquet")
+    t = pq.read_table(tmp_path / "in" / "tracker_hits" / "toy0.tracker_hits.parquet").drop(["layer_id"])
+    pq.write_table(t, tmp_path / "in" / "tracker_hits" / "nolayer.tracker_hits.parquet")
+    rc = main(["process", str(tmp_path / "in"), "-o", str(tmp_path / "out"), "-j", "1", "-q"])
+    assert rc == 1
+    summary = json.loads((tmp_path / "out" / "summary.json").read_text())
+    assert summary["shards"]["done"] == 2 and summary["shards"]["failed"] == 2
+    reasons = {pathlib.Path(f["file"]).name: f["reason"] for f in summary["failed_shards"]}
+    assert "not a readable Parquet file" in reasons["broken.tracker_hits.parquet"]
+    assert "missing column(s) layer_id" in reasons["nolayer.tracker_hits.parquet"]
+    out = capsys.readouterr()
+    assert "broken.tracker_hits.parquet" in out.out and "layer_id" in out.out
+    assert len(_tables(tmp_path / "out")) == 4  # seeds + peaks of the two good shards
+
+
+def test_resume_after_an_interrupted_run(tmp_path):
+    _shards(tmp_path / "in", n=3, events=2)
+    out = tmp_path / "out"
+    first = run([tmp_path / "in"], out, OPTIONS, jobs=1, progress=False)
+    reference = _tables(out)
+    # interrupt: the last shard lost its done marker, a half-written temporary is left
+    shards = discover_shards([tmp_path / "in"])
+    victim = shard_paths(out, shards[-1].name)
+    victim["done"].unlink()
+    stale = victim["seeds"].with_name(f".{victim['seeds'].name}.tmp-999")
+    stale.write_bytes(b"partial")
+    again = run([tmp_path / "in"], out, OPTIONS, jobs=1, progress=False)
+    assert again["shards"] == {"total": 3, "done": 1, "skipped": 2, "failed": 0}
+    assert again["throughput"]["events_processed_now"] == 2
+    assert not stale.exists()
+    assert _tables(out).keys() == reference.keys()
+    for k, t in _tables(out).items():
+        assert t.equals(reference[k])
+    assert again["metrics"]["finding"] == first["metrics"]["finding"]
+    # other options: nothing is skipped
+    other = ProcessOptions(build_config("colliderml", settings=["peaks.threshold=7"]))
+    assert all(process_shard(s, out, other)["status"] == "done" for s in shards[:1])
+
+
+def test_dask_local_cluster_matches_the_process_pool(tmp_path):
+    distributed = pytest.importorskip("distributed")
+    _shards(tmp_path / "in", n=2, events=2)
+    pool = run([tmp_path / "in"], tmp_path / "pool", OPTIONS, jobs=2, progress=False)
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=False,
+                                  dashboard_address=None) as cluster:
+        dask = run([tmp_path / "in"], tmp_path / "dask", OPTIONS,
+                   scheduler=cluster.scheduler_address, progress=False)
+    assert dask["shards"]["done"] == pool["shards"]["done"] == 2
+    assert dask["throughput"]["workers"] == 2
+    a, b = _tables(tmp_path / "pool"), _tables(tmp_path / "dask")
+    assert a.keys() == b.keys() and len(a) == 4
+    for k in a:
+        assert a[k].equals(b[k]), k
+    assert dask["metrics"] == pool["metrics"]
+
+
+def test_chain_dataset_layout(tmp_path):
+    """The chain's particles.parquet / tracker_hits.parquet (acts_hough/acts/outputs.py)."""
+    (hits, parts), = _shards(tmp_path / "gen", n=1, events=2)
+    h = pq.read_table(hits)
+    p = pq.read_table(parts)
+    run_dir = tmp_path / "chain"
+    run_dir.mkdir()
+    sp_index = pa.array([list(range(len(r))) for r in h.column("x").to_pylist()])
+    chain_hits = h.select(["event_id", "x", "y", "z", "particle_id", "volume_id", "layer_id"])
+    pq.write_table(chain_hits.append_column("space_point_index", sp_index), run_dir / "tracker_hits.parquet")
+    pq.write_table(p.select(["event_id", "particle_id", "pdg_id", "charge", "mass", "energy",
+                             "px", "py", "pz", "vx", "vy", "vz", "time"]), run_dir / "particles.parquet")
+    summary = run([run_dir], tmp_path / "out", OPTIONS, jobs=1, progress=False)
+    assert summary["shards"]["done"] == 1 and summary["totals"]["truth_events"] == 2
+    assert summary["metrics"]["finding"]["technical_efficiency"] > 0.9
+
+
+def test_strip_crossing_recovers_the_point():
+    rng = np.random.default_rng(3)
+    step = 2 * math.pi / 48
+    axis = rng.integers(0, 48, 50) * step
+    rho = rng.uniform(760, 880, 50)  # along the module axis
+    w = rng.uniform(-40, 40, 50)  # across
+    true = (rho * np.cos(axis) - w * np.sin(axis), rho * np.sin(axis) + w * np.cos(axis))
+    centres = []
+    for a in (axis - STEREO_HALF_ANGLE, axis + STEREO_HALF_ANGLE):  # near, far
+        # the strip through the true point, its centre at rho = 820 along the axis
+        t = (820.0 - rho) / np.cos(a - axis)
+        centres.append((true[0] + t * np.cos(a), true[1] + t * np.sin(a)))
+    x, y = strip_crossing(*centres[0], *centres[1])
+    np.testing.assert_allclose(x, true[0], atol=1e-6)
+    np.testing.assert_allclose(y, true[1], atol=1e-6)
+
+
+def test_settings_and_presets():
+    cfg = build_config("colliderml", settings=["peaks.threshold=7", "slices.z0_max_mm=200"])
+    assert cfg.peaks.threshold == 7 and cfg.slices.z0_max_mm == 200
+    assert cfg.accumulator.bfield_tesla == 3.0
+    assert build_config("none", bfield=2.0).accumulator.bfield_tesla == 2.0
+    with pytest.raises(ValueError, match="no field"):
+        build_config("colliderml", settings=["peaks.nope=1"])
+    with pytest.raises(ValueError, match="unknown detector"):
+        build_config("colliderml", detector="atlas")
+
+
+@pytest.mark.skipif(not DISPLAY.is_dir(), reason="../shared/data/colliderml_event_display not present")
+def test_real_colliderml_events(tmp_path):
+    """The seeder finds the particles above 1 GeV of three real ODD ttbar events (3 T)."""
+    files = sorted(DISPLAY.glob("event_*.json"))
+    summary = run(files, tmp_path / "out", OPTIONS, jobs=1, progress=False)
+    assert summary["shards"]["done"] == 3
+    m = summary["metrics"]["finding"]
+    # 51 of 55 (event 0's vertex is at z = 196 mm: none of its particles counts);
+    # the 4 lost: two with 7-8 hits that stop after 4 Hough layers, two that lose
+    # energy (their hits fit pT 3.8 and 0.75 GeV, not the 4.5 and 1.5 given)
+    assert m["reconstructable_particles"] == 55
+    assert m["technical_efficiency"] >= 0.92
+    assert summary["totals"]["strips_paired"] > 80  # end-cap long-strip pairs
+    # layers derived from r / z agree with the ODD table of the shared geometry
+    if GEOMETRY_JSON.is_file():
+        from acts_hough.dataset.event_display import read_event_display
+
+        layers = json.loads(GEOMETRY_JSON.read_text())["layers"]
+        ev = read_event_display(files[1])
+        r = np.hypot(ev.hits["x"], ev.hits["y"])
+        for lay in layers:
+            m = (ev.hits["volume_id"] == lay["volume_id"]) & (ev.hits["layer_id"] == lay["layer_id"])
+            if lay["kind"] == "barrel":
+                assert np.all(np.abs(r[m] - lay["r_mm"]) < 25)
+            else:
+                assert np.all((ev.hits["z"][m] >= lay["sensor_z_min_mm"] - 1)
+                              & (ev.hits["z"][m] <= lay["sensor_z_max_mm"] + 1))
