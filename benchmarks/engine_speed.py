@@ -1,9 +1,11 @@
 """Per-stage time of the Hough engine on a synthetic event the size of ttbar at pile-up 200.
 
     python benchmarks/engine_speed.py [--particles 11000] [--noise 15000] [--repeat 3] [--threads 1]
+    python benchmarks/engine_speed.py --dataset OUT/dataset/tracker_hits.parquet --detector generic
 
 The event comes from acts_hough.toy (exact helices through the ODD layers, a soft
-pile-up-like spectrum, uniform noise). Times are the median over --repeat runs
+pile-up-like spectrum, uniform noise), or is the first event of a dataset written
+by scripts/full_chain_odd.py (real ACTS simulation). Times are the median over --repeat runs
 after one warm-up run (numba compilation); the floor printed beside them is one
 pass over the 13 x 256 x 7000 bins measured in the same process, and the ACTS
 triplet seeder's 0.57 s per ttbar PU200 event (../shared/reference/anchors.md,
@@ -50,6 +52,20 @@ def bin_pass_floor(n_slices, n_qpt, n_phi, repeat=3) -> float:
     return min(times)
 
 
+def load_chain_event(path, row):
+    """SpacePoints of one event of a chain dataset (tracker_hits.parquet)."""
+    import pyarrow.parquet as pq
+
+    from acts_hough import SpacePoints
+
+    table = pq.read_table(path).slice(row, 1).to_pylist()
+    if not table:
+        raise SystemExit(f"{path} has no row {row}")
+    ev = table[0]
+    return SpacePoints(ev["x"], ev["y"], ev["z"], ev["volume_id"], ev["layer_id"],
+                       particle_id=np.asarray(ev["particle_id"], np.uint64))
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--particles", type=int, default=11000)
@@ -59,17 +75,25 @@ def main(argv=None):
     ap.add_argument("--windows", action="store_true", help="also cut the 32x32 windows")
     ap.add_argument("--seed", type=int, default=7)
     ap.add_argument("--json", help="write the figures to this file")
+    ap.add_argument("--dataset", help="tracker_hits.parquet of the chain instead of a toy event")
+    ap.add_argument("--event", type=int, default=0, help="row of --dataset to use")
+    ap.add_argument("--detector", default="odd", help="detector profile (generic for the chain's Generic detector)")
     args = ap.parse_args(argv)
 
-    rng = np.random.default_rng(args.seed)
-    event = make_event(pileup_like(args.particles, rng), rng, n_noise=args.noise)
-    config = HoughConfig(keep_windows=args.windows, n_threads=args.threads)
+    if args.dataset:
+        points = load_chain_event(args.dataset, args.event)
+        source = f"{args.dataset} row {args.event}"
+    else:
+        rng = np.random.default_rng(args.seed)
+        points = make_event(pileup_like(args.particles, rng), rng, n_noise=args.noise).points
+        source = f"toy: {args.particles} pile-up-like particles + {args.noise} noise points"
+    config = HoughConfig(detector=args.detector, keep_windows=args.windows, n_threads=args.threads)
     seeder = HoughSeeder(config)
-    seeder.run(event.points)  # compile
+    seeder.run(points)  # compile
     runs = []
     for _ in range(args.repeat):
         t0 = time.perf_counter()
-        res = seeder.run(event.points)
+        res = seeder.run(points)
         total = time.perf_counter() - t0
         runs.append((total, res.timings))
     total = statistics.median(t for t, _ in runs)
@@ -79,7 +103,7 @@ def main(argv=None):
     floor = bin_pass_floor(config.slices.n_slices, acc.n_qpt, acc.n_phi)
 
     print(f"machine: {cpu_name()}, {args.threads} thread(s)")
-    print(f"event: {len(event.points)} space points, {res.n_points_used} on Hough layers, "
+    print(f"event ({source}): {len(points)} space points, {res.n_points_used} on Hough layers, "
           f"{res.n_slice_entries} point-slice entries; {n_bins / 1e6:.1f} M bins "
           f"({config.slices.n_slices} x {acc.n_qpt} x {acc.n_phi}); "
           f"{res.n_slice_entries * acc.n_qpt / 1e6:.1f} M point-column updates")
@@ -93,7 +117,7 @@ def main(argv=None):
         with open(args.json, "w") as f:
             json.dump(dict(machine=cpu_name(), threads=args.threads, total_s=total, stages_s=stages,
                            bin_pass_s=floor, peaks=len(res.peaks), seeds=len(res.seeds),
-                           points=len(event.points), points_used=res.n_points_used,
+                           points=len(points), points_used=res.n_points_used, source=source,
                            slice_entries=res.n_slice_entries), f, indent=2)
 
 
