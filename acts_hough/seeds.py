@@ -5,13 +5,15 @@ curve passes closest to the peak's phi at the peak's q/pT is kept (the best
 match to the candidate's transverse trajectory; ties go to the first point).
 
 cot(theta) cleaning: for a track from the beam line all pairs of its points share
-the polar angle, theta_ij = atan2(r_j - r_i, z_j - z_i). The majority angle is the
-median over all pairs; a pair agrees when it lies within
-``theta_tolerance + position_uncertainty_mm / distance_ij`` of it (a fixed angular
-budget for scattering plus the angular error of two points ``distance_ij`` apart).
-A point whose pairs mostly disagree (fewer than half agree) is an outlier and is
-removed; the test is repeated until stable. Comparing angles rather than cot
-values keeps one tolerance valid from the barrel (theta ~ pi/2) to the forward disks.
+the polar angle theta_ij of the segment (r_j - r_i, z_j - z_i), cot(theta_ij) =
+dz/dr. The majority direction is the median over all pairs; a pair agrees when its
+angle to it is within ``theta_tolerance + position_uncertainty_mm / distance_ij``
+(a fixed angular budget for scattering plus the angular error of two points
+``distance_ij`` apart), tested as |sin| through a cross product. A point whose
+pairs mostly disagree (fewer than half agree) is an outlier and is removed; the
+test is repeated until stable. Comparing directions rather than cot values keeps
+one tolerance valid from the barrel (theta ~ pi/2, where dr ~ 0 never happens)
+to the forward disks (where cot is large and dz is the precise coordinate).
 """
 
 from __future__ import annotations
@@ -102,28 +104,33 @@ def _outliers_into(r, z, rows, n, theta_tol, sigma, bad, theta, tol, scratch, ag
                 m += 1
         if m < 3:
             return
+        # Pair directions as pseudo-angles t = dz / (|dr| + |dz|): monotonic in
+        # theta, so their median is the median direction, and free of trig.
         k = 0
         for a in range(m):
             pa = rows[alive[a]]
             for b in range(a + 1, m):
                 pb = rows[alive[b]]
-                dr = r[pb] - r[pa]
+                dr = abs(r[pb] - r[pa])
                 dz = z[pb] - z[pa]
-                theta[k] = math.atan2(dr, dz)
-                tol[k] = theta_tol + sigma / max(math.hypot(dr, dz), 1e-6)
+                theta[k] = dz / max(dr + abs(dz), 1e-12)
+                # |sin(angle to the reference)| * distance must stay within
+                # theta_tol * distance + sigma (see the module docstring)
+                tol[k] = theta_tol * math.sqrt(dr * dr + dz * dz) + sigma
                 k += 1
-        ref = _median_of(theta, k, scratch)
+        t_ref = _median_of(theta, k, scratch)
+        ref_r = 1.0 - abs(t_ref)
+        norm = math.sqrt(ref_r * ref_r + t_ref * t_ref)
+        ref_r /= norm
+        ref_z = t_ref / norm
         agree[:m] = 0
         k = 0
         for a in range(m):
+            pa = rows[alive[a]]
             for b in range(a + 1, m):
-                d = theta[k] - ref
-                # a pair taken the "wrong way" round is the same line: compare modulo pi
-                if d > 0.5 * math.pi:
-                    d -= math.pi
-                elif d < -0.5 * math.pi:
-                    d += math.pi
-                if abs(d) <= tol[k]:
+                pb = rows[alive[b]]
+                cross = abs(r[pb] - r[pa]) * ref_z - (z[pb] - z[pa]) * ref_r
+                if abs(cross) <= tol[k]:
                     agree[a] += 1
                     agree[b] += 1
                 k += 1
@@ -199,7 +206,11 @@ def _build_seeds_kernel(
             for a in range(m):
                 q = buf[a]
                 d = phi[q] + _curve_offset(r[q] * curvature * peak_qpt[k], exact) - peak_phi[k]
-                resid[a] = abs((d + math.pi) % (2.0 * math.pi) - math.pi)
+                if d > math.pi:  # |d| < 3 pi: no fmod needed
+                    d -= 2.0 * math.pi
+                elif d < -math.pi:
+                    d += 2.0 * math.pi
+                resid[a] = abs(d)
             a = 0
             while a < m:
                 best = a
