@@ -82,7 +82,7 @@ def test_ttbar_pu200_both_seeders_summary(tmp_path, cache_dir):
          "-o", str(out), "--cache-dir", str(cache_dir)]
     )
     summary = json.loads((out / "summary.json").read_text())
-    assert summary["detector"] == "generic"
+    assert summary["detector"] == "odd"
     assert summary["events"] == 1
     assert "ttbar" in summary["sample"] and "200" in summary["sample"]
     assert set(summary["seeders"]) == {"hough", "triplet"}
@@ -160,12 +160,15 @@ def test_bad_options_clear_message(argv, message, tmp_path):
     assert not (tmp_path / "out" / "summary.json").exists()
 
 
-def test_odd_falls_back_to_generic_with_a_note():
-    from acts_hough.acts.chain import getDetector
+def test_odd_is_the_python_built_odd():
+    from acts_hough.acts.chain import getDetector, houghVolumes
 
     setup = getDetector("odd")
-    assert setup.name == "generic" and setup.requested == "odd"
-    assert "not yet available" in setup.note
+    assert setup.name == "odd" and setup.profile == "odd"
+    assert sorted(v for vols in setup.volumes.values() for v in vols) == [16, 17, 18, 23, 24, 25, 28, 29, 30]
+    single, stereo = houghVolumes(setup, stereo=True)
+    assert {v for v, _ in stereo} == {28, 29, 30} and not set(single) & {v for v, _ in stereo}
+    assert houghVolumes(setup)[1] == ()
 
 
 # -------------------------------------------------------- threads and addSeeding
@@ -210,7 +213,7 @@ def test_identical_seeds_with_one_and_two_threads(tmp_path, cache_dir):
     for n_threads in (1, 2):
         out = tmp_path / f"t{n_threads}"
         s, setup, hcfg = _seeding_sequence(out, cache_dir, n_threads)
-        sp = chain.addSpacePoints(s, setup, chain.houghVolumes(setup), "spacepoints")
+        sp = chain.addSpacePoints(s, setup, *chain.houghVolumes(setup)[:1], "spacepoints")
         key = addHoughSeeding(s, spacePoints=sp, outputSeeds="seeds", config=hcfg)
         rec = SeedRecorder(key)
         s.addAlgorithm(rec)
@@ -229,7 +232,7 @@ def test_add_hough_seeding_as_custom_seeder_of_add_seeding(tmp_path, cache_dir):
     from acts_hough.acts.algorithm import addHoughSeeding, lastHoughAlgorithm
 
     s, setup, _ = _seeding_sequence(tmp_path, cache_dir, 1, n_events=2, gun=True)
-    selection = chain.writeGeometrySelection(tmp_path / "hough-selection.json", chain.houghVolumes(setup))
+    selection = chain.writeGeometrySelection(tmp_path / "hough-selection.json", chain.houghVolumes(setup)[0])
     addSeeding(
         s, setup.trackingGeometry, setup.field,
         geoSelectionConfigFile=selection,

@@ -286,11 +286,13 @@ def addSpacePoints(
     setup: DetectorSetup,
     volumes,
     outputSpacePoints: str,
+    stripVolumes=(),
     logLevel=None,
 ) -> str:
     """One space point per measurement on ``volumes`` (volume ids or (volume, layer)
     pairs; sorted, so points come out ordered by layer key, which the fast conversion
-    relies on)."""
+    relies on), plus stereo space points from the double-sided modules of
+    ``stripVolumes`` (two 1D measurements each, the paper's long-strip points)."""
     level = acts.examples.defaultLogging(s, logLevel)()
     selection = geometrySelection(volumes)
     alg = acts.examples.SpacePointMaker(
@@ -299,7 +301,7 @@ def addSpacePoints(
         outputSpacePoints=outputSpacePoints,
         trackingGeometry=setup.trackingGeometry,
         geometrySelection=selection,
-        stripGeometrySelection=[],
+        stripGeometrySelection=geometrySelection(stripVolumes) if stripVolumes else [],
     )
     s.addAlgorithm(alg)
     return outputSpacePoints
@@ -523,10 +525,20 @@ def addSeedingBranch(
     return out
 
 
-def houghVolumes(setup: DetectorSetup):
-    """Every tracker volume (the Hough seeder's profile uses pixels and strips)."""
+def houghVolumes(setup: DetectorSetup, stereo: bool = False):
+    """(volumes with one point per measurement, layers with stereo strip pairs).
+
+    The Hough seeder uses every tracker layer. By default the long strips are
+    digitized 2D (see ``digitization.smearing_entries``) and give one point per
+    measurement; with ``stereo=True`` on the ODD (1D long strips) their space
+    points are the stereo pairs of the double-sided modules, as in the paper.
+    """
     v = setup.volumes
-    return tuple(v["pixel"]) + tuple(v["short_strip"]) + tuple(v["long_strip"])
+    if stereo and setup.profile == "odd":
+        from ..odd.digitization import strip_layers
+
+        return tuple(v["pixel"]) + tuple(v["short_strip"]), strip_layers()
+    return tuple(v["pixel"]) + tuple(v["short_strip"]) + tuple(v["long_strip"]), ()
 
 
 #: the usual pixel selection of the triplet seeder (ACTS's generic / ODD seeding

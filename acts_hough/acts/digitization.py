@@ -45,7 +45,15 @@ def _gauss(index: int, sigma: float) -> dict:
 
 
 def smearing_entries(detector: str, pixel_time: bool = True, long_strips_2d: bool = True):
-    """(volume, list of smearers) for every tracker volume of ``detector``."""
+    """(volume, list of smearers) for every tracker volume of ``detector``.
+
+    Long strips are 2D "macro pixels" with the stereo-pair resolution along the
+    strip by default, on the ODD too: pyacts' SpacePointMaker pairs few of the
+    replica's tilted barrel long-strip modules (709 stereo points in volume 29
+    of a ttbar PU200 event, Hough track efficiency 0.83 instead of 0.96), so
+    1D strips with stereo pairing (``long_strips_2d=False`` and
+    ``houghVolumes(setup, stereo=True)``) are an option, not the default.
+    """
     vols = VOLUMES[detector]
     pixel = [_gauss(0, ODD_PIXEL["local0"]), _gauss(1, ODD_PIXEL["local1"])]
     if pixel_time:
@@ -95,7 +103,5 @@ def describe(detector: str) -> dict:
         "pixel_um": [15, 15],
         "pixel_time_mm_over_c": ODD_PIXEL["time"],
         "short_strip_mm": [ODD_SHORT_STRIP["local0"], ODD_SHORT_STRIP["local1"]],
-        "long_strip_mm": [ODD_LONG_STRIP["local0"], round(LONG_STRIP_LOCAL1, 3)]
-        if detector == "generic"
-        else [ODD_LONG_STRIP["local0"]],
+        "long_strip_mm": [ODD_LONG_STRIP["local0"], round(LONG_STRIP_LOCAL1, 3)],
     }

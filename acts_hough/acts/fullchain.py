@@ -156,7 +156,10 @@ def run(args) -> dict:
     t_gen = time.perf_counter() - t0
     chain.addSimulation(s, setup, rnd, digi, logLevel=level)
 
-    hough_sp = chain.addSpacePoints(s, setup, chain.houghVolumes(setup), "hough_spacepoints", logLevel=level)
+    single, stereo = chain.houghVolumes(setup)
+    hough_sp = chain.addSpacePoints(
+        s, setup, single, "hough_spacepoints", stripVolumes=stereo, logLevel=level
+    )
     branches = {}
     for name in seeders:
         if name == "hough":
