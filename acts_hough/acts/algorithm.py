@@ -188,15 +188,15 @@ def warm_up(seeder: HoughSeeder, n_particles: int = 20) -> None:
 def _load_classifier(model):
     if model is None:
         return None
-    path = Path(model)
-    if not path.is_file():
-        raise FileNotFoundError(f"Hough classifier model not found: {path}")
     try:
-        from ..classifier import load_classifier
+        from ..classifier import load_classifier, resolve_model
     except ImportError as exc:  # the CNN issue has not landed yet
         raise NotImplementedError(
             "a classifier model was given but acts_hough.classifier is not available yet"
         ) from exc
+    path = resolve_model(model)  # a path, or "default" / "nominal" / "medium" / "small"
+    if not path.is_file():
+        raise FileNotFoundError(f"Hough classifier model not found: {path}")
     return load_classifier(path)
 
 

@@ -1,0 +1,265 @@
+"""``scripts/train_cnn.py``: windows from datasets, training + export, evaluation, search.
+
+    python scripts/train_cnn.py windows -o out/cnn/windows_train.npz \
+        ttbar_pu200=out/cnn/train_ttbar muon_pu200=out/cnn/train_mu
+    python scripts/train_cnn.py train --arch nominal --windows out/cnn/windows_train.npz \
+        --test-windows out/cnn/windows_test.npz --models models --workdir out/cnn/runs
+    python scripts/train_cnn.py evaluate --dataset out/cnn/test_ttbar models/peak_cnn_*.onnx
+    python scripts/train_cnn.py search --arch small --trials 8    # needs optuna
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+
+def _kv(s: str):
+    if "=" not in s:
+        raise argparse.ArgumentTypeError(f"expected NAME=DATASET_FOLDER, got {s!r}")
+    k, v = s.split("=", 1)
+    return k, Path(v)
+
+
+def _config(detector: str):
+    from ..pipeline import HoughConfig
+
+    return HoughConfig(detector=detector)
+
+
+def cmd_windows(args) -> int:
+    from .data import build_windows
+
+    t0 = time.perf_counter()
+    ws = build_windows(dict(args.datasets), _config(args.detector), args.max_events,
+                       fake_fraction=args.fake_fraction, seed=args.seed)
+    ws.save(args.output)
+    s = ws.summary()
+    s["build_s"] = time.perf_counter() - t0
+    s["datasets"] = {k: str(v) for k, v in args.datasets}
+    Path(args.output).with_suffix(".json").write_text(json.dumps(s, indent=2) + "\n")
+    print(json.dumps(s, indent=2))
+    return 0
+
+
+def _train_config(args):
+    from .train import TrainConfig
+
+    return TrainConfig(
+        arch=args.arch, epochs=args.epochs, batch_size=args.batch_size, lr=args.lr,
+        patience=args.patience, seed=args.seed, fake_fraction=args.fake_fraction,
+        max_windows=args.max_windows, threads=args.threads, max_minutes=args.max_minutes,
+        progress=not args.quiet,
+    )
+
+
+def finish_model(model, info, cfg, ws, test, models_dir: Path, workdir: Path, name: str,
+                 threshold: float = 0.5, log=print) -> dict:
+    """Export ONNX, check it against torch, evaluate on the test windows, write card and plots."""
+    import onnxruntime as ort
+    import torch
+
+    from ..classifier import OnnxPeakClassifier
+    from ..windows import WindowBatch
+    from .export import export_onnx, torch_probability, write_card
+    from .metrics import confusion, plot_roc_and_confusion, roc_auc
+    from .models import describe
+    from .train import normalize
+
+    path = export_onnx(model, models_dir / f"peak_cnn_{name}.onnx")
+    card = {
+        "name": name,
+        "format": "onnx",
+        "file": path.name,
+        "task": "P(true peak) for a Hough peak from its 32x32 window and q/pT",
+        "inputs": cfg.normalization(),
+        "output": {"name": "probability", "shape": ["N", 2], "content": "softmax (fake, true)"},
+        "threshold": threshold,
+        "architecture": {"arch": cfg.arch, "layers": describe(model),
+                         "parameters": info["parameters"],
+                         "multiply_adds_per_window": info["multiply_adds_per_window"]},
+        "training": {k: info[k] for k in ("config", "best_epoch", "val_auc", "stopped_by",
+                                           "train_time_s", "training_windows",
+                                           "validation_windows", "history")},
+        "training_sample": ws.summary(),
+        "versions": {"torch": torch.__version__, "onnxruntime": ort.__version__},
+    }
+    write_card(path, card)
+    # the exported graph must reproduce torch
+    k = min(len(test) if test is not None else len(ws), 2048)
+    src = test if test is not None else ws
+    img, q = normalize(src.images[:k], src.qpt[:k], cfg)
+    p_torch = torch_probability(model, img, q)
+    clf = OnnxPeakClassifier(path, n_threads=cfg.threads)
+    p_onnx = clf(WindowBatch(src.images[:k].astype(np.float32), src.qpt[:k]))
+    card["onnx_check"] = {"windows": int(k),
+                          "max_abs_diff_vs_torch": float(np.max(np.abs(p_torch - p_onnx)) if k else 0.0)}
+    if test is not None and len(test):
+        p = clf(WindowBatch(test.images.astype(np.float32), test.qpt))
+        card["test_sample"] = test.summary()
+        card["test_auc"] = roc_auc(test.label, p)
+        card["confusion_at_working_point"] = confusion(test.label, p, threshold, test.base_weight)
+        plot = plot_roc_and_confusion(test.label, p, workdir / f"roc_confusion_{name}.png",
+                                      title=f"{name}: independent ttbar PU200 test windows",
+                                      threshold=threshold)
+        card["plots"] = [plot.name]
+        np.save(workdir / f"test_scores_{name}.npy", p)
+    card["file_bytes"] = path.stat().st_size
+    write_card(path, card)
+    log(json.dumps({k: card.get(k) for k in ("name", "test_auc", "confusion_at_working_point",
+                                               "onnx_check", "file_bytes")}, indent=1))
+    return card
+
+
+def cmd_train(args) -> int:
+    from .data import WindowSet
+    from .train import train
+
+    ws = WindowSet.load(args.windows)
+    test = WindowSet.load(args.test_windows) if args.test_windows else None
+    cfg = _train_config(args)
+    name = args.name or args.arch
+    workdir = Path(args.workdir) / name
+    model, info = train(ws, cfg, workdir, resume=args.resume)
+    finish_model(model, info, cfg, ws, test, Path(args.models), workdir, name, args.threshold)
+    return 0
+
+
+def _peak_metrics(summary: dict) -> dict:
+    keys = ("technical_efficiency", "fake_rate", "duplicate_rate", "peaks_per_particle",
+            "peaks_per_event", "true_peaks_per_event", "reconstructable_particles", "events")
+    return {k: summary[k] for k in keys}
+
+
+def cmd_evaluate(args) -> int:
+    """Peak metrics at finding and after filtering on a dataset, and the inference cost."""
+    from tqdm import tqdm
+
+    from ..classifier import OnnxPeakClassifier, resolve_model
+    from ..metrics import PeakPerformance, evaluate_peaks
+    from ..pipeline import HoughSeeder
+    from .data import read_events
+
+    config = _config(args.detector)
+    events = list(read_events(args.dataset, args.max_events))
+    report = {"dataset": str(args.dataset), "events": len(events), "models": {}}
+    base = HoughSeeder(config)
+    finding = []
+    for _, points, particles in tqdm(events, desc="peak finding", disable=args.quiet):
+        r = base.run(points)
+        finding.append(evaluate_peaks(r, points, particles, base.profile)["finding"])
+    report["finding"] = _peak_metrics(PeakPerformance.concatenate(finding).summary())
+    for model in args.models:
+        path = resolve_model(model)
+        out = {}
+        for i, threads in enumerate(args.threads):
+            clf = OnnxPeakClassifier(path, threshold=args.threshold, n_threads=threads)
+            seeder = HoughSeeder(config, classifier=clf)
+            todo = events if i == 0 or args.timing_events is None else events[: args.timing_events]
+            perf, n_win, t_clf = [], 0, 0.0
+            for _, points, particles in tqdm(todo, desc=f"{path.stem} {threads} thr",
+                                             disable=args.quiet):
+                r = seeder.run(points)
+                n_win += len(r.peaks)
+                t_clf += r.timings["classifier"]
+                if i == 0:
+                    perf.append(evaluate_peaks(r, points, particles, seeder.profile)["filtering"])
+            out[f"threads_{threads}"] = {
+                "events": len(todo),
+                "windows_per_event": n_win / max(len(todo), 1),
+                "classifier_s_per_event": t_clf / max(len(todo), 1),
+                "us_per_window": 1e6 * t_clf / max(n_win, 1),
+            }
+            if i == 0:
+                out["filtering"] = _peak_metrics(PeakPerformance.concatenate(perf).summary())
+                out["threshold"] = clf.threshold
+        report["models"][path.stem] = out
+        print(json.dumps({path.stem: out}, indent=1), flush=True)
+    text = json.dumps(report, indent=2)
+    print(text)
+    if args.output:
+        Path(args.output).parent.mkdir(parents=True, exist_ok=True)
+        Path(args.output).write_text(text + "\n")
+    return 0
+
+
+def cmd_search(args) -> int:
+    from .data import WindowSet
+    from .search import search
+
+    ws = WindowSet.load(args.windows)
+    best = search(ws, _train_config(args), n_trials=args.trials, workdir=Path(args.workdir),
+                  timeout_minutes=args.timeout_minutes)
+    print(json.dumps(best, indent=2))
+    return 0
+
+
+def add_train_options(p):
+    p.add_argument("--windows", type=Path, required=True, help="training windows (.npz from 'windows')")
+    p.add_argument("--arch", choices=("nominal", "medium", "small"), default="nominal")
+    p.add_argument("--epochs", type=int, default=20)
+    p.add_argument("--batch-size", type=int, default=256)
+    p.add_argument("--lr", type=float, default=1e-3)
+    p.add_argument("--patience", type=int, default=3, help="epochs without a better validation AUC")
+    p.add_argument("--seed", type=int, default=1)
+    p.add_argument("--fake-fraction", type=float, default=1.0,
+                   help="fraction of fake windows kept (their weights compensate)")
+    p.add_argument("--max-windows", type=int, default=None)
+    p.add_argument("--threads", type=int, default=1, help="torch threads (fixed for reproducibility)")
+    p.add_argument("--max-minutes", type=float, default=None, help="stop training after this time")
+    p.add_argument("--workdir", type=Path, default=Path("out/cnn/runs"), help="checkpoints and plots")
+    p.add_argument("-q", "--quiet", action="store_true")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    ap = argparse.ArgumentParser(prog="train_cnn", description="CNN peak filter: data, training, evaluation")
+    sub = ap.add_subparsers(dest="command", required=True)
+    w = sub.add_parser("windows", help="windows and labels of every peak of chain datasets")
+    w.add_argument("datasets", nargs="+", type=_kv, help="NAME=FOLDER (full_chain_odd.py output)")
+    w.add_argument("-o", "--output", type=Path, required=True)
+    w.add_argument("--max-events", type=int, default=None)
+    w.add_argument("--detector", default="odd", help="detector profile of the datasets (default odd)")
+    w.add_argument("--fake-fraction", type=float, default=1.0,
+                   help="keep this fraction of the fake windows (their weight is 1/fraction)")
+    w.add_argument("--seed", type=int, default=0)
+    w.set_defaults(func=cmd_windows)
+    t = sub.add_parser("train", help="train, export ONNX, write the card and plots")
+    add_train_options(t)
+    t.add_argument("--test-windows", type=Path, default=None)
+    t.add_argument("--models", type=Path, default=Path("models"))
+    t.add_argument("--name", default=None, help="model name (default: the architecture)")
+    t.add_argument("--threshold", type=float, default=0.5)
+    t.add_argument("--resume", action="store_true", help="continue from WORKDIR/NAME/last.pt")
+    t.set_defaults(func=cmd_train)
+    e = sub.add_parser("evaluate", help="peak metrics and inference cost on a dataset")
+    e.add_argument("models", nargs="+", help="ONNX paths or shipped names (nominal, medium, small)")
+    e.add_argument("--dataset", type=Path, required=True)
+    e.add_argument("--max-events", type=int, default=None)
+    e.add_argument("--threads", type=int, nargs="+", default=[1, 2])
+    e.add_argument("--threshold", type=float, default=None)
+    e.add_argument("--detector", default="odd")
+    e.add_argument("--timing-events", type=int, default=None,
+                   help="events timed for the thread counts after the first (default all)")
+    e.add_argument("-o", "--output", type=Path, default=None)
+    e.add_argument("-q", "--quiet", action="store_true")
+    e.set_defaults(func=cmd_evaluate)
+    s = sub.add_parser("search", help="optuna search maximizing validation AUC (small budget)")
+    add_train_options(s)
+    s.add_argument("--trials", type=int, default=6)
+    s.add_argument("--timeout-minutes", type=float, default=30.0)
+    s.set_defaults(func=cmd_search)
+    return ap
+
+
+def main(argv=None) -> int:
+    args = build_parser().parse_args(argv)
+    return args.func(args)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

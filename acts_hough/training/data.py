@@ -1,0 +1,195 @@
+"""Training data: windows and truth labels of every peak, from the chain's Parquet datasets.
+
+A dataset folder (``OUT/dataset`` of ``scripts/full_chain_odd.py``) holds
+``tracker_hits.parquet`` (the Hough seeder's space points with their truth
+particle, one row per event) and ``particles.parquet``. The engine is re-run on
+each event with ``keep_windows=True``; a peak is *true* when the paper's 50% rule
+associates its points with a particle (``acts_hough.metrics.associate``).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+from types import SimpleNamespace
+
+import numpy as np
+
+from ..metrics import associate
+from ..pipeline import HoughConfig, HoughSeeder
+from ..spacepoints import SpacePoints
+
+HIT_COLUMNS = ("x", "y", "z", "volume_id", "layer_id", "particle_id")
+PARTICLE_COLUMNS = ("particle_id", "pt", "eta", "phi", "vz", "charge")
+
+
+@dataclass
+class WindowSet:
+    """Windows (uint8 layer counts), q/pT, labels (1 = true peak) and bookkeeping per window."""
+
+    images: np.ndarray  # (N, S, S) uint8
+    qpt: np.ndarray  # (N,) float32
+    label: np.ndarray  # (N,) int8
+    event: np.ndarray  # (N,) int32, running event number over all sources
+    source: np.ndarray  # (N,) int8, index into ``sources``
+    sources: list = field(default_factory=list)
+    #: (N,) float32: 1 / the probability a window of its kind was kept when fakes were
+    #: subsampled at build time (1 for every true window); None means all ones
+    base_weight: np.ndarray | None = None
+
+    def __post_init__(self):
+        if self.base_weight is None:
+            self.base_weight = np.ones(len(self.qpt), np.float32)
+
+    def __len__(self) -> int:
+        return len(self.qpt)
+
+    def take(self, idx) -> WindowSet:
+        return WindowSet(self.images[idx], self.qpt[idx], self.label[idx], self.event[idx],
+                         self.source[idx], list(self.sources), self.base_weight[idx])
+
+    def save(self, path) -> Path:
+        path = Path(path)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        np.savez(path, images=self.images, qpt=self.qpt, label=self.label, event=self.event,
+                 source=self.source, sources=np.array(self.sources, dtype=str),
+                 base_weight=self.base_weight)
+        return path
+
+    @classmethod
+    def load(cls, path) -> WindowSet:
+        with np.load(path) as f:
+            return cls(f["images"], f["qpt"], f["label"], f["event"], f["source"],
+                       [str(s) for s in f["sources"]],
+                       f["base_weight"] if "base_weight" in f.files else None)
+
+    @classmethod
+    def concatenate(cls, sets) -> WindowSet:
+        sets = list(sets)
+        sources, src, ev, base = [], [], [], 0
+        for s in sets:
+            remap = np.array([len(sources) + i for i in range(len(s.sources))], np.int8)
+            sources += s.sources
+            src.append(remap[s.source] if len(s) else s.source)
+            ev.append(s.event + base)
+            base += int(s.event.max()) + 1 if len(s) else 0
+        return cls(
+            np.concatenate([s.images for s in sets]), np.concatenate([s.qpt for s in sets]),
+            np.concatenate([s.label for s in sets]), np.concatenate(ev), np.concatenate(src), sources,
+            np.concatenate([s.base_weight for s in sets]),
+        )
+
+    def summary(self) -> dict:
+        fake = self.label == 0
+        out = {"windows": int(len(self)), "true": int(self.label.sum()),
+               "events": int(len(np.unique(self.event))),
+               "fake_windows_represented": float(self.base_weight[fake].sum())}
+        for i, name in enumerate(self.sources):
+            m = self.source == i
+            out[name] = {"windows": int(m.sum()), "true": int(self.label[m].sum()),
+                         "events": int(len(np.unique(self.event[m])))}
+        return out
+
+
+def read_events(dataset, max_events: int | None = None):
+    """Yield (event_id, SpacePoints with truth, particles namespace) of a dataset folder."""
+    import pyarrow.parquet as pq
+
+    folder = Path(dataset)
+    if (folder / "dataset").is_dir():
+        folder = folder / "dataset"
+    hits = pq.read_table(folder / "tracker_hits.parquet", columns=["event_id", *HIT_COLUMNS])
+    parts = pq.read_table(folder / "particles.parquet", columns=["event_id", *PARTICLE_COLUMNS])
+    part_rows = {int(e): i for i, e in enumerate(parts.column("event_id").to_pylist())}
+    n = hits.num_rows if max_events is None else min(max_events, hits.num_rows)
+    for i in range(n):
+        event_id = int(hits.column("event_id")[i].as_py())
+        col = {c: np.asarray(hits.column(c)[i].values) for c in HIT_COLUMNS}
+        points = SpacePoints(col["x"], col["y"], col["z"], col["volume_id"].astype(np.int32),
+                             col["layer_id"].astype(np.int32),
+                             particle_id=col["particle_id"].astype(np.uint64))
+        j = part_rows[event_id]
+        particles = SimpleNamespace(
+            **{c: np.asarray(parts.column(c)[j].values) for c in PARTICLE_COLUMNS}
+        )
+        particles.particle_id = particles.particle_id.astype(np.uint64)
+        yield event_id, points, particles
+
+
+def event_windows(seeder: HoughSeeder, points: SpacePoints):
+    """(images uint8, qpt, labels) of all peaks of one event."""
+    result = seeder.run(points)
+    peaks, win = result.peaks, result.windows
+    label = (associate(peaks.offsets, peaks.rows, points.particle_id) != 0).astype(np.int8)
+    if len(win) and win.images.max() > 255:
+        raise ValueError("layer counts above 255 do not fit the uint8 window store")
+    return win.images.astype(np.uint8), win.qpt.astype(np.float32), label
+
+
+def build_windows(datasets: dict, config: HoughConfig | None = None, max_events: int | None = None,
+                  progress: bool = True, fake_fraction: float = 1.0, seed: int = 0) -> WindowSet:
+    """Windows of every event of ``datasets`` ({source name: dataset folder, or a list
+    of SpacePoints with truth}).
+
+    Every true window is kept; fake windows with probability ``fake_fraction``
+    (seeded), recorded in ``base_weight`` = 1 / fake_fraction.
+    """
+    rng = np.random.default_rng(seed)
+    from tqdm import tqdm
+
+    config = config or HoughConfig(detector="generic")
+    from dataclasses import replace
+
+    seeder = HoughSeeder(replace(config, keep_windows=True))
+    imgs, qpts, labels, events, srcs, bws = [], [], [], [], [], []
+    n_event = 0
+    for s, (name, folder) in enumerate(datasets.items()):
+        if isinstance(folder, (list, tuple)):  # SpacePoints with truth, e.g. toy events
+            it = [(k, p, None) for k, p in enumerate(folder[:max_events])]
+        else:
+            it = read_events(folder, max_events)
+        for _, points, _ in tqdm(it, desc=f"windows {name}", unit="event", disable=not progress):
+            im, q, lab = event_windows(seeder, points)
+            bw = np.ones(len(q), np.float32)
+            if fake_fraction < 1.0:
+                keep = (lab == 1) | (rng.random(len(q)) < fake_fraction)
+                im, q, lab = im[keep], q[keep], lab[keep]
+                bw = np.where(lab == 1, 1.0, 1.0 / fake_fraction).astype(np.float32)
+            bws.append(bw)
+            imgs.append(im)
+            qpts.append(q)
+            labels.append(lab)
+            events.append(np.full(len(q), n_event, np.int32))
+            srcs.append(np.full(len(q), s, np.int8))
+            n_event += 1
+    size = config.windows.size
+    if not imgs:
+        return WindowSet(np.zeros((0, size, size), np.uint8), np.zeros(0, np.float32),
+                         np.zeros(0, np.int8), np.zeros(0, np.int32), np.zeros(0, np.int8),
+                         list(datasets))
+    return WindowSet(np.concatenate(imgs), np.concatenate(qpts), np.concatenate(labels),
+                     np.concatenate(events), np.concatenate(srcs), list(datasets),
+                     np.concatenate(bws))
+
+
+def qpt_flat_weights(qpt, label, bins: int | np.ndarray = 32, qpt_range=None) -> np.ndarray:
+    """Per-sample weights flattening the q/pT distribution within each class.
+
+    Within each class every occupied q/pT bin gets the same total weight; the
+    weights of each class are then scaled to unit mean within the class (so the
+    classes keep their relative sizes) and the whole sample has unit mean.
+    """
+    qpt = np.asarray(qpt, np.float64)
+    label = np.asarray(label)
+    if qpt_range is None:
+        lo, hi = (float(qpt.min()), float(qpt.max())) if len(qpt) else (0.0, 1.0)
+        qpt_range = (lo, hi if hi > lo else lo + 1.0)
+    edges = np.linspace(*qpt_range, bins + 1) if np.isscalar(bins) else np.asarray(bins, float)
+    w = np.zeros(len(qpt), np.float64)
+    for c in np.unique(label):
+        m = label == c
+        idx = np.clip(np.searchsorted(edges, qpt[m], side="right") - 1, 0, len(edges) - 2)
+        counts = np.bincount(idx, minlength=len(edges) - 1).astype(np.float64)
+        wc = 1.0 / counts[idx]
+        w[m] = wc / wc.mean()
+    return (w / w.mean()).astype(np.float32) if len(w) else w.astype(np.float32)
