@@ -17,8 +17,12 @@ import numpy as np
 
 @dataclass(frozen=True)
 class PeakFinderConfig:
-    #: Minimum number of distinct layers in a peak bin.
-    threshold: int = 6
+    #: Minimum number of distinct layers in a peak bin. 5, not the authors'
+    #: prototype's 6: a track crosses only 5-6 Hough layers at |eta| ~ 1-1.5 in the
+    #: ODD, and on ttbar PU200 (ODD replica, 3 events) 5 gives peak efficiency
+    #: 0.997 and fake rate 0.95 (the paper's figures) and CKF efficiency 0.977,
+    #: where 6 gives 0.987, 0.84 and 0.962.
+    threshold: int = 5
     #: Merge touching equal-height maxima into one peak (the paper's plateau clustering).
     plateau_clustering: bool = True
     #: Half-width of the neighbourhood a maximum must dominate: 1 is the 3 x 3
