@@ -54,10 +54,20 @@ class HoughConfig:
     peaks: PeakFinderConfig = PeakFinderConfig()
     windows: WindowConfig = WindowConfig()
     seeds: SeedConfig = SeedConfig()
-    #: Keep the windows of all peaks in the result (for training data); they are
-    #: always made when a classifier is set.
+    #: Keep the windows of all peaks in the result (for training data).
     keep_windows: bool = False
+    #: Which peaks the classifier sees: "all" (every peak, as in the paper, so the
+    #: peak-level filtering metrics are the paper's) or "seeded" (only those that
+    #: gave a seed after cleaning: the same seeds at a fraction of the cost; the
+    #: other peaks then count as rejected).
+    classify: str = "all"
     n_threads: int = 1
+
+    def __post_init__(self):
+        if self.classify not in ("seeded", "all"):
+            raise ValueError("classify must be 'seeded' or 'all'")
+        if self.n_threads < 1:
+            raise ValueError("n_threads must be >= 1")
 
     @property
     def profile(self) -> DetectorProfile:
@@ -120,7 +130,9 @@ class _SliceOutput:
     plateau_size: np.ndarray
     offsets: np.ndarray
     rows: np.ndarray
-    windows: np.ndarray | None
+    seeds: Seeds
+    windows: np.ndarray
+    window_peak: np.ndarray
     timings: dict
 
 
@@ -152,10 +164,18 @@ class HoughSeeder:
         members = [used_rows[slice_members(mask, s)] for s in range(cfg.slices.n_slices)]
         timings["slicing"] = time.perf_counter() - t0
 
-        want_windows = cfg.keep_windows or self.classifier is not None
+        # Which peaks get a window: all of them for training data or for the
+        # paper's peak-level filtering metrics, else only those that made a seed
+        # (the classifier's decision on the others cannot change the seeds).
+        if cfg.keep_windows or (self.classifier is not None and cfg.classify == "all"):
+            windows_for = "all"
+        elif self.classifier is not None:
+            windows_for = "seeded"
+        else:
+            windows_for = "none"
 
         def work(s):
-            return self._run_slice(points, layer, members[s], want_windows)
+            return self._run_slice(points, layer, members[s], windows_for)
 
         if cfg.n_threads > 1:
             with ThreadPoolExecutor(cfg.n_threads) as pool:
@@ -166,26 +186,22 @@ class HoughSeeder:
             for k, v in out.timings.items():
                 timings[k] += v
 
-        peaks = self._merge(outputs)
-        windows = None
-        if want_windows:
-            windows = WindowBatch.concatenate(
-                [
-                    WindowBatch(o.windows, self.qpt_centres[o.qpt_bin])
-                    for o in outputs
-                ],
-                cfg.windows.size,
-            )
+        peaks, seeds, windows = self._merge(outputs, windows_for)
 
         t0 = time.perf_counter()
-        if self.classifier is not None and len(peaks):
-            peaks.score = np.asarray(self.classifier(windows), dtype=np.float32)
-            peaks.kept = peaks.score >= self.classifier.threshold
+        if self.classifier is not None:
+            scores = np.asarray(self.classifier(windows), dtype=np.float32) if len(windows) else np.zeros(0, np.float32)
+            if scores.shape != (len(windows),):
+                raise ValueError(f"classifier returned {scores.shape} scores for {len(windows)} windows")
+            peaks.score = np.zeros(len(peaks), dtype=np.float32)
+            peaks.score[windows.peak] = scores
+            peaks.kept = np.zeros(len(peaks), dtype=bool)
+            peaks.kept[windows.peak] = scores >= self.classifier.threshold
         timings["classifier"] = time.perf_counter() - t0
 
         t0 = time.perf_counter()
-        seeds = self._seeds(points, layer, peaks)
-        timings["seeds"] = time.perf_counter() - t0
+        seeds = self._order_seeds(seeds, peaks)
+        timings["seeds"] += time.perf_counter() - t0
         return EventResult(
             peaks=peaks,
             seeds=seeds,
@@ -195,23 +211,37 @@ class HoughSeeder:
             n_slice_entries=int(sum(len(m) for m in members)),
         )
 
-    def _run_slice(self, points, layer, rows, want_windows) -> _SliceOutput:
-        acc = self.config.accumulator
+    def _run_slice(self, points, layer, rows, windows_for) -> _SliceOutput:
+        cfg = self.config
+        acc = cfg.accumulator
         t0 = time.perf_counter()
         # one pass: the plane, its local maxima and the points of each maximum
         plane, cand_q, cand_p, cand_offsets, cand_rows = fill_and_find_maxima(
             points.phi[rows], points.r[rows], layer[rows], self.qpt_edges, acc,
-            self.config.peaks.threshold, self.config.peaks.neighbourhood,
+            cfg.peaks.threshold, cfg.peaks.neighbourhood,
         )
         t1 = time.perf_counter()
-        rep, size = cluster_plateaux(plane, cand_q, cand_p, self.config.peaks, self._cand_map(plane.shape))
+        rep, size = cluster_plateaux(plane, cand_q, cand_p, cfg.peaks, self._cand_map(plane.shape))
         qi, pj = cand_q[rep], cand_p[rep]
         offsets, local = csr_take(cand_offsets, cand_rows, rep)
+        peak_rows = rows[local]
         t2 = time.perf_counter()
-        windows = extract_windows(plane, qi, pj, self.config.windows) if want_windows else None
+        seeds = build_seeds(
+            offsets, peak_rows, layer, points.r, points.z, points.phi,
+            self.qpt_centres[qi], self.phi_centres[pj],
+            acc.curvature_constant, acc.exact, cfg.seeds,
+        )
         t3 = time.perf_counter()
-        t = dict(fill=t1 - t0, peaks=t2 - t1, windows=t3 - t2)
-        return _SliceOutput(qi, pj, plane[qi, pj], size, offsets, rows[local], windows, t)
+        if windows_for == "all":
+            window_peak = np.arange(len(qi))
+        elif windows_for == "seeded":
+            window_peak = seeds.peak
+        else:
+            window_peak = np.zeros(0, np.int64)
+        windows = extract_windows(plane, qi[window_peak], pj[window_peak], cfg.windows)
+        t4 = time.perf_counter()
+        t = dict(fill=t1 - t0, peaks=t2 - t1, seeds=t3 - t2, windows=t4 - t3)
+        return _SliceOutput(qi, pj, plane[qi, pj], size, offsets, peak_rows, seeds, windows, window_peak, t)
 
     def _cand_map(self, shape):
         """A -1 filled int32 scratch plane per thread (the clustering leaves it at -1)."""
@@ -221,15 +251,14 @@ class HoughSeeder:
             self._scratch.cand_map = cached
         return cached
 
-    def _merge(self, outputs) -> Peaks:
-        counts = [len(o.qpt_bin) for o in outputs]
+    def _merge(self, outputs, windows_for):
+        """Peaks, seeds and windows of all slices, in slice order."""
+        counts = np.array([len(o.qpt_bin) for o in outputs])
+        first_peak = np.concatenate([[0], np.cumsum(counts)[:-1]]).astype(np.int64)
         qi = np.concatenate([o.qpt_bin for o in outputs]).astype(np.int32)
         pj = np.concatenate([o.phi_bin for o in outputs]).astype(np.int32)
-        sizes = np.concatenate([np.diff(o.offsets) for o in outputs]).astype(np.int64)
-        offsets = np.zeros(len(qi) + 1, dtype=np.int64)
-        np.cumsum(sizes, out=offsets[1:])
         n = len(qi)
-        return Peaks(
+        peaks = Peaks(
             slice=np.repeat(np.arange(len(outputs), dtype=np.int16), counts),
             qpt_bin=qi,
             phi_bin=pj,
@@ -237,31 +266,42 @@ class HoughSeeder:
             phi=self.phi_centres[pj],
             n_layers=np.concatenate([o.n_layers for o in outputs]).astype(np.uint8),
             plateau_size=np.concatenate([o.plateau_size for o in outputs]).astype(np.int32),
-            offsets=offsets,
+            offsets=_concat_offsets([o.offsets for o in outputs]),
             rows=np.concatenate([o.rows for o in outputs]).astype(np.int64),
             score=np.ones(n, dtype=np.float32),
             kept=np.ones(n, dtype=bool),
         )
-
-    def _seeds(self, points, layer, peaks: Peaks) -> Seeds:
-        # The CKF takes seeds in order and skips those already used by a track:
-        # best-scored peaks first (stable, so equal scores keep slice order).
-        kept = np.flatnonzero(peaks.kept)
-        kept = kept[np.argsort(-peaks.score[kept], kind="stable")]
-        sub_offsets, sub_rows = csr_take(peaks.offsets, peaks.rows, kept)
-        acc = self.config.accumulator
-        seeds = build_seeds(
-            sub_offsets,
-            sub_rows,
-            layer,
-            points.r,
-            points.z,
-            points.phi,
-            peaks.qpt[kept],
-            peaks.phi[kept],
-            acc.curvature_constant,
-            acc.exact,
-            self.config.seeds,
+        seeds = Seeds(
+            offsets=_concat_offsets([o.seeds.offsets for o in outputs]),
+            rows=np.concatenate([o.seeds.rows for o in outputs]).astype(np.int64),
+            peak=np.concatenate([o.seeds.peak + f for o, f in zip(outputs, first_peak, strict=True)]).astype(np.int64),
         )
-        seeds.peak = kept[seeds.peak]
-        return seeds
+        size = self.config.windows.size
+        windows = None
+        if windows_for != "none":
+            windows = WindowBatch(
+                np.concatenate([o.windows for o in outputs]).astype(np.float32, copy=False)
+                if n else np.zeros((0, size, size), np.float32),
+                np.zeros(0, np.float32),
+                np.concatenate([o.window_peak + f for o, f in zip(outputs, first_peak, strict=True)]).astype(np.int64),
+            )
+            windows.qpt = peaks.qpt[windows.peak].astype(np.float32)
+        return peaks, seeds, windows
+
+    def _order_seeds(self, seeds: Seeds, peaks: Peaks) -> Seeds:
+        """Seeds of kept peaks, best score first.
+
+        The CKF takes seeds in order and skips those already used by a track:
+        best-scored peaks first (stable, so equal scores keep slice order).
+        """
+        keep = np.flatnonzero(peaks.kept[seeds.peak])
+        keep = keep[np.argsort(-peaks.score[seeds.peak[keep]], kind="stable")]
+        offsets, rows = csr_take(seeds.offsets, seeds.rows, keep)
+        return Seeds(offsets, rows, seeds.peak[keep])
+
+
+def _concat_offsets(parts):
+    sizes = np.concatenate([np.diff(o) for o in parts]).astype(np.int64)
+    offsets = np.zeros(len(sizes) + 1, dtype=np.int64)
+    np.cumsum(sizes, out=offsets[1:])
+    return offsets

@@ -24,10 +24,15 @@ class WindowConfig:
 
 @dataclass
 class WindowBatch:
-    """Classifier input: images (N, size, size) float32 of layer counts, and q/pT (N,)."""
+    """Classifier input: images (N, size, size) float32 of layer counts, and q/pT (N,).
+
+    ``peak`` is the index of each window's peak in the event's Peaks (None when
+    the batch is not tied to an event).
+    """
 
     images: np.ndarray
     qpt: np.ndarray
+    peak: np.ndarray | None = None
 
     def __len__(self) -> int:
         return len(self.qpt)

@@ -111,3 +111,25 @@ def test_toy_layers_are_the_odd_table():
     disks = {(d["volume_id"], d["layer_id"]): (d["z_mm"], d["rmin_mm"], d["rmax_mm"]) for d in table if d["kind"] == "endcap"}
     assert {(v, ly): (r, hz) for v, ly, r, hz, _ in ODD_BARRELS} == barrels
     assert {(v, ly): (z, a, b) for v, ly, z, a, b, _ in ODD_DISKS} == disks
+
+
+class _ByLayers:
+    """A stand-in classifier with a real decision rule: more layers, higher score."""
+
+    threshold = 0.5
+
+    def __call__(self, windows):
+        return (windows.images[:, 16, 16] >= 7).astype(np.float32)
+
+
+def test_classifier_on_seeded_peaks_gives_the_same_seeds(rng):
+    ev = make_event(pileup_like(1500, rng), rng, n_noise=500)
+    every = HoughSeeder(HoughConfig(), classifier=_ByLayers()).run(ev.points)
+    seeded = HoughSeeder(HoughConfig(classify="seeded"), classifier=_ByLayers()).run(ev.points)
+    assert len(seeded.windows) < len(every.windows) == len(every.peaks)
+    assert np.array_equal(every.seeds.rows, seeded.seeds.rows)
+    assert np.array_equal(every.seeds.peak, seeded.seeds.peak)
+    # kept peaks have 7+ layers; seeds come best score first and only from kept peaks
+    assert np.all(every.peaks.n_layers[every.peaks.kept] >= 7)
+    assert np.all(every.peaks.kept[every.seeds.peak])
+    assert 0 < len(every.seeds) < len(HoughSeeder(HoughConfig()).run(ev.points).seeds)
