@@ -1,0 +1,154 @@
+"""Hough vs triplet seeding, side by side on the same events, through the whole ACTS chain.
+
+    python benchmarks/chain_speed.py -n 10                      # ttbar PU200, both seeders, one thread
+    python benchmarks/chain_speed.py -n 10 --model default      # with the shipped CNN
+    python benchmarks/chain_speed.py -n 3 --sweep 0 50 100 200 300   # time vs pile-up, with a plot
+
+Each point runs ``scripts/full_chain_odd.py --seeding both -j 1`` once (generation,
+simulation and digitization shared by both branches, so both seeders see the same
+events) and reads its summary.json and the Sequencer's timing.csv. Printed per
+event: every Hough stage, the conversion from the ACTS container, the triplet
+seeder, parameter estimation and CKF of each branch, the totals, the Hough /
+triplet ratios, seeds per event, seeding and tracking efficiency, and the job's
+peak memory. The figures go to OUT/chain_speed.json (and chain_speed.png for a sweep).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+import resource
+import subprocess
+import sys
+from pathlib import Path
+
+REPO = Path(__file__).resolve().parents[1]
+
+
+def run_chain(out: Path, events: int, pileup: int, model: str | None, seed: int, detector: str) -> dict:
+    cmd = [
+        sys.executable, str(REPO / "scripts" / "full_chain_odd.py"),
+        "--ttbar", "--ttbar-pu", str(pileup), "-n", str(events), "--seeding", "both",
+        "-j", "1", "--seed", str(seed), "--detector", detector, "-o", str(out),
+        "--no-dataset", "--loglevel", "WARNING",
+    ]
+    if model:
+        cmd += ["--model", model]
+    before = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss
+    proc = subprocess.run(cmd, capture_output=True, text=True)
+    if proc.returncode != 0:
+        sys.stderr.write(proc.stdout[-3000:] + proc.stderr[-3000:])
+        raise SystemExit(f"chain failed for pile-up {pileup} (exit {proc.returncode})")
+    # ru_maxrss of children is the largest child so far (kB on Linux)
+    peak_mb = max(resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss, before) / 1024.0
+    summary = json.loads((out / "summary.json").read_text())
+    return figures(summary, peak_mb)
+
+
+def figures(summary: dict, peak_mb: float) -> dict:
+    h = summary["seeders"]["hough"]
+    t = summary["seeders"]["triplet"]
+    engine = h.get("engine", {})
+    stages = dict(engine.get("stage_s_per_event", {}))
+    stages["conversion"] = engine.get("conversion_s_per_event", float("nan"))
+    rows = {
+        "hough": {
+            "seeding_s": h["seeding"]["time_per_event_s"],
+            "params_s": h["seeding"].get("param_estimation_time_per_event_s", float("nan")),
+            "ckf_s": h["tracking"]["time_per_event_s"],
+            "seeds_per_event": h["seeding"]["seeds_per_event"],
+            "seeding_efficiency": h["seeding"]["efficiency"],
+            "tracking_efficiency": h["tracking"]["efficiency"],
+            "stages_s": stages,
+        },
+        "triplet": {
+            "seeding_s": t["seeding"]["time_per_event_s"],
+            "params_s": t["seeding"].get("param_estimation_time_per_event_s", float("nan")),
+            "ckf_s": t["tracking"]["time_per_event_s"],
+            "seeds_per_event": t["seeding"]["seeds_per_event"],
+            "seeding_efficiency": t["seeding"]["efficiency"],
+            "tracking_efficiency": t["tracking"]["efficiency"],
+        },
+    }
+    for r in rows.values():
+        r["chain_s"] = r["seeding_s"] + r["params_s"] + r["ckf_s"]
+    return {
+        "events": summary["events"], "sample": summary["sample"], "detector": summary["detector"],
+        "peak_memory_mb": peak_mb, "seeders": rows,
+        "ratios": {
+            "seeding": rows["hough"]["seeding_s"] / rows["triplet"]["seeding_s"],
+            "chain": rows["hough"]["chain_s"] / rows["triplet"]["chain_s"],
+            "classifier_s": stages.get("classifier", float("nan")),
+        },
+    }
+
+
+def print_figures(f: dict) -> None:
+    h, t = f["seeders"]["hough"], f["seeders"]["triplet"]
+    print(f"{f['sample']} on {f['detector']}, {f['events']} events, one thread; "
+          f"peak memory {f['peak_memory_mb']:.0f} MB")
+    print("Hough stages per event:")
+    for k, v in h["stages_s"].items():
+        print(f"  {k:<12s} {v * 1e3:9.1f} ms")
+    print(f"{'per event':<26s} {'hough':>10s} {'triplet':>10s} {'hough/triplet':>14s}")
+    for key, label in (("seeding_s", "seeding [s]"), ("params_s", "parameter estimation [s]"),
+                       ("ckf_s", "CKF [s]"), ("chain_s", "seeding+params+CKF [s]"),
+                       ("seeds_per_event", "seeds"), ("seeding_efficiency", "seeding efficiency"),
+                       ("tracking_efficiency", "tracking efficiency")):
+        a, b = h[key], t[key]
+        print(f"{label:<26s} {a:10.4g} {b:10.4g} {a / b if b else float('nan'):14.3f}")
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("-n", "--events", type=int, default=10)
+    ap.add_argument("--pileup", type=int, default=200)
+    ap.add_argument("--sweep", type=int, nargs="+", help="pile-up values to sweep")
+    ap.add_argument("--model", help="CNN model for the Hough seeder (a path, or 'default')")
+    ap.add_argument("--seed", type=int, default=42)
+    ap.add_argument("--detector", default="odd")
+    ap.add_argument("-o", "--output", default="out/chain_speed")
+    args = ap.parse_args(argv)
+    out = Path(args.output)
+    out.mkdir(parents=True, exist_ok=True)
+    print(f"machine: {platform.processor() or platform.machine()}, {os.cpu_count()} cores")
+    points = {}
+    for pu in args.sweep or [args.pileup]:
+        f = run_chain(out / f"pu{pu}", args.events, pu, args.model, args.seed, args.detector)
+        points[pu] = f
+        print_figures(f)
+        print()
+    tmp = out / ".chain_speed.json.tmp"
+    tmp.write_text(json.dumps(points, indent=2))
+    os.replace(tmp, out / "chain_speed.json")
+    if args.sweep and len(points) > 1:
+        plot_sweep(points, out / "chain_speed.png")
+        print(f"wrote {out / 'chain_speed.png'}")
+
+
+def plot_sweep(points: dict, path: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    pus = sorted(points)
+    fig, ax = plt.subplots(1, 2, figsize=(10, 4))
+    for name, colour in (("hough", "tab:red"), ("triplet", "tab:blue")):
+        ax[0].plot(pus, [points[p]["seeders"][name]["seeding_s"] for p in pus], "o-", color=colour, label=name)
+        ax[1].plot(pus, [points[p]["seeders"][name]["chain_s"] for p in pus], "o-", color=colour, label=name)
+    ax[0].set_ylabel("seeding time per event [s]")
+    ax[1].set_ylabel("seeding + parameters + CKF per event [s]")
+    for a in ax:
+        a.set_xlabel(r"pile-up $\langle\mu\rangle$")
+        a.grid(alpha=0.3)
+        a.legend()
+    fig.suptitle("ttbar + pile-up, one thread: time per event vs pile-up")
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+
+
+if __name__ == "__main__":
+    main()
