@@ -1,0 +1,35 @@
+"""The torch (GPU) accumulator against the numba CPU path, on whatever device is present."""
+
+import numpy as np
+import pytest
+
+from acts_hough import AccumulatorConfig, qpt_bin_edges
+from acts_hough.accumulator import fill_and_find_maxima
+
+torch = pytest.importorskip("torch")
+
+from acts_hough.gpu import TorchAccumulator, default_device  # noqa: E402
+
+
+@pytest.mark.parametrize("cfg", [AccumulatorConfig(), AccumulatorConfig(exact=False, phi_extension=1)])
+def test_torch_accumulator_matches_the_cpu_kernels(rng, cfg):
+    n = 2500
+    layer = rng.integers(0, 9, n)
+    r = 170.0 + 100.0 * layer + rng.uniform(-30, 30, n)
+    phi = rng.uniform(-np.pi, np.pi, n)
+    phi[:60] = rng.uniform(np.pi - 0.02, np.pi, 60)
+    edges = qpt_bin_edges(cfg)
+    cpu = fill_and_find_maxima(phi, r, layer, edges, cfg, 4, 1)
+    dev = TorchAccumulator(cfg, device=default_device()).run(phi, r, layer, edges, 4, 1)
+    assert np.array_equal(cpu[0], dev[0])  # the planes, bin for bin
+    assert np.array_equal(cpu[1], dev[1]) and np.array_equal(cpu[2], dev[2]) and len(cpu[1]) > 20
+    assert np.array_equal(cpu[3], dev[3])
+    for k in range(len(cpu[1])):
+        a = sorted(cpu[4][cpu[3][k]:cpu[3][k + 1]])
+        b = sorted(dev[4][dev[3][k]:dev[3][k + 1]])
+        assert a == b
+
+
+def test_empty_slice():
+    out = TorchAccumulator(device="cpu").run(np.zeros(0), np.zeros(0), np.zeros(0, int), qpt_bin_edges(), 5)
+    assert out[0].shape == (256, 7000) and len(out[1]) == 0
