@@ -150,7 +150,7 @@ def make_event(particles: Particles, rng, bfield_tesla=2.0, resolution=DEFAULT_R
             particles.pt[k], particles.eta[k], particles.phi[k], particles.charge[k],
             particles.vz[k], bfield_tesla,
         ):
-            for c, v in zip(cols, (x, y, z, vol, lay, particles.particle_id[k])):
+            for c, v in zip(cols, (x, y, z, vol, lay, particles.particle_id[k]), strict=True):
                 c.append(v)
     x, y, z = (np.array(c, float) for c in cols[:3])
     vol, lay = np.array(cols[3], np.int32), np.array(cols[4], np.int32)

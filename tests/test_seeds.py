@@ -40,11 +40,11 @@ def test_endcap_seed_with_precise_z():
     assert list(np.flatnonzero(cot_theta_outliers(r, z))) == [2]
 
 
-def _build(rows_per_peak, layer, r, z, phi, config=SeedConfig()):
+def _build(rows_per_peak, layer, r, z, phi, config=None):
     offsets = np.cumsum([0] + [len(x) for x in rows_per_peak])
     rows = np.concatenate(rows_per_peak)
     n = len(rows_per_peak)
-    return build_seeds(offsets, rows, layer, r, z, phi, np.zeros(n), np.zeros(n), 3e-4, True, config)
+    return build_seeds(offsets, rows, layer, r, z, phi, np.zeros(n), np.zeros(n), 3e-4, True, config or SeedConfig())
 
 
 def test_one_point_per_layer_innermost_first():

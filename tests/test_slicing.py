@@ -3,7 +3,12 @@ import pytest
 
 from acts_hough import GENERIC, ODD, EtaSliceConfig, eta_slice_mask
 from acts_hough.detector import SubDetector
-from acts_hough.slicing import PAPER_SLICE_CENTRES, hough_layer_selection, point_eta_range, slice_members
+from acts_hough.slicing import (
+    PAPER_SLICE_CENTRES,
+    hough_layer_selection,
+    point_eta_range,
+    slice_members,
+)
 
 
 def test_paper_slice_table():
