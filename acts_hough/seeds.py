@@ -1,19 +1,27 @@
-"""Seeds from peaks: one point per layer, innermost first, cleaned by cot(theta).
+"""Seeds from peaks: cot(theta) cleaning, one point per layer, innermost first.
 
-One per layer: where a layer has several points in the peak bin, the point whose
-curve passes closest to the peak's phi at the peak's q/pT is kept (the best
-match to the candidate's transverse trajectory; ties go to the first point).
-
-cot(theta) cleaning: for a track from the beam line all pairs of its points share
-the polar angle theta_ij of the segment (r_j - r_i, z_j - z_i), cot(theta_ij) =
-dz/dr. The majority direction is the median over all pairs; a pair agrees when its
+cot(theta) cleaning comes first, on all the points of the peak bin: for a track
+from the beam line all pairs of its points share the polar angle theta_ij of the
+segment (r_j - r_i, z_j - z_i), cot(theta_ij) = dz/dr. The majority direction is
+the median over the pairs of points on different layers; a pair agrees when its
 angle to it is within ``theta_tolerance + position_uncertainty_mm / distance_ij``
 (a fixed angular budget for scattering plus the angular error of two points
-``distance_ij`` apart), tested as |sin| through a cross product. A point whose
-pairs mostly disagree (fewer than half agree) is an outlier and is removed; the
-test is repeated until stable. Comparing directions rather than cot values keeps
-one tolerance valid from the barrel (theta ~ pi/2, where dr ~ 0 never happens)
-to the forward disks (where cot is large and dz is the precise coordinate).
+``distance_ij`` apart), tested as |sin| through a cross product. The point that
+agrees with the smallest fraction of its pairs is removed while that fraction is
+below one half, one point at a time, so that a bin shared by two tracks keeps the
+majority track whole. Comparing directions rather than cot values keeps one
+tolerance valid from the barrel (theta ~ pi/2) to the forward disks.
+
+One per layer: where a layer keeps several points, the one agreeing best in r-z
+is kept, then the one whose curve passes closest to the peak's phi at the peak's
+q/pT. Cleaning before choosing matters: choosing first by phi alone picks the
+points of other tracks in busy bins (on ttbar PU200, 2 points of pure-seed
+efficiency lost).
+
+Seeds need ``min_points`` = 4 points: a fourth consistent point removes most
+random three-point coincidences (ttbar PU200 on the ODD replica: 5.3k seeds per
+event instead of 32k with 3, pure-seed efficiency 0.988 instead of 0.991, CKF
+efficiency 0.982).
 """
 
 from __future__ import annotations
@@ -34,9 +42,9 @@ MAX_SEED_POINTS = 255
 class SeedConfig:
     one_per_layer: bool = True
     clean_cot_theta: bool = True
-    theta_tolerance: float = 0.01
+    theta_tolerance: float = 0.005
     position_uncertainty_mm: float = 2.0
-    min_points: int = 3
+    min_points: int = 4
     max_points: int = MAX_SEED_POINTS
 
     def __post_init__(self):
@@ -93,10 +101,17 @@ def _median_of(values, n, scratch):
 
 
 @numba.njit(cache=True)
-def _outliers_into(r, z, rows, n, theta_tol, sigma, bad, theta, tol, scratch, agree, alive):
-    """Flag outliers among rows[:n] (sorted by r) in ``bad[:n]``; see the module docstring."""
+def _outliers_into(r, z, layer, rows, n, theta_tol, sigma, bad, quality, theta, tol, scratch, agree, others, alive):
+    """Flag outliers among rows[:n] in ``bad[:n]``; ``quality[:n]``: agreeing fraction.
+
+    Only pairs on different layers count (two points of one layer say nothing
+    about a direction). The worst point goes first, one at a time, until every
+    point agrees with at least half of its pairs: a peak shared by two tracks
+    loses the minority one point at a time instead of both at once.
+    """
     bad[:n] = False
-    for _ in range(n):
+    quality[:n] = 1.0
+    while True:
         m = 0
         for a in range(n):
             if not bad[a]:
@@ -111,46 +126,58 @@ def _outliers_into(r, z, rows, n, theta_tol, sigma, bad, theta, tol, scratch, ag
             pa = rows[alive[a]]
             for b in range(a + 1, m):
                 pb = rows[alive[b]]
+                if layer[pa] == layer[pb]:
+                    continue
                 dr = abs(r[pb] - r[pa])
                 dz = z[pb] - z[pa]
                 theta[k] = dz / max(dr + abs(dz), 1e-12)
-                # |sin(angle to the reference)| * distance must stay within
-                # theta_tol * distance + sigma (see the module docstring)
-                tol[k] = theta_tol * math.sqrt(dr * dr + dz * dz) + sigma
                 k += 1
+        if k == 0:
+            return
         t_ref = _median_of(theta, k, scratch)
         ref_r = 1.0 - abs(t_ref)
         norm = math.sqrt(ref_r * ref_r + t_ref * t_ref)
         ref_r /= norm
         ref_z = t_ref / norm
         agree[:m] = 0
-        k = 0
+        others[:m] = 0
         for a in range(m):
             pa = rows[alive[a]]
             for b in range(a + 1, m):
                 pb = rows[alive[b]]
-                cross = abs(r[pb] - r[pa]) * ref_z - (z[pb] - z[pa]) * ref_r
-                if abs(cross) <= tol[k]:
+                if layer[pa] == layer[pb]:
+                    continue
+                dr = abs(r[pb] - r[pa])
+                dz = z[pb] - z[pa]
+                # |sin(angle to the reference)| * distance within
+                # theta_tol * distance + sigma (see the module docstring)
+                cross = dr * ref_z - dz * ref_r
+                others[a] += 1
+                others[b] += 1
+                if abs(cross) <= theta_tol * math.sqrt(dr * dr + dz * dz) + sigma:
                     agree[a] += 1
                     agree[b] += 1
-                k += 1
-        changed = False
+        worst = -1
+        worst_q = 2.0
         for a in range(m):
-            if 2 * agree[a] < m - 1:
-                bad[alive[a]] = True
-                changed = True
-        if not changed:
+            q = agree[a] / others[a] if others[a] else 1.0
+            quality[alive[a]] = q
+            if q < worst_q:
+                worst_q = q
+                worst = a
+        if worst_q >= 0.5:
             return
+        bad[alive[worst]] = True
 
 
 @numba.njit(cache=True)
-def _outliers(r, z, theta_tol, sigma):
+def _outliers(r, z, layer, theta_tol, sigma):
     n = len(r)
-    rows = np.arange(n)
-    bad = np.zeros(n, dtype=np.bool_)
     npair = max(n * (n - 1) // 2, 1)
-    _outliers_into(r, z, rows, n, theta_tol, sigma, bad, np.empty(npair), np.empty(npair),
-                   np.empty(npair), np.empty(n, np.int64), np.empty(n, np.int64))
+    bad = np.zeros(n, dtype=np.bool_)
+    _outliers_into(r, z, layer, np.arange(n), n, theta_tol, sigma, bad, np.empty(n), np.empty(npair),
+                   np.empty(npair), np.empty(npair), np.empty(n, np.int64), np.empty(n, np.int64),
+                   np.empty(n, np.int64))
     return bad
 
 
@@ -186,6 +213,8 @@ def _build_seeds_kernel(
     resid = np.empty(m_max)
     sel = np.empty(m_max, dtype=np.int64)
     bad = np.empty(m_max, dtype=np.bool_)
+    quality = np.empty(m_max)
+    others = np.empty(m_max, dtype=np.int64)
     theta = np.empty(npair)
     tol = np.empty(npair)
     scratch = np.empty(npair)
@@ -200,9 +229,25 @@ def _build_seeds_kernel(
             continue
         for a in range(m):
             buf[a] = peak_rows[start + a]
+        if clean:
+            _insertion_sort_by(buf, m, r)
+            _outliers_into(r, z, layer, buf, m, theta_tol, sigma, bad, quality, theta, tol,
+                           scratch, agree, others, alive)
+            kept = 0
+            for a in range(m):
+                if not bad[a]:
+                    buf[kept] = buf[a]
+                    quality[kept] = quality[a]
+                    kept += 1
+            m = kept
+        else:
+            quality[:m] = 1.0
+        if m < min_points:
+            continue
         c = 0
         if one_per_layer:
-            _insertion_sort_by(buf, m, layer)
+            # per layer: the point that agrees best in r-z, then the one whose curve
+            # passes closest to the peak's phi at the peak's q/pT
             for a in range(m):
                 q = buf[a]
                 d = phi[q] + _curve_offset(r[q] * curvature * peak_qpt[k], exact) - peak_phi[k]
@@ -211,33 +256,25 @@ def _build_seeds_kernel(
                 elif d < -math.pi:
                     d += 2.0 * math.pi
                 resid[a] = abs(d)
-            a = 0
-            while a < m:
-                best = a
-                b = a + 1
-                while b < m and layer[buf[b]] == layer[buf[a]]:
-                    if resid[b] < resid[best]:
-                        best = b
-                    b += 1
-                sel[c] = buf[best]
-                c += 1
-                a = b
+            for a in range(m):
+                best = True
+                for b in range(m):
+                    if b != a and layer[buf[b]] == layer[buf[a]]:
+                        if quality[b] > quality[a] or (
+                            quality[b] == quality[a]
+                            and (resid[b] < resid[a] or (resid[b] == resid[a] and b < a))
+                        ):
+                            best = False
+                            break
+                if best:
+                    sel[c] = buf[a]
+                    c += 1
         else:
             sel[:m] = buf[:m]
             c = m
         if c < min_points:
             continue
         _insertion_sort_by(sel, c, r)
-        if clean:
-            _outliers_into(r, z, sel, c, theta_tol, sigma, bad, theta, tol, scratch, agree, alive)
-            kept = 0
-            for a in range(c):
-                if not bad[a]:
-                    sel[kept] = sel[a]
-                    kept += 1
-            c = kept
-        if c < min_points:
-            continue
         c = min(c, max_points)
         out_rows[n_out : n_out + c] = sel[:c]
         n_out += c
@@ -284,8 +321,12 @@ def build_seeds(
     return Seeds(offsets, rows, peak)
 
 
-def cot_theta_outliers(r, z, config: SeedConfig = SeedConfig()) -> np.ndarray:
-    """Outlier flags for the points (r, z) of one seed (see the module docstring)."""
+def cot_theta_outliers(r, z, config: SeedConfig = SeedConfig(), layer=None) -> np.ndarray:
+    """Outlier flags for the points (r, z) of one seed (see the module docstring).
+
+    ``layer`` (optional): points on the same layer are not compared with each other.
+    """
     r = np.asarray(r, np.float64)
     z = np.asarray(z, np.float64)
-    return _outliers(r, z, config.theta_tolerance, config.position_uncertainty_mm)
+    layer = np.arange(len(r)) if layer is None else np.asarray(layer, np.int64)
+    return _outliers(r, z, layer, config.theta_tolerance, config.position_uncertainty_mm)
