@@ -21,7 +21,7 @@ import math
 
 import numpy as np
 
-from .accumulator import AccumulatorConfig, _qpt_samples, _wrap_padding
+from .accumulator import AccumulatorConfig, _qpt_samples, _with_wrap_copies
 
 
 def _torch():
@@ -64,17 +64,12 @@ class TorchAccumulator:
         """Flattened (point, row, padded bin) of every update the fill makes."""
         torch = _torch()
         cfg = self.config
-        phi_np = np.asarray(phi, np.float64)
-        r_np = np.asarray(r, np.float64)
-        pad, reach = _wrap_padding(cfg, float(r_np.max()))
-        # copies across +-pi as in accumulator._with_wrap_copies
-        hi = np.flatnonzero(phi_np > math.pi - reach)
-        lo = np.flatnonzero(phi_np < -math.pi + reach)
-        source = np.concatenate([np.arange(len(phi_np)), hi, lo])
-        shift = np.concatenate([np.zeros(len(phi_np)), np.full(len(hi), -2 * math.pi), np.full(len(lo), 2 * math.pi)])
+        phi_np, r_np, layer_np, source, pad = _with_wrap_copies(
+            np.asarray(phi, np.float64), np.asarray(r, np.float64), np.asarray(layer, np.int64), cfg
+        )
         dev = self.device
-        phi_t = torch.as_tensor(phi_np[source] + shift, dtype=torch.float64, device=dev)
-        r_a = torch.as_tensor(r_np[source], dtype=torch.float64, device=dev) * cfg.curvature_constant
+        phi_t = torch.as_tensor(phi_np, dtype=torch.float64, device=dev)
+        r_a = torch.as_tensor(r_np, dtype=torch.float64, device=dev) * cfg.curvature_constant
         samples = torch.as_tensor(_qpt_samples(self._edges, cfg), dtype=torch.float64, device=dev)
         width = cfg.n_phi + 2 * pad
         inv_dphi = cfg.n_phi / (2.0 * math.pi)
@@ -94,7 +89,7 @@ class TorchAccumulator:
         n, rows = jlo.shape
         point = torch.arange(n, device=dev)[:, None, None].expand(n, rows, len(steps))
         row = torch.arange(rows, device=dev)[None, :, None].expand(n, rows, len(steps))
-        layer_t = torch.as_tensor(np.asarray(layer, np.int64)[source], device=dev)
+        layer_t = torch.as_tensor(layer_np, device=dev)
         return (point[valid], row[valid], j[valid], layer_t, torch.as_tensor(source, device=dev),
                 pad, width, rows)
 
