@@ -101,7 +101,7 @@ def _median_of(values, n, scratch):
 
 
 @numba.njit(cache=True)
-def _outliers_into(r, z, layer, rows, n, theta_tol, sigma, bad, quality, theta, tol, scratch, agree, others, alive):
+def _outliers_into(r, z, layer, rows, n, theta_tol, sigma, bad, quality, pairs, pair_ends, agree, others, alive):
     """Flag outliers among rows[:n] in ``bad[:n]``; ``quality[:n]``: agreeing fraction.
 
     Only pairs on different layers count (two points of one layer say nothing
@@ -109,6 +109,9 @@ def _outliers_into(r, z, layer, rows, n, theta_tol, sigma, bad, quality, theta, 
     point agrees with at least half of its pairs: a peak shared by two tracks
     loses the minority one point at a time instead of both at once.
     """
+    # scratch: (4, n_pairs) floats and (2, n_pairs) point indices, sized by the caller
+    theta, dr, dz, scratch = pairs[0], pairs[1], pairs[2], pairs[3]
+    pair_a, pair_b = pair_ends[0], pair_ends[1]
     bad[:n] = False
     quality[:n] = 1.0
     while True:
@@ -128,9 +131,11 @@ def _outliers_into(r, z, layer, rows, n, theta_tol, sigma, bad, quality, theta, 
                 pb = rows[alive[b]]
                 if layer[pa] == layer[pb]:
                     continue
-                dr = abs(r[pb] - r[pa])
-                dz = z[pb] - z[pa]
-                theta[k] = dz / max(dr + abs(dz), 1e-12)
+                pair_a[k] = a
+                pair_b[k] = b
+                dr[k] = abs(r[pb] - r[pa])
+                dz[k] = z[pb] - z[pa]
+                theta[k] = dz[k] / max(dr[k] + abs(dz[k]), 1e-12)
                 k += 1
         if k == 0:
             return
@@ -141,22 +146,17 @@ def _outliers_into(r, z, layer, rows, n, theta_tol, sigma, bad, quality, theta, 
         ref_z = t_ref / norm
         agree[:m] = 0
         others[:m] = 0
-        for a in range(m):
-            pa = rows[alive[a]]
-            for b in range(a + 1, m):
-                pb = rows[alive[b]]
-                if layer[pa] == layer[pb]:
-                    continue
-                dr = abs(r[pb] - r[pa])
-                dz = z[pb] - z[pa]
-                # |sin(angle to the reference)| * distance within
-                # theta_tol * distance + sigma (see the module docstring)
-                cross = dr * ref_z - dz * ref_r
-                others[a] += 1
-                others[b] += 1
-                if abs(cross) <= theta_tol * math.sqrt(dr * dr + dz * dz) + sigma:
-                    agree[a] += 1
-                    agree[b] += 1
+        for q in range(k):
+            # |sin(angle to the reference)| * distance within
+            # theta_tol * distance + sigma (see the module docstring)
+            cross = dr[q] * ref_z - dz[q] * ref_r
+            a = pair_a[q]
+            b = pair_b[q]
+            others[a] += 1
+            others[b] += 1
+            if abs(cross) <= theta_tol * math.sqrt(dr[q] * dr[q] + dz[q] * dz[q]) + sigma:
+                agree[a] += 1
+                agree[b] += 1
         worst = -1
         worst_q = 2.0
         for a in range(m):
@@ -175,9 +175,9 @@ def _outliers(r, z, layer, theta_tol, sigma):
     n = len(r)
     npair = max(n * (n - 1) // 2, 1)
     bad = np.zeros(n, dtype=np.bool_)
-    _outliers_into(r, z, layer, np.arange(n), n, theta_tol, sigma, bad, np.empty(n), np.empty(npair),
-                   np.empty(npair), np.empty(npair), np.empty(n, np.int64), np.empty(n, np.int64),
-                   np.empty(n, np.int64))
+    _outliers_into(r, z, layer, np.arange(n), n, theta_tol, sigma, bad, np.empty(n),
+                   np.empty((4, npair)), np.empty((2, npair), np.int64), np.empty(n, np.int64),
+                   np.empty(n, np.int64), np.empty(n, np.int64))
     return bad
 
 
@@ -215,9 +215,8 @@ def _build_seeds_kernel(
     bad = np.empty(m_max, dtype=np.bool_)
     quality = np.empty(m_max)
     others = np.empty(m_max, dtype=np.int64)
-    theta = np.empty(npair)
-    tol = np.empty(npair)
-    scratch = np.empty(npair)
+    pairs = np.empty((4, npair))
+    pair_ends = np.empty((2, npair), dtype=np.int64)
     agree = np.empty(m_max, dtype=np.int64)
     alive = np.empty(m_max, dtype=np.int64)
     n_seeds = 0
@@ -231,8 +230,8 @@ def _build_seeds_kernel(
             buf[a] = peak_rows[start + a]
         if clean:
             _insertion_sort_by(buf, m, r)
-            _outliers_into(r, z, layer, buf, m, theta_tol, sigma, bad, quality, theta, tol,
-                           scratch, agree, others, alive)
+            _outliers_into(r, z, layer, buf, m, theta_tol, sigma, bad, quality, pairs, pair_ends,
+                           agree, others, alive)
             kept = 0
             for a in range(m):
                 if not bad[a]:

@@ -47,31 +47,26 @@ def run_chain(out: Path, events: int, pileup: int, model: str | None, seed: int,
     return figures(summary, peak_mb)
 
 
+def _branch(entry: dict) -> dict:
+    seeding, tracking = entry["seeding"], entry["tracking"]
+    return {
+        "seeding_s": seeding["time_per_event_s"],
+        "params_s": seeding.get("param_estimation_time_per_event_s", float("nan")),
+        "ckf_s": tracking["time_per_event_s"],
+        "seeds_per_event": seeding["seeds_per_event"],
+        "seeding_efficiency": seeding["efficiency"],
+        "tracking_efficiency": tracking["efficiency"],
+    }
+
+
 def figures(summary: dict, peak_mb: float) -> dict:
     h = summary["seeders"]["hough"]
     t = summary["seeders"]["triplet"]
     engine = h.get("engine", {})
     stages = dict(engine.get("stage_s_per_event", {}))
     stages["conversion"] = engine.get("conversion_s_per_event", float("nan"))
-    rows = {
-        "hough": {
-            "seeding_s": h["seeding"]["time_per_event_s"],
-            "params_s": h["seeding"].get("param_estimation_time_per_event_s", float("nan")),
-            "ckf_s": h["tracking"]["time_per_event_s"],
-            "seeds_per_event": h["seeding"]["seeds_per_event"],
-            "seeding_efficiency": h["seeding"]["efficiency"],
-            "tracking_efficiency": h["tracking"]["efficiency"],
-            "stages_s": stages,
-        },
-        "triplet": {
-            "seeding_s": t["seeding"]["time_per_event_s"],
-            "params_s": t["seeding"].get("param_estimation_time_per_event_s", float("nan")),
-            "ckf_s": t["tracking"]["time_per_event_s"],
-            "seeds_per_event": t["seeding"]["seeds_per_event"],
-            "seeding_efficiency": t["seeding"]["efficiency"],
-            "tracking_efficiency": t["tracking"]["efficiency"],
-        },
-    }
+    rows = {"hough": _branch(h), "triplet": _branch(t)}
+    rows["hough"]["stages_s"] = stages
     for r in rows.values():
         r["chain_s"] = r["seeding_s"] + r["params_s"] + r["ckf_s"]
     return {
