@@ -56,6 +56,11 @@ def main(argv=None) -> int:
     proc = sub.add_parser("process", help="seed ColliderML-style Parquet datasets: seeds, peaks and metrics")
     _process.add_arguments(proc)
     proc.set_defaults(func=_process.main)
+    from .report import cli as _report
+
+    rep = sub.add_parser("report", help="the paper's performance figures and tables from chain output folders")
+    _report.add_arguments(rep)
+    rep.set_defaults(func=_report.main)
     args = ap.parse_args(argv)
     if getattr(args, "events", 1) < 0:
         ap.error("--events must be >= 0")

@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 
 #: efficiency / fake / duplicate histograms exported from ACTS's writers (1D)
-HIST_VARIABLES = ("eta", "pT", "phi")
+HIST_VARIABLES = ("eta", "pT", "phi", "LogPt")
 PEAK_BINS = {
     "eta": np.linspace(-3.0, 3.0, 31),
     "pt": np.array([0.5, 1, 1.5, 2, 3, 4, 5, 7, 10, 15, 20, 30, 50, 100, 200.0]),
@@ -89,9 +89,22 @@ def peak_summary(perf_by_event: dict) -> dict:
     if not perf_by_event:
         return {}
     out = {}
+    events = sorted(perf_by_event)
     for stage in ("finding", "filtering"):
-        items = [v[stage] for _, v in sorted(perf_by_event.items())]
+        items = [perf_by_event[e][stage] for e in events]
         s = PeakPerformance.concatenate(items).summary()
+        # per-event values (for uncertainties across events); added keys only
+        per = [i.summary() for i in items]
+        s["per_event"] = {
+            "event": [int(e) for e in events],
+            "peaks_by_slice": [[int(round(x)) for x in p["peaks_per_event_by_slice"]] for p in per],
+            "true_peaks_by_slice": [
+                [int(round(x)) for x in p["true_peaks_per_event_by_slice"]] for p in per
+            ],
+            "reconstructable_particles": [p["reconstructable_particles"] for p in per],
+            "found_particles": [int((i.particle_n_peaks > 0).sum()) for i in items],
+            "duplicate_particles": [int((i.particle_n_peaks > 1).sum()) for i in items],
+        }
         out[stage] = s
     return out
 
@@ -146,6 +159,19 @@ def root_histograms(writers: dict, peaks: dict | None = None) -> dict:
                 out[base] = (_ratio(num, den), edges)
                 out[f"{base}_passed"] = (np.asarray(num, np.float64), edges)
                 out[f"{base}_total"] = (np.asarray(den, np.float64), edges)
+            if var in ("eta", "pt"):
+                # average peaks per particle (particles with >= 1 peak): value = mean,
+                # _passed = sum of peaks, _total = particles, _sumsq = sum of squares
+                num, den = perf.peaks_per_particle_vs(var, edges)
+                found = perf.particle_n_peaks > 0
+                npk = np.asarray(perf.particle_n_peaks[found], np.float64)
+                x = np.asarray(getattr(perf, f"particle_{var}")[found], np.float64)
+                sumsq = np.histogram(x, bins=np.asarray(edges, float), weights=npk**2)[0]
+                base = f"hough/peaks_{stage}/peaksperparticle_vs_{var}"
+                out[base] = (_ratio(num, den), edges)
+                out[f"{base}_passed"] = (np.asarray(num, np.float64), edges)
+                out[f"{base}_total"] = (np.asarray(den, np.float64), edges)
+                out[f"{base}_sumsq"] = (np.asarray(sumsq, np.float64), edges)
             if var in ("pt", "phi"):
                 num, den = perf.fake_vs(var, edges)
                 base = f"hough/peaks_{stage}/peakfake_vs_{var}"

@@ -1,0 +1,9 @@
+"""The performance report: the paper's figures and tables from chain output folders.
+
+``acts-hough report RUN_DIR... -o REPORT_DIR [--compare LABEL=RUN_DIR ...]``
+"""
+
+from .build import Inputs, Report, build_report, select_inputs
+from .runs import Run, RunError, timing_by_branch
+
+__all__ = ["Inputs", "Report", "Run", "RunError", "build_report", "select_inputs", "timing_by_branch"]

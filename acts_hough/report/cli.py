@@ -1,0 +1,45 @@
+"""``acts-hough report``: arguments and entry point."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+
+def _label_run(s: str):
+    if "=" not in s:
+        raise argparse.ArgumentTypeError(f"expected LABEL=RUN_DIR, got {s!r}")
+    label, path = s.split("=", 1)
+    if not label or not path:
+        raise argparse.ArgumentTypeError(f"expected LABEL=RUN_DIR, got {s!r}")
+    return label, Path(path)
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("runs", nargs="+", type=Path, metavar="RUN_DIR",
+                   help="output folders of scripts/full_chain_odd.py (single muons at <mu>=0 and/or ttbar); "
+                        "each is recognised from its summary.json")
+    p.add_argument("-o", "--output", type=Path, required=True, metavar="REPORT_DIR",
+                   help="report folder (report.md, report.html, figures/, tables/)")
+    p.add_argument("--compare", nargs="+", type=_label_run, default=None, metavar="LABEL=RUN_DIR",
+                   help="runs for the model comparison, e.g. nominal=RUN1 medium=RUN2 small=RUN3 "
+                        "(default: the ttbar RUN_DIRs with distinct classifier models)")
+
+
+def main(args) -> int:
+    from .build import build_report
+    from .runs import RunError
+
+    for p in list(args.runs) + [p for _, p in (args.compare or [])]:
+        if not Path(p).is_dir():
+            print(f"acts-hough report: no such folder: {p}", file=sys.stderr)
+            return 2
+    try:
+        res = build_report(args.runs, args.output, compare=args.compare)
+    except RunError as exc:
+        print(f"acts-hough report: {exc}", file=sys.stderr)
+        return 2
+    print(f"wrote {res['markdown']} and {res['html']} ({len(res['figures'])} figures, "
+          f"{len(res['tables'])} tables)")
+    return 0

@@ -1,0 +1,209 @@
+"""HEP-style figures with ratio panels (PNG and PDF)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from . import stats
+
+FINDING = {"color": "#1f4e9c", "marker": "o"}  # blue circles
+FILTERING = {"color": "#c0282d", "marker": "s", "open": True}  # red (open) squares
+THIRD = {"color": "#2a8a3a", "marker": "^", "open": True}  # green triangles
+PALETTE = (FINDING, FILTERING, THIRD, {"color": "#7a3fa0", "marker": "v", "open": True},
+           {"color": "#d48a00", "marker": "D", "open": True})
+
+_STYLE = None
+
+
+def style() -> str:
+    """Apply mplhep's ROOT-like style when mplhep is installed, else a clean matplotlib one."""
+    global _STYLE
+    import matplotlib
+
+    matplotlib.use("Agg", force=False)
+    import matplotlib.pyplot as plt
+
+    if _STYLE is None:
+        try:
+            import mplhep
+
+            plt.style.use(mplhep.style.ROOT)
+            _STYLE = "mplhep ROOT"
+        except Exception:  # mplhep absent or broken: matplotlib only
+            plt.style.use("default")
+            _STYLE = "matplotlib"
+        plt.rcParams.update({
+            "figure.figsize": (7.0, 6.0),
+            "font.size": 14,
+            "axes.labelsize": 15,
+            "legend.fontsize": 12,
+            "legend.frameon": False,
+            "xtick.direction": "in",
+            "ytick.direction": "in",
+            "xtick.top": True,
+            "ytick.right": True,
+            "xtick.minor.visible": True,
+            "ytick.minor.visible": True,
+            "savefig.dpi": 110,
+        })
+    return _STYLE
+
+
+@dataclass
+class Series:
+    """One set of points: value per bin with asymmetric errors; counts for nested ratios."""
+
+    label: str
+    edges: np.ndarray
+    y: np.ndarray
+    lo: np.ndarray
+    hi: np.ndarray
+    passed: np.ndarray | None = None
+    total: np.ndarray | None = None
+    color: str = FINDING["color"]
+    marker: str = FINDING["marker"]
+    open: bool = False  # open markers (so a series drawn on top of another leaves it visible)
+
+    @classmethod
+    def efficiency(cls, label, hist, **kw) -> Series:
+        y, lo, hi = stats.efficiency(hist.passed, hist.total)
+        return cls(label, hist.edges, y, lo, hi, hist.passed, hist.total, **kw)
+
+    @classmethod
+    def mean(cls, label, hist, **kw) -> Series:
+        m, e = stats.mean_and_error(hist.passed, hist.sumsq, hist.total)
+        return cls(label, hist.edges, m, e, e, None, hist.total, **kw)
+
+
+def _points(ax, s: Series, y, lo, hi, logx, **kw):
+    edges = np.asarray(s.edges, float)
+    x = np.sqrt(edges[1:] * edges[:-1]) if logx and np.all(edges > 0) else 0.5 * (edges[1:] + edges[:-1])
+    ok = np.isfinite(y)
+    xerr = np.vstack([x - edges[:-1], edges[1:] - x])[:, ok]
+    face = "none" if s.open else s.color
+    ax.errorbar(x[ok], y[ok], yerr=np.vstack([lo, hi])[:, ok], xerr=xerr, fmt=s.marker,
+                color=s.color, markerfacecolor=face, markeredgewidth=1.4,
+                markersize=8 if s.open else 6, elinewidth=1.2, capsize=0, linestyle="none",
+                zorder=3 if s.open else 2, **kw)
+
+
+def ratio_plot(path, series, *, xlabel, ylabel, ratio_label, logx=False, info="",
+               ylim=None, ratio_ylim=None, nested=False, ref=0, hline=None, xlim=None):
+    """Top: the series; bottom: each series / series[ref].
+
+    ``nested``: the numerators of the other series are subsets of the reference's
+    (filtering found particles among the finding ones), so the ratio is binomial
+    (Clopper-Pearson on k_other / k_ref); otherwise errors are propagated as independent.
+    Writes ``path``.png and ``path``.pdf; returns the PNG path.
+    """
+    style()
+    import matplotlib.pyplot as plt
+
+    fig, (ax, rax) = plt.subplots(2, 1, sharex=True, gridspec_kw={"height_ratios": [3, 1], "hspace": 0.05},
+                                  figsize=(7.0, 6.4))
+    for s in series:
+        _points(ax, s, s.y, s.lo, s.hi, logx, label=s.label)
+    base = series[ref]
+    if hline is not None:
+        ax.axhline(hline, color="0.6", lw=1, ls=":")
+    rax.axhline(1.0, color="0.5", lw=1, ls="--")
+    rvals = []
+    for i, s in enumerate(series):
+        if i == ref:
+            continue
+        if nested and s.passed is not None and base.passed is not None:
+            r, rlo, rhi = stats.nested_ratio(np.minimum(s.passed, base.passed), base.passed)
+        else:
+            r, rlo, rhi = stats.ratio(s.y, s.lo, s.hi, base.y, base.lo, base.hi)
+        _points(rax, s, r, rlo, rhi, logx)
+        ok = np.isfinite(r)
+        rvals.append(np.concatenate([r[ok], (r - rlo)[ok & np.isfinite(rlo)], (r + rhi)[ok & np.isfinite(rhi)]]))
+    if logx:
+        ax.set_xscale("log")
+    edges = np.asarray(base.edges, float)
+    if xlim is None:
+        has = np.zeros(len(edges) - 1, bool)
+        for s in series:
+            has |= np.isfinite(s.y)
+        if has.any():
+            xlim = (edges[:-1][has].min(), edges[1:][has].max())
+    if xlim is not None:
+        ax.set_xlim(*xlim)
+    # y range: data plus head room for the legend and the sample text
+    vals = np.concatenate([np.concatenate([(s.y - s.lo)[np.isfinite(s.y)], (s.y + s.hi)[np.isfinite(s.y)]])
+                           for s in series] + [np.zeros(0)])
+    if ylim is None and len(vals):
+        lo, hi = float(np.nanmin(vals)), float(np.nanmax(vals))
+        span = max(hi - lo, 0.02 * max(abs(hi), 1e-3), 1e-3)
+        ylim = (max(lo - 0.1 * span, 0.0) if lo >= 0 else lo - 0.1 * span, hi + 0.7 * span)
+    if ylim is not None:
+        ax.set_ylim(*ylim)
+    if ratio_ylim is None:
+        rv = np.concatenate(rvals) if rvals else np.zeros(0)
+        if len(rv):
+            dev = max(float(np.nanmax(np.abs(rv - 1.0))), 0.02)
+            dev = min(dev * 1.15, 1.0)
+            ratio_ylim = (1 - dev, 1 + dev)
+        else:
+            ratio_ylim = (0.9, 1.1)
+    rax.set_ylim(*ratio_ylim)
+    ax.set_ylabel(ylabel, loc="top" if False else "center")
+    rax.set_ylabel(ratio_label, fontsize=12)
+    rax.set_xlabel(xlabel)
+    ax.legend(loc="upper right")
+    if info:
+        ax.text(0.05, 0.95, info, transform=ax.transAxes, va="top", ha="left", fontsize=12)
+    return _save(fig, path)
+
+
+def bar_chart(path, labels, groups, *, xlabel, title="", info="", log=False):
+    """Horizontal bars: ``groups`` {name: values aligned with labels}, one colour each."""
+    style()
+    import matplotlib.pyplot as plt
+
+    n = len(labels)
+    k = max(len(groups), 1)
+    fig, ax = plt.subplots(figsize=(8.5, 0.42 * n * max(1, k * 0.6) + 1.8))
+    h = 0.8 / k
+    y = np.arange(n)
+    for j, (name, vals) in enumerate(groups.items()):
+        vals = np.asarray([np.nan if v is None else v for v in vals], float)
+        style_ = PALETTE[j % len(PALETTE)]
+        ys = y + (j - (k - 1) / 2) * h
+        ax.barh(ys, np.nan_to_num(vals), height=h, color=style_["color"], alpha=0.85, label=name)
+        for yy, v in zip(ys, vals, strict=True):
+            if np.isfinite(v):
+                ax.text(v, yy, f" {v:.3g}", va="center", ha="left", fontsize=9, color=style_["color"])
+    ax.set_yticks(y)
+    ax.set_yticklabels(labels, fontsize=11)
+    ax.tick_params(axis="y", which="minor", left=False, right=False)
+    ax.invert_yaxis()
+    if log:
+        ax.set_xscale("log")
+    finite = [v for vals in groups.values() for v in vals if v is not None and np.isfinite(v)]
+    if finite and not log:
+        ax.set_xlim(0, max(finite) * 1.15)
+    ax.set_xlabel(xlabel)
+    if title:
+        ax.set_title(title, fontsize=13)
+    if k > 1:
+        ax.legend(loc="lower right")
+    if info:
+        ax.set_title(info, fontsize=11, loc="left")
+    fig.tight_layout()
+    return _save(fig, path)
+
+
+def _save(fig, path) -> Path:
+    import matplotlib.pyplot as plt
+
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    png = path.with_suffix(".png")
+    fig.savefig(png, bbox_inches="tight")
+    fig.savefig(path.with_suffix(".pdf"), bbox_inches="tight")
+    plt.close(fig)
+    return png

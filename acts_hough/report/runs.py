@@ -1,0 +1,192 @@
+"""One output folder of ``scripts/full_chain_odd.py``: summary, histograms, timing."""
+
+from __future__ import annotations
+
+import csv
+import json
+import re
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+
+class RunError(ValueError):
+    """A folder that is not a usable chain output."""
+
+
+@dataclass
+class Hist:
+    """A binned ratio: numerator and denominator per bin (or sum/sumsq/count for means)."""
+
+    edges: np.ndarray
+    passed: np.ndarray
+    total: np.ndarray
+    sumsq: np.ndarray | None = None
+
+    def rebin(self, factor: int) -> Hist:
+        """Neighbouring bins merged by ``factor`` (which must divide the number of bins)."""
+        if factor == 1:
+            return self
+        n = len(self.total)
+        if n % factor:
+            raise ValueError(f"cannot merge {n} bins by {factor}")
+
+        def merge(a):
+            return None if a is None else np.asarray(a).reshape(-1, factor).sum(axis=1)
+
+        return Hist(self.edges[::factor], merge(self.passed), merge(self.total), merge(self.sumsq))
+
+    @property
+    def centres(self):
+        return 0.5 * (self.edges[1:] + self.edges[:-1])
+
+
+@dataclass
+class Run:
+    path: Path
+    summary: dict
+    label: str = ""
+    _hists: dict | None = field(default=None, repr=False)
+
+    # ------------------------------------------------------------------ loading
+    @classmethod
+    def load(cls, path, label: str | None = None) -> Run:
+        path = Path(path)
+        sj = path / "summary.json"
+        if not sj.is_file():
+            raise RunError(f"{path}: no summary.json (not a full_chain_odd.py output folder)")
+        try:
+            summary = json.loads(sj.read_text())
+        except json.JSONDecodeError as exc:
+            raise RunError(f"{sj}: not valid JSON ({exc})") from None
+        if "seeders" not in summary:
+            raise RunError(f"{sj}: no 'seeders' entry")
+        run = cls(path=path, summary=summary)
+        run.label = label or run.model_label or path.name
+        return run
+
+    @property
+    def hists(self) -> dict:
+        if self._hists is None:
+            self._hists = {}
+            root = self.path / (self.summary.get("histograms") or "performance.root")
+            if root.is_file():
+                import uproot
+
+                with uproot.open(root) as f:
+                    for name, cls in f.classnames(cycle=False).items():
+                        if cls.startswith("TH1"):
+                            h = f[name]
+                            self._hists[name] = (
+                                np.asarray(h.values(), dtype=np.float64),
+                                np.asarray(h.axis().edges(), dtype=np.float64),
+                            )
+        return self._hists
+
+    def hist(self, name: str) -> Hist | None:
+        """The ``name`` ratio with its ``_passed``/``_total`` (and ``_sumsq``) parts, or None."""
+        p, t = self.hists.get(f"{name}_passed"), self.hists.get(f"{name}_total")
+        if p is None or t is None:
+            return None
+        sq = self.hists.get(f"{name}_sumsq")
+        return Hist(edges=p[1], passed=p[0], total=t[0], sumsq=None if sq is None else sq[0])
+
+    # --------------------------------------------------------------- properties
+    @property
+    def events(self) -> int:
+        return int(self.summary.get("events") or 0)
+
+    @property
+    def sample(self) -> str:
+        return str(self.summary.get("sample") or "")
+
+    @property
+    def pileup(self) -> float:
+        m = re.search(r"<mu>\s*=\s*([0-9.eE+-]+)", self.sample)
+        return float(m.group(1)) if m else 0.0
+
+    @property
+    def kind(self) -> str:
+        """'ttbar', 'muon' (gun, any pile-up) or 'other'."""
+        s = self.sample.lower()
+        if s.startswith("ttbar"):
+            return "ttbar"
+        if "muon" in s or "gun" in s:
+            return "muon"
+        return "other"
+
+    @property
+    def seeders(self) -> dict:
+        return self.summary.get("seeders") or {}
+
+    @property
+    def peaks(self) -> dict:
+        return (self.seeders.get("hough") or {}).get("peaks") or {}
+
+    @property
+    def classifier(self) -> str | None:
+        eng = (self.seeders.get("hough") or {}).get("engine") or {}
+        return eng.get("classifier")
+
+    @property
+    def model_label(self) -> str | None:
+        """'nominal' for models/peak_cnn_nominal.onnx, the file stem otherwise; None without."""
+        c = self.classifier
+        if not c:
+            return None
+        stem = Path(c).stem
+        return stem[len("peak_cnn_"):] if stem.startswith("peak_cnn_") else stem
+
+    @property
+    def has_filter(self) -> bool:
+        return bool(self.classifier)
+
+    def timing(self) -> list[tuple[str, float]]:
+        """(identifier, seconds per event) of the Sequencer's timing.csv, in order."""
+        path = self.path / "timing.csv"
+        if not path.is_file():
+            return []
+        with path.open() as f:
+            return [(r["identifier"], float(r["time_perevent_s"])) for r in csv.DictReader(f)]
+
+    def describe(self) -> str:
+        model = f", classifier {self.model_label}" if self.has_filter else ", no classifier"
+        seeders = "+".join(self.seeders)
+        return f"{self.path.name}: {self.sample}, {self.events} events, {seeders}{model}"
+
+
+def timing_by_branch(rows):
+    """Split the Sequencer's per-algorithm rows into 'common', 'hough' and 'triplet'.
+
+    The chain adds generation/simulation first, then each seeding branch (its space
+    points, seeder, parameter estimation, seed and track performance, CKF); the space
+    point maker right before a seeder belongs to it; the Hough event collector (truth
+    and peak metrics) to the Hough branch.
+    """
+    out = {"common": [], "hough": [], "triplet": []}
+    branch = "common"
+    pending = []
+    for ident, t in rows:
+        if "HoughSeedingAlgorithm" in ident or "HoughEventCollector" in ident:
+            new = "hough"
+        elif "TripletSeeding" in ident or "SeedingAlgorithm" in ident:
+            new = "triplet"
+        else:
+            new = None
+        if ident.endswith("SpacePointMaker"):
+            pending.append((ident, t))
+            continue
+        if new is not None:
+            out[new].extend(pending)
+            pending = []
+            if "HoughEventCollector" not in ident:
+                branch = new
+            out[new].append((ident, t))
+            continue
+        if pending:
+            out[branch].extend(pending)
+            pending = []
+        out[branch].append((ident, t))
+    out[branch].extend(pending)
+    return out
