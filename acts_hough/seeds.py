@@ -93,15 +93,48 @@ def _insertion_sort_by(idx, n, key):
 
 @numba.njit(inline="always")
 def _median_of(values, n, scratch):
+    """Median of values[:n] by quickselect (expected O(n), no allocation)."""
     scratch[:n] = values[:n]
-    scratch[:n].sort()
+    hi_half = _select(scratch, n, n // 2)
     if n % 2:
-        return scratch[n // 2]
-    return 0.5 * (scratch[n // 2 - 1] + scratch[n // 2])
+        return hi_half
+    # the lower middle is the largest of the elements left of n // 2
+    lo_half = scratch[0]
+    for a in range(1, n // 2):
+        lo_half = max(lo_half, scratch[a])
+    return 0.5 * (lo_half + hi_half)
+
+
+@numba.njit(inline="always")
+def _select(a, n, k):
+    """k-th smallest of a[:n], partitioning a in place (Hoare's quickselect)."""
+    lo = 0
+    hi = n - 1
+    while lo < hi:
+        pivot = a[(lo + hi) // 2]
+        i = lo
+        j = hi
+        while i <= j:
+            while a[i] < pivot:
+                i += 1
+            while a[j] > pivot:
+                j -= 1
+            if i <= j:
+                a[i], a[j] = a[j], a[i]
+                i += 1
+                j -= 1
+        if k <= j:
+            hi = j
+        elif k >= i:
+            lo = i
+        else:
+            return a[k]
+    return a[k]
 
 
 @numba.njit(cache=True)
-def _outliers_into(r, z, layer, rows, n, theta_tol, sigma, bad, quality, pairs, pair_ends, agree, others, alive):
+def _outliers_into(r, z, layer, rows, n, theta_tol, sigma, bad, quality, pairs, pair_ends, agree, others, alive,
+                   min_layers, layer_mark):
     """Flag outliers among rows[:n] in ``bad[:n]``; ``quality[:n]``: agreeing fraction.
 
     Only pairs on different layers count (two points of one layer say nothing
@@ -114,13 +147,20 @@ def _outliers_into(r, z, layer, rows, n, theta_tol, sigma, bad, quality, pairs, 
     pair_a, pair_b = pair_ends[0], pair_ends[1]
     bad[:n] = False
     quality[:n] = 1.0
+    tag = layer_mark[-1] + 1
     while True:
         m = 0
+        n_layers = 0
+        tag += 1
         for a in range(n):
             if not bad[a]:
                 alive[m] = a
                 m += 1
-        if m < 3:
+                if layer_mark[layer[rows[a]]] != tag:
+                    layer_mark[layer[rows[a]]] = tag
+                    n_layers += 1
+        layer_mark[-1] = tag
+        if m < 3 or n_layers < min_layers:  # no seed can come out any more
             return
         # Pair directions as pseudo-angles t = dz / (|dr| + |dz|): monotonic in
         # theta, so their median is the median direction, and free of trig.
@@ -168,6 +208,11 @@ def _outliers_into(r, z, layer, rows, n, theta_tol, sigma, bad, quality, pairs, 
         if worst_q >= 0.5:
             return
         bad[alive[worst]] = True
+        # points that agree with almost none of their pairs go in the same round:
+        # they cannot be the majority, and fake peaks have many of them
+        for a in range(m):
+            if quality[alive[a]] < 0.2:
+                bad[alive[a]] = True
 
 
 @numba.njit(cache=True)
@@ -177,7 +222,8 @@ def _outliers(r, z, layer, theta_tol, sigma):
     bad = np.zeros(n, dtype=np.bool_)
     _outliers_into(r, z, layer, np.arange(n), n, theta_tol, sigma, bad, np.empty(n),
                    np.empty((4, npair)), np.empty((2, npair), np.int64), np.empty(n, np.int64),
-                   np.empty(n, np.int64), np.empty(n, np.int64))
+                   np.empty(n, np.int64), np.empty(n, np.int64), 0,
+                   np.zeros((layer.max() if n else 0) + 2, np.int64))
     return bad
 
 
@@ -217,6 +263,7 @@ def _build_seeds_kernel(
     others = np.empty(m_max, dtype=np.int64)
     pairs = np.empty((4, npair))
     pair_ends = np.empty((2, npair), dtype=np.int64)
+    layer_mark = np.zeros((layer.max() if len(layer) else 0) + 2, dtype=np.int64)  # last: running tag
     agree = np.empty(m_max, dtype=np.int64)
     alive = np.empty(m_max, dtype=np.int64)
     n_seeds = 0
@@ -231,7 +278,7 @@ def _build_seeds_kernel(
         if clean:
             _insertion_sort_by(buf, m, r)
             _outliers_into(r, z, layer, buf, m, theta_tol, sigma, bad, quality, pairs, pair_ends,
-                           agree, others, alive)
+                           agree, others, alive, min_points if one_per_layer else 0, layer_mark)
             kept = 0
             for a in range(m):
                 if not bad[a]:
