@@ -35,7 +35,9 @@ def run_chain(out: Path, events: int, pileup: int, model: str | None, seed: int,
         "--no-dataset", "--loglevel", "WARNING",
     ]
     if model:
-        cmd += ["--model", model]
+        # the classifier sees only the peaks that gave a seed: the same seeds as
+        # with every peak, at a fraction of the inference cost
+        cmd += ["--model", model, "--classify", "seeded"]
     before = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss
     proc = subprocess.run(cmd, capture_output=True, text=True)
     if proc.returncode != 0:

@@ -67,6 +67,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--seeding", choices=("hough", "triplet", "both"), default="both",
                    help="seeder(s) to run (default both)")
     p.add_argument("--model", type=Path, default=None, help="classifier model for the Hough seeder (default none)")
+    p.add_argument("--classify", choices=("all", "seeded"), default="all",
+                   help="peaks the classifier sees: all (the paper, default) or only those that "
+                        "gave a seed (the same seeds, a fraction of the inference cost)")
     p.add_argument("--detector", choices=("odd", "odd-dd4hep", "generic"), default="odd",
                    help="detector (default odd: the ODD built in Python; odd-dd4hep: the real ODD "
                         "through DD4hep; generic: ACTS's Generic detector)")
@@ -164,7 +167,7 @@ def run(args) -> dict:
     for name in seeders:
         if name == "hough":
             sp = hough_sp
-            hcfg = HoughConfig(detector=setup.profile).with_field(chain.BFIELD_T)
+            hcfg = HoughConfig(detector=setup.profile, classify=args.classify).with_field(chain.BFIELD_T)
         else:
             sp = chain.addSpacePoints(s, setup, chain.tripletVolumes(setup), "triplet_spacepoints", logLevel=level)
             hcfg = None
