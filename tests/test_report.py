@@ -161,6 +161,7 @@ def test_report_builds_every_section(full_report):
                 "muon_peakduplicate_vs_pt", "muon_peaksperparticle_vs_eta", "muon_peaksperparticle_vs_pt",
                 "ttbar_peakeff_vs_eta", "ttbar_peakeff_vs_pt", "ttbar_peakduplicate_vs_eta",
                 "ttbar_peakduplicate_vs_pt", "ttbar_peakfake_vs_phi", "ttbar_peakfake_vs_pt",
+                "ttbar_peakfake_vs_slice", "models_peakfake_vs_slice",
                 "ttbar_peaksperparticle_vs_eta", "ttbar_peaksperparticle_vs_pt",
                 "models_peakeff_vs_eta", "models_peakeff_vs_pt", "models_peakfake_vs_phi", "models_peakfake_vs_pt",
                 "tracking_trackeff_vs_eta", "tracking_trackeff_vs_logpt",
@@ -269,3 +270,28 @@ def test_hist_rebin_and_coarse():
     assert _coarse(busy)[0] is busy  # enough entries: unchanged
     odd = Hist(np.arange(15.0), np.zeros(14), np.ones(14))
     assert len(_coarse(odd)[0].total) == 7  # 14 bins: by 2 at most
+
+
+@pytest.mark.acts
+def test_chain_writes_what_the_report_reads(chain_runs):
+    """Peaks-per-particle histograms and per-event counts (added for the report) match the totals."""
+    from acts_hough.report.runs import Run
+
+    for key in ("gun", "ttbar"):
+        run = Run.load(chain_runs[key])
+        for stage in ("finding", "filtering"):
+            s = run.peaks[stage]
+            for var in ("eta", "pt"):
+                h = run.hist(f"hough/peaks_{stage}/peaksperparticle_vs_{var}")
+                assert h is not None and h.sumsq is not None
+                assert h.passed.sum() / h.total.sum() == pytest.approx(s["peaks_per_particle"])
+                assert np.all(h.sumsq >= h.passed)  # integer counts: n^2 >= n
+            pe = s["per_event"]
+            assert len(pe["event"]) == run.events
+            n = s["reconstructable_particles"]
+            assert sum(pe["reconstructable_particles"]) == n
+            assert sum(pe["found_particles"]) == round(s["technical_efficiency"] * n)
+            assert np.sum(pe["peaks_by_slice"]) == round(s["peaks_per_event"] * run.events)
+            assert np.sum(pe["true_peaks_by_slice"]) == round(s["true_peaks_per_event"] * run.events)
+        assert run.hist("hough/track/trackeff_vs_LogPt") is not None
+        assert run.hist("triplet/track/trackeff_vs_LogPt") is not None

@@ -21,6 +21,7 @@ ETA_LABEL = r"Truth particle $\eta$"
 PT_LABEL = r"Truth particle $p_T$ [GeV]"
 PHI_LABEL = r"Peak $\phi$ [rad]"
 PEAK_PT_LABEL = r"Peak $p_T = 1/|q/p_T|$ [GeV]"
+SLICE_LABEL = r"$\eta$ slice (centre $\pm$ half-width)"
 
 
 @dataclass
@@ -142,6 +143,7 @@ class Report:
         self._tracking()
         self._timing()
         self._side_by_side()
+        self._reproduce()
         if self.missing:
             d.h(2, "Missing or skipped")
             d.bullets(self.missing)
@@ -235,6 +237,13 @@ class Report:
                                  ratio_label="filtering / finding", logx=logx, info=info,
                                  ylim=(0.0, 1.45))
                 figs.append((png, f"Fake rate vs {'φ' if var == 'phi' else 'peak p_T'} (ttbar)"))
+            hf, hl = _slice_fake_hist(run, "finding"), _slice_fake_hist(run, "filtering")
+            if hf is not None and hl is not None:
+                s1 = F.Series.efficiency("peak finding", hf, **F.FINDING)
+                s2 = F.Series.efficiency(fl, hl, **F.FILTERING)
+                png = self._plot(f"{pre}_peakfake_vs_slice", [s1, s2], xlabel=SLICE_LABEL, ylabel="Fake rate",
+                                 ratio_label="filtering / finding", info=info, ylim=(0.0, 1.45))
+                figs.append((png, "Fake rate per η slice (ttbar; not in the paper, from Table 3's counts)"))
         d.figures(figs)
         self._peaks_reading(run, which, ref)
 
@@ -320,7 +329,13 @@ class Report:
                 f"(paper: above 98%, losses under 2% at very low p_T and 1 < |η| < 2).")
             for (stage, var), w in worst.items():
                 if w and stage == "finding":
-                    reading.append(f"Lowest finding bin vs {var}: {w[0]:.3f} in [{w[3]:g}, {w[4]:g}].")
+                    where = ""
+                    if var == "eta":
+                        inside = 1.0 <= min(abs(w[3]), abs(w[4])) and max(abs(w[3]), abs(w[4])) <= 2.0
+                        where = (" (inside the paper's 1 < |η| < 2 region)" if inside
+                                 else " (outside the paper's 1 < |η| < 2 region)")
+                    reading.append(f"Lowest finding bin vs {var}: {w[0]:.3f} "
+                                   f"(+{w[2]:.3f}/−{w[1]:.3f}) in [{w[3]:g}, {w[4]:g}]{where}.")
             reading.append(
                 f"Fake rate {_eff_str(n_fake_fi, n_peaks_fi, 3)} at finding (paper ≈ 0.95) and "
                 f"{_eff_str(n_fake_fl, n_peaks_fl, 3)} after filtering (paper ≈ 0.10).")
@@ -513,6 +528,15 @@ class Report:
             if len(series) < 2:
                 continue
             r0 = min(ref, len(series) - 1)
+            if kind == "peakfake" and var == "phi":
+                # fake rate per eta slice too (the paper's remarks on |eta| ~ 2), from the slice counts
+                sl = [(lab, _slice_fake_hist(r, "filtering")) for lab, r in comp]
+                if all(h is not None for _, h in sl):
+                    ss = [F.Series.efficiency(lab, h, **F.PALETTE[j % len(F.PALETTE)])
+                          for j, (lab, h) in enumerate(sl)]
+                    png = self._plot("models_peakfake_vs_slice", ss, xlabel=SLICE_LABEL, ylabel="Fake rate",
+                                     ratio_label=f"ratio to {ss[r0].label}", info=info, ref=r0)
+                    figs.append((png, "Fake rate after filtering per η slice, per model"))
             png = self._plot(f"models_{kind}_vs_{var}", series, xlabel=xlabel, ylabel=ylabel,
                              ratio_label=f"ratio to {series[r0].label}", logx=logx, info=info, ref=r0)
             figs.append((png, f"{ylabel} after filtering vs {var}, per model"))
@@ -676,6 +700,25 @@ class Report:
                 "performance writers). The paper does not give CPU times (its CNN ran outside the job).")
         d.figures(figs)
 
+    # -------------------------------------------------------------- reproduce
+    def _reproduce(self):
+        d = self.doc
+        runs = [r for r in [self.inp.muon, self.inp.ttbar] if r is not None]
+        runs += [r for _, r in self.inp.compare if r not in runs]
+        if not runs:
+            return
+        d.h(2, "Reproduce")
+        cmds = []
+        for r in runs:
+            cmds.append(f"`{reproduce_command(r)}`")
+        paths = " ".join(_shown_path(r.path) for r in [self.inp.muon, self.inp.ttbar] if r is not None)
+        comp = " ".join(f"{lab}={_shown_path(r.path)}" for lab, r in self.inp.compare)
+        cmds.append(f"`acts-hough report {paths} -o {_shown_path(self.out)}" + (f" --compare {comp}" if comp else "") + "`")
+        d.bullets(cmds)
+        commit = _git_commit()
+        if commit:
+            d.p(f"Report built at acts-hough commit `{commit}`.")
+
     # ---------------------------------------------------------- side by side
     def _side_by_side(self):
         d = self.doc
@@ -713,6 +756,68 @@ def _coarse(*hists, min_mean=10.0):
 
 
 NO_CNN = "— (no CNN in this run)"
+
+
+def reproduce_command(run) -> str:
+    """The full_chain_odd.py command line that makes a run like ``run`` (from its summary)."""
+    import re
+
+    s = run.summary
+    args = ["python scripts/full_chain_odd.py"]
+    if run.kind == "ttbar":
+        args.append("--ttbar")
+        if run.pileup != 200:
+            args.append(f"--ttbar-pu {run.pileup:g}")
+    else:
+        m = re.search(r"\((\d+) per event", run.sample)
+        if m:
+            args.append(f"--gun-particles {m.group(1)}")
+        if run.pileup:
+            args.append(f"--gun-pu {run.pileup:g}")
+    args.append(f"-n {run.events}")
+    seeders = list(run.seeders)
+    args.append("--seeding " + ("both" if len(seeders) == 2 else (seeders[0] if seeders else "both")))
+    if s.get("threads") is not None:
+        args.append(f"-j {s['threads']}")
+    if s.get("seed") is not None and s.get("seed") != 42:
+        args.append(f"--seed {s['seed']}")
+    if run.classifier:
+        args.append(f"--model {run.classifier}")
+    args.append(f"-o {_shown_path(run.path)}")
+    return " ".join(args)
+
+
+def _shown_path(path) -> str:
+    """The path relative to the working directory when below it, else out/NAME (no machine paths)."""
+    import os
+
+    rel = os.path.relpath(Path(path).resolve(), Path.cwd().resolve())
+    return Path(rel).as_posix() if not rel.startswith("..") else f"out/{Path(path).name}"
+
+
+def _git_commit() -> str | None:
+    import subprocess
+
+    try:
+        res = subprocess.run(["git", "describe", "--always", "--dirty"], capture_output=True, text=True,
+                             cwd=Path(__file__).resolve().parent, timeout=10)
+    except (OSError, subprocess.SubprocessError):
+        return None
+    return res.stdout.strip() or None if res.returncode == 0 else None
+
+
+def _slice_fake_hist(run, stage):
+    """Fake peaks / peaks per eta slice (13 slices of width 0.4615 over [-3, 3]) from summary.json."""
+    from .runs import Hist
+
+    st = run.peaks.get(stage) or {}
+    tot, true = st.get("peaks_per_event_by_slice"), st.get("true_peaks_per_event_by_slice")
+    if not tot or not true or len(tot) != len(true):
+        return None
+    tot = np.rint(np.asarray(tot, float) * run.events)
+    true = np.rint(np.asarray(true, float) * run.events)
+    edges = np.linspace(-3.0, 3.0, len(tot) + 1)
+    return Hist(edges, tot - true, tot)
 
 
 def _diff(ours, ref, note=""):
