@@ -542,12 +542,13 @@ class Report:
             figs.append((png, f"{ylabel} after filtering vs {var}, per model"))
         d.figures(figs)
         rows = []
-        fr = {}
+        fr, ef = {}, {}
         for lab, r in comp:
             fl = r.peaks.get("filtering", {})
             n = fl.get("reconstructable_particles", 0)
             npk = round(fl.get("peaks_per_event", 0) * r.events)
             fr[lab] = fl.get("fake_rate")
+            ef[lab] = fl.get("technical_efficiency")
             rows.append([lab, r.classifier or "none", _eff_str(round((fl.get("technical_efficiency") or 0) * n), n, 4),
                          _eff_str(round((fl.get("fake_rate") or 0) * npk), npk, 4), _fmt(fl.get("peaks_per_event"), 1),
                          _fmt((r.seeders.get("hough", {}).get("engine", {}).get("stage_s_per_event") or {})
@@ -561,6 +562,9 @@ class Report:
             rel = fr[lab] / fr[base] - 1
             self._side(f"models: fake rate {lab} vs {base}", paper.FIG_MODELS, "≈ +20%", f"{rel:+.1%}",
                        f"{(rel - 0.20) * 100:+.1f} points")
+            if ef.get(lab) is not None and ef.get(base):
+                self._side(f"models: technical efficiency {lab} vs {base}", paper.FIG_MODELS,
+                           "unchanged (≈ 0)", f"{ef[lab] - ef[base]:+.4f}", f"{ef[lab] - ef[base]:+.4f}")
         d.p("Paper: the medium and small networks keep the efficiency (differences near |η| ≈ 2 and at "
             "high p_T) and raise the fake rate by about 20%.")
 
@@ -695,9 +699,19 @@ class Report:
             th, tt = sum(t for _, t in br["hough"]), sum(t for _, t in br["triplet"])
             d.table(["algorithm", "branch", "s / event"], trows,
                     caption="timing.csv, split by branch (the space-point maker before each seeder belongs to it)")
-            d.p(f"Shared generation–simulation–digitization: {common:.2f} s/event; Hough branch "
-                f"{th:.2f} s/event; triplet branch {tt:.2f} s/event (seeding, estimation, CKF and "
-                "performance writers). The paper does not give CPU times (its CNN ran outside the job).")
+            def reco(branch):
+                keep = ("SpacePointMaker", "SeedingAlgorithm", "TrackParamsEstimation", "TrackFinding")
+                return sum(t for ident, t in br[branch] if any(k in ident for k in keep))
+
+            rh, rt = reco("hough"), reco("triplet")
+            text = (f"Shared generation–simulation–digitization: {common:.2f} s/event; Hough branch "
+                    f"{th:.2f} s/event; triplet branch {tt:.2f} s/event (everything of the branch, "
+                    "performance writers and truth evaluation included). Reconstruction only (space "
+                    f"points, seeding, parameter estimation, CKF): Hough {rh:.2f} s/event, triplet "
+                    f"{rt:.2f} s/event")
+            if rh > 0 and rt > 0:
+                text += f" ({rt / rh:.1f}× faster with Hough seeds)" if rt > rh else f" ({rh / rt:.1f}× slower with Hough seeds)"
+            d.p(text + ". The paper gives no CPU times (its CNN ran outside the tracking job).")
         d.figures(figs)
 
     # -------------------------------------------------------------- reproduce

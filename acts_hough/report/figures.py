@@ -176,10 +176,11 @@ def bar_chart(path, labels, groups, *, xlabel, title="", info="", log=False):
         ax.barh(ys, np.nan_to_num(vals), height=h, color=style_["color"], alpha=0.85, label=name)
         for yy, v in zip(ys, vals, strict=True):
             if np.isfinite(v):
-                ax.text(v, yy, f" {v:.3g}", va="center", ha="left", fontsize=9, color=style_["color"])
+                txt = f" {v * 1e3:.3g} ms" if v < 1 else f" {v:.3g} s"
+                ax.text(v, yy, txt, va="center", ha="left", fontsize=9, color=style_["color"])
     ax.set_yticks(y)
     ax.set_yticklabels(labels, fontsize=11)
-    ax.tick_params(axis="y", which="minor", left=False, right=False)
+    ax.tick_params(axis="y", which="both", left=False, right=False, length=0)
     ax.invert_yaxis()
     if log:
         ax.set_xscale("log")
