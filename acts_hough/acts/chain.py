@@ -25,6 +25,7 @@ from acts.examples.simulation import (
 )
 
 from .. import HoughConfig
+from ..atomic import write_text
 from . import digitization, generation
 from .algorithm import HoughSeedingAlgorithm
 
@@ -561,7 +562,6 @@ def tripletVolumes(setup: DetectorSetup):
 def writeGeometrySelection(path, selection) -> Path:
     """A JSON geometry selection (as ``addSeeding``'s ``geoSelectionConfigFile`` reads)."""
     import json
-    import os
 
     entries = []
     for g in geometrySelection(selection):
@@ -569,12 +569,7 @@ def writeGeometrySelection(path, selection) -> Path:
         if g.layer:
             e["layer"] = g.layer
         entries.append(e)
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.tmp-{os.getpid()}")
-    tmp.write_text(json.dumps(entries, indent=1))
-    os.replace(tmp, path)
-    return path
+    return write_text(path, json.dumps(entries, indent=1))
 
 
 def defaultCacheDir(outputDir) -> Path:

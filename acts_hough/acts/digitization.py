@@ -16,8 +16,9 @@ from __future__ import annotations
 
 import json
 import math
-import os
 from pathlib import Path
+
+from ..atomic import write_text
 
 UM = 1e-3  # mm
 
@@ -88,12 +89,7 @@ def smearing_config(detector: str, **kwargs) -> dict:
 
 def write_smearing_config(path, detector: str, **kwargs) -> Path:
     """Write the configuration (atomically) and return its path."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.tmp-{os.getpid()}")
-    tmp.write_text(json.dumps(smearing_config(detector, **kwargs), indent=1))
-    os.replace(tmp, path)
-    return path
+    return write_text(path, json.dumps(smearing_config(detector, **kwargs), indent=1))
 
 
 def describe(detector: str) -> dict:

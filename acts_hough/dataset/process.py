@@ -35,6 +35,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..atomic import atomic_output
 from ..metrics import PeakPerformance, associate, evaluate_peaks
 from ..pipeline import HoughConfig, HoughSeeder
 from ..spacepoints import SpacePoints
@@ -281,9 +282,8 @@ def _write_perf(path, perfs):
         p = PeakPerformance.concatenate(perfs[s])
         for f in fields(PeakPerformance):
             arrays[f"{s}__{f.name}"] = np.asarray(getattr(p, f.name))
-    tmp = path.with_name(f".{path.name}.tmp-{os.getpid()}.npz")
-    np.savez(tmp, **arrays)
-    os.replace(tmp, path)
+    with atomic_output(path, suffix=".npz") as tmp:
+        np.savez(tmp, **arrays)
 
 
 def read_perf(path) -> dict[str, PeakPerformance]:

@@ -2,43 +2,14 @@
 
 from __future__ import annotations
 
-import json
-import math
 import os
 from pathlib import Path
 
 import numpy as np
 
+from ..atomic import atomic_output, json_safe, temp_path, write_json
 
-def temp_path(path: Path) -> Path:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    return path.with_name(f".{path.name}.tmp-{os.getpid()}")
-
-
-def write_json(path, data) -> Path:
-    path = Path(path)
-    tmp = temp_path(path)
-    tmp.write_text(json.dumps(clean(data), indent=2) + "\n")
-    os.replace(tmp, path)
-    return path
-
-
-def clean(x):
-    """JSON-safe: numpy to Python, NaN/inf to None."""
-    if isinstance(x, dict):
-        return {str(k): clean(v) for k, v in x.items()}
-    if isinstance(x, (list, tuple)):
-        return [clean(v) for v in x]
-    if isinstance(x, np.ndarray):
-        return clean(x.tolist())
-    if isinstance(x, (bool, np.bool_)):
-        return bool(x)
-    if isinstance(x, np.integer):
-        return int(x)
-    if isinstance(x, (float, np.floating)):
-        x = float(x)
-        return x if math.isfinite(x) else None
-    return x
+__all__ = ["EventTableWriter", "json_safe", "list_array", "temp_path", "write_json", "write_table"]
 
 
 def write_table(path, columns: dict) -> Path:
@@ -51,9 +22,8 @@ def write_table(path, columns: dict) -> Path:
     for k, v in columns.items():
         if k != "event_id":
             arrays[k] = pa.array([np.asarray(a) for a in v])
-    tmp = temp_path(path)
-    pq.write_table(pa.table(arrays), tmp)
-    os.replace(tmp, path)
+    with atomic_output(path) as tmp:
+        pq.write_table(pa.table(arrays), tmp)
     return path
 
 

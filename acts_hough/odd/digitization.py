@@ -13,9 +13,9 @@ nearest, which in this layout is always the other side of the same module).
 from __future__ import annotations
 
 import json
-import os
 from pathlib import Path
 
+from ..atomic import write_text
 from . import layout as L
 
 _TIME_INDEX = 5  # ACTS bound parameter index of time
@@ -54,12 +54,7 @@ def smearing_config(pixel_time: bool = True) -> dict:
 
 def write_smearing_config(path, pixel_time: bool = True) -> Path:
     """Write the configuration (atomically) and return its path."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.tmp-{os.getpid()}")
-    tmp.write_text(json.dumps(smearing_config(pixel_time), indent=1))
-    os.replace(tmp, path)
-    return path
+    return write_text(path, json.dumps(smearing_config(pixel_time), indent=1))
 
 
 def strip_layers():

@@ -1,0 +1,68 @@
+"""Atomic outputs: write to a temporary file beside the target, then os.replace.
+
+A crash or an interrupt never leaves a half-written file under the final name;
+the temporary file is removed when the writing fails.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+from contextlib import contextmanager
+from pathlib import Path
+
+import numpy as np
+
+
+def temp_path(path: Path, suffix: str = "") -> Path:
+    """A temporary name in the target's folder (created if needed)."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    return path.with_name(f".{path.name}.tmp-{os.getpid()}{suffix}")
+
+
+@contextmanager
+def atomic_output(path, suffix: str = ""):
+    """``with atomic_output(path) as tmp: write(tmp)``; ``path`` appears only when done.
+
+    ``suffix`` keeps writers that insist on an extension (numpy's .npz, ROOT's
+    .root) from renaming the temporary file.
+    """
+    path = Path(path)
+    tmp = temp_path(path, suffix)
+    try:
+        yield tmp
+        os.replace(tmp, path)
+    finally:
+        if tmp.exists():
+            tmp.unlink()
+
+
+def write_text(path, text: str) -> Path:
+    with atomic_output(path) as tmp:
+        tmp.write_text(text)
+    return Path(path)
+
+
+def write_json(path, data) -> Path:
+    """JSON with numpy values made plain and NaN/inf written as null."""
+    return write_text(path, json.dumps(json_safe(data), indent=2) + "\n")
+
+
+def json_safe(x):
+    """numpy to Python, NaN/inf to None, recursively."""
+    if isinstance(x, dict):
+        return {str(k): json_safe(v) for k, v in x.items()}
+    if isinstance(x, (list, tuple)):
+        return [json_safe(v) for v in x]
+    if isinstance(x, np.ndarray):
+        return json_safe(x.tolist())
+    if isinstance(x, (bool, np.bool_)):
+        return bool(x)
+    if isinstance(x, np.integer):
+        return int(x)
+    if isinstance(x, (float, np.floating)):
+        x = float(x)
+        return x if math.isfinite(x) else None
+    return x
