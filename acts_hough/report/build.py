@@ -510,6 +510,14 @@ class Report:
         noclf = [lab for lab, r in comp if not r.has_filter]
         if noclf:
             d.note(f"runs without a classifier in the comparison: {', '.join(noclf)} (filtering = finding).")
+        counts = {lab: r.events for lab, r in comp}
+        if len(set(counts.values())) > 1:
+            d.note("the compared runs have different numbers of events ("
+                   + ", ".join(f"{lab}: {n}" for lab, n in counts.items())
+                   + "); with the same seed the smaller samples are the first events of the larger one.")
+        samples = {r.sample for _, r in comp}
+        if len(samples) > 1:
+            d.note("the compared runs are of different samples: " + "; ".join(sorted(samples)) + ".")
         labels = [lab for lab, _ in comp]
         ref = labels.index("nominal") if "nominal" in labels else 0
         info = _info(comp[ref][1])

@@ -138,7 +138,8 @@ def ratio_plot(path, series, *, xlabel, ylabel, ratio_label, logx=False, info=""
     if ylim is None and len(vals):
         lo, hi = float(np.nanmin(vals)), float(np.nanmax(vals))
         span = max(hi - lo, 0.02 * max(abs(hi), 1e-3), 1e-3)
-        ylim = (max(lo - 0.1 * span, 0.0) if lo >= 0 else lo - 0.1 * span, hi + 0.7 * span)
+        room = 0.45 if (lo >= 0 and hi <= 1.0) else 0.7  # head room for the legend and the text
+        ylim = (max(lo - 0.1 * span, 0.0) if lo >= 0 else lo - 0.1 * span, hi + room * span)
     if ylim is not None:
         ax.set_ylim(*ylim)
     if ratio_ylim is None:
