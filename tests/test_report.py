@@ -218,9 +218,9 @@ def test_report_numbers_agree_with_summary(full_report, chain_runs):
         eff = fi["technical_efficiency"]
         assert f"| Technical efficiency | {eff:.4f}" in md
     s = _summary(chain_runs["ttbar"])
-    for name in ("hough", "triplet"):
+    for name, label in (("hough", "Hough seeds (no CNN)"), ("triplet", "triplet (GridTriplet)")):
         tr = s["seeders"][name]["tracking"]
-        assert f"| {name} | {s['seeders'][name]['seeding']['seeds_per_event']:.0f} |" in md
+        assert f"| {label} | {s['seeders'][name]['seeding']['seeds_per_event']:.0f} |" in md
         assert f"{tr['efficiency']:.4f}" in md
     # side-by-side table: written as CSV too, one row per compared quantity
     with (out / "tables" / "side_by_side.csv").open() as f:

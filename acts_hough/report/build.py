@@ -36,9 +36,19 @@ def select_inputs(runs, compare=None) -> Inputs:
     """Pick the single-muon <mu>=0 run and the ttbar run (highest pile-up, most events)."""
     inp = Inputs()
     muons = [r for r in runs if r.kind == "muon" and r.pileup == 0]
-    ttbars = sorted((r for r in runs if r.kind == "ttbar"), key=lambda r: (r.pileup, r.events), reverse=True)
-    inp.muon = max(muons, key=lambda r: r.events) if muons else None
-    inp.ttbar = ttbars[0] if ttbars else None
+    # the ttbar run: highest pile-up, then most events, then one with a CNN (nominal first)
+    def rank(r):
+        return (r.pileup, r.events, r.has_filter, r.model_label == "nominal")
+
+    ttbars = sorted((r for r in runs if r.kind == "ttbar"), key=rank, reverse=True)
+    muons.sort(key=lambda r: (r.events, r.has_filter, r.model_label == "nominal"), reverse=True)
+    if inp.ttbar is None and ttbars:
+        inp.ttbar = ttbars[0]
+    if muons and inp.ttbar is not None and inp.ttbar.has_filter:
+        # the single-muon run with the same classifier as the ttbar run, when there is one
+        same = [r for r in muons if r.classifier and Path(r.classifier).name == Path(inp.ttbar.classifier).name]
+        muons = same + [r for r in muons if r not in same]
+    inp.muon = muons[0] if muons else None
     if compare:
         inp.compare = list(compare)
     else:
@@ -591,6 +601,12 @@ class Report:
             self.missing.append("full chain: no run with both seeders")
             return
         info = _info(run)
+        # other runs of the same sample and events with a different classifier (e.g. none):
+        # their Hough curve is drawn too
+        extra = [r for r in self.inp.others + [c for _, c in self.inp.compare]
+                 if r is not run and r.kind == run.kind and r.sample == run.sample and r.events == run.events
+                 and "hough" in r.seeders and r.classifier != run.classifier]
+        extra = list({(r.classifier or ""): r for r in extra}.values())[:2]
         figs = []
         for var, xlabel, logx in (("eta", ETA_LABEL, False), ("LogPt", PT_LABEL, True)):
             name = f"track/trackeff_vs_{var}"
@@ -602,18 +618,23 @@ class Report:
             if hh is None or ht is None:
                 continue
             st = F.Series.efficiency("triplet seeds (ACTS GridTriplet)", ht, **F.FINDING)
-            sh = F.Series.efficiency("Hough seeds" + (f" + CNN ({run.model_label})" if run.has_filter else ""),
-                                     hh, **F.FILTERING)
-            png = self._plot(f"tracking_trackeff_vs_{var.lower()}", [st, sh], xlabel=xlabel,
+            sh = F.Series.efficiency(_hough_label(run), hh, **F.FILTERING)
+            series = [st, sh]
+            for j, r in enumerate(extra):
+                he = r.hist(f"hough/{name}")
+                if he is not None and len(he.total) == len(hh.total):
+                    series.append(F.Series.efficiency(_hough_label(r), he, **F.PALETTE[2 + j]))
+            png = self._plot(f"tracking_trackeff_vs_{var.lower()}", series, xlabel=xlabel,
                              ylabel="CKF technical efficiency", ratio_label="Hough / triplet", logx=logx,
                              info=info, hline=1.0)
             figs.append((png, f"CKF technical efficiency vs {'η' if var == 'eta' else 'p_T'}"))
         d.figures(figs)
         rows = []
-        for name in ("hough", "triplet"):
-            e = run.seeders.get(name, {})
+        for name, r in [("hough", run), ("triplet", run)] + [("hough", r) for r in extra]:
+            e = r.seeders.get(name, {})
             sd, tr = e.get("seeding", {}), e.get("tracking", {})
-            rows.append([name, _fmt(sd.get("seeds_per_event"), 0), _fmt(sd.get("efficiency"), 4),
+            rows.append([_hough_label(r) if name == "hough" else "triplet (GridTriplet)",
+                         _fmt(sd.get("seeds_per_event"), 0), _fmt(sd.get("efficiency"), 4),
                          _fmt(tr.get("efficiency"), 4), _fmt(tr.get("fake_ratio"), 4),
                          _fmt(tr.get("duplicate_ratio"), 3), _fmt(tr.get("tracks_per_event"), 0),
                          _fmt(sd.get("time_per_event_s"), 3), _fmt(tr.get("time_per_event_s"), 3)])
@@ -778,6 +799,10 @@ def _coarse(*hists, min_mean=10.0):
 
 
 NO_CNN = "— (no CNN in this run)"
+
+
+def _hough_label(run) -> str:
+    return "Hough seeds" + (f" + CNN ({run.model_label})" if run.has_filter else " (no CNN)")
 
 
 def reproduce_command(run) -> str:
