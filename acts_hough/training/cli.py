@@ -83,7 +83,7 @@ def finish_model(model, info, cfg, ws, test, models_dir: Path, workdir: Path, na
         "architecture": {"arch": cfg.arch, "layers": describe(model),
                          "parameters": info["parameters"],
                          "multiply_adds_per_window": info["multiply_adds_per_window"]},
-        "training": {k: info[k] for k in ("config", "best_epoch", "val_auc", "stopped_by",
+        "training": {k: info[k] for k in ("config", "initialized_from", "best_epoch", "val_auc", "stopped_by",
                                            "train_time_s", "training_windows",
                                            "validation_windows", "history")},
         "training_sample": ws.summary(),
@@ -125,7 +125,7 @@ def cmd_train(args) -> int:
     cfg = _train_config(args)
     name = args.name or args.arch
     workdir = Path(args.workdir) / name
-    model, info = train(ws, cfg, workdir, resume=args.resume)
+    model, info = train(ws, cfg, workdir, resume=args.resume, init=args.init)
     finish_model(model, info, cfg, ws, test, Path(args.models), workdir, name, args.threshold)
     return 0
 
@@ -161,7 +161,7 @@ def cmd_evaluate(args) -> int:
             clf = OnnxPeakClassifier(path, threshold=args.threshold, n_threads=threads)
             seeder = HoughSeeder(config, classifier=clf)
             todo = events if i == 0 or args.timing_events is None else events[: args.timing_events]
-            perf, n_win, t_clf = [], 0, 0.0
+            perf, n_win, t_clf, scan = [], 0, 0.0, {}
             for _, points, particles in tqdm(todo, desc=f"{path.stem} {threads} thr",
                                              disable=args.quiet):
                 r = seeder.run(points)
@@ -169,6 +169,10 @@ def cmd_evaluate(args) -> int:
                 t_clf += r.timings["classifier"]
                 if i == 0:
                     perf.append(evaluate_peaks(r, points, particles, seeder.profile)["filtering"])
+                    for t in args.scan:
+                        r.peaks.kept = r.peaks.score >= t
+                        scan.setdefault(t, []).append(
+                            evaluate_peaks(r, points, particles, seeder.profile)["filtering"])
             out[f"threads_{threads}"] = {
                 "events": len(todo),
                 "windows_per_event": n_win / max(len(todo), 1),
@@ -178,6 +182,11 @@ def cmd_evaluate(args) -> int:
             if i == 0:
                 out["filtering"] = _peak_metrics(PeakPerformance.concatenate(perf).summary())
                 out["threshold"] = clf.threshold
+                if scan:
+                    out["threshold_scan"] = {
+                        f"{t:g}": _peak_metrics(PeakPerformance.concatenate(v).summary())
+                        for t, v in sorted(scan.items())
+                    }
         report["models"][path.stem] = out
         print(json.dumps({path.stem: out}, indent=1), flush=True)
     text = json.dumps(report, indent=2)
@@ -235,13 +244,18 @@ def build_parser() -> argparse.ArgumentParser:
     t.add_argument("--name", default=None, help="model name (default: the architecture)")
     t.add_argument("--threshold", type=float, default=0.5)
     t.add_argument("--resume", action="store_true", help="continue from WORKDIR/NAME/last.pt")
+    t.add_argument("--init", type=Path, default=None,
+                   help="warm start: the weights of an earlier run's checkpoint (best.pt)")
     t.set_defaults(func=cmd_train)
     e = sub.add_parser("evaluate", help="peak metrics and inference cost on a dataset")
     e.add_argument("models", nargs="+", help="ONNX paths or shipped names (nominal, medium, small)")
     e.add_argument("--dataset", type=Path, required=True)
     e.add_argument("--max-events", type=int, default=None)
-    e.add_argument("--threads", type=int, nargs="+", default=[1, 2])
-    e.add_argument("--threshold", type=float, default=None)
+    e.add_argument("--threads", type=int, nargs="+", default=[2, 1],
+                   help="onnxruntime threads; the metrics come from the first")
+    e.add_argument("--threshold", type=float, default=None, help="working point (default: the card's)")
+    e.add_argument("--scan", type=float, nargs="*", default=[],
+                   help="also report the filtering metrics at these thresholds")
     e.add_argument("--detector", default="odd")
     e.add_argument("--timing-events", type=int, default=None,
                    help="events timed for the thread counts after the first (default all)")

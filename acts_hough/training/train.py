@@ -119,7 +119,7 @@ def predict(model, img, q, batch: int = 2048) -> np.ndarray:
     return np.concatenate(out) if out else np.zeros(0, np.float32)
 
 
-def train(ws: WindowSet, cfg: TrainConfig, out_dir, resume: bool = False, log=print):
+def train(ws: WindowSet, cfg: TrainConfig, out_dir, resume: bool = False, log=print, init=None):
     """Train ``cfg.arch`` on ``ws``; returns (model, info dict). Checkpoints in ``out_dir``."""
     from tqdm import tqdm
 
@@ -139,6 +139,9 @@ def train(ws: WindowSet, cfg: TrainConfig, out_dir, resume: bool = False, log=pr
     va_y = ws.label[va_idx].astype(np.int64)
 
     model = build_model(cfg.arch, **(cfg.arch_kwargs or {}))
+    if init is not None:  # warm start from an earlier run's checkpoint
+        model.load_state_dict(torch.load(init, weights_only=False)["model"])
+        log(f"initialized from {init}")
     opt = torch.optim.Adam(model.parameters(), lr=cfg.lr, weight_decay=cfg.weight_decay)
     loss_fn = nn.CrossEntropyLoss(reduction="none")
     history, best_auc, best_epoch, start = [], -1.0, -1, 0
@@ -200,6 +203,7 @@ def train(ws: WindowSet, cfg: TrainConfig, out_dir, resume: bool = False, log=pr
     model.eval()
     info = {
         "config": asdict(cfg),
+        "initialized_from": None if init is None else str(init),
         "history": history,
         "best_epoch": best_epoch,
         "val_auc": best_auc,

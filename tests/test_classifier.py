@@ -1,0 +1,200 @@
+"""The CNN peak filter: reweighting, training end to end, ONNX export, shipped models."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from acts_hough import toy
+from acts_hough.pipeline import HoughConfig, HoughSeeder
+from acts_hough.training.data import qpt_flat_weights
+from acts_hough.windows import WindowBatch
+
+CONFIG = HoughConfig(detector="odd")  # the toy uses ODD ids
+
+
+def _toy_points(rng, n_mu=10, n_pu=300, n_noise=4000):
+    gun = toy.particle_gun(n_mu, rng, z0_sigma=55.5)
+    pu = toy.pileup_like(n_pu, rng)
+    pu.particle_id += np.uint64(n_mu)
+    parts = toy.Particles(*(np.concatenate([getattr(gun, f), getattr(pu, f)])
+                            for f in gun.__dataclass_fields__))
+    return toy.make_event(parts, rng, n_noise=n_noise)
+
+
+# ------------------------------------------------------------------ reweighting
+
+
+def test_reweighting_flattens_skewed_qpt_within_each_class():
+    rng = np.random.default_rng(3)
+    n_true, n_fake = 20000, 60000
+    # true peaks piled up at low pT (|q/pT| near 1), fakes skewed the other way
+    q_true = np.clip(rng.choice([-1, 1], n_true) * (1.1 - rng.exponential(0.15, n_true)), -1.1, 1.1)
+    q_fake = 1.1 * rng.uniform(-1.0, 1.0, n_fake) ** 3
+    qpt = np.concatenate([q_true, q_fake])
+    label = np.concatenate([np.ones(n_true, int), np.zeros(n_fake, int)])
+    edges = np.linspace(-1.1, 1.1, 11)
+    w = qpt_flat_weights(qpt, label, bins=edges)
+    assert w.shape == qpt.shape and np.all(w > 0)
+    assert w.mean() == pytest.approx(1.0, rel=1e-5)
+    for c, n in ((1, n_true), (0, n_fake)):
+        m = label == c
+        raw = np.histogram(qpt[m], edges)[0]
+        flat = np.histogram(qpt[m], edges, weights=w[m].astype(np.float64))[0]
+        occupied = raw > 0
+        assert raw[occupied].max() / raw[occupied].min() > 5  # the input is skewed
+        assert flat[occupied].max() / flat[occupied].min() == pytest.approx(1.0, rel=1e-4)
+        # each class keeps its share of the total weight (unit mean within the class)
+        assert w[m].sum() == pytest.approx(n, rel=1e-4)
+
+
+# --------------------------------------------------------- training end to end
+
+
+@pytest.fixture(scope="module")
+def toy_windows():
+    from acts_hough.training.data import build_windows
+
+    rng = np.random.default_rng(7)
+    events = [_toy_points(rng).points for _ in range(3)]
+    ws = build_windows({"toy": events}, CONFIG, progress=False, fake_fraction=0.5, seed=1)
+    assert ws.label.sum() > 0 and (ws.label == 0).sum() > 0
+    assert ws.images.dtype == np.uint8 and ws.images.shape[1:] == (32, 32)
+    return ws
+
+
+def test_training_end_to_end_and_onnx_matches_torch(toy_windows, tmp_path):
+    pytest.importorskip("torch")
+    pytest.importorskip("onnx")
+    from acts_hough.classifier import OnnxPeakClassifier
+    from acts_hough.training.cli import finish_model
+    from acts_hough.training.data import WindowSet
+    from acts_hough.training.export import torch_probability
+    from acts_hough.training.train import TrainConfig, normalize, train
+
+    path = tmp_path / "toy.npz"
+    toy_windows.save(path)
+    ws = WindowSet.load(path)
+    cfg = TrainConfig(arch="small", epochs=2, batch_size=128, progress=False, max_windows=1500,
+                      val_fraction=0.34, seed=5)
+    model, info = train(ws, cfg, tmp_path / "run", log=lambda *_: None)
+    assert (tmp_path / "run" / "best.pt").is_file() and (tmp_path / "run" / "last.pt").is_file()
+    assert info["parameters"] > 0 and len(info["history"]) >= 1
+    test = ws.take(np.arange(min(len(ws), 1000)))
+    card = finish_model(model, info, cfg, ws, test, tmp_path / "models", tmp_path / "run", "toy",
+                        log=lambda *_: None)
+    onnx_path = tmp_path / "models" / "peak_cnn_toy.onnx"
+    assert onnx_path.is_file() and onnx_path.with_suffix(".json").is_file()
+    assert card["onnx_check"]["max_abs_diff_vs_torch"] < 1e-5
+    assert 0.0 <= card["test_auc"] <= 1.0
+    assert (tmp_path / "run" / "roc_confusion_toy.png").is_file()
+
+    # same outputs through the classifier (its own normalization from the card), any batch size
+    clf = OnnxPeakClassifier(onnx_path, chunk=97)
+    n = min(500, len(ws))
+    img, q = normalize(ws.images[:n], ws.qpt[:n], cfg)
+    p_torch = torch_probability(model, img, q)
+    p_onnx = clf(WindowBatch(ws.images[:n].astype(np.float32), ws.qpt[:n]))
+    np.testing.assert_allclose(p_onnx, p_torch, atol=1e-5)
+    assert clf.threshold == 0.5
+
+    # the same seed gives the same model
+    model2, _ = train(ws, cfg, tmp_path / "run2", log=lambda *_: None)
+    np.testing.assert_allclose(torch_probability(model2, img, q), p_torch, atol=1e-6)
+
+
+@pytest.mark.parametrize("arch", ["nominal", "medium", "small"])
+def test_architectures_export_with_dynamic_batch(arch, tmp_path):
+    torch = pytest.importorskip("torch")
+    pytest.importorskip("onnx")
+    import onnxruntime as ort
+
+    from acts_hough.training.export import export_onnx, torch_probability
+    from acts_hough.training.models import build_model, n_parameters
+
+    torch.manual_seed(0)
+    model = build_model(arch).eval()
+    if arch == "nominal":
+        assert n_parameters(model) == 171_810  # the paper's "about 2e5"
+    path = export_onnx(model, tmp_path / f"{arch}.onnx")
+    sess = ort.InferenceSession(str(path), providers=["CPUExecutionProvider"])
+    rng = np.random.default_rng(0)
+    for n in (1, 7):
+        img = rng.uniform(0, 1, (n, 1, 32, 32)).astype(np.float32)
+        q = rng.uniform(-1, 1, (n, 1)).astype(np.float32)
+        p = sess.run(None, {"image": img, "qpt": q})[0]
+        assert p.shape == (n, 2)
+        np.testing.assert_allclose(p[:, 1], torch_probability(model, img, q), atol=1e-5)
+
+
+# -------------------------------------------------------------- shipped models
+
+
+@pytest.mark.parametrize("name", ["nominal", "medium", "small"])
+def test_shipped_models_classify_the_windows_of_an_event(name):
+    from acts_hough.classifier import OnnxPeakClassifier, default_model_path, read_card
+
+    path = default_model_path(name)
+    card = read_card(path)
+    assert card["threshold"] == 0.5 and card["inputs"]["image"]["scale"] > 0
+    assert path.stat().st_size < 2_000_000
+    clf = OnnxPeakClassifier(path, n_threads=1)
+    rng = np.random.default_rng(11)
+    event = _toy_points(rng, n_mu=20, n_pu=200, n_noise=2000)
+    seeder = HoughSeeder(CONFIG, classifier=clf)
+    result = seeder.run(event.points)
+    peaks = result.peaks
+    windows = result.windows
+    assert len(peaks) == len(windows) > 0  # classify="all": every peak has its window
+    which = np.arange(len(peaks)) if windows.peak is None else windows.peak
+    assert np.all((peaks.score >= 0) & (peaks.score <= 1))
+    np.testing.assert_array_equal(peaks.kept, peaks.score >= clf.threshold)
+    # the same scores as a direct call on the windows (batched in chunks)
+    np.testing.assert_allclose(clf(windows), peaks.score[which], atol=1e-6)
+    # the seeds are those of the kept peaks, best score first
+    assert np.all(peaks.kept[result.seeds.peak])
+
+
+def test_default_model_is_the_nominal_one():
+    from acts_hough.classifier import default_model_path, resolve_model
+
+    assert default_model_path().name == "peak_cnn_nominal.onnx"
+    assert resolve_model("default") == default_model_path()
+    assert resolve_model("small") == default_model_path("small")
+
+
+# ----------------------------------------------------------- mismatched models
+
+
+def test_mismatched_window_size_gives_a_clear_error(tmp_path):
+    pytest.importorskip("torch")
+    pytest.importorskip("onnx")
+    from acts_hough.classifier import OnnxPeakClassifier
+    from acts_hough.training.export import export_onnx
+    from acts_hough.training.models import build_model
+
+    path = export_onnx(build_model("small", window=16), tmp_path / "w16.onnx", window=16)
+    clf = OnnxPeakClassifier(path)
+    windows = WindowBatch(np.zeros((3, 32, 32), np.float32), np.zeros(3, np.float32))
+    with pytest.raises(ValueError, match=r"expects windows of shape \(N, 1, 16, 16\).*\(N, 1, 32, 32\)"):
+        clf(windows)
+
+
+def test_mismatched_input_names_give_a_clear_error(tmp_path):
+    torch = pytest.importorskip("torch")
+    pytest.importorskip("onnx")
+    from acts_hough.classifier import OnnxPeakClassifier
+
+    class Other(torch.nn.Module):
+        def forward(self, x):
+            return torch.softmax(x.flatten(1)[:, :2], dim=1)
+
+    path = tmp_path / "other.onnx"
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        torch.onnx.export(Other(), (torch.zeros(1, 1, 32, 32),), str(path), input_names=["x"],
+                          output_names=["y"], dynamic_axes={"x": {0: "n"}}, dynamo=False)
+    with pytest.raises(ValueError, match=r"inputs are 'x'.*expected 'image'"):
+        OnnxPeakClassifier(path)
