@@ -139,7 +139,7 @@ def full_report(chain_runs):
     from acts_hough.report import build_report
 
     out = chain_runs["base"] / "report"
-    res = build_report([chain_runs["gun"], chain_runs["ttbar"]], out,
+    res = build_report([chain_runs["gun"]], out, ttbar=chain_runs["ttbar"],
                        compare=[("nominal", chain_runs["ttbar"]), ("medium", chain_runs["ttbar"])])
     return out, res
 
@@ -249,6 +249,8 @@ def test_report_cli_and_missing_inputs(chain_runs, tmp_path):
     assert (out / "report.html").is_file()
     assert main(["report", str(tmp_path / "nope"), "-o", str(out)]) == 2
     assert main(["report", str(tmp_path), "-o", str(out)]) == 2  # a folder without summary.json
+    # a forced main run of the wrong kind
+    assert main(["report", str(chain_runs["gun"]), "--ttbar", str(chain_runs["gun"]), "-o", str(out)]) == 2
     with pytest.raises(SystemExit):
         main(["report", str(chain_runs["gun"]), "-o", str(out), "--compare", "nolabel"])
 

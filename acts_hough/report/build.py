@@ -13,7 +13,7 @@ import numpy as np
 from . import figures as F
 from . import paper, stats
 from .document import Doc
-from .runs import Run, timing_by_branch
+from .runs import Run, RunError, timing_by_branch
 
 log = logging.getLogger("acts_hough.report")
 
@@ -897,9 +897,35 @@ def _step_names(rows):
     return out
 
 
-def build_report(run_dirs, out, compare=None) -> dict:
-    """Load the runs, pick the inputs and write the report; returns what was written."""
-    runs = [Run.load(p) for p in run_dirs]
-    comp = [(lab, Run.load(p, label=lab)) for lab, p in (compare or [])]
+def build_report(run_dirs, out, compare=None, ttbar=None, muons=None) -> dict:
+    """Load the runs, pick the inputs and write the report; returns what was written.
+
+    ``ttbar`` / ``muons``: folders that override the automatic choice of the main runs.
+    """
+    loaded = {}
+
+    def load(p, label=None):
+        key = (Path(p).resolve(), label)
+        if key not in loaded:
+            loaded[key] = Run.load(p, label=label)
+        return loaded[key]
+
+    runs = [load(p) for p in run_dirs]
+    forced = {}
+    for what, p in (("ttbar", ttbar), ("muon", muons)):
+        if p is not None:
+            r = load(p)
+            if r.kind != what:
+                raise RunError(f"{p}: expected a {what} run, got {r.sample!r}")
+            forced[what] = r
+            if r not in runs:
+                runs.append(r)
+    comp = [(lab, load(p, label=lab)) for lab, p in (compare or [])]
     inputs = select_inputs(runs, comp)
+    if "ttbar" in forced:
+        inputs.ttbar = forced["ttbar"]
+    if "muon" in forced:
+        inputs.muon = forced["muon"]
+    used = {id(inputs.muon), id(inputs.ttbar)} | {id(r) for _, r in inputs.compare}
+    inputs.others = [r for r in runs if id(r) not in used]
     return Report(inputs, Path(out)).build()

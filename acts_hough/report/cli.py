@@ -22,6 +22,11 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                         "each is recognised from its summary.json")
     p.add_argument("-o", "--output", type=Path, required=True, metavar="REPORT_DIR",
                    help="report folder (report.md, report.html, figures/, tables/)")
+    p.add_argument("--ttbar", type=Path, default=None, metavar="RUN_DIR",
+                   help="the ttbar run of the seeding, Table 3, full-chain and timing sections "
+                        "(default: among RUN_DIRs, the highest pile-up, most events, with a CNN)")
+    p.add_argument("--muons", type=Path, default=None, metavar="RUN_DIR",
+                   help="the single-muon <mu>=0 run (default: among RUN_DIRs, the most events)")
     p.add_argument("--compare", nargs="+", type=_label_run, default=None, metavar="LABEL=RUN_DIR",
                    help="runs for the model comparison, e.g. nominal=RUN1 medium=RUN2 small=RUN3 "
                         "(default: the ttbar RUN_DIRs with distinct classifier models)")
@@ -31,12 +36,13 @@ def main(args) -> int:
     from .build import build_report
     from .runs import RunError
 
-    for p in list(args.runs) + [p for _, p in (args.compare or [])]:
+    extra = [p for p in (args.ttbar, args.muons) if p is not None]
+    for p in list(args.runs) + extra + [p for _, p in (args.compare or [])]:
         if not Path(p).is_dir():
             print(f"acts-hough report: no such folder: {p}", file=sys.stderr)
             return 2
     try:
-        res = build_report(args.runs, args.output, compare=args.compare)
+        res = build_report(args.runs, args.output, compare=args.compare, ttbar=args.ttbar, muons=args.muons)
     except RunError as exc:
         print(f"acts-hough report: {exc}", file=sys.stderr)
         return 2
