@@ -24,7 +24,7 @@ import numpy as np
 from .windows import WindowBatch
 
 #: the shipped models (repository ``models/``); ``$ACTS_HOUGH_MODELS`` overrides
-MODEL_NAMES = ("nominal", "medium", "small")
+MODEL_NAMES = ("nominal", "medium", "small", "fast")
 DEFAULT_MODEL = "nominal"
 
 

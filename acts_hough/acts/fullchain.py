@@ -95,7 +95,7 @@ def parse_args(argv=None) -> argparse.Namespace:
         p.error(f"--gun-eta-range: |eta| beyond 4 is outside the tracker, got {lo:g} {hi:g}")
     if args.jobs == 0 or args.jobs < -1:
         p.error(f"--jobs: use a positive number of threads or -1 for all cores, got {args.jobs}")
-    if args.model is not None and str(args.model) in ("default", "nominal", "medium", "small"):
+    if args.model is not None and str(args.model) in ("default", "nominal", "medium", "small", "fast"):
         from ..classifier import resolve_model  # a shipped model: models/peak_cnn_NAME.onnx
 
         args.model = resolve_model(args.model)

@@ -210,7 +210,7 @@ def cmd_search(args) -> int:
 
 def add_train_options(p):
     p.add_argument("--windows", type=Path, required=True, help="training windows (.npz from 'windows')")
-    p.add_argument("--arch", choices=("nominal", "medium", "small"), default="nominal")
+    p.add_argument("--arch", choices=("nominal", "medium", "small", "fast"), default="nominal")
     p.add_argument("--epochs", type=int, default=20)
     p.add_argument("--batch-size", type=int, default=256)
     p.add_argument("--lr", type=float, default=1e-3)

@@ -74,10 +74,37 @@ class CompactCNN(nn.Module):
         return self.head(torch.cat([z, qpt], dim=1))
 
 
+class FastCNN(nn.Module):
+    """A classifier cheap enough for every event on one CPU core (not in the paper).
+
+    It looks at the central 16 x 16 bins of the window (a true peak's structure
+    lies within a few bins of its centre), with two small Conv-MaxPool blocks:
+    about 1e5 multiply-adds per window, 140 times fewer than the nominal network.
+    """
+
+    def __init__(self, window: int = WINDOW, crop: int = 16, filters=(8, 16), dense: int = 32):
+        super().__init__()
+        self.lo = (window - crop) // 2
+        self.hi = self.lo + crop
+        f1, f2 = filters
+        self.features = nn.Sequential(
+            nn.Conv2d(1, f1, 3, padding=1), nn.ReLU(), nn.MaxPool2d(2),
+            nn.Conv2d(f1, f2, 3, padding=1), nn.ReLU(), nn.MaxPool2d(2),
+            nn.Flatten(),
+        )
+        self.latent = nn.Sequential(nn.Linear(f2 * (crop // 4) ** 2, dense), nn.ReLU())
+        self.head = nn.Sequential(nn.Linear(dense + 1, dense), nn.ReLU(), nn.Linear(dense, 2))
+
+    def forward(self, image, qpt):
+        z = self.latent(self.features(image[:, :, self.lo : self.hi, self.lo : self.hi]))
+        return self.head(torch.cat([z, qpt], dim=1))
+
+
 ARCHITECTURES = {
     "nominal": dict(cls=NominalCNN, kwargs={}),
     "medium": dict(cls=CompactCNN, kwargs={"base": 32}),
     "small": dict(cls=CompactCNN, kwargs={"base": 16}),
+    "fast": dict(cls=FastCNN, kwargs={}),
 }
 
 
