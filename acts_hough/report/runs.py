@@ -42,7 +42,7 @@ class Hist:
         return 0.5 * (self.edges[1:] + self.edges[:-1])
 
 
-@dataclass
+@dataclass(eq=False)  # compared by identity (histograms are arrays)
 class Run:
     path: Path
     summary: dict
