@@ -7,12 +7,17 @@ Everything is written atomically: a temporary file in the same folder, then
 from __future__ import annotations
 
 import csv
-import json
 import math
-import os
 from pathlib import Path
 
 import numpy as np
+
+from ..atomic import atomic_output, write_json
+
+__all__ = [
+    "nth_time", "peak_summary", "read_timing", "root_histograms", "write_dataset", "write_json",
+    "write_root", "writer_figures",
+]
 
 #: efficiency / fake / duplicate histograms exported from ACTS's writers (1D)
 HIST_VARIABLES = ("eta", "pT", "phi", "LogPt")
@@ -21,35 +26,6 @@ PEAK_BINS = {
     "pt": np.array([0.5, 1, 1.5, 2, 3, 4, 5, 7, 10, 15, 20, 30, 50, 100, 200.0]),
     "phi": np.linspace(-math.pi, math.pi, 33),
 }
-
-
-def _atomic_path(path: Path) -> Path:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    return path.with_name(f".{path.name}.tmp-{os.getpid()}")
-
-
-def write_json(path, data) -> Path:
-    path = Path(path)
-    tmp = _atomic_path(path)
-    tmp.write_text(json.dumps(_clean(data), indent=2, sort_keys=False) + "\n")
-    os.replace(tmp, path)
-    return path
-
-
-def _clean(x):
-    """JSON-safe: numpy scalars to Python, NaN/inf to None."""
-    if isinstance(x, dict):
-        return {str(k): _clean(v) for k, v in x.items()}
-    if isinstance(x, (list, tuple)):
-        return [_clean(v) for v in x]
-    if isinstance(x, np.ndarray):
-        return [_clean(v) for v in x.tolist()]
-    if isinstance(x, (np.integer,)):
-        return int(x)
-    if isinstance(x, (float, np.floating)):
-        x = float(x)
-        return x if math.isfinite(x) else None
-    return x
 
 
 # ------------------------------------------------------------------------ timing
@@ -185,11 +161,9 @@ def write_root(path, histograms: dict) -> Path:
     import uproot
 
     path = Path(path)
-    tmp = _atomic_path(path).with_suffix(".root")
-    with uproot.recreate(tmp) as f:
+    with atomic_output(path, suffix=".root") as tmp, uproot.recreate(tmp) as f:
         for name, (values, edges) in histograms.items():
             f[name] = (np.asarray(values, np.float64), np.asarray(edges, np.float64))
-    os.replace(tmp, path)
     return path
 
 
@@ -217,8 +191,7 @@ def write_dataset(folder, rows: dict) -> dict:
             arrays[n] = pa.array([np.asarray(p[n]) for p in per_event])
         table = pa.table(arrays)
         path = folder / f"{which}.parquet"
-        tmp = _atomic_path(path)
-        pq.write_table(table, tmp)
-        os.replace(tmp, path)
+        with atomic_output(path) as tmp:
+            pq.write_table(table, tmp)
         written[which] = str(path)
     return written
