@@ -18,3 +18,12 @@ def seeder():
 @pytest.fixture
 def rng():
     return np.random.default_rng(20261213)
+
+
+def layered_points(rng, n, n_layers, pitch_mm, spread_mm, n_at_pi=0):
+    """Random (r, phi, layer): layers pitch_mm apart from r = 170 mm, some points crowding phi = +pi."""
+    layer = rng.integers(0, n_layers, n)
+    r = 170.0 + pitch_mm * layer + rng.uniform(-spread_mm, spread_mm, n)
+    phi = rng.uniform(-np.pi, np.pi, n)
+    phi[:n_at_pi] = rng.uniform(np.pi - 0.02, np.pi, n_at_pi)
+    return r, phi, layer

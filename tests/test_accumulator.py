@@ -5,6 +5,8 @@ from acts_hough import ODD, AccumulatorConfig, fill_layer_count_plane, qpt_bin_e
 from acts_hough.accumulator import collect_bin_points, curve_phi, phi_bin_centres, qpt_bin_centres
 from acts_hough.toy import helix_hits
 
+from .conftest import layered_points
+
 CFG = AccumulatorConfig()
 
 
@@ -121,11 +123,7 @@ def test_one_pass_maxima_and_points_match_the_separate_stages(rng, cfg):
     from acts_hough.accumulator import fill_and_find_maxima
     from acts_hough.peaks import PeakFinderConfig, _local_maxima
 
-    n = 5000
-    layer = rng.integers(0, 10, n)
-    r = 170.0 + 80.0 * layer + rng.uniform(-20, 20, n)
-    phi = rng.uniform(-np.pi, np.pi, n)
-    phi[:80] = rng.uniform(np.pi - 0.02, np.pi, 80)
+    r, phi, layer = layered_points(rng, 5000, 10, 80.0, 20.0, n_at_pi=80)
     edges = qpt_bin_edges(cfg)
     for w in (1, 2):
         plane, qi, pj, offsets, rows = fill_and_find_maxima(phi, r, layer, edges, cfg, 4, w)

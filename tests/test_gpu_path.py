@@ -6,6 +6,8 @@ import pytest
 from acts_hough import AccumulatorConfig, qpt_bin_edges
 from acts_hough.accumulator import fill_and_find_maxima
 
+from .conftest import layered_points
+
 torch = pytest.importorskip("torch")
 
 from acts_hough.gpu import TorchAccumulator, default_device  # noqa: E402
@@ -13,11 +15,7 @@ from acts_hough.gpu import TorchAccumulator, default_device  # noqa: E402
 
 @pytest.mark.parametrize("cfg", [AccumulatorConfig(), AccumulatorConfig(exact=False, phi_extension=1)])
 def test_torch_accumulator_matches_the_cpu_kernels(rng, cfg):
-    n = 2500
-    layer = rng.integers(0, 9, n)
-    r = 170.0 + 100.0 * layer + rng.uniform(-30, 30, n)
-    phi = rng.uniform(-np.pi, np.pi, n)
-    phi[:60] = rng.uniform(np.pi - 0.02, np.pi, 60)
+    r, phi, layer = layered_points(rng, 2500, 9, 100.0, 30.0, n_at_pi=60)
     edges = qpt_bin_edges(cfg)
     cpu = fill_and_find_maxima(phi, r, layer, edges, cfg, 4, 1)
     dev = TorchAccumulator(cfg, device=default_device()).run(phi, r, layer, edges, 4, 1)
