@@ -13,9 +13,10 @@ is incremented only when its stamp (the last layer that counted in it) differs
 from the current point's layer.
 
 The plane does not store per-bin lists of points, which would cost
-N_points x 256 entries; the points of any bin are recovered exactly by
-rasterizing again (``collect_bin_points``), which the engine does once for all
-peaks of a slice.
+N_points x 256 entries. The engine's pass (``fill_and_find_maxima``) collects
+the points of each local maximum from the spans it has just filled;
+``collect_bin_points`` recovers the points of any given bins exactly, by a
+search per layer (the reference the tests compare the one-pass result with).
 """
 
 from __future__ import annotations
