@@ -5,6 +5,7 @@ the thin adapter to the ACTS examples framework.
 """
 
 from .accumulator import AccumulatorConfig, fill_layer_count_plane, qpt_bin_edges
+from .classifier import ClassifierConfig
 from .detector import GENERIC, ODD, DetectorProfile, get_profile
 from .peaks import PeakFinderConfig, find_peaks
 from .pipeline import EventResult, HoughConfig, HoughSeeder, Peaks
@@ -17,6 +18,7 @@ __version__ = "0.1.0"
 
 __all__ = [
     "AccumulatorConfig",
+    "ClassifierConfig",
     "DetectorProfile",
     "EtaSliceConfig",
     "EventResult",

@@ -8,15 +8,21 @@ The model (``models/*.onnx``, exported by ``acts_hough.training``) takes
 and returns (N, 2) softmax probabilities (fake, true). The normalization and the
 working point come from the JSON card beside the model (same name, ``.json``).
 
-Use it through the seeder::
+Use it through the seeder's config (or pass a classifier object)::
 
+    seeder = HoughSeeder(HoughConfig(classifier=ClassifierConfig(model="nominal")))
     seeder = HoughSeeder(config, classifier=OnnxPeakClassifier(default_model_path()))
+
+The card also says which peaks the model was trained on (``peaks``: "all" or
+"seeded", the cascade); the seeder's ``classify="auto"`` follows it.
 """
 
 from __future__ import annotations
 
 import json
 import os
+import sys
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -29,10 +35,16 @@ DEFAULT_MODEL = "nominal"
 
 
 def models_dir() -> Path:
+    """The shipped models' folder: ``$ACTS_HOUGH_MODELS``, else ``models/`` beside the
+    package (a source checkout or an editable install), else the copy a wheel
+    installs under ``<prefix>/share/acts-hough/models``."""
     env = os.environ.get("ACTS_HOUGH_MODELS")
     if env:
         return Path(env)
-    return Path(__file__).resolve().parent.parent / "models"
+    beside = Path(__file__).resolve().parent.parent / "models"
+    if beside.is_dir():
+        return beside
+    return Path(sys.prefix) / "share" / "acts-hough" / "models"
 
 
 def default_model_path(name: str = DEFAULT_MODEL) -> Path:
@@ -55,6 +67,32 @@ def resolve_model(model) -> Path:
     if s in MODEL_NAMES and not Path(s).exists():
         return default_model_path(s)
     return Path(model)
+
+
+@dataclass(frozen=True)
+class ClassifierConfig:
+    """The CNN filter of the seeder's config: no model means peak finding only."""
+
+    #: an .onnx path or a shipped model's name ("default", "nominal", ...)
+    model: str | None = None
+    #: working point on P(true); None takes the model card's (0.5 if it has none)
+    threshold: float | None = None
+    #: onnxruntime intra-op threads
+    n_threads: int = 1
+    #: windows per onnxruntime call (bounds the memory of huge events)
+    chunk: int = 16384
+
+    def __post_init__(self):
+        if self.threshold is not None and not 0.0 <= self.threshold <= 1.0:
+            raise ValueError(f"classifier threshold must lie in [0, 1], got {self.threshold}")
+        if self.n_threads < 1:
+            raise ValueError("classifier n_threads must be >= 1")
+
+    def build(self):
+        """The OnnxPeakClassifier this config describes, or None without a model."""
+        if self.model is None:
+            return None
+        return OnnxPeakClassifier(self.model, self.threshold, self.n_threads, self.chunk)
 
 
 def read_card(model_path) -> dict:
@@ -89,6 +127,9 @@ class OnnxPeakClassifier:
         self.qpt_scale = float(inputs.get("qpt", {}).get("scale", 1.0))
         self.qpt_offset = float(inputs.get("qpt", {}).get("offset", 0.0))
         self.threshold = float(threshold if threshold is not None else self.card.get("threshold", 0.5))
+        #: the peaks the model was trained on: "all" or "seeded" (cards before the
+        #: cascade have no such entry: all peaks)
+        self.peaks = str(self.card.get("peaks", "all"))
         self.n_threads = int(n_threads)
         self.chunk = int(chunk)
         opts = ort.SessionOptions()
@@ -145,7 +186,8 @@ class OnnxPeakClassifier:
         return out
 
     def __repr__(self) -> str:
-        return f"OnnxPeakClassifier({self.path.name!r}, threshold={self.threshold}, n_threads={self.n_threads})"
+        return (f"OnnxPeakClassifier({self.path.name!r}, threshold={self.threshold}, "
+                f"n_threads={self.n_threads}, peaks={self.peaks!r})")
 
 
 def load_classifier(path, threshold: float | None = None, n_threads: int = 1) -> OnnxPeakClassifier:

@@ -23,6 +23,7 @@ from .accumulator import (
     qpt_bin_centres,
     qpt_bin_edges,
 )
+from .classifier import ClassifierConfig
 from .detector import DetectorProfile, get_profile
 from .peaks import PeakFinderConfig, cluster_plateaux
 from .seeds import SeedConfig, Seeds, build_seeds
@@ -56,16 +57,17 @@ class HoughConfig:
     seeds: SeedConfig = SeedConfig()
     #: Keep the windows of all peaks in the result (for training data).
     keep_windows: bool = False
-    #: Which peaks the classifier sees: "all" (every peak, as in the paper, so the
-    #: peak-level filtering metrics are the paper's) or "seeded" (only those that
-    #: gave a seed after cleaning: the same seeds at a fraction of the cost; the
-    #: other peaks then count as rejected).
-    classify: str = "all"
+    #: The CNN filter: model, working point, threads (no model: peak finding only).
+    classifier: ClassifierConfig = ClassifierConfig()
+    #: Which peaks the classifier sees: "all" (every peak, as in the paper), "seeded"
+    #: (only those that gave a seed after cleaning, the cascade: the other peaks
+    #: count as rejected) or "auto": what the model was trained on (its card).
+    classify: str = "auto"
     n_threads: int = 1
 
     def __post_init__(self):
-        if self.classify not in ("seeded", "all"):
-            raise ValueError("classify must be 'seeded' or 'all'")
+        if self.classify not in ("auto", "seeded", "all"):
+            raise ValueError(f"classify must be 'auto', 'seeded' or 'all', got {self.classify!r}")
         if self.n_threads < 1:
             raise ValueError("n_threads must be >= 1")
 
@@ -140,13 +142,17 @@ class HoughSeeder:
     """Runs the Hough seeding of one event at a time.
 
     ``classifier`` is any callable taking a WindowBatch and returning one score in
-    [0, 1] per window, with a ``threshold`` attribute (see acts_hough.classifier);
-    without one every peak is kept with score 1.
+    [0, 1] per window, with a ``threshold`` attribute (and optionally ``peaks``,
+    the peak set it was trained on; see acts_hough.classifier). Without one, the
+    config's ``classifier`` builds it; with neither every peak is kept, score 1.
     """
 
     def __init__(self, config: HoughConfig = HoughConfig(), classifier=None):
         self.config = config
-        self.classifier = classifier
+        self.classifier = classifier if classifier is not None else config.classifier.build()
+        self.classify = config.classify
+        if self.classify == "auto":
+            self.classify = getattr(self.classifier, "peaks", "all")
         self.profile = config.profile
         self.qpt_edges = qpt_bin_edges(config.accumulator)
         self.qpt_centres = qpt_bin_centres(self.qpt_edges)
@@ -167,7 +173,7 @@ class HoughSeeder:
         # Which peaks get a window: all of them for training data or for the
         # paper's peak-level filtering metrics, else only those that made a seed
         # (the classifier's decision on the others cannot change the seeds).
-        if cfg.keep_windows or (self.classifier is not None and cfg.classify == "all"):
+        if cfg.keep_windows or (self.classifier is not None and self.classify == "all"):
             windows_for = "all"
         elif self.classifier is not None:
             windows_for = "seeded"
@@ -197,6 +203,10 @@ class HoughSeeder:
             peaks.score[windows.peak] = scores
             peaks.kept = np.zeros(len(peaks), dtype=bool)
             peaks.kept[windows.peak] = scores >= self.classifier.threshold
+            if self.classify == "seeded":  # the cascade: a peak without a seed is rejected
+                has_seed = np.zeros(len(peaks), dtype=bool)
+                has_seed[seeds.peak] = True
+                peaks.kept &= has_seed
         timings["classifier"] = time.perf_counter() - t0
 
         t0 = time.perf_counter()

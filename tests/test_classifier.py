@@ -141,7 +141,7 @@ def test_shipped_models_classify_the_windows_of_an_event(name):
     clf = OnnxPeakClassifier(path, n_threads=1)
     rng = np.random.default_rng(11)
     event = _toy_points(rng, n_mu=20, n_pu=200, n_noise=2000)
-    seeder = HoughSeeder(CONFIG, classifier=clf)
+    seeder = HoughSeeder(HoughConfig(detector="odd", classify="all"), classifier=clf)
     result = seeder.run(event.points)
     peaks = result.peaks
     windows = result.windows
@@ -198,3 +198,85 @@ def test_mismatched_input_names_give_a_clear_error(tmp_path):
                           output_names=["y"], dynamic_axes={"x": {0: "n"}}, dynamo=False)
     with pytest.raises(ValueError, match=r"inputs are 'x'.*expected 'image'"):
         OnnxPeakClassifier(path)
+
+
+# ------------------------------------------------- the cascade and the config
+
+
+def test_seeded_windows_are_those_of_the_peaks_with_a_seed():
+    from acts_hough.metrics import associate
+    from acts_hough.training.data import build_windows
+
+    rng = np.random.default_rng(17)
+    event = _toy_points(rng, n_mu=15, n_pu=200, n_noise=3000).points
+    seeded = build_windows({"toy": [event]}, CONFIG, progress=False, peaks="seeded")
+    every = build_windows({"toy": [event]}, CONFIG, progress=False)
+    result = HoughSeeder(CONFIG).run(event)
+    with_seed = np.unique(result.seeds.peak)
+    label = associate(result.peaks.offsets, result.peaks.rows, event.particle_id) != 0
+    assert seeded.peak_set == "seeded" and every.peak_set == "all"
+    assert 0 < len(seeded) == len(with_seed) < len(every) == len(result.peaks)
+    np.testing.assert_array_equal(seeded.label, label[with_seed])
+    np.testing.assert_array_equal(seeded.images, every.images[with_seed])
+    np.testing.assert_array_equal(seeded.qpt, every.qpt[with_seed])
+    # the seed cleaning is a filter: seeded peaks are purer than all peaks
+    assert seeded.label.mean() > every.label.mean()
+    with pytest.raises(ValueError, match="cannot mix"):
+        type(seeded).concatenate([seeded, every])
+
+
+def test_balanced_weights_give_each_class_half_the_loss():
+    from acts_hough.training.data import WindowSet
+    from acts_hough.training.train import TrainConfig, class_totals, sample_weights
+
+    rng = np.random.default_rng(4)
+    n = 5000
+    label = (rng.random(n) < 0.2).astype(np.int8)
+    qpt = rng.uniform(-1, 1, n).astype(np.float32)
+    ws = WindowSet(np.zeros((n, 2, 2), np.uint8), qpt, label, np.zeros(n, np.int32),
+                   np.zeros(n, np.int8), ["x"], np.where(label == 0, 10.0, 1.0).astype(np.float32))
+    idx = np.arange(n)
+    for balance, share_fake in (("balanced", 0.5), ("natural", 10 * (label == 0).sum() / ws.base_weight.sum())):
+        cfg = TrainConfig(class_balance=balance)
+        w = sample_weights(qpt, label, cfg, class_totals(ws, idx, balance))
+        assert w.mean() == pytest.approx(1.0, rel=1e-5)
+        assert w[label == 0].sum() / w.sum() == pytest.approx(share_fake, rel=1e-4)
+    with pytest.raises(ValueError, match="class_balance"):
+        class_totals(ws, idx, "equal")
+
+
+def test_the_config_builds_the_classifier_and_auto_follows_its_card(tmp_path):
+    import json
+    import shutil
+
+    from acts_hough.classifier import ClassifierConfig, default_model_path
+
+    src = default_model_path("small")
+    rng = np.random.default_rng(23)
+    event = _toy_points(rng, n_mu=10, n_pu=150, n_noise=2000).points
+    for peaks in ("all", "seeded"):
+        path = tmp_path / f"m_{peaks}.onnx"
+        shutil.copy(src, path)
+        card = json.loads(src.with_suffix(".json").read_text())
+        card["peaks"] = peaks
+        path.with_suffix(".json").write_text(json.dumps(card))
+        cfg = HoughConfig(detector="odd", classifier=ClassifierConfig(model=str(path), threshold=0.3))
+        seeder = HoughSeeder(cfg)
+        assert seeder.classifier.threshold == 0.3 and seeder.classify == peaks
+        r = seeder.run(event)
+        has_seed = np.zeros(len(r.peaks), bool)
+        has_seed[np.unique(HoughSeeder(HoughConfig(detector="odd")).run(event).seeds.peak)] = True
+        if peaks == "seeded":  # the cascade: only peaks with a seed are scored; the rest are rejected
+            np.testing.assert_array_equal(np.sort(r.windows.peak), np.flatnonzero(has_seed))
+            assert not r.peaks.kept[~has_seed].any()
+        else:
+            assert len(r.windows) == len(r.peaks)
+        np.testing.assert_array_equal(r.peaks.kept[r.windows.peak], r.peaks.score[r.windows.peak] >= 0.3)
+    # an explicit classify overrides the card
+    assert HoughSeeder(HoughConfig(detector="odd", classify="all",
+                                   classifier=ClassifierConfig(model=str(path)))).classify == "all"
+    assert HoughSeeder(HoughConfig(detector="odd")).classifier is None
+    with pytest.raises(ValueError, match="threshold"):
+        ClassifierConfig(model="small", threshold=1.5)
+    with pytest.raises(FileNotFoundError):
+        HoughSeeder(HoughConfig(classifier=ClassifierConfig(model=str(tmp_path / "missing.onnx"))))

@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import threading
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import acts
@@ -64,7 +64,9 @@ class HoughSeedingAlgorithm(acts.examples.IAlgorithm):
     ----------
     inputSpacePoints, outputSeeds : whiteboard keys
     config : acts_hough.HoughConfig (detector profile, field, ...)
-    model : path of a classifier model, or None (peak finding only)
+    model : a classifier model (path or shipped name), overriding
+        ``config.classifier.model``; None keeps the config's (peak finding only
+        when it has none)
     keepEvents : keep per-event peaks, points and measurement indices (for the truth
         metrics and the dataset, see ``acts_hough.acts.collect.EventCollector``)
     conversion : "bisect" (fast, checked) or "loop" (per-point source links)
@@ -82,9 +84,10 @@ class HoughSeedingAlgorithm(acts.examples.IAlgorithm):
         name: str = "HoughSeedingAlgorithm",
     ):
         super().__init__(name, level)
-        self.config = config if config is not None else HoughConfig(detector="generic")
-        self.seeder = HoughSeeder(self.config, classifier=_load_classifier(model))
-        self.model = None if model is None else str(model)
+        config = config if config is not None else HoughConfig(detector="generic")
+        self.config = _with_model(config, model)
+        self.seeder = HoughSeeder(self.config)
+        self.model = self.config.classifier.model
         self.converter = SpacePointConverter(conversion)
         self.keepEvents = keepEvents
         self.stats = HoughRunStats()
@@ -185,19 +188,17 @@ def warm_up(seeder: HoughSeeder, n_particles: int = 20) -> None:
     seeder.run(SpacePoints(pts.x[keep], pts.y[keep], pts.z[keep], vol[keep], lay[keep]))
 
 
-def _load_classifier(model):
+def _with_model(config: HoughConfig, model) -> HoughConfig:
+    """``config`` with its classifier's model set to ``model`` (a path or a shipped
+    model's name), checked to exist; unchanged for None."""
     if model is None:
-        return None
-    try:
-        from ..classifier import load_classifier, resolve_model
-    except ImportError as exc:  # the CNN issue has not landed yet
-        raise NotImplementedError(
-            "a classifier model was given but acts_hough.classifier is not available yet"
-        ) from exc
-    path = resolve_model(model)  # a path, or "default" / "nominal" / "medium" / "small"
+        return config
+    from ..classifier import resolve_model
+
+    path = resolve_model(model)  # a path, or "default" / "nominal" / "medium" / "small" / "fast"
     if not path.is_file():
         raise FileNotFoundError(f"Hough classifier model not found: {path}")
-    return load_classifier(path)
+    return replace(config, classifier=replace(config.classifier, model=str(path)))
 
 
 def addHoughSeeding(

@@ -8,7 +8,6 @@ prefixed ``hough_`` / ``triplet_``) run on the same events in one Sequencer.
 from __future__ import annotations
 
 import argparse
-import importlib
 import logging
 import os
 import sys
@@ -67,9 +66,14 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--seeding", choices=("hough", "triplet", "both"), default="both",
                    help="seeder(s) to run (default both)")
     p.add_argument("--model", type=Path, default=None, help="classifier model for the Hough seeder (default none)")
-    p.add_argument("--classify", choices=("all", "seeded"), default="all",
-                   help="peaks the classifier sees: all (the paper, default) or only those that "
-                        "gave a seed (the same seeds, a fraction of the inference cost)")
+    p.add_argument("--classify", choices=("auto", "all", "seeded"), default="auto",
+                   help="peaks the classifier sees: all (the paper), only those that gave a seed "
+                        "(the cascade, a fraction of the inference cost) or auto (default): what the "
+                        "model was trained on, from its card")
+    p.add_argument("--cnn-threshold", type=float, default=None,
+                   help="classifier working point on P(true) (default: the model card's)")
+    p.add_argument("--cnn-threads", type=_positive_int, default=1,
+                   help="onnxruntime threads of the classifier (default 1)")
     p.add_argument("--detector", choices=("odd", "odd-dd4hep", "generic"), default="odd",
                    help="detector (default odd: the ODD built in Python; odd-dd4hep: the real ODD "
                         "through DD4hep; generic: ACTS's Generic detector)")
@@ -104,13 +108,8 @@ def parse_args(argv=None) -> argparse.Namespace:
             p.error("--model is for the Hough seeder; it has no effect with --seeding triplet")
         if not args.model.is_file():
             p.error(f"--model: no such file: {args.model}")
-        try:
-            importlib.import_module("acts_hough.classifier")
-        except ImportError:
-            p.error(
-                "--model: the CNN classifier (acts_hough.classifier) is not available in "
-                "this version yet; run without --model (peak finding only)"
-            )
+    if args.cnn_threshold is not None and not 0.0 <= args.cnn_threshold <= 1.0:
+        p.error(f"--cnn-threshold must lie in [0, 1], got {args.cnn_threshold:g}")
     if args.seed < 0:
         p.error(f"--seed must be >= 0, got {args.seed}")
     if args.output.exists() and not args.output.is_dir():
@@ -130,7 +129,7 @@ def run(args) -> dict:
     import acts
     import acts.examples
 
-    from .. import HoughConfig
+    from .. import ClassifierConfig, HoughConfig
     from . import chain, digitization, outputs
     from .collect import EventCollector
 
@@ -171,7 +170,10 @@ def run(args) -> dict:
     for name in seeders:
         if name == "hough":
             sp = hough_sp
-            hcfg = HoughConfig(detector=setup.profile, classify=args.classify).with_field(chain.BFIELD_T)
+            cnn = ClassifierConfig(model=None if args.model is None else str(args.model),
+                                   threshold=args.cnn_threshold, n_threads=args.cnn_threads)
+            hcfg = HoughConfig(detector=setup.profile, classifier=cnn,
+                               classify=args.classify).with_field(chain.BFIELD_T)
         else:
             sp = chain.addSpacePoints(s, setup, chain.tripletVolumes(setup), "triplet_spacepoints", logLevel=level)
             hcfg = None
@@ -240,6 +242,8 @@ def run(args) -> dict:
                     k: sum(r.timings.get(k, 0.0) for r in recs) / n for k in recs[0].timings
                 } if recs else {},
                 "classifier": str(args.model) if args.model else None,
+                "classifier_threshold": getattr(hough_alg.seeder.classifier, "threshold", None),
+                "classify": hough_alg.seeder.classify if args.model else None,
             }
             peak_stages = outputs.peak_summary(collector.peak_performance)
             entry["peaks"] = peak_stages

@@ -37,7 +37,7 @@ def cmd_windows(args) -> int:
 
     t0 = time.perf_counter()
     ws = build_windows(dict(args.datasets), _config(args.detector), args.max_events,
-                       fake_fraction=args.fake_fraction, seed=args.seed)
+                       fake_fraction=args.fake_fraction, seed=args.seed, peaks=args.peaks)
     ws.save(args.output)
     s = ws.summary()
     s["build_s"] = time.perf_counter() - t0
@@ -53,7 +53,7 @@ def _train_config(args):
     return TrainConfig(
         arch=args.arch, epochs=args.epochs, batch_size=args.batch_size, lr=args.lr,
         patience=args.patience, seed=args.seed, fake_fraction=args.fake_fraction,
-        max_windows=args.max_windows, threads=args.threads, max_minutes=args.max_minutes,
+        max_windows=args.max_windows, class_balance=args.class_balance, threads=args.threads, max_minutes=args.max_minutes,
         progress=not args.quiet,
     )
 
@@ -77,6 +77,9 @@ def finish_model(model, info, cfg, ws, test, models_dir: Path, workdir: Path, na
         "format": "onnx",
         "file": path.name,
         "task": "P(true peak) for a Hough peak from its 32x32 window and q/pT",
+        # the peaks it was trained on and is meant for: "all", or "seeded" (the cascade:
+        # the peaks that give a seed after the cot(theta) cleaning); classify="auto" follows it
+        "peaks": ws.peak_set,
         "inputs": cfg.normalization(),
         "output": {"name": "probability", "shape": ["N", 2], "content": "softmax (fake, true)"},
         "threshold": threshold,
@@ -149,11 +152,16 @@ def cmd_evaluate(args) -> int:
     events = list(read_events(args.dataset, args.max_events))
     report = {"dataset": str(args.dataset), "events": len(events), "models": {}}
     base = HoughSeeder(config)
-    finding = []
+    finding, cleaning = [], []
     for _, points, particles in tqdm(events, desc="peak finding", disable=args.quiet):
         r = base.run(points)
         finding.append(evaluate_peaks(r, points, particles, base.profile)["finding"])
+        # the cascade's input: the peaks whose points survive the seed cleaning
+        r.peaks.kept = np.zeros(len(r.peaks), dtype=bool)
+        r.peaks.kept[r.seeds.peak] = True
+        cleaning.append(evaluate_peaks(r, points, particles, base.profile)["filtering"])
     report["finding"] = _peak_metrics(PeakPerformance.concatenate(finding).summary())
+    report["seeded_peaks"] = _peak_metrics(PeakPerformance.concatenate(cleaning).summary())
     for model in args.models:
         path = resolve_model(model)
         out = {}
@@ -219,6 +227,8 @@ def add_train_options(p):
     p.add_argument("--fake-fraction", type=float, default=1.0,
                    help="fraction of fake windows kept (their weights compensate)")
     p.add_argument("--max-windows", type=int, default=None)
+    p.add_argument("--class-balance", choices=("balanced", "natural"), default="balanced",
+                   help="equal loss share per class (the paper) or the natural fake:true mixture")
     p.add_argument("--threads", type=int, default=1, help="torch threads (fixed for reproducibility)")
     p.add_argument("--max-minutes", type=float, default=None, help="stop training after this time")
     p.add_argument("--workdir", type=Path, default=Path("out/cnn/runs"), help="checkpoints and plots")
@@ -236,6 +246,8 @@ def build_parser() -> argparse.ArgumentParser:
     w.add_argument("--fake-fraction", type=float, default=1.0,
                    help="keep this fraction of the fake windows (their weight is 1/fraction)")
     w.add_argument("--seed", type=int, default=0)
+    w.add_argument("--peaks", choices=("all", "seeded"), default="all",
+                   help="windows of every peak (the paper) or of the peaks that give a seed (the cascade)")
     w.set_defaults(func=cmd_windows)
     t = sub.add_parser("train", help="train, export ONNX, write the card and plots")
     add_train_options(t)

@@ -36,6 +36,8 @@ class WindowSet:
     #: (N,) float32: 1 / the probability a window of its kind was kept when fakes were
     #: subsampled at build time (1 for every true window); None means all ones
     base_weight: np.ndarray | None = None
+    #: the peaks the windows are of (one of PEAK_SETS)
+    peak_set: str = "all"
 
     def __post_init__(self):
         if self.base_weight is None:
@@ -46,14 +48,14 @@ class WindowSet:
 
     def take(self, idx) -> WindowSet:
         return WindowSet(self.images[idx], self.qpt[idx], self.label[idx], self.event[idx],
-                         self.source[idx], list(self.sources), self.base_weight[idx])
+                         self.source[idx], list(self.sources), self.base_weight[idx], self.peak_set)
 
     def save(self, path) -> Path:
         path = Path(path)
         path.parent.mkdir(parents=True, exist_ok=True)
         np.savez(path, images=self.images, qpt=self.qpt, label=self.label, event=self.event,
                  source=self.source, sources=np.array(self.sources, dtype=str),
-                 base_weight=self.base_weight)
+                 base_weight=self.base_weight, peak_set=np.array(self.peak_set))
         return path
 
     @classmethod
@@ -61,11 +63,15 @@ class WindowSet:
         with np.load(path) as f:
             return cls(f["images"], f["qpt"], f["label"], f["event"], f["source"],
                        [str(s) for s in f["sources"]],
-                       f["base_weight"] if "base_weight" in f.files else None)
+                       f["base_weight"] if "base_weight" in f.files else None,
+                       str(f["peak_set"]) if "peak_set" in f.files else "all")
 
     @classmethod
     def concatenate(cls, sets) -> WindowSet:
         sets = list(sets)
+        kinds = {s.peak_set for s in sets}
+        if len(kinds) > 1:
+            raise ValueError(f"cannot mix windows of different peak sets: {sorted(kinds)}")
         sources, src, ev, base = [], [], [], 0
         for s in sets:
             remap = np.array([len(sources) + i for i in range(len(s.sources))], np.int8)
@@ -76,12 +82,12 @@ class WindowSet:
         return cls(
             np.concatenate([s.images for s in sets]), np.concatenate([s.qpt for s in sets]),
             np.concatenate([s.label for s in sets]), np.concatenate(ev), np.concatenate(src), sources,
-            np.concatenate([s.base_weight for s in sets]),
+            np.concatenate([s.base_weight for s in sets]), kinds.pop() if kinds else "all",
         )
 
     def summary(self) -> dict:
         fake = self.label == 0
-        out = {"windows": int(len(self)), "true": int(self.label.sum()),
+        out = {"peaks": self.peak_set, "windows": int(len(self)), "true": int(self.label.sum()),
                "events": int(len(np.unique(self.event))),
                "fake_windows_represented": float(self.base_weight[fake].sum())}
         for i, name in enumerate(self.sources):
@@ -116,20 +122,30 @@ def read_events(dataset, max_events: int | None = None):
         yield event_id, points, particles
 
 
-def event_windows(seeder: HoughSeeder, points: SpacePoints):
-    """(images uint8, qpt, labels) of all peaks of one event."""
+#: which peaks give training windows: every peak (the paper's filter) or only
+#: those whose points survive the seed cleaning (the cascade, ``classify="seeded"``)
+PEAK_SETS = ("all", "seeded")
+
+
+def event_windows(seeder: HoughSeeder, points: SpacePoints, peaks: str = "all"):
+    """(images uint8, qpt, labels) of the peaks of one event (``peaks``: see PEAK_SETS)."""
+    if peaks not in PEAK_SETS:
+        raise ValueError(f"peaks must be one of {PEAK_SETS}, got {peaks!r}")
     result = seeder.run(points)
-    peaks, win = result.peaks, result.windows
-    label = (associate(peaks.offsets, peaks.rows, points.particle_id) != 0).astype(np.int8)
+    win = result.windows
+    label = (associate(result.peaks.offsets, result.peaks.rows, points.particle_id) != 0).astype(np.int8)
     if len(win) and win.images.max() > 255:
         raise ValueError("layer counts above 255 do not fit the uint8 window store")
-    return win.images.astype(np.uint8), win.qpt.astype(np.float32), label
+    take = win.peak if peaks == "all" else np.unique(result.seeds.peak)
+    order = np.searchsorted(win.peak, take)  # windows come in peak order
+    return win.images[order].astype(np.uint8), win.qpt[order].astype(np.float32), label[take]
 
 
 def build_windows(datasets: dict, config: HoughConfig | None = None, max_events: int | None = None,
-                  progress: bool = True, fake_fraction: float = 1.0, seed: int = 0) -> WindowSet:
+                  progress: bool = True, fake_fraction: float = 1.0, seed: int = 0,
+                  peaks: str = "all") -> WindowSet:
     """Windows of every event of ``datasets`` ({source name: dataset folder, or a list
-    of SpacePoints with truth}).
+    of SpacePoints with truth}), of every peak or only of the seeded ones (``peaks``).
 
     Every true window is kept; fake windows with probability ``fake_fraction``
     (seeded), recorded in ``base_weight`` = 1 / fake_fraction.
@@ -149,7 +165,7 @@ def build_windows(datasets: dict, config: HoughConfig | None = None, max_events:
         else:
             it = read_events(folder, max_events)
         for _, points, _ in tqdm(it, desc=f"windows {name}", unit="event", disable=not progress):
-            im, q, lab = event_windows(seeder, points)
+            im, q, lab = event_windows(seeder, points, peaks)
             bw = np.ones(len(q), np.float32)
             if fake_fraction < 1.0:
                 keep = (lab == 1) | (rng.random(len(q)) < fake_fraction)
@@ -166,10 +182,10 @@ def build_windows(datasets: dict, config: HoughConfig | None = None, max_events:
     if not imgs:
         return WindowSet(np.zeros((0, size, size), np.uint8), np.zeros(0, np.float32),
                          np.zeros(0, np.int8), np.zeros(0, np.int32), np.zeros(0, np.int8),
-                         list(datasets))
+                         list(datasets), None, peaks)
     return WindowSet(np.concatenate(imgs), np.concatenate(qpts), np.concatenate(labels),
                      np.concatenate(events), np.concatenate(srcs), list(datasets),
-                     np.concatenate(bws))
+                     np.concatenate(bws), peaks)
 
 
 def qpt_flat_weights(qpt, label, bins: int | np.ndarray = 32, qpt_range=None) -> np.ndarray:

@@ -3,9 +3,10 @@
 The split into training and validation is by event (windows of one event never
 straddle it). Fake windows may be subsampled (at build time, recorded in
 ``WindowSet.base_weight``, and here with ``fake_fraction`` / ``max_windows``) to
-bound the CPU cost; the class weights are then scaled so that the loss still sees
-the natural proportion of true and fake peaks (and the 0.5 working point keeps its
-meaning). Within each class the weights flatten q/pT (the paper's reweighting).
+bound the CPU cost. Within each class the weights flatten q/pT (the paper's
+reweighting); the classes then carry equal shares of the loss (``balanced``, the
+paper's unit mean per class) or the proportions the windows stand for
+(``natural``, which calibrates P(true) to the real fake:true mixture).
 """
 
 from __future__ import annotations
@@ -38,6 +39,10 @@ class TrainConfig:
     image_scale: float = 0.1
     qpt_scale: float = 0.9
     qpt_bins: int = 32
+    #: "balanced": each class carries half the loss (the paper; P = 0.5 is the
+    #: neutral point); "natural": the classes keep the proportions the windows
+    #: stand for (fakes subsampled at build time are weighted back)
+    class_balance: str = "balanced"
     threads: int = 1
     max_minutes: float | None = None
     progress: bool = True
@@ -92,8 +97,13 @@ def subsample(idx, label, fake_fraction: float, max_windows: int | None, rng):
     return np.sort(np.concatenate([trues, fakes]))
 
 
-def class_totals(ws: WindowSet, idx) -> dict:
-    """Windows each class stands for (base weights summed): the natural proportions."""
+def class_totals(ws: WindowSet, idx, balance: str = "natural") -> dict:
+    """Loss weight each class carries: the windows it stands for (base weights
+    summed, ``natural``) or an equal share (``balanced``)."""
+    if balance not in ("natural", "balanced"):
+        raise ValueError(f"class_balance must be 'natural' or 'balanced', got {balance!r}")
+    if balance == "balanced":
+        return {0: 0.5, 1: 0.5}
     return {c: float(ws.base_weight[idx][ws.label[idx] == c].sum()) for c in (0, 1)}
 
 
@@ -128,7 +138,7 @@ def train(ws: WindowSet, cfg: TrainConfig, out_dir, resume: bool = False, log=pr
     seed_everything(cfg.seed, cfg.threads)
     rng = np.random.default_rng(cfg.seed)
     tr_idx, va_idx = split_events(ws, cfg.val_fraction, cfg.seed)
-    totals = class_totals(ws, tr_idx)
+    totals = class_totals(ws, tr_idx, cfg.class_balance)
     tr_idx = subsample(tr_idx, ws.label, cfg.fake_fraction, cfg.max_windows, rng)
     va_idx = subsample(va_idx, ws.label, 1.0,
                        None if cfg.max_windows is None else max(cfg.max_windows // 4, 1), rng)
@@ -212,7 +222,8 @@ def train(ws: WindowSet, cfg: TrainConfig, out_dir, resume: bool = False, log=pr
         "parameters": n_parameters(model),
         "multiply_adds_per_window": multiply_adds(model),
         "training_windows": {"total": int(len(tr_y)), "true": int(tr_y.sum()),
-                             "represented_fake": totals[0], "represented_true": totals[1],
+                             "class_balance": cfg.class_balance,
+                             "class_share_fake": totals[0] / (totals[0] + totals[1]),
                              "mean_weight_fake": float(tr_w[tr_y == 0].mean()) if (tr_y == 0).any() else None,
                              "mean_weight_true": float(tr_w[tr_y == 1].mean()) if (tr_y == 1).any() else None},
         "validation_windows": {"total": int(len(va_y)), "true": int(va_y.sum()),
