@@ -2,15 +2,25 @@
 
 cot(theta) cleaning comes first, on all the points of the peak bin: for a track
 from the beam line all pairs of its points share the polar angle theta_ij of the
-segment (r_j - r_i, z_j - z_i), cot(theta_ij) = dz/dr. The majority direction is
-the median over the pairs of points on different layers; a pair agrees when its
-angle to it is within ``theta_tolerance + position_uncertainty_mm / distance_ij``
-(a fixed angular budget for scattering plus the angular error of two points
-``distance_ij`` apart), tested as |sin| through a cross product. The point that
-agrees with the smallest fraction of its pairs is removed while that fraction is
-below one half, one point at a time, so that a bin shared by two tracks keeps the
-majority track whole. Comparing directions rather than cot values keeps one
-tolerance valid from the barrel (theta ~ pi/2) to the forward disks.
+segment (s_j - s_i, z_j - z_i), cot(theta_ij) = dz/ds, where s is the transverse
+arc length at the peak's curvature (z is linear in s; in r only for stiff
+tracks: a 1 GeV track in 2 T bends its r-z line by up to 0.02 rad). The majority
+direction is the densest value of the pair directions (pairs of points on
+different layers), found with a histogram: it belongs to the track even when
+strays make half of the pairs, where a median would fall between the two. A pair
+agrees when its angle to it is within ``theta_tolerance + position_uncertainty_mm
+/ distance_ij`` (an angular budget for scattering, which may grow with |q/pT| by
+``scattering_tolerance``, plus the angular error of two points ``distance_ij``
+apart), tested as |sin| through a cross product. The point that agrees with the
+smallest fraction of its pairs is removed while that fraction is below one half,
+one point at a time, so that a bin shared by two tracks keeps the majority track
+whole. Comparing directions rather than cot values keeps one tolerance valid from
+the barrel (theta ~ pi/2) to the forward disks.
+
+On ttbar PU200 (ODD replica, training events) the densest direction, the arc
+length and the 2 mrad tolerance keep a seed for 99.1% of the reconstructable
+particles (the median and 5 mrad in r: 98.7%) from fewer peaks (5.4k per event
+instead of 6.7k, 20% of them fake instead of 36%).
 
 One per layer: where a layer keeps several points, the one agreeing best in r-z
 is kept, then the one whose curve passes closest to the peak's phi at the peak's
@@ -20,8 +30,7 @@ efficiency lost).
 
 Seeds need ``min_points`` = 4 points: a fourth consistent point removes most
 random three-point coincidences (ttbar PU200 on the ODD replica: 5.3k seeds per
-event instead of 32k with 3, pure-seed efficiency 0.988 instead of 0.991, CKF
-efficiency 0.982).
+event instead of 32k with 3).
 """
 
 from __future__ import annotations
@@ -34,6 +43,15 @@ import numpy as np
 
 from .accumulator import _curve_offset
 
+#: bin width of the pseudo-angle histogram that finds the majority direction
+#: (pseudo-angles span [-1, 1]; a width w is 0.5 w to w rad)
+REF_WIDTH = 0.01
+
+
+@numba.njit(inline="always")
+def _direction_histogram():
+    return np.zeros(int(2.0 / REF_WIDTH) + 2, dtype=np.int64)
+
 #: acts.SeedContainer stores the number of points of a seed in 8 bits.
 MAX_SEED_POINTS = 255
 
@@ -42,7 +60,9 @@ MAX_SEED_POINTS = 255
 class SeedConfig:
     one_per_layer: bool = True
     clean_cot_theta: bool = True
-    theta_tolerance: float = 0.005
+    theta_tolerance: float = 0.002
+    #: multiple scattering: the angular budget grows by this many rad per e/GeV of |q/pT|
+    scattering_tolerance: float = 0.0
     position_uncertainty_mm: float = 2.0
     min_points: int = 4
     max_points: int = MAX_SEED_POINTS
@@ -92,49 +112,32 @@ def _insertion_sort_by(idx, n, key):
 
 
 @numba.njit(inline="always")
-def _median_of(values, n, scratch):
-    """Median of values[:n] by quickselect (expected O(n), no allocation)."""
-    scratch[:n] = values[:n]
-    hi_half = _select(scratch, n, n // 2)
-    if n % 2:
-        return hi_half
-    # the lower middle is the largest of the elements left of n // 2
-    lo_half = scratch[0]
-    for a in range(1, n // 2):
-        lo_half = max(lo_half, scratch[a])
-    return 0.5 * (lo_half + hi_half)
-
-
-@numba.njit(inline="always")
-def _select(a, n, k):
-    """k-th smallest of a[:n], partitioning a in place (Hoare's quickselect)."""
-    lo = 0
-    hi = n - 1
-    while lo < hi:
-        pivot = a[(lo + hi) // 2]
-        i = lo
-        j = hi
-        while i <= j:
-            while a[i] < pivot:
-                i += 1
-            while a[j] > pivot:
-                j -= 1
-            if i <= j:
-                a[i], a[j] = a[j], a[i]
-                i += 1
-                j -= 1
-        if k <= j:
-            hi = j
-        elif k >= i:
-            lo = i
-        else:
-            return a[k]
-    return a[k]
+def _densest_of(values, n, hist, width):
+    """Mean of values[:n] (in [-1, 1]) in the densest pair of adjacent histogram
+    bins of ``width``: the majority direction, however few the pairs that make it.
+    A histogram, not a sort: O(n) per call (``hist`` holds 2 / width + 2 counts)."""
+    nb = len(hist)
+    hist[:] = 0
+    for a in range(n):
+        hist[min(int((values[a] + 1.0) / width), nb - 2)] += 1
+    best = 0
+    for i in range(1, nb - 1):
+        if hist[i] + hist[i + 1] > hist[best] + hist[best + 1]:
+            best = i
+    lo = best * width - 1.0
+    hi = lo + 2.0 * width
+    total = 0.0
+    count = 0
+    for a in range(n):
+        if lo <= values[a] < hi:
+            total += values[a]
+            count += 1
+    return total / count
 
 
 @numba.njit(cache=True)
 def _outliers_into(r, z, layer, rows, n, theta_tol, sigma, bad, quality, pairs, pair_ends, agree, others, alive,
-                   min_layers, layer_mark):
+                   min_layers, layer_mark, hist):
     """Flag outliers among rows[:n] in ``bad[:n]``; ``quality[:n]``: agreeing fraction.
 
     Only pairs on different layers count (two points of one layer say nothing
@@ -142,8 +145,8 @@ def _outliers_into(r, z, layer, rows, n, theta_tol, sigma, bad, quality, pairs, 
     point agrees with at least half of its pairs: a peak shared by two tracks
     loses the minority one point at a time instead of both at once.
     """
-    # scratch: (4, n_pairs) floats and (2, n_pairs) point indices, sized by the caller
-    theta, dr, dz, scratch = pairs[0], pairs[1], pairs[2], pairs[3]
+    # scratch: (3, n_pairs) floats and (2, n_pairs) point indices, sized by the caller
+    theta, dr, dz = pairs[0], pairs[1], pairs[2]
     pair_a, pair_b = pair_ends[0], pair_ends[1]
     bad[:n] = False
     quality[:n] = 1.0
@@ -179,7 +182,7 @@ def _outliers_into(r, z, layer, rows, n, theta_tol, sigma, bad, quality, pairs, 
                 k += 1
         if k == 0:
             return
-        t_ref = _median_of(theta, k, scratch)
+        t_ref = _densest_of(theta, k, hist, REF_WIDTH)
         ref_r = 1.0 - abs(t_ref)
         norm = math.sqrt(ref_r * ref_r + t_ref * t_ref)
         ref_r /= norm
@@ -221,9 +224,9 @@ def _outliers(r, z, layer, theta_tol, sigma):
     npair = max(n * (n - 1) // 2, 1)
     bad = np.zeros(n, dtype=np.bool_)
     _outliers_into(r, z, layer, np.arange(n), n, theta_tol, sigma, bad, np.empty(n),
-                   np.empty((4, npair)), np.empty((2, npair), np.int64), np.empty(n, np.int64),
+                   np.empty((3, npair)), np.empty((2, npair), np.int64), np.empty(n, np.int64),
                    np.empty(n, np.int64), np.empty(n, np.int64), 0,
-                   np.zeros((layer.max() if n else 0) + 2, np.int64))
+                   np.zeros((layer.max() if n else 0) + 2, np.int64), _direction_histogram())
     return bad
 
 
@@ -242,6 +245,7 @@ def _build_seeds_kernel(
     one_per_layer,
     clean,
     theta_tol,
+    scattering_tol,
     sigma,
     min_points,
     max_points,
@@ -261,11 +265,13 @@ def _build_seeds_kernel(
     bad = np.empty(m_max, dtype=np.bool_)
     quality = np.empty(m_max)
     others = np.empty(m_max, dtype=np.int64)
-    pairs = np.empty((4, npair))
+    pairs = np.empty((3, npair))
     pair_ends = np.empty((2, npair), dtype=np.int64)
     layer_mark = np.zeros((layer.max() if len(layer) else 0) + 2, dtype=np.int64)  # last: running tag
     agree = np.empty(m_max, dtype=np.int64)
     alive = np.empty(m_max, dtype=np.int64)
+    path = np.empty(len(r))  # transverse arc length of the current peak's points
+    hist = _direction_histogram()
     n_seeds = 0
     n_out = 0
     for k in range(n_peaks):
@@ -277,8 +283,16 @@ def _build_seeds_kernel(
             buf[a] = peak_rows[start + a]
         if clean:
             _insertion_sort_by(buf, m, r)
-            _outliers_into(r, z, layer, buf, m, theta_tol, sigma, bad, quality, pairs, pair_ends,
-                           agree, others, alive, min_points if one_per_layer else 0, layer_mark)
+            # z is linear in the transverse arc length s, not in r: s = 2R asin(r / 2R)
+            # at the peak's curvature (r / 2R = r * curvature * |q/pT|). At 1 GeV in 2 T
+            # ds/dr reaches 1.05 at r = 1 m, which turns the outer segments of a track
+            # at |eta| ~ 1 by 0.02 rad against the inner ones, four times the tolerance.
+            for a in range(m):
+                q = buf[a]
+                x = min(r[q] * curvature * abs(peak_qpt[k]), 0.999999)
+                path[q] = r[q] * _curve_offset(x, exact) / x if exact and x > 0.0 else r[q]
+            _outliers_into(path, z, layer, buf, m, theta_tol + scattering_tol * abs(peak_qpt[k]), sigma, bad, quality, pairs, pair_ends,
+                           agree, others, alive, min_points if one_per_layer else 0, layer_mark, hist)
             kept = 0
             for a in range(m):
                 if not bad[a]:
@@ -360,6 +374,7 @@ def build_seeds(
         config.one_per_layer,
         config.clean_cot_theta,
         config.theta_tolerance,
+        config.scattering_tolerance,
         config.position_uncertainty_mm,
         config.min_points,
         config.max_points,

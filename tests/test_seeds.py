@@ -73,3 +73,35 @@ def test_short_seeds_are_dropped_and_long_ones_capped():
     assert seeds.sizes()[0] == MAX_SEED_POINTS
     with pytest.raises(ValueError):
         SeedConfig(max_points=256)
+
+
+def test_low_pt_helix_keeps_every_point_in_the_arc_length_frame():
+    """z is linear in the transverse arc length, not in r: a 1 GeV track bends its
+    r-z line by up to 0.02 rad over the tracker, ten times the cleaning's angular
+    tolerance; at the peak's q/pT the cleaning must keep it whole."""
+    from acts_hough import toy
+    from acts_hough.accumulator import AccumulatorConfig
+
+    acc = AccumulatorConfig(bfield_tesla=2.0)
+    precise = SeedConfig(position_uncertainty_mm=0.5)  # exact points: the angles decide
+    for eta, charge in ((1.0, 1), (-1.1, -1), (0.6, 1), (1.5, -1)):
+        hits = np.array(toy.helix_hits(1.0, eta, 0.3, charge, z0=20.0), dtype=float)
+        x, y, z = hits[:, 0], hits[:, 1], hits[:, 2]
+        r, phi = np.hypot(x, y), np.arctan2(y, x)
+        layer = np.arange(len(r))
+        qpt = np.array([charge / 1.0])
+        # r alone does not describe it: the plain r-z cleaning drops outer points
+        assert cot_theta_outliers(r, z, precise).any()
+        seeds = build_seeds(np.array([0, len(r)]), layer, layer, r, z, phi, qpt, np.array([0.3]),
+                            acc.curvature_constant, True, precise)
+        assert len(seeds) == 1 and len(seeds.points_of(0)) == len(r), eta
+
+
+def test_majority_direction_survives_as_many_strays():
+    """Four points of a track and three scattered strays: the pair directions'
+    median lies between the two, their densest value on the track."""
+    r, z = _line(0.9, radii=(172, 260, 360, 500))
+    r = np.concatenate([r, [500.5, 660.0, 820.0]])
+    z = np.concatenate([z, [z[3] - 70.0, 940.0, 1250.0]])
+    bad = cot_theta_outliers(r, z)
+    assert list(np.flatnonzero(bad)) == [4, 5, 6]

@@ -173,7 +173,7 @@ def cmd_evaluate(args) -> int:
             for _, points, particles in tqdm(todo, desc=f"{path.stem} {threads} thr",
                                              disable=args.quiet):
                 r = seeder.run(points)
-                n_win += len(r.peaks)
+                n_win += len(r.windows)
                 t_clf += r.timings["classifier"]
                 if i == 0:
                     perf.append(evaluate_peaks(r, points, particles, seeder.profile)["filtering"])
