@@ -120,6 +120,26 @@ def test_resume_after_an_interrupted_run(tmp_path):
     assert all(process_shard(s, out, other)["status"] == "done" for s in shards[:1])
 
 
+def test_resume_redoes_shards_after_an_engine_or_model_change(tmp_path, monkeypatch):
+    import acts_hough.dataset.process as proc
+
+    _shards(tmp_path / "in", n=1, events=1)
+    out = tmp_path / "out"
+    run([tmp_path / "in"], out, OPTIONS, jobs=1, progress=False)
+    (shard,) = discover_shards([tmp_path / "in"])
+    assert process_shard(shard, out, OPTIONS)["status"] == "skipped"
+    # the same options with another classifier model file: another fingerprint
+    model = tmp_path / "m.onnx"
+    model.write_bytes(b"one")
+    with_model = ProcessOptions(build_config("colliderml", settings=[f"classifier.model={model}"]))
+    before = with_model.fingerprint()
+    model.write_bytes(b"two")
+    assert with_model.fingerprint() != before
+    # the engine's code changed (here: its fingerprint): the shard is redone
+    monkeypatch.setattr(proc, "engine_fingerprint", lambda config: "another engine")
+    assert process_shard(shard, out, OPTIONS)["status"] == "done"
+
+
 def test_dask_local_cluster_matches_the_process_pool(tmp_path):
     distributed = pytest.importorskip("distributed")
     _shards(tmp_path / "in", n=2, events=2)

@@ -54,8 +54,26 @@ class ProcessOptions:
     batch_events: int = 16
 
     def fingerprint(self) -> str:
-        text = repr((FORMAT_VERSION, self.config, str(LongStripMode(self.long_strips).value)))
+        text = repr((FORMAT_VERSION, self.config, str(LongStripMode(self.long_strips).value),
+                     engine_fingerprint(self.config)))
         return hashlib.sha1(text.encode()).hexdigest()[:16]
+
+
+def engine_fingerprint(config: HoughConfig) -> str:
+    """Hash of the engine's code and of the classifier model, if any: a resumed run
+    redoes its shards after either changes, not only after an option does."""
+    h = hashlib.sha1()
+    package = Path(__file__).resolve().parent.parent
+    for module in sorted(package.glob("*.py")):
+        h.update(module.name.encode())
+        h.update(module.read_bytes())
+    if config.classifier.model is not None:
+        from ..classifier import resolve_model
+
+        model = resolve_model(config.classifier.model)
+        if model.is_file():
+            h.update(model.read_bytes())
+    return h.hexdigest()[:16]
 
 
 # --------------------------------------------------------------- configuration
