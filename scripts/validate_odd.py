@@ -113,46 +113,17 @@ def _barcode(row):
 def simulate_muons(n_events, n_muons, bfield, seed=7, threads=1):
     """Fatras muons on the replica; returns (|eta|, hits) per particle and a summary."""
     import acts
-    import acts.examples
-    from acts.examples.simulation import (
-        EtaConfig,
-        MomentumConfig,
-        ParticleConfig,
-        PhiConfig,
-        addFatras,
-        addParticleGun,
-    )
 
     from acts_hough.odd import build_odd
+    from acts_hough.odd.muons import muon_gun_sequence
 
     t0 = time.perf_counter()
     odd = build_odd(bfield_tesla=bfield)
     t_build = time.perf_counter() - t0
-    u = acts.UnitConstants
     with tempfile.TemporaryDirectory(prefix="validate_odd_") as tmp:
-        s = acts.examples.Sequencer(events=n_events, numThreads=threads, outputDir=tmp,
-                                    logLevel=acts.logging.WARNING)
-        rnd = acts.examples.RandomNumbers(seed=seed)
-        addParticleGun(
-            s,
-            MomentumConfig(1.0 * u.GeV, 10.0 * u.GeV, transverse=True),
-            EtaConfig(-3.0, 3.0, uniform=True),
-            PhiConfig(0.0, 360.0 * u.degree),
-            ParticleConfig(n_muons, acts.PdgParticle.eMuon, randomizeCharge=True),
-            vtxGen=acts.examples.GaussianVertexGenerator(
-                mean=acts.Vector4(0, 0, 0, 0),
-                stddev=acts.Vector4(0.0125 * u.mm, 0.0125 * u.mm, 55.5 * u.mm, 0.0),
-            ),
-            rnd=rnd,
-            logLevel=acts.logging.WARNING,
-        )
-        addFatras(s, odd.trackingGeometry, odd.field, rnd=rnd, enableInteractions=True,
-                  inputParticles="particles_generated", logLevel=acts.logging.WARNING)
-        s.addWriter(acts.examples.CsvSimHitWriter(
-            level=acts.logging.WARNING, inputSimHits="simhits", outputDir=tmp, outputStem="hits"))
-        s.addWriter(acts.examples.CsvParticleWriter(
-            level=acts.logging.WARNING, inputParticles="particles_generated", outputDir=tmp,
-            outputStem="particles"))
+        s = muon_gun_sequence(odd, tmp, events=n_events, muons=n_muons, pt_gev=(1.0, 10.0),
+                              eta=(-3.0, 3.0), vertex_sigma_mm=(0.0125, 55.5), seed=seed,
+                              threads=threads, write_particles=True)
         t0 = time.perf_counter()
         s.run()
         t_run = time.perf_counter() - t0

@@ -152,34 +152,11 @@ def test_geometry_builds_with_odd_ids(odd):
 
 def _muon_layers(odd, eta, tmp_path, phi=0.3):
     import acts
-    import acts.examples
-    from acts.examples.simulation import (
-        EtaConfig,
-        MomentumConfig,
-        ParticleConfig,
-        PhiConfig,
-        addFatras,
-        addParticleGun,
-    )
 
-    u = acts.UnitConstants
-    s = acts.examples.Sequencer(events=1, numThreads=1, outputDir=str(tmp_path),
-                                logLevel=acts.logging.WARNING)
-    rnd = acts.examples.RandomNumbers(seed=1)
-    addParticleGun(
-        s,
-        MomentumConfig(10.0 * u.GeV, 10.0 * u.GeV, transverse=True),
-        EtaConfig(eta, eta + 1e-6),
-        PhiConfig(phi, phi + 1e-6),
-        ParticleConfig(1, acts.PdgParticle.eMuon, randomizeCharge=False),
-        vtxGen=acts.examples.FixedVertexGenerator(fixed=acts.Vector4(0, 0, 0, 0)),
-        rnd=rnd,
-        logLevel=acts.logging.WARNING,
-    )
-    addFatras(s, odd.trackingGeometry, odd.field, rnd=rnd, enableInteractions=False,
-              inputParticles="particles_generated", logLevel=acts.logging.WARNING)
-    s.addWriter(acts.examples.CsvSimHitWriter(level=acts.logging.WARNING, inputSimHits="simhits",
-                                              outputDir=str(tmp_path), outputStem="hits"))
+    from acts_hough.odd.muons import muon_gun_sequence
+
+    s = muon_gun_sequence(odd, tmp_path, pt_gev=(10.0, 10.0), eta=(eta, eta + 1e-6),
+                          phi=(phi, phi + 1e-6), randomize_charge=False, interactions=False)
     s.run()
     with open(tmp_path / "event000000000-hits.csv") as f:
         gids = [acts.GeometryIdentifier(int(r["geometry_id"])) for r in csv.DictReader(f)]
