@@ -67,6 +67,27 @@ def test_muon_gun_hough_chain_efficiency(tmp_path, cache_dir):
     assert (out / "dataset" / "tracker_hits.parquet").is_file()
 
 
+def test_muon_gun_chain_with_a_shipped_cnn(tmp_path, cache_dir):
+    from acts_hough.classifier import default_model_path, read_card
+
+    card = read_card(default_model_path("small"))
+    summary = _run_chain(
+        ["-n", "3", "--gun-particles", "4", "--seeding", "hough", "-j", "1", "--model", "small",
+         "--cnn-threshold", "0.4", "-o", str(tmp_path / "cnn"), "--cache-dir", str(cache_dir),
+         "--seed", "7"]
+    )
+    hough = summary["seeders"]["hough"]
+    engine = hough["engine"]
+    assert Path(engine["classifier"]).name == "peak_cnn_small.onnx"
+    assert engine["classifier_threshold"] == 0.4
+    assert engine["classify"] == card.get("peaks", "all")  # classify=auto follows the card
+    assert engine["stage_s_per_event"]["classifier"] > 0
+    # isolated muons are clean peaks: the filter keeps them, the CKF finds them
+    assert hough["peaks"]["filtering"]["technical_efficiency"] >= 0.9
+    assert hough["peaks"]["filtering"]["peaks_per_event"] <= hough["peaks"]["finding"]["peaks_per_event"]
+    assert hough["tracking"]["efficiency"] >= 0.9
+
+
 # ------------------------------------------------------------- ttbar, both seeders
 
 
