@@ -205,6 +205,67 @@ def cmd_evaluate(args) -> int:
     return 0
 
 
+def scan_working_points(model, dataset, thresholds, max_events=None, detector="odd",
+                        progress=True) -> dict:
+    """Peak metrics at finding and after the filter at each threshold, on a dataset."""
+    from tqdm import tqdm
+
+    from ..classifier import OnnxPeakClassifier
+    from ..metrics import PeakPerformance, evaluate_peaks
+    from ..pipeline import HoughSeeder
+    from .data import read_events
+
+    config = _config(detector)
+    seeder = HoughSeeder(config, classifier=OnnxPeakClassifier(model))
+    finding, scan = [], {float(t): [] for t in thresholds}
+    for _, points, particles in tqdm(list(read_events(dataset, max_events)), desc="working point",
+                                     disable=not progress):
+        r = seeder.run(points)
+        finding.append(evaluate_peaks(r, points, particles, seeder.profile)["finding"])
+        score = r.peaks.score
+        for t in scan:  # peaks the cascade leaves without a window have score 0
+            r.peaks.kept = score >= t if t > 0 else score > 0
+            scan[t].append(evaluate_peaks(r, points, particles, seeder.profile)["filtering"])
+    return {"finding": _peak_metrics(PeakPerformance.concatenate(finding).summary()),
+            "scan": {t: _peak_metrics(PeakPerformance.concatenate(v).summary()) for t, v in scan.items()},
+            "classify": seeder.classify}
+
+
+def choose_working_point(scan: dict, finding_efficiency: float, max_loss: float) -> float:
+    """The highest threshold whose technical efficiency is within ``max_loss`` of peak finding."""
+    ok = [t for t, m in scan.items() if m["technical_efficiency"] >= finding_efficiency - max_loss]
+    if not ok:
+        raise ValueError(f"no threshold keeps the efficiency within {max_loss} of peak finding "
+                         f"({finding_efficiency:.4f})")
+    return max(ok)
+
+
+def cmd_working_point(args) -> int:
+    """Pick the card's threshold on a validation dataset (not the test sample)."""
+    from ..atomic import write_json
+    from ..classifier import read_card, resolve_model
+
+    path = resolve_model(args.model)
+    thresholds = np.round(np.arange(args.step, 1.0, args.step), 6)
+    res = scan_working_points(path, args.dataset, thresholds, args.max_events, args.detector,
+                              not args.quiet)
+    eff = res["finding"]["technical_efficiency"]
+    t = choose_working_point(res["scan"], eff, args.max_loss)
+    chosen = res["scan"][t]
+    wp = {"threshold": t, "rule": f"highest threshold (step {args.step:g}) with technical efficiency "
+                                  f">= peak finding - {args.max_loss:g} on the validation sample",
+          "validation_dataset": str(args.dataset), "events": res["finding"]["events"],
+          "classify": res["classify"], "finding": res["finding"], "at_threshold": chosen}
+    print(json.dumps(wp, indent=1))
+    if args.write:
+        card = read_card(path)
+        card["threshold"] = t
+        card["working_point"] = wp
+        write_json(path.with_suffix(".json"), card)
+        print(f"wrote threshold {t:g} into {path.with_suffix('.json')}")
+    return 0
+
+
 def cmd_search(args) -> int:
     from .data import WindowSet
     from .search import search
@@ -274,6 +335,18 @@ def build_parser() -> argparse.ArgumentParser:
     e.add_argument("-o", "--output", type=Path, default=None)
     e.add_argument("-q", "--quiet", action="store_true")
     e.set_defaults(func=cmd_evaluate)
+    wp = sub.add_parser("working-point", help="choose the card's threshold on a validation dataset")
+    wp.add_argument("model", help="ONNX path or shipped name")
+    wp.add_argument("--dataset", type=Path, required=True,
+                    help="a validation chain output (independent of training and test samples)")
+    wp.add_argument("--max-loss", type=float, default=0.015,
+                    help="technical efficiency the filter may lose against peak finding (default 0.015)")
+    wp.add_argument("--step", type=float, default=0.02, help="threshold grid step (default 0.02)")
+    wp.add_argument("--max-events", type=int, default=None)
+    wp.add_argument("--detector", default="odd")
+    wp.add_argument("--write", action="store_true", help="write the threshold into the model card")
+    wp.add_argument("-q", "--quiet", action="store_true")
+    wp.set_defaults(func=cmd_working_point)
     s = sub.add_parser("search", help="optuna search maximizing validation AUC (small budget)")
     add_train_options(s)
     s.add_argument("--trials", type=int, default=6)
