@@ -285,9 +285,10 @@ def test_the_config_builds_the_classifier_and_auto_follows_its_card(tmp_path):
 def test_working_point_is_the_highest_threshold_within_the_allowed_loss():
     from acts_hough.training.cli import choose_working_point
 
+    # the kept peaks shrink as the threshold grows: the efficiency only falls
     scan = {0.1: {"technical_efficiency": 0.990}, 0.2: {"technical_efficiency": 0.984},
-            0.3: {"technical_efficiency": 0.979}, 0.4: {"technical_efficiency": 0.981}}
-    assert choose_working_point(scan, 0.995, 0.015) == 0.4  # not monotonic: the highest that passes
+            0.3: {"technical_efficiency": 0.981}, 0.4: {"technical_efficiency": 0.975}}
+    assert choose_working_point(scan, 0.995, 0.015) == 0.3
     assert choose_working_point(scan, 0.995, 0.012) == 0.2
     with pytest.raises(ValueError, match="no threshold"):
         choose_working_point(scan, 0.999, 0.005)
