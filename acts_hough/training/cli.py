@@ -58,8 +58,16 @@ def _train_config(args):
     )
 
 
+def _built_from(windows_file) -> dict:
+    """The chain outputs a windows file was built from (its JSON sidecar), if known."""
+    if windows_file is None or not Path(windows_file).with_suffix(".json").is_file():
+        return {}
+    side = json.loads(Path(windows_file).with_suffix(".json").read_text())
+    return {"file": Path(windows_file).name, "datasets": side.get("datasets")}
+
+
 def finish_model(model, info, cfg, ws, test, models_dir: Path, workdir: Path, name: str,
-                 threshold: float = 0.5, log=print) -> dict:
+                 threshold: float = 0.5, log=print, windows_file=None, test_windows_file=None) -> dict:
     """Export ONNX, check it against torch, evaluate on the test windows, write card and plots."""
     import onnxruntime as ort
     import torch
@@ -89,7 +97,7 @@ def finish_model(model, info, cfg, ws, test, models_dir: Path, workdir: Path, na
         "training": {k: info[k] for k in ("config", "initialized_from", "best_epoch", "val_auc", "stopped_by",
                                            "train_time_s", "training_windows",
                                            "validation_windows", "history")},
-        "training_sample": ws.summary(),
+        "training_sample": {**ws.summary(), **_built_from(windows_file)},
         "versions": {"torch": torch.__version__, "onnxruntime": ort.__version__},
     }
     write_card(path, card)
@@ -104,7 +112,7 @@ def finish_model(model, info, cfg, ws, test, models_dir: Path, workdir: Path, na
                           "max_abs_diff_vs_torch": float(np.max(np.abs(p_torch - p_onnx)) if k else 0.0)}
     if test is not None and len(test):
         p = clf(WindowBatch(test.images.astype(np.float32), test.qpt))
-        card["test_sample"] = test.summary()
+        card["test_sample"] = {**test.summary(), **_built_from(test_windows_file)}
         card["test_auc"] = roc_auc(test.label, p)
         card["confusion_at_working_point"] = confusion(test.label, p, threshold, test.base_weight)
         plot = plot_roc_and_confusion(test.label, p, workdir / f"roc_confusion_{name}.png",
@@ -129,7 +137,8 @@ def cmd_train(args) -> int:
     name = args.name or args.arch
     workdir = Path(args.workdir) / name
     model, info = train(ws, cfg, workdir, resume=args.resume, init=args.init)
-    finish_model(model, info, cfg, ws, test, Path(args.models), workdir, name, args.threshold)
+    finish_model(model, info, cfg, ws, test, Path(args.models), workdir, name, args.threshold,
+                 windows_file=args.windows, test_windows_file=args.test_windows)
     return 0
 
 
@@ -261,6 +270,19 @@ def cmd_working_point(args) -> int:
         card = read_card(path)
         card["threshold"] = t
         card["working_point"] = wp
+        if args.test_windows is not None:  # the card's confusion matrix and plot at the new cut
+            from ..classifier import OnnxPeakClassifier
+            from ..windows import WindowBatch
+            from .data import WindowSet
+            from .metrics import confusion, plot_roc_and_confusion
+
+            test = WindowSet.load(args.test_windows)
+            p = OnnxPeakClassifier(path)(WindowBatch(test.images.astype(np.float32), test.qpt))
+            card["confusion_at_working_point"] = confusion(test.label, p, t, test.base_weight)
+            plot = plot_roc_and_confusion(
+                test.label, p, path.with_name(f"roc_confusion_{path.stem.removeprefix('peak_cnn_')}.png"),
+                title=f"{card.get('name', path.stem)}: independent ttbar PU200 test windows", threshold=t)
+            card["plots"] = [plot.name]
         write_json(path.with_suffix(".json"), card)
         print(f"wrote threshold {t:g} into {path.with_suffix('.json')}")
     return 0
@@ -345,6 +367,8 @@ def build_parser() -> argparse.ArgumentParser:
     wp.add_argument("--max-events", type=int, default=None)
     wp.add_argument("--detector", default="odd")
     wp.add_argument("--write", action="store_true", help="write the threshold into the model card")
+    wp.add_argument("--test-windows", type=Path, default=None,
+                    help="with --write: redo the card's confusion matrix and ROC plot at the threshold")
     wp.add_argument("-q", "--quiet", action="store_true")
     wp.set_defaults(func=cmd_working_point)
     s = sub.add_parser("search", help="optuna search maximizing validation AUC (small budget)")
