@@ -80,7 +80,9 @@ class HoughConfig:
 
     @classmethod
     def colliderml(cls, **kwargs) -> HoughConfig:
-        """The preset for ColliderML data: ODD ids, 3 T."""
+        """The preset for ColliderML data: ODD ids, 3 T; the barrel long strips (29)
+        carry z only to their module centre, 54 mm (acts_hough.dataset.strips)."""
+        kwargs.setdefault("seeds", SeedConfig(coarse_z_volumes=(29,), coarse_z_mm=54.0))
         return cls(detector="odd", **kwargs).with_field(3.0)
 
 
@@ -180,8 +182,11 @@ class HoughSeeder:
         else:
             windows_for = "none"
 
+        coarse = (np.isin(points.volume_id, cfg.seeds.coarse_z_volumes)
+                  if cfg.seeds.coarse_z_volumes else None)
+
         def work(s):
-            return self._run_slice(points, layer, members[s], windows_for)
+            return self._run_slice(points, layer, members[s], windows_for, coarse)
 
         if cfg.n_threads > 1:
             with ThreadPoolExecutor(cfg.n_threads) as pool:
@@ -221,7 +226,7 @@ class HoughSeeder:
             n_slice_entries=int(sum(len(m) for m in members)),
         )
 
-    def _run_slice(self, points, layer, rows, windows_for) -> _SliceOutput:
+    def _run_slice(self, points, layer, rows, windows_for, coarse=None) -> _SliceOutput:
         cfg = self.config
         acc = cfg.accumulator
         t0 = time.perf_counter()
@@ -239,7 +244,7 @@ class HoughSeeder:
         seeds = build_seeds(
             offsets, peak_rows, layer, points.r, points.z, points.phi,
             self.qpt_centres[qi], self.phi_centres[pj],
-            acc.curvature_constant, acc.exact, cfg.seeds,
+            acc.curvature_constant, acc.exact, cfg.seeds, coarse,
         )
         t3 = time.perf_counter()
         if windows_for == "all":

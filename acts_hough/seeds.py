@@ -63,6 +63,10 @@ class SeedConfig:
     theta_tolerance: float = 0.002
     #: multiple scattering: the angular budget grows by this many rad per e/GeV of |q/pT|
     scattering_tolerance: float = 0.0
+    #: volumes whose points carry z only to +-coarse_z_mm (strips at their centre, as
+    #: ColliderML's barrel long strips): they do not set the direction and agree loosely
+    coarse_z_volumes: tuple = ()
+    coarse_z_mm: float = 50.0
     position_uncertainty_mm: float = 2.0
     min_points: int = 4
     max_points: int = MAX_SEED_POINTS
@@ -112,13 +116,16 @@ def _insertion_sort_by(idx, n, key):
 
 
 @numba.njit(inline="always")
-def _densest_of(values, n, hist, width):
+def _densest_of(values, n, hist, width, n_coarse, only_precise):
     """Mean of values[:n] (in [-1, 1]) in the densest pair of adjacent histogram
     bins of ``width``: the majority direction, however few the pairs that make it.
-    A histogram, not a sort: O(n) per call (``hist`` holds 2 / width + 2 counts)."""
+    A histogram, not a sort: O(n) per call (``hist`` holds 2 / width + 2 counts).
+    With ``only_precise`` the pairs with a coarse-z point (``n_coarse`` > 0) do not vote."""
     nb = len(hist)
     hist[:] = 0
     for a in range(n):
+        if only_precise and n_coarse[a] > 0:
+            continue
         hist[min(int((values[a] + 1.0) / width), nb - 2)] += 1
     best = 0
     for i in range(1, nb - 1):
@@ -129,15 +136,15 @@ def _densest_of(values, n, hist, width):
     total = 0.0
     count = 0
     for a in range(n):
-        if lo <= values[a] < hi:
+        if lo <= values[a] < hi and not (only_precise and n_coarse[a] > 0):
             total += values[a]
             count += 1
     return total / count
 
 
 @numba.njit(cache=True)
-def _outliers_into(r, z, layer, rows, n, theta_tol, sigma, bad, quality, pairs, pair_ends, agree, others, alive,
-                   min_layers, layer_mark, hist):
+def _outliers_into(r, z, layer, coarse, coarse_z, rows, n, theta_tol, sigma, bad, quality, pairs, pair_ends,
+                   agree, others, alive, min_layers, layer_mark, hist):
     """Flag outliers among rows[:n] in ``bad[:n]``; ``quality[:n]``: agreeing fraction.
 
     Only pairs on different layers count (two points of one layer say nothing
@@ -145,8 +152,9 @@ def _outliers_into(r, z, layer, rows, n, theta_tol, sigma, bad, quality, pairs, 
     point agrees with at least half of its pairs: a peak shared by two tracks
     loses the minority one point at a time instead of both at once.
     """
-    # scratch: (3, n_pairs) floats and (2, n_pairs) point indices, sized by the caller
-    theta, dr, dz = pairs[0], pairs[1], pairs[2]
+    # scratch: (4, n_pairs) floats and (2, n_pairs) point indices, sized by the caller;
+    # coarse[row]: the point's z is known only to +-coarse_z (a strip's length)
+    theta, dr, dz, n_coarse = pairs[0], pairs[1], pairs[2], pairs[3]
     pair_a, pair_b = pair_ends[0], pair_ends[1]
     bad[:n] = False
     quality[:n] = 1.0
@@ -168,6 +176,7 @@ def _outliers_into(r, z, layer, rows, n, theta_tol, sigma, bad, quality, pairs, 
         # Pair directions as pseudo-angles t = dz / (|dr| + |dz|): monotonic in
         # theta, so their median is the median direction, and free of trig.
         k = 0
+        n_precise = 0
         for a in range(m):
             pa = rows[alive[a]]
             for b in range(a + 1, m):
@@ -179,10 +188,14 @@ def _outliers_into(r, z, layer, rows, n, theta_tol, sigma, bad, quality, pairs, 
                 dr[k] = abs(r[pb] - r[pa])
                 dz[k] = z[pb] - z[pa]
                 theta[k] = dz[k] / max(dr[k] + abs(dz[k]), 1e-12)
+                n_coarse[k] = coarse[pa] + coarse[pb]
+                if n_coarse[k] == 0:
+                    n_precise += 1
                 k += 1
         if k == 0:
             return
-        t_ref = _densest_of(theta, k, hist, REF_WIDTH)
+        # the direction comes from the precise points when three or more pairs of them exist
+        t_ref = _densest_of(theta, k, hist, REF_WIDTH, n_coarse, n_precise >= 3)
         ref_r = 1.0 - abs(t_ref)
         norm = math.sqrt(ref_r * ref_r + t_ref * t_ref)
         ref_r /= norm
@@ -197,7 +210,9 @@ def _outliers_into(r, z, layer, rows, n, theta_tol, sigma, bad, quality, pairs, 
             b = pair_b[q]
             others[a] += 1
             others[b] += 1
-            if abs(cross) <= theta_tol * math.sqrt(dr[q] * dr[q] + dz[q] * dz[q]) + sigma:
+            # a coarse z moves the pair across the reference by up to coarse_z * sin(theta)
+            tol = theta_tol * math.sqrt(dr[q] * dr[q] + dz[q] * dz[q]) + sigma + n_coarse[q] * coarse_z * abs(ref_r)
+            if abs(cross) <= tol:
                 agree[a] += 1
                 agree[b] += 1
         worst = -1
@@ -223,8 +238,8 @@ def _outliers(r, z, layer, theta_tol, sigma):
     n = len(r)
     npair = max(n * (n - 1) // 2, 1)
     bad = np.zeros(n, dtype=np.bool_)
-    _outliers_into(r, z, layer, np.arange(n), n, theta_tol, sigma, bad, np.empty(n),
-                   np.empty((3, npair)), np.empty((2, npair), np.int64), np.empty(n, np.int64),
+    _outliers_into(r, z, layer, np.zeros(n, np.uint8), 0.0, np.arange(n), n, theta_tol, sigma, bad, np.empty(n),
+                   np.empty((4, npair)), np.empty((2, npair), np.int64), np.empty(n, np.int64),
                    np.empty(n, np.int64), np.empty(n, np.int64), 0,
                    np.zeros((layer.max() if n else 0) + 2, np.int64), _direction_histogram())
     return bad
@@ -238,6 +253,8 @@ def _build_seeds_kernel(
     r,
     z,
     phi,
+    coarse,
+    coarse_z,
     peak_qpt,
     peak_phi,
     curvature,
@@ -265,7 +282,7 @@ def _build_seeds_kernel(
     bad = np.empty(m_max, dtype=np.bool_)
     quality = np.empty(m_max)
     others = np.empty(m_max, dtype=np.int64)
-    pairs = np.empty((3, npair))
+    pairs = np.empty((4, npair))
     pair_ends = np.empty((2, npair), dtype=np.int64)
     layer_mark = np.zeros((layer.max() if len(layer) else 0) + 2, dtype=np.int64)  # last: running tag
     agree = np.empty(m_max, dtype=np.int64)
@@ -291,7 +308,8 @@ def _build_seeds_kernel(
                 q = buf[a]
                 x = min(r[q] * curvature * abs(peak_qpt[k]), 0.999999)
                 path[q] = r[q] * _curve_offset(x, exact) / x if exact and x > 0.0 else r[q]
-            _outliers_into(path, z, layer, buf, m, theta_tol + scattering_tol * abs(peak_qpt[k]), sigma, bad, quality, pairs, pair_ends,
+            _outliers_into(path, z, layer, coarse, coarse_z, buf, m, theta_tol + scattering_tol * abs(peak_qpt[k]),
+                           sigma, bad, quality, pairs, pair_ends,
                            agree, others, alive, min_points if one_per_layer else 0, layer_mark, hist)
             kept = 0
             for a in range(m):
@@ -356,10 +374,18 @@ def build_seeds(
     curvature: float,
     exact: bool,
     config: SeedConfig = SeedConfig(),
+    coarse_z=None,
 ) -> Seeds:
-    """Seeds of the given peaks (CSR of event rows per peak) with the event's columns."""
+    """Seeds of the given peaks (CSR of event rows per peak) with the event's columns.
+
+    ``coarse_z`` (optional, bool per point): points whose z is known only to
+    ``config.coarse_z_mm`` (strips kept at their centre); see SeedConfig.
+    """
     if len(peak_offsets) <= 1:
         return Seeds.empty()
+    coarse = np.zeros(len(r), np.uint8) if coarse_z is None else np.asarray(coarse_z, np.uint8)
+    if len(coarse) != len(r):
+        raise ValueError(f"coarse_z has {len(coarse)} entries for {len(r)} points")
     offsets, rows, peak = _build_seeds_kernel(
         np.asarray(peak_offsets, np.int64),
         np.asarray(peak_rows, np.int64),
@@ -367,6 +393,8 @@ def build_seeds(
         np.asarray(r, np.float64),
         np.asarray(z, np.float64),
         np.asarray(phi, np.float64),
+        coarse,
+        float(config.coarse_z_mm),
         np.asarray(peak_qpt, np.float64),
         np.asarray(peak_phi, np.float64),
         float(curvature),

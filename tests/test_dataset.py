@@ -229,3 +229,17 @@ def test_real_colliderml_events(tmp_path):
             else:
                 assert np.all((ev.hits["z"][m] >= lay["sensor_z_min_mm"] - 1)
                               & (ev.hits["z"][m] <= lay["sensor_z_max_mm"] + 1))
+
+
+@pytest.mark.skipif(not DISPLAY.is_dir(), reason="../shared/data/colliderml_event_display not present")
+def test_real_colliderml_events_through_the_shipped_cnn(tmp_path):
+    """Real Geant4 events at 3 T, which no training sample resembles (2 T, Fatras):
+    the shipped nominal network, from the seeder's config, keeps their particles."""
+    files = sorted(DISPLAY.glob("event_*.json"))
+    options = ProcessOptions(build_config("colliderml", settings=["classifier.model=nominal"]),
+                             batch_events=2)
+    summary = run(files, tmp_path / "out", options, jobs=1, progress=False)
+    finding, filtering = summary["metrics"]["finding"], summary["metrics"]["filtering"]
+    assert filtering["peaks_per_event"] < finding["peaks_per_event"]
+    assert filtering["technical_efficiency"] >= finding["technical_efficiency"] - 0.06
+    assert filtering["fake_rate"] <= finding["fake_rate"]

@@ -105,3 +105,29 @@ def test_majority_direction_survives_as_many_strays():
     z = np.concatenate([z, [z[3] - 70.0, 940.0, 1250.0]])
     bad = cot_theta_outliers(r, z)
     assert list(np.flatnonzero(bad)) == [4, 5, 6]
+
+
+def test_coarse_z_points_neither_set_the_direction_nor_spoil_the_seed():
+    """Four precise points and four whose z is a module centre (strips kept at their
+    centre, up to 54 mm off): taken as precise they draw the direction off the track
+    and no seed survives; flagged coarse the seed keeps the precise points."""
+    r_fine, z_fine = _line(0.45, z0=49.0, radii=(261, 360, 500, 661))
+    r_coarse = np.array([818.0, 824.0, 831.0, 1024.0])
+    z_coarse = 49.0 + r_coarse * np.sinh(0.45) + np.array([25.0, 27.0, 25.0, 45.0])
+    r, z = np.concatenate([r_fine, r_coarse]), np.concatenate([z_fine, z_coarse])
+    layer = np.array([0, 1, 2, 3, 4, 4, 4, 5])
+    phi = np.zeros(len(r))
+    coarse = np.array([0, 0, 0, 0, 1, 1, 1, 1], bool)
+    one = np.array([0, len(r)])
+
+    def seed(config, flags):
+        return build_seeds(one, np.arange(len(r)), layer, r, z, phi, np.zeros(1), np.zeros(1),
+                           3e-4, True, config, flags)
+
+    assert len(seed(SeedConfig(), None)) == 0
+    flagged = seed(SeedConfig(coarse_z_mm=54.0), coarse)
+    assert len(flagged) == 1
+    points = set(flagged.points_of(0).tolist())
+    assert {0, 1, 2, 3} <= points and len(points) == 6  # the precise four, one per coarse layer
+    with pytest.raises(ValueError, match="coarse_z has 3 entries"):
+        seed(SeedConfig(), coarse[:3])

@@ -8,7 +8,11 @@ the other sits at the centre of the strip. What that does to the seeder:
   uses (r, phi) only; z enters the eta-slice membership, where 54 mm is inside
   the slices' +-150 mm z0 allowance (a slice takes a point for any vertex in
   +-150 mm, neighbouring slices overlap), and the cot(theta) cleaning, which
-  drops such points from a seed as outliers rather than spoiling it.
+  takes their z as coarse (``HoughConfig.colliderml()``: ``coarse_z_volumes``):
+  they do not vote for the track's direction and agree with it within 54 mm.
+  (Taken as precise, four of them on a track with four short-strip points drew
+  the direction off the track: 3 of the 52 particles found in the three real
+  events lost their seed; with the coarse z, 1.)
   **Barrel hits are kept at the strip centre.**
   Stereo points would not be better here: the two sides are 6.6 mm apart along
   a normal tilted by 0.15 rad, so a 1 GeV track crossing at 0.37 rad shifts by
