@@ -17,10 +17,12 @@ one point at a time, so that a bin shared by two tracks keeps the majority track
 whole. Comparing directions rather than cot values keeps one tolerance valid from
 the barrel (theta ~ pi/2) to the forward disks.
 
-On ttbar PU200 (ODD replica, training events) the densest direction, the arc
-length and the 2 mrad tolerance keep a seed for 99.1% of the reconstructable
-particles (the median and 5 mrad in r: 98.7%) from fewer peaks (5.4k per event
-instead of 6.7k, 20% of them fake instead of 36%).
+On ttbar PU200 (ODD replica, 4 training events) the densest direction, the arc
+length and a 1.5 mrad tolerance keep a seed for 99.05% of the reconstructable
+particles (the median and 5 mrad in r: 98.7%) from fewer peaks (5.1k per event
+instead of 6.7k, 17% of them fake instead of 36%); 2 mrad keeps 99.13% with 21%
+fake. The tighter cut is the cheaper filter: it removes fakes at a smaller cost
+in efficiency than the CNN behind it.
 
 One per layer: where a layer keeps several points, the one agreeing best in r-z
 is kept, then the one whose curve passes closest to the peak's phi at the peak's
@@ -60,7 +62,7 @@ MAX_SEED_POINTS = 255
 class SeedConfig:
     one_per_layer: bool = True
     clean_cot_theta: bool = True
-    theta_tolerance: float = 0.002
+    theta_tolerance: float = 0.0015
     #: multiple scattering: the angular budget grows by this many rad per e/GeV of |q/pT|
     scattering_tolerance: float = 0.0
     #: volumes whose points carry z only to +-coarse_z_mm (strips at their centre, as
