@@ -130,29 +130,37 @@ def test_architectures_export_with_dynamic_batch(arch, tmp_path):
 # -------------------------------------------------------------- shipped models
 
 
-@pytest.mark.parametrize("name", ["nominal", "medium", "small"])
+@pytest.mark.parametrize("name", ["nominal", "medium", "small", "fast"])
 def test_shipped_models_classify_the_windows_of_an_event(name):
-    from acts_hough.classifier import OnnxPeakClassifier, default_model_path, read_card
+    from acts_hough.classifier import ClassifierConfig, default_model_path, read_card
 
     path = default_model_path(name)
     card = read_card(path)
-    assert card["threshold"] == 0.5 and card["inputs"]["image"]["scale"] > 0
+    # trained for the cascade, working point chosen on the validation sample
+    assert card["peaks"] == "seeded" and 0.0 < card["threshold"] < 1.0
+    assert card["working_point"]["threshold"] == card["threshold"]
+    assert card["inputs"]["image"]["scale"] > 0 and card["test_auc"] > 0.85
     assert path.stat().st_size < 2_000_000
-    clf = OnnxPeakClassifier(path, n_threads=1)
     rng = np.random.default_rng(11)
     event = _toy_points(rng, n_mu=20, n_pu=200, n_noise=2000)
-    seeder = HoughSeeder(HoughConfig(detector="odd", classify="all"), classifier=clf)
+    seeder = HoughSeeder(HoughConfig(detector="odd", classifier=ClassifierConfig(model=name)))
+    assert seeder.classify == "seeded"
     result = seeder.run(event.points)
-    peaks = result.peaks
-    windows = result.windows
-    assert len(peaks) == len(windows) > 0  # classify="all": every peak has its window
-    which = np.arange(len(peaks)) if windows.peak is None else windows.peak
+    peaks, windows = result.peaks, result.windows
+    plain = HoughSeeder(HoughConfig(detector="odd")).run(event.points)
+    # one window per peak with a seed, the rest rejected
+    np.testing.assert_array_equal(np.sort(windows.peak), np.unique(plain.seeds.peak))
+    assert 0 < len(windows) < len(peaks)
     assert np.all((peaks.score >= 0) & (peaks.score <= 1))
-    np.testing.assert_array_equal(peaks.kept, peaks.score >= clf.threshold)
+    np.testing.assert_array_equal(peaks.kept[windows.peak], peaks.score[windows.peak] >= card["threshold"])
+    assert peaks.kept.sum() <= len(windows)
     # the same scores as a direct call on the windows (batched in chunks)
-    np.testing.assert_allclose(clf(windows), peaks.score[which], atol=1e-6)
+    np.testing.assert_allclose(seeder.classifier(windows), peaks.score[windows.peak], atol=1e-6)
     # the seeds are those of the kept peaks, best score first
     assert np.all(peaks.kept[result.seeds.peak])
+    assert np.all(np.diff(peaks.score[result.seeds.peak]) <= 0)
+    # isolated muons make clean peaks: the filter keeps most of them
+    assert peaks.kept.sum() > 0.5 * len(windows)
 
 
 def test_default_model_is_the_nominal_one():
