@@ -52,7 +52,7 @@ REF_WIDTH = 0.01
 
 @numba.njit(inline="always")
 def _direction_histogram():
-    return np.zeros(int(2.0 / REF_WIDTH) + 2, dtype=np.int64)
+    return np.zeros(int(2.0 / REF_WIDTH) + 3, dtype=np.int64)
 
 #: acts.SeedContainer stores the number of points of a seed in 8 bits.
 MAX_SEED_POINTS = 255
@@ -121,18 +121,24 @@ def _insertion_sort_by(idx, n, key):
 def _densest_of(values, n, hist, width, n_coarse, only_precise):
     """Mean of values[:n] (in [-1, 1]) in the densest pair of adjacent histogram
     bins of ``width``: the majority direction, however few the pairs that make it.
-    A histogram, not a sort: O(n) per call (``hist`` holds 2 / width + 2 counts).
+    A histogram, not a sort: O(n) per call. ``hist`` (2 / width + 2 counts) comes in
+    and goes out zeroed; only the bins in use are scanned and cleared.
     With ``only_precise`` the pairs with a coarse-z point (``n_coarse`` > 0) do not vote."""
     nb = len(hist)
-    hist[:] = 0
+    first = nb
+    last = -1
     for a in range(n):
         if only_precise and n_coarse[a] > 0:
             continue
-        hist[min(int((values[a] + 1.0) / width), nb - 2)] += 1
-    best = 0
-    for i in range(1, nb - 1):
+        b = min(int((values[a] + 1.0) / width), nb - 2)
+        hist[b] += 1
+        first = min(first, b)
+        last = max(last, b)
+    best = first
+    for i in range(first + 1, last + 1):
         if hist[i] + hist[i + 1] > hist[best] + hist[best + 1]:
             best = i
+    hist[first : last + 1] = 0
     lo = best * width - 1.0
     hi = lo + 2.0 * width
     total = 0.0
