@@ -79,8 +79,9 @@ class ClassifierConfig:
     threshold: float | None = None
     #: onnxruntime intra-op threads
     n_threads: int = 1
-    #: windows per onnxruntime call (bounds the memory of huge events)
-    chunk: int = 16384
+    #: windows per onnxruntime call: bounds the memory (nominal: +0.35 GB at 1024,
+    #: +3.9 GB at 16384) and is no slower (smaller activations stay in cache)
+    chunk: int = 1024
 
     def __post_init__(self):
         if self.threshold is not None and not 0.0 <= self.threshold <= 1.0:
@@ -114,7 +115,7 @@ class OnnxPeakClassifier:
     """
 
     def __init__(self, path=None, threshold: float | None = None, n_threads: int = 1,
-                 chunk: int = 16384):
+                 chunk: int = 1024):
         import onnxruntime as ort
 
         self.path = resolve_model("default" if path is None else path)
