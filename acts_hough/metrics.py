@@ -185,15 +185,23 @@ class PeakPerformance:
 def evaluate_peaks(result, points, particles, profile: DetectorProfile,
                    cuts=ReconstructableCuts()) -> dict[str, PeakPerformance]:
     """PeakPerformance after peak finding ("finding") and after the classifier ("filtering")."""
+    return evaluate_peak_selections(result, points, particles, profile,
+                                    {"finding": slice(None), "filtering": result.peaks.kept}, cuts)
+
+
+def evaluate_peak_selections(result, points, particles, profile: DetectorProfile, selections: dict,
+                             cuts=ReconstructableCuts()) -> dict:
+    """PeakPerformance of each selection of the event's peaks ({name: mask or slice});
+    the truth association and the reconstructable particles are computed once."""
     peaks = result.peaks
     peak_particle = associate(peaks.offsets, peaks.rows, points.particle_id)
     reco = reconstructable(particles, points, profile, cuts)
-    out = {}
-    for stage, sel in (("finding", slice(None)), ("filtering", peaks.kept)):
-        out[stage] = PeakPerformance.from_association(
+    return {
+        name: PeakPerformance.from_association(
             peak_particle[sel], peaks.qpt[sel], peaks.phi[sel], peaks.slice[sel], particles, reco
         )
-    return out
+        for name, sel in selections.items()
+    }
 
 
 def _ratio(num, den) -> float:

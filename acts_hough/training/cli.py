@@ -142,6 +142,16 @@ def cmd_train(args) -> int:
     return 0
 
 
+def _threshold_scan(result, points, particles, profile, thresholds) -> dict:
+    """PeakPerformance of the peaks scoring at least each threshold (the filtering
+    stage at that working point; peaks the cascade left without a window score 0)."""
+    from ..metrics import evaluate_peak_selections
+
+    score = result.peaks.score
+    return evaluate_peak_selections(result, points, particles, profile,
+                                    {t: score >= t if t > 0 else score > 0 for t in thresholds})
+
+
 def _peak_metrics(summary: dict) -> dict:
     keys = ("technical_efficiency", "fake_rate", "duplicate_rate", "peaks_per_particle",
             "peaks_per_event", "true_peaks_per_event", "reconstructable_particles", "events")
@@ -153,7 +163,7 @@ def cmd_evaluate(args) -> int:
     from tqdm import tqdm
 
     from ..classifier import OnnxPeakClassifier, resolve_model
-    from ..metrics import PeakPerformance, evaluate_peaks
+    from ..metrics import PeakPerformance, evaluate_peak_selections, evaluate_peaks
     from ..pipeline import HoughSeeder
     from .data import read_events
 
@@ -164,11 +174,11 @@ def cmd_evaluate(args) -> int:
     finding, cleaning = [], []
     for _, points, particles in tqdm(events, desc="peak finding", disable=args.quiet):
         r = base.run(points)
-        finding.append(evaluate_peaks(r, points, particles, base.profile)["finding"])
         # the cascade's input: the peaks whose points survive the seed cleaning
-        r.peaks.kept = np.zeros(len(r.peaks), dtype=bool)
-        r.peaks.kept[r.seeds.peak] = True
-        cleaning.append(evaluate_peaks(r, points, particles, base.profile)["filtering"])
+        m = evaluate_peak_selections(r, points, particles, base.profile,
+                                     {"finding": slice(None), "seeded": np.unique(r.seeds.peak)})
+        finding.append(m["finding"])
+        cleaning.append(m["seeded"])
     report["finding"] = _peak_metrics(PeakPerformance.concatenate(finding).summary())
     report["seeded_peaks"] = _peak_metrics(PeakPerformance.concatenate(cleaning).summary())
     for model in args.models:
@@ -186,10 +196,8 @@ def cmd_evaluate(args) -> int:
                 t_clf += r.timings["classifier"]
                 if i == 0:
                     perf.append(evaluate_peaks(r, points, particles, seeder.profile)["filtering"])
-                    for t in args.scan:
-                        r.peaks.kept = r.peaks.score >= t
-                        scan.setdefault(t, []).append(
-                            evaluate_peaks(r, points, particles, seeder.profile)["filtering"])
+                    for t, m in _threshold_scan(r, points, particles, seeder.profile, args.scan).items():
+                        scan.setdefault(t, []).append(m)
             out[f"threads_{threads}"] = {
                 "events": len(todo),
                 "windows_per_event": n_win / max(len(todo), 1),
@@ -231,10 +239,8 @@ def scan_working_points(model, dataset, thresholds, max_events=None, detector="o
                                      disable=not progress):
         r = seeder.run(points)
         finding.append(evaluate_peaks(r, points, particles, seeder.profile)["finding"])
-        score = r.peaks.score
-        for t in scan:  # peaks the cascade leaves without a window have score 0
-            r.peaks.kept = score >= t if t > 0 else score > 0
-            scan[t].append(evaluate_peaks(r, points, particles, seeder.profile)["filtering"])
+        for t, m in _threshold_scan(r, points, particles, seeder.profile, scan).items():
+            scan[t].append(m)
     return {"finding": _peak_metrics(PeakPerformance.concatenate(finding).summary()),
             "scan": {t: _peak_metrics(PeakPerformance.concatenate(v).summary()) for t, v in scan.items()},
             "classify": seeder.classify}
