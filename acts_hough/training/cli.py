@@ -66,6 +66,21 @@ def _built_from(windows_file) -> dict:
     return {"file": Path(windows_file).name, "datasets": side.get("datasets")}
 
 
+def _test_entries(card: dict, clf, test, threshold: float, plot_path: Path, name: str):
+    """The card's test AUC, confusion matrix at ``threshold`` and ROC / confusion plot,
+    from the classifier's scores of the test windows (returned)."""
+    from ..windows import WindowBatch
+    from .metrics import confusion, plot_roc_and_confusion, roc_auc
+
+    p = clf(WindowBatch(test.images.astype(np.float32), test.qpt))
+    card["test_auc"] = roc_auc(test.label, p)
+    card["confusion_at_working_point"] = confusion(test.label, p, threshold, test.base_weight)
+    plot = plot_roc_and_confusion(test.label, p, plot_path, threshold=threshold,
+                                  title=f"{name}: independent ttbar PU200 test windows")
+    card["plots"] = [plot.name]
+    return p
+
+
 def finish_model(model, info, cfg, ws, test, models_dir: Path, workdir: Path, name: str,
                  threshold: float = 0.5, log=print, windows_file=None, test_windows_file=None) -> dict:
     """Export ONNX, check it against torch, evaluate on the test windows, write card and plots."""
@@ -75,7 +90,6 @@ def finish_model(model, info, cfg, ws, test, models_dir: Path, workdir: Path, na
     from ..classifier import OnnxPeakClassifier
     from ..windows import WindowBatch
     from .export import export_onnx, torch_probability, write_card
-    from .metrics import confusion, plot_roc_and_confusion, roc_auc
     from .models import describe
     from .train import normalize
 
@@ -111,14 +125,8 @@ def finish_model(model, info, cfg, ws, test, models_dir: Path, workdir: Path, na
     card["onnx_check"] = {"windows": int(k),
                           "max_abs_diff_vs_torch": float(np.max(np.abs(p_torch - p_onnx)) if k else 0.0)}
     if test is not None and len(test):
-        p = clf(WindowBatch(test.images.astype(np.float32), test.qpt))
         card["test_sample"] = {**test.summary(), **_built_from(test_windows_file)}
-        card["test_auc"] = roc_auc(test.label, p)
-        card["confusion_at_working_point"] = confusion(test.label, p, threshold, test.base_weight)
-        plot = plot_roc_and_confusion(test.label, p, workdir / f"roc_confusion_{name}.png",
-                                      title=f"{name}: independent ttbar PU200 test windows",
-                                      threshold=threshold)
-        card["plots"] = [plot.name]
+        p = _test_entries(card, clf, test, threshold, workdir / f"roc_confusion_{name}.png", name)
         np.save(workdir / f"test_scores_{name}.npy", p)
     card["file_bytes"] = path.stat().st_size
     write_card(path, card)
@@ -278,17 +286,11 @@ def cmd_working_point(args) -> int:
         card["working_point"] = wp
         if args.test_windows is not None:  # the card's confusion matrix and plot at the new cut
             from ..classifier import OnnxPeakClassifier
-            from ..windows import WindowBatch
             from .data import WindowSet
-            from .metrics import confusion, plot_roc_and_confusion
 
-            test = WindowSet.load(args.test_windows)
-            p = OnnxPeakClassifier(path)(WindowBatch(test.images.astype(np.float32), test.qpt))
-            card["confusion_at_working_point"] = confusion(test.label, p, t, test.base_weight)
-            plot = plot_roc_and_confusion(
-                test.label, p, path.with_name(f"roc_confusion_{path.stem.removeprefix('peak_cnn_')}.png"),
-                title=f"{card.get('name', path.stem)}: independent ttbar PU200 test windows", threshold=t)
-            card["plots"] = [plot.name]
+            name = card.get("name", path.stem)
+            _test_entries(card, OnnxPeakClassifier(path), WindowSet.load(args.test_windows), t,
+                          path.with_name(f"roc_confusion_{path.stem.removeprefix('peak_cnn_')}.png"), name)
         write_json(path.with_suffix(".json"), card)
         print(f"wrote threshold {t:g} into {path.with_suffix('.json')}")
     return 0
