@@ -189,8 +189,3 @@ class OnnxPeakClassifier:
     def __repr__(self) -> str:
         return (f"OnnxPeakClassifier({self.path.name!r}, threshold={self.threshold}, "
                 f"n_threads={self.n_threads}, peaks={self.peaks!r})")
-
-
-def load_classifier(path, threshold: float | None = None, n_threads: int = 1) -> OnnxPeakClassifier:
-    """The classifier of a model path (or "default"), as the ACTS algorithm loads it."""
-    return OnnxPeakClassifier(path, threshold=threshold, n_threads=n_threads)

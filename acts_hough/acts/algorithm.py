@@ -195,7 +195,7 @@ def _with_model(config: HoughConfig, model) -> HoughConfig:
         return config
     from ..classifier import resolve_model
 
-    path = resolve_model(model)  # a path, or "default" / "nominal" / "medium" / "small" / "fast"
+    path = resolve_model(model)  # a path, "default" or a shipped model's name
     if not path.is_file():
         raise FileNotFoundError(f"Hough classifier model not found: {path}")
     return replace(config, classifier=replace(config.classifier, model=str(path)))

@@ -99,10 +99,10 @@ def parse_args(argv=None) -> argparse.Namespace:
         p.error(f"--gun-eta-range: |eta| beyond 4 is outside the tracker, got {lo:g} {hi:g}")
     if args.jobs == 0 or args.jobs < -1:
         p.error(f"--jobs: use a positive number of threads or -1 for all cores, got {args.jobs}")
-    if args.model is not None and str(args.model) in ("default", "nominal", "medium", "small", "fast"):
-        from ..classifier import resolve_model  # a shipped model: models/peak_cnn_NAME.onnx
+    from ..classifier import MODEL_NAMES, resolve_model
 
-        args.model = resolve_model(args.model)
+    if args.model is not None and str(args.model) in ("default", *MODEL_NAMES):
+        args.model = resolve_model(args.model)  # a shipped model: models/peak_cnn_NAME.onnx
     if args.model is not None:
         if args.seeding == "triplet":
             p.error("--model is for the Hough seeder; it has no effect with --seeding triplet")
@@ -178,7 +178,7 @@ def run(args) -> dict:
             sp = chain.addSpacePoints(s, setup, chain.tripletVolumes(setup), "triplet_spacepoints", logLevel=level)
             hcfg = None
         branches[name] = chain.addSeedingBranch(
-            s, setup, name, sp, houghConfig=hcfg, model=args.model, logLevel=level
+            s, setup, name, sp, houghConfig=hcfg, logLevel=level  # the model is in hcfg
         )
     hough_alg = branches.get("hough", {}).get("algorithm")
     collector = EventCollector(
