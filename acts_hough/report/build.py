@@ -10,6 +10,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..slicing import PAPER_SLICE_CENTRES
 from . import figures as F
 from . import paper, stats
 from .document import Doc
@@ -470,7 +471,7 @@ class Report:
             w.writerow(header)
             for sl, vals in rows:
                 pv = paper.TABLE3_TOTAL if sl == "Total" else paper.TABLE3[sl]
-                line = [sl, "" if sl == "Total" else paper.SLICE_CENTRES[sl]]
+                line = [sl, "" if sl == "Total" else round(PAPER_SLICE_CENTRES[sl], 3)]
                 for (m, e, s), (p, pe) in zip(vals, pv, strict=True):
                     line += [f"{m:.4f}", f"{e:.4f}", "" if not np.isfinite(s) else f"{s:.4f}", p, pe]
                 w.writerow(line)

@@ -25,10 +25,6 @@ TABLE3 = {
 TABLE3_TOTAL = ((73676.1, 38.4), (3786.2, 8.7), (10129.9, 14.2), (3364.6, 8.2))
 TABLE3_EVENTS = 50
 
-#: the 13 eta slices of the paper (centres, half-width 0.2308)
-SLICE_CENTRES = tuple(round(-2.769 + 0.4615 * i, 3) for i in range(13))
-SLICE_HALF_WIDTH = 0.2308
-
 #: figure references of the paper (labels of its LaTeX source)
 FIG_MUON = "Fig. singleMuonPerformance"
 FIG_MUON_PPP = "Fig. singleMuonAverageDuplication"
