@@ -311,7 +311,7 @@ def _build_seeds_kernel(
             # z is linear in the transverse arc length s, not in r: s = 2R asin(r / 2R)
             # at the peak's curvature (r / 2R = r * curvature * |q/pT|). At 1 GeV in 2 T
             # ds/dr reaches 1.05 at r = 1 m, which turns the outer segments of a track
-            # at |eta| ~ 1 by 0.02 rad against the inner ones, four times the tolerance.
+            # at |eta| ~ 1 by 0.02 rad against the inner ones, far beyond the tolerance.
             for a in range(m):
                 q = buf[a]
                 x = min(r[q] * curvature * abs(peak_qpt[k]), 0.999999)

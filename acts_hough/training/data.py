@@ -136,9 +136,9 @@ def event_windows(seeder: HoughSeeder, points: SpacePoints, peaks: str = "all"):
     label = (associate(result.peaks.offsets, result.peaks.rows, points.particle_id) != 0).astype(np.int8)
     if len(win) and win.images.max() > 255:
         raise ValueError("layer counts above 255 do not fit the uint8 window store")
-    take = win.peak if peaks == "all" else np.unique(result.seeds.peak)
-    order = np.searchsorted(win.peak, take)  # windows come in peak order
-    return win.images[order].astype(np.uint8), win.qpt[order].astype(np.float32), label[take]
+    # keep_windows: window k is peak k's
+    take = slice(None) if peaks == "all" else np.unique(result.seeds.peak)
+    return win.images[take].astype(np.uint8), win.qpt[take].astype(np.float32), label[take]
 
 
 def build_windows(datasets: dict, config: HoughConfig | None = None, max_events: int | None = None,
