@@ -24,6 +24,7 @@ With ``--scheduler`` OUT must be on a file system the workers share.
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import json
 import os
@@ -62,11 +63,7 @@ class ProcessOptions:
 def engine_fingerprint(config: HoughConfig) -> str:
     """Hash of the engine's code and of the classifier model, if any: a resumed run
     redoes its shards after either changes, not only after an option does."""
-    h = hashlib.sha1()
-    package = Path(__file__).resolve().parent.parent
-    for module in sorted(package.glob("*.py")):
-        h.update(module.name.encode())
-        h.update(module.read_bytes())
+    h = hashlib.sha1(_engine_code_hash().encode())
     if config.classifier.model is not None:
         from ..classifier import resolve_model
 
@@ -74,6 +71,16 @@ def engine_fingerprint(config: HoughConfig) -> str:
         if model.is_file():
             h.update(model.read_bytes())
     return h.hexdigest()[:16]
+
+
+@functools.cache
+def _engine_code_hash() -> str:
+    """The engine's modules, read once per process (the code does not change under it)."""
+    h = hashlib.sha1()
+    for module in sorted(Path(__file__).resolve().parent.parent.glob("*.py")):
+        h.update(module.name.encode())
+        h.update(module.read_bytes())
+    return h.hexdigest()
 
 
 # --------------------------------------------------------------- configuration

@@ -3,12 +3,14 @@ the sequence behind ``scripts/validate_odd.py`` and the geometry tests."""
 
 from __future__ import annotations
 
+import math
+
 import acts
 import acts.examples
 
 
 def muon_gun_sequence(odd, output_dir, *, events=1, muons=1, pt_gev=(10.0, 10.0),
-                      eta=(0.0, 1e-6), phi=(0.0, 2 * 3.141592653589793), randomize_charge=True,
+                      eta=(0.0, 1e-6), phi=(0.0, 2 * math.pi), randomize_charge=True,
                       vertex_sigma_mm=None, interactions=True, seed=1, threads=1,
                       write_particles=False):
     """A Sequencer: muon gun -> Fatras on ``odd`` (an ``acts_hough.odd.build_odd``
