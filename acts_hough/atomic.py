@@ -66,3 +66,22 @@ def json_safe(x):
         x = float(x)
         return x if math.isfinite(x) else None
     return x
+
+
+def output_folder_problem(path) -> str | None:
+    """Why ``path`` cannot be (or become) an output folder, or None when it can.
+
+    A folder needs every existing ancestor to be a folder: ``-o README.md/out``
+    names a file as a parent.
+    """
+    path = Path(path)
+    if path.exists():
+        return None if path.is_dir() else f"{path} exists and is not a folder"
+    for parent in path.parents:
+        if parent.exists():
+            if not parent.is_dir():
+                return f"{parent} is a file, so {path} cannot be a folder"
+            if not os.access(parent, os.W_OK | os.X_OK):
+                return f"cannot create {path}: {parent} is not writable"
+            return None
+    return None

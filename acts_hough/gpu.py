@@ -25,11 +25,9 @@ from .accumulator import AccumulatorConfig, _qpt_samples, _with_wrap_copies
 
 
 def _torch():
-    try:
-        import torch
-    except ImportError as exc:  # pragma: no cover - depends on the environment
-        raise ImportError("acts_hough.gpu needs torch: pip install 'acts-hough[train]'") from exc
-    return torch
+    from .extras import require
+
+    return require("torch", "acts_hough.gpu (the torch accumulator)")
 
 
 def default_device() -> str:

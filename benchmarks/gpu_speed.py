@@ -29,7 +29,9 @@ def main(argv=None):
     ap.add_argument("--device", default=None)
     ap.add_argument("--repeat", type=int, default=3)
     args = ap.parse_args(argv)
-    import torch
+    from acts_hough.extras import require
+
+    torch = require("torch", "benchmarks/gpu_speed.py")
 
     if args.dataset:
         from engine_speed import load_chain_event

@@ -2,7 +2,7 @@
 """Validate the ODD replica (acts_hough.odd) against the real ODD.
 
 1. Hits on modules: the fraction of the real ColliderML hits (Geant4, 3 T, three
-   ttbar events in ../shared/data/colliderml_event_display) within a distance cut of a
+   ttbar events in tests/data/colliderml_event_display) within a distance cut of a
    sensitive module of the same volume and layer, per sub-detector.
 2. Hits per particle: simulated muons (Fatras on the replica, 3 T, pT 1-10 GeV) against
    the real particles above 1 GeV, in bins of |eta|.
@@ -34,7 +34,8 @@ sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 from acts_hough.odd import checks  # noqa: E402
 from acts_hough.odd import layout as L  # noqa: E402
 
-SHARED = Path(__file__).resolve().parent.parent.parent / "shared" / "data"
+#: the repository's copy of the ColliderML events and the ODD table (tests/data/README.md)
+DATA = Path(__file__).resolve().parent.parent / "tests" / "data"
 ETA_BINS = (0.0, 0.5, 1.0, 1.5, 2.0, 2.5, 3.0)
 CUTS_MM = (0.005, 0.02, 0.05, 0.2, 1.0)
 
@@ -230,8 +231,10 @@ def main(argv=None):
     p.add_argument("--muons", type=int, default=4, help="muons per event (default 4)")
     p.add_argument("--bfield", type=float, default=L.BFIELD_COLLIDERML_T, help="field in T (default 3, as the data)")
     p.add_argument("--skip-sim", action="store_true", help="no Fatras simulation")
-    p.add_argument("--data", type=Path, default=SHARED / "colliderml_event_display")
-    p.add_argument("--table", type=Path, default=SHARED / "odd_tracker_geometry.json")
+    p.add_argument("--data", type=Path, default=DATA / "colliderml_event_display",
+                   help="folder of ColliderML event-display JSON files (default: tests/data)")
+    p.add_argument("--table", type=Path, default=DATA / "odd_tracker_geometry.json",
+                   help="the ODD tracker table (default: tests/data)")
     p.add_argument("--check-table", action="store_true", help="also compare the layout with the table")
     p.add_argument("--json", type=Path, default=None, help="write the figures here")
     a = p.parse_args(argv)

@@ -6,8 +6,15 @@ import pytest
 from acts_hough import HoughConfig, HoughSeeder
 
 REPO = pathlib.Path(__file__).resolve().parents[1]
-SHARED = REPO.parent / "shared"
-GEOMETRY_JSON = SHARED / "data" / "odd_tracker_geometry.json"
+#: the data the tests need, in the repository (origin and licences in tests/data/README.md)
+DATA = REPO / "tests" / "data"
+GEOMETRY_JSON = DATA / "odd_tracker_geometry.json"
+EVENT_DISPLAY = DATA / "colliderml_event_display"
+
+
+#: skip reasons of the tests that need an optional extra (CI installs them and reruns)
+NEEDS_TRAIN = "needs the train extra (torch, onnx): pip install 'acts-hough[train]'"
+NEEDS_DASK = "needs the dask extra: pip install 'acts-hough[dask]'"
 
 
 @pytest.fixture(scope="session")

@@ -10,6 +10,8 @@ from acts_hough.pipeline import HoughConfig, HoughSeeder
 from acts_hough.training.data import qpt_flat_weights
 from acts_hough.windows import WindowBatch
 
+from .conftest import NEEDS_TRAIN
+
 CONFIG = HoughConfig(detector="odd")  # the toy uses ODD ids
 
 
@@ -63,9 +65,10 @@ def toy_windows():
     return ws
 
 
+@pytest.mark.extra
 def test_training_end_to_end_and_onnx_matches_torch(toy_windows, tmp_path):
-    pytest.importorskip("torch")
-    pytest.importorskip("onnx")
+    pytest.importorskip("torch", reason=NEEDS_TRAIN)
+    pytest.importorskip("onnx", reason=NEEDS_TRAIN)
     from acts_hough.classifier import OnnxPeakClassifier
     from acts_hough.training.cli import finish_model
     from acts_hough.training.data import WindowSet
@@ -103,10 +106,11 @@ def test_training_end_to_end_and_onnx_matches_torch(toy_windows, tmp_path):
     np.testing.assert_allclose(torch_probability(model2, img, q), p_torch, atol=1e-6)
 
 
+@pytest.mark.extra
 @pytest.mark.parametrize("arch", ["nominal", "medium", "small"])
 def test_architectures_export_with_dynamic_batch(arch, tmp_path):
-    torch = pytest.importorskip("torch")
-    pytest.importorskip("onnx")
+    torch = pytest.importorskip("torch", reason=NEEDS_TRAIN)
+    pytest.importorskip("onnx", reason=NEEDS_TRAIN)
     import onnxruntime as ort
 
     from acts_hough.training.export import export_onnx, torch_probability
@@ -174,9 +178,10 @@ def test_default_model_is_the_nominal_one():
 # ----------------------------------------------------------- mismatched models
 
 
+@pytest.mark.extra
 def test_mismatched_window_size_gives_a_clear_error(tmp_path):
-    pytest.importorskip("torch")
-    pytest.importorskip("onnx")
+    pytest.importorskip("torch", reason=NEEDS_TRAIN)
+    pytest.importorskip("onnx", reason=NEEDS_TRAIN)
     from acts_hough.classifier import OnnxPeakClassifier
     from acts_hough.training.export import export_onnx
     from acts_hough.training.models import build_model
@@ -188,9 +193,10 @@ def test_mismatched_window_size_gives_a_clear_error(tmp_path):
         clf(windows)
 
 
+@pytest.mark.extra
 def test_mismatched_input_names_give_a_clear_error(tmp_path):
-    torch = pytest.importorskip("torch")
-    pytest.importorskip("onnx")
+    torch = pytest.importorskip("torch", reason=NEEDS_TRAIN)
+    pytest.importorskip("onnx", reason=NEEDS_TRAIN)
     from acts_hough.classifier import OnnxPeakClassifier
 
     class Other(torch.nn.Module):
@@ -233,7 +239,9 @@ def test_seeded_windows_are_those_of_the_peaks_with_a_seed():
         type(seeded).concatenate([seeded, every])
 
 
+@pytest.mark.extra
 def test_balanced_weights_give_each_class_half_the_loss():
+    pytest.importorskip("torch", reason=NEEDS_TRAIN)
     from acts_hough.training.data import WindowSet
     from acts_hough.training.train import TrainConfig, class_totals, sample_weights
 

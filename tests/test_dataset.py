@@ -16,9 +16,8 @@ from acts_hough.dataset.strips import STEREO_HALF_ANGLE, strip_crossing
 from acts_hough.dataset.synthetic import write_toy_shard
 from acts_hough.metrics import PeakPerformance, evaluate_peaks
 
-REPO = pathlib.Path(__file__).resolve().parents[1]
-DISPLAY = REPO.parent / "shared" / "data" / "colliderml_event_display"
-GEOMETRY_JSON = REPO.parent / "shared" / "data" / "odd_tracker_geometry.json"
+from .conftest import EVENT_DISPLAY as DISPLAY
+from .conftest import GEOMETRY_JSON, NEEDS_DASK
 
 OPTIONS = ProcessOptions(build_config("colliderml"), batch_events=2)
 
@@ -140,8 +139,9 @@ def test_resume_redoes_shards_after_an_engine_or_model_change(tmp_path, monkeypa
     assert process_shard(shard, out, OPTIONS)["status"] == "done"
 
 
+@pytest.mark.extra
 def test_dask_local_cluster_matches_the_process_pool(tmp_path):
-    distributed = pytest.importorskip("distributed")
+    distributed = pytest.importorskip("distributed", reason=NEEDS_DASK)
     _shards(tmp_path / "in", n=2, events=2)
     pool = run([tmp_path / "in"], tmp_path / "pool", OPTIONS, jobs=2, progress=False)
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=False,
@@ -202,7 +202,6 @@ def test_settings_and_presets():
         build_config("colliderml", detector="atlas")
 
 
-@pytest.mark.skipif(not DISPLAY.is_dir(), reason="../shared/data/colliderml_event_display not present")
 def test_real_colliderml_events(tmp_path):
     """The seeder finds the particles above 1 GeV of three real ODD ttbar events (3 T)."""
     files = sorted(DISPLAY.glob("event_*.json"))
@@ -216,22 +215,20 @@ def test_real_colliderml_events(tmp_path):
     assert m["technical_efficiency"] >= 0.92
     assert summary["totals"]["strips_paired"] > 80  # end-cap long-strip pairs
     # layers derived from r / z agree with the ODD table of the shared geometry
-    if GEOMETRY_JSON.is_file():
-        from acts_hough.dataset.event_display import read_event_display
+    from acts_hough.dataset.event_display import read_event_display
 
-        layers = json.loads(GEOMETRY_JSON.read_text())["layers"]
-        ev = read_event_display(files[1])
-        r = np.hypot(ev.hits["x"], ev.hits["y"])
-        for lay in layers:
-            m = (ev.hits["volume_id"] == lay["volume_id"]) & (ev.hits["layer_id"] == lay["layer_id"])
-            if lay["kind"] == "barrel":
-                assert np.all(np.abs(r[m] - lay["r_mm"]) < 25)
-            else:
-                assert np.all((ev.hits["z"][m] >= lay["sensor_z_min_mm"] - 1)
-                              & (ev.hits["z"][m] <= lay["sensor_z_max_mm"] + 1))
+    layers = json.loads(GEOMETRY_JSON.read_text())["layers"]
+    ev = read_event_display(files[1])
+    r = np.hypot(ev.hits["x"], ev.hits["y"])
+    for lay in layers:
+        m = (ev.hits["volume_id"] == lay["volume_id"]) & (ev.hits["layer_id"] == lay["layer_id"])
+        if lay["kind"] == "barrel":
+            assert np.all(np.abs(r[m] - lay["r_mm"]) < 25)
+        else:
+            assert np.all((ev.hits["z"][m] >= lay["sensor_z_min_mm"] - 1)
+                          & (ev.hits["z"][m] <= lay["sensor_z_max_mm"] + 1))
 
 
-@pytest.mark.skipif(not DISPLAY.is_dir(), reason="../shared/data/colliderml_event_display not present")
 def test_real_colliderml_events_through_the_shipped_cnn(tmp_path):
     """Real Geant4 events at 3 T, which no training sample resembles (2 T, Fatras):
     the shipped nominal network, from the seeder's config, keeps their particles."""

@@ -104,8 +104,6 @@ def test_windows_are_centred_on_their_peaks(rng):
 
 
 def test_toy_layers_are_the_odd_table():
-    if not GEOMETRY_JSON.exists():
-        pytest.skip("shared ODD geometry table not present")
     table = json.loads(GEOMETRY_JSON.read_text())["layers"]
     barrels = {(b["volume_id"], b["layer_id"]): (b["r_mm"], b["half_z_mm"]) for b in table if b["kind"] == "barrel"}
     disks = {(d["volume_id"], d["layer_id"]): (d["z_mm"], d["rmin_mm"], d["rmax_mm"]) for d in table if d["kind"] == "endcap"}

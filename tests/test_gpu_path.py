@@ -6,9 +6,10 @@ import pytest
 from acts_hough import AccumulatorConfig, qpt_bin_edges
 from acts_hough.accumulator import fill_and_find_maxima
 
-from .conftest import layered_points
+from .conftest import NEEDS_TRAIN, layered_points
 
-torch = pytest.importorskip("torch")
+pytestmark = pytest.mark.extra
+torch = pytest.importorskip("torch", reason=NEEDS_TRAIN)
 
 from acts_hough.gpu import TorchAccumulator, default_device  # noqa: E402
 

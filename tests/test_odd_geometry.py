@@ -17,9 +17,7 @@ from acts_hough.detector import ODD
 from acts_hough.odd import builder, checks
 from acts_hough.odd import layout as L
 
-from .conftest import GEOMETRY_JSON, SHARED
-
-EVENT_DISPLAY = SHARED / "data" / "colliderml_event_display"
+from .conftest import EVENT_DISPLAY, GEOMETRY_JSON
 
 #: sensitive modules per volume (ODD: pixel barrel staves 16/32/52/78 x 14, disks 24+36;
 #: short-strip staves 40/56/78/102 x 21, disks 3 x 42; long strips 60/80 x 21 x 2 sensors,
@@ -64,7 +62,6 @@ def test_module_placements_match_the_declared_counts_and_radii():
             assert set(np.round(c[:, 2], 3)) <= set(np.round(z, 3) for r_ in lay.rings for z in r_.z_planes)
 
 
-@pytest.mark.skipif(not GEOMETRY_JSON.is_file(), reason="shared ODD table not available")
 def test_layout_equals_the_table_but_the_documented_ring():
     table = json.loads(GEOMETRY_JSON.read_text())
     for t in table["layers"]:
@@ -84,7 +81,6 @@ def test_layout_equals_the_table_but_the_documented_ring():
                 assert ring.z_planes == tuple(tr["sensor_z_planes_mm"])
 
 
-@pytest.mark.skipif(not EVENT_DISPLAY.is_dir(), reason="ColliderML events not available")
 def test_real_colliderml_hits_land_on_modules():
     hits = []
     for f in sorted(EVENT_DISPLAY.glob("event_*.json")):

@@ -1,6 +1,6 @@
 """The performance report (acts_hough.report): statistics, tables and a build from real runs.
 
-The statistics tests are pure numpy/scipy. The build tests run the real ACTS chain
+The statistics tests are pure numpy. The build tests run the real ACTS chain
 (scripts/full_chain_odd.py's ``run``) once per session on two tiny samples: 2 muon-gun
 events (<mu> = 0) and 1 ttbar event at <mu> = 3, both seeders; then they build the report
 from those folders and check its tables against summary.json.
@@ -44,13 +44,17 @@ def test_clopper_pearson_closed_forms():
 
 
 def test_clopper_pearson_definition():
-    """The bounds are where the binomial tail probabilities equal alpha/2."""
-    from scipy.stats import binom
+    """The bounds are where the binomial tail probabilities equal alpha/2 (sums of the
+    binomial terms, independent of the incomplete beta function the bounds come from)."""
 
-    for k, n in ((3, 4), (1, 7), (95, 100), (480, 500)):
+    def pmf(j, n, p):
+        return math.exp(math.lgamma(n + 1) - math.lgamma(j + 1) - math.lgamma(n - j + 1)
+                        + j * math.log(p) + (n - j) * math.log1p(-p))
+
+    for k, n in ((3, 4), (1, 7), (95, 100), (480, 500), (9990, 10000)):
         lo, hi = stats.clopper_pearson(k, n)
-        assert binom.sf(k - 1, n, lo) == pytest.approx(ALPHA / 2, rel=1e-6)  # P(X >= k | lo)
-        assert binom.cdf(k, n, hi) == pytest.approx(ALPHA / 2, rel=1e-6)  # P(X <= k | hi)
+        assert sum(pmf(j, n, lo) for j in range(k, n + 1)) == pytest.approx(ALPHA / 2, rel=1e-6)
+        assert sum(pmf(j, n, hi) for j in range(k + 1)) == pytest.approx(ALPHA / 2, rel=1e-6)
         assert lo < k / n < hi
 
 

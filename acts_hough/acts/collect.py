@@ -97,9 +97,12 @@ class EventCollector(acts.examples.IAlgorithm):
         inputMeasurementParticlesMap: str = "measurement_particles_map",
         level=acts.logging.INFO,
         name: str = "HoughEventCollector",
+        progress=None,
     ):
-        """Without a Hough algorithm, ``inputSpacePoints`` gives the dataset's hits."""
+        """Without a Hough algorithm, ``inputSpacePoints`` gives the dataset's hits;
+        ``progress`` is called (under the lock) once per event collected."""
         super().__init__(name, level)
+        self.progress = progress
         self.hough = houghAlgorithm
         self.keepDataset = keepDataset
         self._sp = None
@@ -179,6 +182,8 @@ class EventCollector(acts.examples.IAlgorithm):
                 self.n_selected[event] = n_sel
             if self.keepDataset:
                 self.rows[event] = (table.columns, hits)
+            if self.progress is not None:
+                self.progress(1)
         return acts.examples.ProcessCode.SUCCESS
 
     def _evaluate(self, rec, table):

@@ -39,9 +39,9 @@ def _non_negative_float(s):
     return v
 
 
-def build_parser() -> argparse.ArgumentParser:
+def build_parser(prog: str = "full_chain_odd.py") -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(
-        prog="full_chain_odd.py",
+        prog=prog,
         description=(
             "Full ACTS chain (Pythia8/muon gun -> Fatras -> smearing digitization -> space "
             "points -> Hough and/or GridTriplet seeding -> parameter estimation -> CKF) with "
@@ -81,13 +81,15 @@ def build_parser() -> argparse.ArgumentParser:
                    help="generated HepMC3 files (default $ACTS_HOUGH_CACHE or OUTPUT/generated)")
     p.add_argument("--dataset", action=argparse.BooleanOptionalAction, default=True,
                    help="write the Parquet dataset (default on)")
-    p.add_argument("--loglevel", choices=("VERBOSE", "DEBUG", "INFO", "WARNING", "ERROR"), default="INFO",
-                   help="ACTS log level (default INFO)")
+    p.add_argument("--loglevel", choices=("VERBOSE", "DEBUG", "INFO", "WARNING", "ERROR"), default="WARNING",
+                   help="ACTS log level (default WARNING; INFO shows the Sequencer's and every "
+                        "algorithm's configuration and statistics)")
+    p.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
     return p
 
 
-def parse_args(argv=None) -> argparse.Namespace:
-    p = build_parser()
+def parse_args(argv=None, prog: str = "full_chain_odd.py") -> argparse.Namespace:
+    p = build_parser(prog)
     args = p.parse_args(argv)
     lo, hi = args.gun_pt_range
     if not (0 < lo < hi):
@@ -107,13 +109,16 @@ def parse_args(argv=None) -> argparse.Namespace:
         if args.seeding == "triplet":
             p.error("--model is for the Hough seeder; it has no effect with --seeding triplet")
         if not args.model.is_file():
-            p.error(f"--model: no such file: {args.model}")
+            p.error(f"--model: no such file: {args.model}; a shipped model is one of "
+                    f"default, {', '.join(MODEL_NAMES)}, or give the path of an .onnx file")
     if args.cnn_threshold is not None and not 0.0 <= args.cnn_threshold <= 1.0:
         p.error(f"--cnn-threshold must lie in [0, 1], got {args.cnn_threshold:g}")
     if args.seed < 0:
         p.error(f"--seed must be >= 0, got {args.seed}")
-    if args.output.exists() and not args.output.is_dir():
-        p.error(f"--output: {args.output} exists and is not a folder")
+    from ..atomic import output_folder_problem
+
+    if (problem := output_folder_problem(args.output)) is not None:
+        p.error(f"--output: {problem}")
     if args.detector == "odd-dd4hep":
         from .chain import OptionError, getDetector
 
@@ -181,20 +186,29 @@ def run(args) -> dict:
             s, setup, name, sp, houghConfig=hcfg, logLevel=level  # the model is in hcfg
         )
     hough_alg = branches.get("hough", {}).get("algorithm")
+    from tqdm import tqdm
+
+    bar = tqdm(total=args.events, desc="events", unit="event", disable=getattr(args, "quiet", False),
+               file=sys.stderr)
     collector = EventCollector(
         houghAlgorithm=hough_alg,
         keepDataset=args.dataset,
         inputSpacePoints=None if hough_alg is not None else hough_sp,
         level=level,
+        progress=bar.update,
     )
     s.addAlgorithm(collector)
 
     t0 = time.perf_counter()
-    s.run()
+    try:
+        s.run()
+    finally:
+        bar.close()
     wall = time.perf_counter() - t0
     del s
 
     timing = outputs.read_timing(out / "timing.csv")
+    outputs.label_timing_branches(out / "timing.csv")
     n = args.events
     summary = {
         "detector": setup.name,
@@ -276,22 +290,41 @@ def _log_table(summary):
     rows = []
     for name, e in summary["seeders"].items():
         sd, tr = e["seeding"], e["tracking"]
+        label = name
+        if name == "hough":
+            model = e.get("engine", {}).get("classifier")
+            label = f"hough (CNN {Path(model).stem}, threshold {e['engine']['classifier_threshold']:.3g})" \
+                if model else "hough (no CNN)"
+        elif name == "triplet":
+            label = "triplet (GridTriplet)"
         rows.append(
-            f"{name:8s} seeds/ev {sd['seeds_per_event']:9.1f}  seed eff {_f(sd['efficiency'])}  "
-            f"seed t/ev {_f(sd['time_per_event_s'])} s | track eff {_f(tr['efficiency'])}  "
-            f"fake {_f(tr['fake_ratio'])}  dup {_f(tr['duplicate_ratio'])}  CKF t/ev {_f(tr['time_per_event_s'])} s"
+            f"{label}: seeds/ev {sd['seeds_per_event']:.1f}  seed eff {_f(sd['efficiency'])}  "
+            f"seed t/ev {format_duration(sd['time_per_event_s'])} | track eff {_f(tr['efficiency'])}  "
+            f"fake {_f(tr['fake_ratio'])}  dup {_f(tr['duplicate_ratio'])}  "
+            f"CKF t/ev {format_duration(tr['time_per_event_s'])}"
         )
     for r in rows:
         log.info(r)
 
 
 def _f(x):
-    return "  n/a" if x is None else f"{x:.3f}"
+    return "n/a" if x is None else f"{x:.3f}"
 
 
-def main(argv=None) -> int:
+def format_duration(seconds) -> str:
+    """A time in the unit that shows it: 1.23 s, 45.6 ms, 789 us (never 0.000 s)."""
+    if seconds is None or seconds != seconds:
+        return "n/a"
+    if seconds >= 1.0:
+        return f"{seconds:.2f} s"
+    if seconds >= 1e-3:
+        return f"{seconds * 1e3:.1f} ms"
+    return f"{seconds * 1e6:.0f} us"
+
+
+def main(argv=None, prog: str = "full_chain_odd.py") -> int:
     logging.basicConfig(level=logging.INFO, format="%(asctime)s %(name)s %(levelname)s %(message)s")
-    args = parse_args(argv)
+    args = parse_args(argv, prog)
     run(args)
     return 0
 

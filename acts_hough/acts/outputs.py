@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import csv
 import math
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -15,7 +16,7 @@ import numpy as np
 from ..atomic import atomic_output, write_json
 
 __all__ = [
-    "nth_time", "peak_summary", "read_timing", "root_histograms", "write_dataset", "write_json",
+    "label_timing_branches", "nth_time", "peak_summary", "read_timing", "root_histograms", "write_dataset", "write_json",
     "write_root", "writer_figures",
 ]
 
@@ -38,6 +39,27 @@ def read_timing(path) -> list[tuple[str, float]]:
         return []
     with path.open() as f:
         return [(r["identifier"], float(r["time_perevent_s"])) for r in csv.DictReader(f)]
+
+
+def label_timing_branches(path) -> None:
+    """Add a ``branch`` column (common, hough, triplet) to the Sequencer's timing.csv."""
+    from ..report.runs import branch_labels
+
+    path = Path(path)
+    if not path.is_file():
+        return
+    with path.open() as f:
+        reader = csv.DictReader(f)
+        fields = list(reader.fieldnames or [])
+        rows = list(reader)
+    if "branch" in fields or not rows:
+        return
+    for r, branch in zip(rows, branch_labels([r["identifier"] for r in rows]), strict=True):
+        r["branch"] = branch
+    with atomic_output(path, suffix=".csv") as tmp, open(tmp, "w", newline="") as f:
+        writer = csv.DictWriter(f, fieldnames=[*fields, "branch"])
+        writer.writeheader()
+        writer.writerows(rows)
 
 
 def nth_time(rows, identifier: str, n: int) -> float | None:
@@ -100,8 +122,71 @@ def _ratio(num, den):
     return out
 
 
+@dataclass
+class RootHist:
+    """One 1D histogram of performance.root: values, edges, per-bin errors and titles.
+
+    ``errors`` None means ROOT's default, sqrt(content) (the counts).
+    """
+
+    values: np.ndarray
+    edges: np.ndarray
+    title: str
+    x_title: str
+    y_title: str
+    errors: np.ndarray | None = None
+
+
+#: axis titles of the variables, in ROOT's TLatex
+AXIS_TITLES = {"eta": "#eta", "pT": "p_{T} [GeV]", "pt": "p_{T} [GeV]", "phi": "#phi [rad]",
+               "LogPt": "log_{10}(p_{T} / GeV)"}
+#: the quantity of a histogram from its name's stem
+QUANTITY_TITLES = {"eff": "efficiency", "fakeratio": "fake ratio", "fake": "fake rate",
+                   "duplicationratio": "duplicate ratio", "duplicate": "duplicate rate",
+                   "peaksperparticle": "peaks per particle"}
+
+
+def _quantity(stem: str) -> str:
+    s = stem.lower()
+    for key in sorted(QUANTITY_TITLES, key=len, reverse=True):
+        if key in s:
+            return QUANTITY_TITLES[key]
+    return stem
+
+
+def binomial_errors(passed, total) -> np.ndarray:
+    """sqrt(e (1 - e) / n) per bin (0 where n = 0): the error of an efficiency, not
+    sqrt(content); the ``_passed``/``_total`` pair beside it gives exact intervals."""
+    e = _ratio(passed, total)
+    n = np.asarray(total, dtype=np.float64)
+    out = np.zeros_like(e)
+    np.divide(e * (1.0 - e), n, out=out, where=n > 0)
+    return np.sqrt(np.clip(out, 0.0, None))
+
+
+def _ratio_family(out, base, num, den, edges, what, x_title, sumsq=None):
+    """The ratio histogram and its _passed / _total (/ _sumsq) parts under ``base``."""
+    num = np.asarray(num, np.float64)
+    den = np.asarray(den, np.float64)
+    quantity = _quantity(base.rsplit("/", 1)[-1].split("_vs_")[0])
+    title = f"{what}: {quantity} vs {x_title}"
+    if sumsq is None:
+        errors = binomial_errors(num, den)
+    else:  # a mean per particle: its standard error from the sum of squares
+        mean = _ratio(num, den)
+        var = np.zeros_like(mean)
+        np.divide(np.asarray(sumsq, np.float64) - den * mean**2, den * (den - 1), out=var, where=den > 1)
+        errors = np.sqrt(np.clip(var, 0.0, None))
+    out[base] = RootHist(_ratio(num, den), edges, title, x_title, quantity, errors)
+    out[f"{base}_passed"] = RootHist(num, edges, f"{title} (numerator)", x_title, "entries")
+    out[f"{base}_total"] = RootHist(den, edges, f"{title} (denominator)", x_title, "entries")
+    if sumsq is not None:
+        out[f"{base}_sumsq"] = RootHist(np.asarray(sumsq, np.float64), edges,
+                                        f"{title} (sum of squares)", x_title, "entries")
+
+
 def root_histograms(writers: dict, peaks: dict | None = None) -> dict:
-    """{path: (values, edges)} of the 1D efficiency, fake and duplicate histograms.
+    """{path: RootHist} of the 1D efficiency, fake and duplicate histograms.
 
     ``writers``: {branch: {"seed": PythonPatternRecognitionPerformanceWriter, "track": ...}};
     ``peaks``: {stage: concatenated PeakPerformance} of the Hough seeder.
@@ -113,28 +198,21 @@ def root_histograms(writers: dict, peaks: dict | None = None) -> dict:
             for name, h in hists.items():
                 if not hasattr(h, "accepted"):
                     continue
-                if not any(name.endswith(f"_vs_{v}") for v in HIST_VARIABLES):
+                var = next((v for v in HIST_VARIABLES if name.endswith(f"_vs_{v}")), None)
+                if var is None:
                     continue
                 acc, tot = h.accepted, h.total
                 if acc.rank != 1:
                     continue
-                edges = _axis_edges(acc)
-                a, t = np.asarray(acc.values()), np.asarray(tot.values())
-                base = f"{branch}/{label}/{name}"
-                out[base] = (_ratio(a, t), edges)
-                out[f"{base}_passed"] = (a.astype(np.float64), edges)
-                out[f"{base}_total"] = (t.astype(np.float64), edges)
+                _ratio_family(out, f"{branch}/{label}/{name}", acc.values(), tot.values(),
+                              _axis_edges(acc), f"{branch} {label}s", AXIS_TITLES[var])
     for stage, perf in (peaks or {}).items():
+        what = f"hough peaks ({stage})"
         for var, edges in PEAK_BINS.items():
-            for kind, fn in (
-                ("eff", perf.efficiency_vs),
-                ("duplicate", perf.duplicate_vs),
-            ):
+            x_title = AXIS_TITLES[var]
+            for kind, fn in (("eff", perf.efficiency_vs), ("duplicate", perf.duplicate_vs)):
                 num, den = fn(var, edges)
-                base = f"hough/peaks_{stage}/peak{kind}_vs_{var}"
-                out[base] = (_ratio(num, den), edges)
-                out[f"{base}_passed"] = (np.asarray(num, np.float64), edges)
-                out[f"{base}_total"] = (np.asarray(den, np.float64), edges)
+                _ratio_family(out, f"hough/peaks_{stage}/peak{kind}_vs_{var}", num, den, edges, what, x_title)
             if var in ("eta", "pt"):
                 # average peaks per particle (particles with >= 1 peak): value = mean,
                 # _passed = sum of peaks, _total = particles, _sumsq = sum of squares
@@ -143,18 +221,33 @@ def root_histograms(writers: dict, peaks: dict | None = None) -> dict:
                 npk = np.asarray(perf.particle_n_peaks[found], np.float64)
                 x = np.asarray(getattr(perf, f"particle_{var}")[found], np.float64)
                 sumsq = np.histogram(x, bins=np.asarray(edges, float), weights=npk**2)[0]
-                base = f"hough/peaks_{stage}/peaksperparticle_vs_{var}"
-                out[base] = (_ratio(num, den), edges)
-                out[f"{base}_passed"] = (np.asarray(num, np.float64), edges)
-                out[f"{base}_total"] = (np.asarray(den, np.float64), edges)
-                out[f"{base}_sumsq"] = (np.asarray(sumsq, np.float64), edges)
+                _ratio_family(out, f"hough/peaks_{stage}/peaksperparticle_vs_{var}", num, den, edges,
+                              what, x_title, sumsq=sumsq)
             if var in ("pt", "phi"):
                 num, den = perf.fake_vs(var, edges)
-                base = f"hough/peaks_{stage}/peakfake_vs_{var}"
-                out[base] = (_ratio(num, den), edges)
-                out[f"{base}_passed"] = (np.asarray(num, np.float64), edges)
-                out[f"{base}_total"] = (np.asarray(den, np.float64), edges)
+                _ratio_family(out, f"hough/peaks_{stage}/peakfake_vs_{var}", num, den, edges, what, x_title)
     return out
+
+
+def _to_th1d(name: str, h: RootHist):
+    """A TH1D with titles, and the errors as its sum of squared weights."""
+    import uproot.writing.identify as identify
+
+    values = np.asarray(h.values, np.float64)
+    edges = np.asarray(h.edges, np.float64)
+    content = np.concatenate([[0.0], values, [0.0]])  # no under/overflow
+    sumw2 = content.copy() if h.errors is None else np.concatenate([[0.0], np.asarray(h.errors) ** 2, [0.0]])
+    centres = 0.5 * (edges[1:] + edges[:-1])
+    uniform = np.allclose(np.diff(edges), edges[1] - edges[0])
+    x_axis = identify.to_TAxis("xaxis", h.x_title, len(values), float(edges[0]), float(edges[-1]),
+                               fXbins=np.array([], np.float64) if uniform else edges)
+    y_axis = identify.to_TAxis("yaxis", h.y_title, 1, 0.0, 1.0)
+    return identify.to_TH1x(
+        fName=name, fTitle=h.title, data=content, fEntries=float(values.sum()) if h.errors is None else float(len(values)),
+        fTsumw=float(values.sum()), fTsumw2=float(sumw2[1:-1].sum()),
+        fTsumwx=float((values * centres).sum()), fTsumwx2=float((values * centres**2).sum()),
+        fSumw2=sumw2, fXaxis=x_axis, fYaxis=y_axis,
+    )
 
 
 def write_root(path, histograms: dict) -> Path:
@@ -162,8 +255,8 @@ def write_root(path, histograms: dict) -> Path:
 
     path = Path(path)
     with atomic_output(path, suffix=".root") as tmp, uproot.recreate(tmp) as f:
-        for name, (values, edges) in histograms.items():
-            f[name] = (np.asarray(values, np.float64), np.asarray(edges, np.float64))
+        for name, h in histograms.items():
+            f[name] = _to_th1d(name.rsplit("/", 1)[-1], h)
     return path
 
 

@@ -36,7 +36,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..atomic import atomic_output
+from ..atomic import atomic_output, output_folder_problem
 from ..metrics import PeakPerformance, associate, evaluate_peaks
 from ..pipeline import HoughConfig, HoughSeeder
 from ..spacepoints import SpacePoints
@@ -414,10 +414,10 @@ def _drain(q, bar, empty):
 
 
 def _run_dask(address, shards, out_dir, options, finished, event_bar) -> int:
-    try:
-        from distributed import Client, as_completed
-    except ImportError:
-        raise RuntimeError("--scheduler needs dask: pip install 'acts-hough[dask]'") from None
+    from ..extras import require
+
+    distributed = require("distributed", "acts-hough process --scheduler")
+    Client, as_completed = distributed.Client, distributed.as_completed
     with Client(address) as client:
         n_workers = max(len(client.scheduler_info().get("workers", {})), 1)
         futures = [
@@ -529,6 +529,9 @@ def main(args) -> int:
     if args.jobs is not None and args.jobs < 1:
         print("acts-hough process: --jobs must be >= 1", file=sys.stderr)
         return 2
+    if (problem := output_folder_problem(args.output)) is not None:
+        print(f"acts-hough process: --output: {problem}", file=sys.stderr)
+        return 2
     options = ProcessOptions(cfg, args.long_strips, max(1, args.batch_events))
     try:
         summary = run(args.inputs, args.output, options, args.jobs, args.scheduler, not args.quiet)
@@ -549,6 +552,10 @@ def format_summary(s, path) -> str:
     for f in s["failed_shards"]:
         lines.append(f"  failed: {f['file']}: {f['reason']}")
     for stage, m in s["metrics"].items():
+        if not m["reconstructable_particles"]:
+            lines.append(f"{stage}: no reconstructable particle in the input (no particles table, or "
+                         f"none passes the cuts), so no efficiency, duplicate or fake rate")
+            continue
         lines.append(
             f"{stage}: technical efficiency {_fmt(m['technical_efficiency'])}, duplicate rate "
             f"{_fmt(m['duplicate_rate'])}, fake rate {_fmt(m['fake_rate'])}, peaks/particle "

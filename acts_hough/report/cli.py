@@ -41,6 +41,11 @@ def main(args) -> int:
         if not Path(p).is_dir():
             print(f"acts-hough report: no such folder: {p}", file=sys.stderr)
             return 2
+    from ..atomic import output_folder_problem
+
+    if (problem := output_folder_problem(args.output)) is not None:
+        print(f"acts-hough report: --output: {problem}", file=sys.stderr)
+        return 2
     try:
         res = build_report(args.runs, args.output, compare=args.compare, ttbar=args.ttbar, muons=args.muons)
     except RunError as exc:

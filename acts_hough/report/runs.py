@@ -156,37 +156,43 @@ class Run:
         return f"{self.path.name}: {self.sample}, {self.events} events, {seeders}{model}"
 
 
-def timing_by_branch(rows):
-    """Split the Sequencer's per-algorithm rows into 'common', 'hough' and 'triplet'.
+def branch_labels(identifiers) -> list[str]:
+    """The branch ('common', 'hough' or 'triplet') of each of the Sequencer's algorithms.
 
     The chain adds generation/simulation first, then each seeding branch (its space
     points, seeder, parameter estimation, seed and track performance, CKF); the space
     point maker right before a seeder belongs to it; the Hough event collector (truth
     and peak metrics) to the Hough branch.
     """
-    out = {"common": [], "hough": [], "triplet": []}
+    labels = []
     branch = "common"
-    pending = []
-    for ident, t in rows:
+    pending = []  # space point makers waiting for the seeder that follows them
+    for k, ident in enumerate(identifiers):
         if "HoughSeedingAlgorithm" in ident or "HoughEventCollector" in ident:
             new = "hough"
         elif "TripletSeeding" in ident or "SeedingAlgorithm" in ident:
             new = "triplet"
         else:
             new = None
+        labels.append(branch)
         if ident.endswith("SpacePointMaker"):
-            pending.append((ident, t))
+            pending.append(k)
             continue
-        if new is not None:
-            out[new].extend(pending)
-            pending = []
-            if "HoughEventCollector" not in ident:
-                branch = new
-            out[new].append((ident, t))
-            continue
-        if pending:
-            out[branch].extend(pending)
-            pending = []
-        out[branch].append((ident, t))
-    out[branch].extend(pending)
+        owner = new or branch
+        for j in pending:
+            labels[j] = owner
+        pending = []
+        labels[k] = owner
+        if new is not None and "HoughEventCollector" not in ident:
+            branch = new
+    for j in pending:
+        labels[j] = branch
+    return labels
+
+
+def timing_by_branch(rows):
+    """The Sequencer's (identifier, seconds) rows split into 'common', 'hough' and 'triplet'."""
+    out = {"common": [], "hough": [], "triplet": []}
+    for row, branch in zip(rows, branch_labels([ident for ident, _ in rows]), strict=True):
+        out[branch].append(row)
     return out

@@ -5,6 +5,9 @@ All intervals are central 68.27% (one standard deviation) intervals.
 
 from __future__ import annotations
 
+import math
+
+import numba
 import numpy as np
 
 #: one-sigma central coverage
@@ -14,20 +17,90 @@ CL_1SIGMA = 0.6826894921370859
 def clopper_pearson(k, n, cl: float = CL_1SIGMA):
     """Exact (Clopper-Pearson) binomial interval (lo, hi) of k successes in n trials.
 
-    Bins with n == 0 give NaN. k == 0 gives lo = 0; k == n gives hi = 1.
+    Bins with n == 0 give NaN. k == 0 gives lo = 0; k == n gives hi = 1. The bounds
+    are beta quantiles, computed here (numba, no scipy) by bisection on the
+    regularized incomplete beta function.
     """
-    from scipy.stats import beta
-
-    k = np.asarray(k, dtype=np.float64)
-    n = np.asarray(n, dtype=np.float64)
-    alpha = 1.0 - cl
-    with np.errstate(invalid="ignore", divide="ignore"):
-        lo = np.where(k > 0, beta.ppf(alpha / 2, k, n - k + 1), 0.0)
-        hi = np.where(k < n, beta.ppf(1 - alpha / 2, k + 1, n - k), 1.0)
-    bad = ~(n > 0)
-    lo = np.where(bad, np.nan, lo)
-    hi = np.where(bad, np.nan, hi)
+    k, n = np.broadcast_arrays(np.asarray(k, dtype=np.float64), np.asarray(n, dtype=np.float64))
+    k = np.clip(k, 0.0, np.where(n > 0, n, 0.0))
+    lo = np.empty(k.shape)
+    hi = np.empty(k.shape)
+    _clopper_pearson(k.ravel(), n.ravel(), 1.0 - cl, lo.reshape(-1), hi.reshape(-1))
+    if lo.ndim == 0:
+        return lo[()], hi[()]
     return lo, hi
+
+
+@numba.njit(cache=True)
+def _incomplete_beta(x, a, b):
+    """I_x(a, b) for a, b > 0, 0 <= x <= 1: the continued fraction (modified Lentz),
+    taken where it converges fast, x < (a + 1) / (a + b + 2), and through
+    I_x(a, b) = 1 - I_{1-x}(b, a) elsewhere. It needs O(sqrt(max(a, b))) terms."""
+    if x <= 0.0:
+        return 0.0
+    if x >= 1.0:
+        return 1.0
+    flip = x >= (a + 1.0) / (a + b + 2.0)
+    if flip:
+        x, a, b = 1.0 - x, b, a
+    log_front = (a * math.log(x) + b * math.log1p(-x)
+                 + math.lgamma(a + b) - math.lgamma(a) - math.lgamma(b) - math.log(a))
+    tiny = 1e-300
+    qab, qap, qam = a + b, a + 1.0, a - 1.0
+    c = 1.0
+    d = 1.0 - qab * x / qap
+    d = 1.0 / (tiny if abs(d) < tiny else d)
+    h = d
+    for m in range(1, 1_000_000):
+        m2 = 2 * m
+        num = m * (b - m) * x / ((qam + m2) * (a + m2))
+        d = 1.0 + num * d
+        d = 1.0 / (tiny if abs(d) < tiny else d)
+        c = 1.0 + num / c
+        c = tiny if abs(c) < tiny else c
+        h *= d * c
+        num = -(a + m) * (qab + m) * x / ((a + m2) * (qap + m2))
+        d = 1.0 + num * d
+        d = 1.0 / (tiny if abs(d) < tiny else d)
+        c = 1.0 + num / c
+        c = tiny if abs(c) < tiny else c
+        delta = d * c
+        h *= delta
+        if abs(delta - 1.0) < 1e-15:
+            break
+    value = math.exp(log_front) * h
+    return 1.0 - value if flip else value
+
+
+@numba.njit(cache=True)
+def _beta_quantile(p, a, b):
+    """x with I_x(a, b) = p: bisection, 64 halvings (double precision)."""
+    lo, hi = 0.0, 1.0
+    for _ in range(64):
+        mid = 0.5 * (lo + hi)
+        if _incomplete_beta(mid, a, b) < p:
+            lo = mid
+        else:
+            hi = mid
+    return 0.5 * (lo + hi)
+
+
+@numba.njit(cache=True)
+def _clopper_pearson(k, n, alpha, lo, hi):
+    for i in range(len(k)):
+        if not n[i] > 0:
+            lo[i] = np.nan
+            hi[i] = np.nan
+            continue
+        lo[i] = _beta_quantile(alpha / 2, k[i], n[i] - k[i] + 1) if k[i] > 0 else 0.0
+        hi[i] = _beta_quantile(1 - alpha / 2, k[i] + 1, n[i] - k[i]) if k[i] < n[i] else 1.0
+
+
+def incomplete_beta(x, a, b):
+    """The regularized incomplete beta function I_x(a, b) (vectorized)."""
+    x, a, b = np.broadcast_arrays(*(np.asarray(v, dtype=np.float64) for v in (x, a, b)))
+    out = np.array([_incomplete_beta(*v) for v in zip(x.ravel(), a.ravel(), b.ravel(), strict=True)])
+    return out.reshape(x.shape)
 
 
 def wilson(k, n, z: float = 1.0):

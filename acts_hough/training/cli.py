@@ -387,9 +387,22 @@ def build_parser() -> argparse.ArgumentParser:
     return ap
 
 
+#: the commands that train, and so need the train extra (torch, onnx)
+TORCH_COMMANDS = ("train", "search")
+
+
 def main(argv=None) -> int:
+    from ..extras import MissingExtra, require
+
     args = build_parser().parse_args(argv)
-    return args.func(args)
+    try:
+        if args.command in TORCH_COMMANDS:
+            require("torch", f"train_cnn.py {args.command}")
+            require("onnx", f"train_cnn.py {args.command}")
+        return args.func(args)
+    except MissingExtra as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
 
 
 if __name__ == "__main__":

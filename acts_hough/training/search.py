@@ -1,7 +1,7 @@
 """Optional hyper-parameter search (optuna's TPE sampler, in place of the paper's Keras
 Tuner) maximizing the validation AUC of the compact architecture; small budget by default.
 
-``pip install optuna`` first (it is not a dependency of the package).
+``pip install 'acts-hough[search]'`` first.
 """
 
 from __future__ import annotations
@@ -16,10 +16,9 @@ from .train import TrainConfig, train
 
 def search(ws: WindowSet, base: TrainConfig, n_trials: int = 6, workdir=Path("out/cnn/search"),
            timeout_minutes: float = 30.0) -> dict:
-    try:
-        import optuna
-    except ImportError as exc:
-        raise SystemExit("the search needs optuna: pip install optuna") from exc
+    from ..extras import require
+
+    optuna = require("optuna", "train_cnn.py search")
 
     workdir = Path(workdir)
     per_trial = max(timeout_minutes / max(n_trials, 1), 0.5)

@@ -1,0 +1,45 @@
+"""Optional dependencies: which extra brings each, and a clear error when it is missing.
+
+The core install (``pip install acts-hough``) runs the seeder, the ACTS chain,
+``process`` and ``report``. The extras add training (torch, onnx), the
+hyper-parameter search (optuna), Dask clusters and the HEP plot style.
+"""
+
+from __future__ import annotations
+
+import importlib
+
+#: import name -> the extra of pyproject.toml that installs it
+EXTRA_OF = {
+    "torch": "train",
+    "onnx": "train",
+    "optuna": "search",
+    "dask": "dask",
+    "distributed": "dask",
+    "mplhep": "report",
+}
+
+
+class MissingExtra(ImportError):
+    """An optional package is not installed; the message says which extra brings it."""
+
+
+def install_hint(module: str) -> str:
+    extra = EXTRA_OF[module]
+    hint = f"pip install 'acts-hough[{extra}]'"
+    if module == "torch":
+        # the default torch wheel pulls several GB of CUDA packages
+        hint = ("pip install torch --index-url https://download.pytorch.org/whl/cpu "
+                f"(the CPU build), then {hint}")
+    return hint
+
+
+def require(module: str, what: str):
+    """Import ``module`` or raise MissingExtra naming ``what`` needs it and how to get it."""
+    top = module.split(".")[0]
+    try:
+        return importlib.import_module(module)
+    except ImportError as exc:
+        if getattr(exc, "name", top) not in (top, module):
+            raise  # the package is there but something it imports is broken
+        raise MissingExtra(f"{what} needs {top}: {install_hint(top)}") from exc

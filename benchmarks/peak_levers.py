@@ -1,0 +1,112 @@
+"""The peak finder's levers, one at a time, on the events of a chain dataset.
+
+    python benchmarks/peak_levers.py out/ttbar/dataset [-n 10] [--set peaks.threshold=6 ...]
+    python benchmarks/peak_levers.py out/ttbar/dataset --levers      # the table of NOTES.md
+
+For each configuration: peaks per event and per reconstructable particle, the
+paper's technical efficiency, duplicate and fake rates at peak finding, the
+fraction of particles whose peaks give a seed after the cleaning ("seeded"), seeds
+per event and the engine's time per event with its stages (one thread, after one
+warm-up event), all on the same events in one process. Ratios are to the first
+configuration (the baseline) measured in the same run.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import time
+
+import numpy as np
+
+from acts_hough import HoughSeeder
+from acts_hough.dataset.process import build_config
+from acts_hough.metrics import PeakPerformance, evaluate_peak_selections
+from acts_hough.pipeline import STAGES
+from acts_hough.training.data import read_events
+
+#: the levers of NOTES.md's table, each one added to the previous ones
+LEVERS = {
+    "baseline (threshold 5 everywhere, 3x3 maxima)": [
+        "peaks.slice_thresholds=None", "peaks.ridge_merge=False", "peaks.min_layer_run=0"],
+}
+
+
+def measure(events, settings, detector):
+    cfg = build_config("none", detector=detector, settings=settings)
+    seeder = HoughSeeder(cfg)
+    seeder.run(events[0][1])  # numba: compile or load from the cache
+    finding, seeded, times, stages, n_seeds = [], [], [], [], []
+    for _, points, particles in events:
+        t0 = time.perf_counter()
+        res = seeder.run(points)
+        times.append(time.perf_counter() - t0)
+        stages.append(res.timings)
+        has_seed = np.zeros(len(res.peaks), bool)
+        has_seed[res.seeds.peak] = True
+        perf = evaluate_peak_selections(res, points, particles, seeder.profile,
+                                        {"finding": slice(None), "seeded": has_seed})
+        finding.append(perf["finding"])
+        seeded.append(perf["seeded"])
+        n_seeds.append(len(res.seeds))
+    f = PeakPerformance.concatenate(finding).summary()
+    s = PeakPerformance.concatenate(seeded).summary()
+    n = len(events)
+    return {
+        "settings": settings,
+        "peaks_per_event": f["peaks_per_event"],
+        "peaks_per_particle": f["peaks_per_particle"],
+        "finding_efficiency": f["technical_efficiency"],
+        "duplicate_rate": f["duplicate_rate"],
+        "fake_rate": f["fake_rate"],
+        "seeded_efficiency": s["technical_efficiency"],
+        "seeded_fake_rate": s["fake_rate"],
+        "seeds_per_event": sum(n_seeds) / n,
+        "reconstructable_particles": f["reconstructable_particles"],
+        "time_per_event_s": float(np.mean(times)),
+        "busiest_event_s": float(np.max(times)),
+        "stages_s": {k: float(np.mean([t[k] for t in stages])) for k in STAGES},
+    }
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("dataset", help="a chain output folder or its dataset/ folder")
+    ap.add_argument("-n", "--events", type=int, default=10)
+    ap.add_argument("--detector", default="odd")
+    ap.add_argument("--bfield", type=float, default=2.0, help="the chain's field in T (default 2)")
+    ap.add_argument("--set", dest="settings", action="append", default=[], metavar="SECTION.FIELD=VALUE",
+                    help="one configuration to compare with the default one (repeatable)")
+    ap.add_argument("--levers", action="store_true", help="the cumulative levers of NOTES.md")
+    ap.add_argument("--json", help="write the figures here")
+    args = ap.parse_args(argv)
+    events = list(read_events(args.dataset, args.events))
+    field = f"accumulator.bfield_tesla={args.bfield}"
+    configs = {"default": [field]}
+    if args.settings:
+        configs["with --set"] = [field, *args.settings]
+    if args.levers:
+        configs = {}
+        acc = [field]
+        for name, extra in LEVERS.items():
+            acc = acc + extra
+            configs[name] = list(acc)
+    rows = {}
+    for name, settings in configs.items():
+        rows[name] = r = measure(events, settings, args.detector)
+        base = next(iter(rows.values()))
+        print(f"{name}:\n  peaks/event {r['peaks_per_event']:9.0f}  peaks/particle {r['peaks_per_particle']:.2f}  "
+              f"finding eff {r['finding_efficiency']:.4f}  dup {r['duplicate_rate']:.3f}  fake {r['fake_rate']:.3f}  "
+              f"seeded eff {r['seeded_efficiency']:.4f}  seeds/event {r['seeds_per_event']:.0f}\n"
+              f"  engine {r['time_per_event_s'] * 1e3:.0f} ms/event (x{r['time_per_event_s'] / base['time_per_event_s']:.2f}), "
+              f"busiest {r['busiest_event_s'] * 1e3:.0f} ms; "
+              + ", ".join(f"{k} {v * 1e3:.0f}" for k, v in r["stages_s"].items()) + " ms")
+    print(f"{len(events)} events, {rows[name]['reconstructable_particles']} reconstructable particles")
+    if args.json:
+        from acts_hough.atomic import write_json
+
+        write_json(args.json, rows)
+
+
+if __name__ == "__main__":
+    main()

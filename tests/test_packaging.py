@@ -1,0 +1,179 @@
+"""Packaging: every third-party import is declared, extras fail with a clear message,
+and the command line a user meets first behaves."""
+
+from __future__ import annotations
+
+import ast
+import re
+import subprocess
+import sys
+import tomllib
+
+import pytest
+
+from .conftest import REPO
+
+#: import names that differ from their distribution's name
+IMPORT_NAMES = {"pyacts": {"acts"}, "dask": {"dask", "distributed"}}
+SOURCE_FOLDERS = ("acts_hough", "scripts", "benchmarks")
+
+
+def _requirement_name(req: str) -> str:
+    return re.split(r"[\s\[<>=!~;]", req, maxsplit=1)[0].lower().replace("-", "_")
+
+
+def declared_imports() -> tuple[set, dict]:
+    """(import names of the core requirements, {import name: extra}) from pyproject.toml."""
+    project = tomllib.loads((REPO / "pyproject.toml").read_text())["project"]
+
+    def names(reqs):
+        out = set()
+        for r in reqs:
+            n = _requirement_name(r)
+            out |= IMPORT_NAMES.get(n, {n})
+        return out
+
+    core = names(project["dependencies"])
+    extras = {}
+    for extra, reqs in project["optional-dependencies"].items():
+        for n in names(reqs):
+            extras.setdefault(n, extra)
+    return core, extras
+
+
+def third_party_imports():
+    """{(file, top-level module)} of every absolute import in the project's sources."""
+    local = {p.stem for folder in SOURCE_FOLDERS for p in (REPO / folder).glob("*.py")}
+    found = set()
+    for folder in SOURCE_FOLDERS:
+        for path in (REPO / folder).rglob("*.py"):
+            tree = ast.parse(path.read_text(), filename=str(path))
+            for node in ast.walk(tree):
+                if isinstance(node, ast.Import):
+                    mods = [a.name for a in node.names]
+                elif isinstance(node, ast.ImportFrom) and node.level == 0 and node.module:
+                    mods = [node.module]
+                else:
+                    continue
+                for m in mods:
+                    top = m.split(".")[0]
+                    if top in sys.stdlib_module_names or top == "acts_hough" or top in local:
+                        continue
+                    found.add((str(path.relative_to(REPO)), top))
+    return found
+
+
+def test_every_third_party_import_is_declared():
+    core, extras = declared_imports()
+    undeclared = sorted((f, m) for f, m in third_party_imports() if m not in core and m not in extras)
+    assert not undeclared, f"imports declared nowhere in pyproject.toml: {undeclared}"
+
+
+def test_the_extras_registry_matches_pyproject():
+    """acts_hough.extras names the extra pyproject.toml puts each optional package in."""
+    from acts_hough.extras import EXTRA_OF
+
+    core, extras = declared_imports()
+    for module, extra in EXTRA_OF.items():
+        assert module not in core and extras.get(module) == extra, module
+    optional_used = {m for _, m in third_party_imports() if m not in core}
+    assert optional_used <= set(EXTRA_OF), optional_used - set(EXTRA_OF)
+
+
+def test_the_check_catches_an_undeclared_import(tmp_path, monkeypatch):
+    """The parser sees imports inside functions too (as the optional ones are)."""
+    tree = ast.parse("def f():\n    import scipy.stats\n    from optuna import samplers\n")
+    mods = {n.names[0].name if isinstance(n, ast.Import) else n.module
+            for n in ast.walk(tree) if isinstance(n, (ast.Import, ast.ImportFrom))}
+    assert mods == {"scipy.stats", "optuna"}
+    core, extras = declared_imports()
+    assert "scipy" not in core and "scipy" not in extras
+
+
+@pytest.mark.parametrize("module, extra", [("torch", "train"), ("optuna", "search"),
+                                           ("distributed", "dask")])
+def test_a_missing_extra_names_its_install_line(monkeypatch, module, extra):
+    from acts_hough.extras import MissingExtra, require
+
+    monkeypatch.setitem(sys.modules, module, None)  # import now raises ImportError
+    with pytest.raises(MissingExtra, match=re.escape(f"acts-hough[{extra}]")):
+        require(module, "this command")
+
+
+def test_training_without_torch_says_which_extra(monkeypatch, capsys):
+    from acts_hough.training import cli
+
+    monkeypatch.setitem(sys.modules, "torch", None)
+    assert cli.main(["train", "--windows", "w.npz", "--arch", "small"]) == 2
+    err = capsys.readouterr().err
+    assert "acts-hough[train]" in err and "download.pytorch.org/whl/cpu" in err
+
+
+def _cli(*argv):
+    return subprocess.run([sys.executable, "-m", "acts_hough.cli", *argv], capture_output=True,
+                          text=True, cwd=REPO, timeout=300)
+
+
+def test_help_lists_the_commands():
+    res = _cli("--help")
+    assert res.returncode == 0
+    for command in ("demo", "chain", "process", "report"):
+        assert command in res.stdout
+
+
+def test_demo_rejects_zero_events_cleanly():
+    res = _cli("demo", "-n", "0")
+    assert res.returncode == 2
+    assert "must be at least 1" in res.stderr and "Traceback" not in res.stderr
+
+
+def test_every_demo_option_has_help():
+    import argparse
+
+    from acts_hough.cli import build_parser
+
+    sub = next(a for a in build_parser()._actions if isinstance(a, argparse._SubParsersAction))
+    actions = sub.choices["demo"]._actions
+    assert len(actions) >= 8
+    assert all(a.help for a in actions), [a.dest for a in actions if not a.help]
+
+
+def test_an_output_below_a_file_is_a_clear_error(tmp_path):
+    afile = tmp_path / "README.md"
+    afile.write_text("x")
+    for argv in (["process", str(REPO / "tests/data/colliderml_event_display/event_0.json"),
+                  "-o", str(afile / "out")],
+                 ["report", str(tmp_path), "-o", str(afile / "out")]):
+        res = _cli(*argv)
+        assert res.returncode == 2, res.stderr
+        assert "is a file" in res.stderr and "Traceback" not in res.stderr
+
+
+def test_output_folder_problem():
+    from acts_hough.atomic import output_folder_problem
+
+    assert output_folder_problem(REPO / "tests") is None
+    assert output_folder_problem(REPO / "no" / "such" / "folder") is None
+    assert "not a folder" in output_folder_problem(REPO / "README.md")
+    assert "is a file" in output_folder_problem(REPO / "README.md" / "out")
+
+
+def test_chain_command_has_the_scripts_options():
+    res = _cli("chain", "--help")
+    assert res.returncode == 0
+    assert "usage: acts-hough chain" in res.stdout and "--ttbar" in res.stdout and "--loglevel" in res.stdout
+
+
+def test_an_unknown_model_lists_the_shipped_ones():
+    res = _cli("chain", "-n", "1", "--model", "doesnotexist")
+    assert res.returncode == 2
+    assert "nominal, medium, small, fast" in res.stderr and "Traceback" not in res.stderr
+
+
+def test_short_times_print_in_their_unit():
+    from acts_hough.acts.fullchain import format_duration
+
+    assert format_duration(2.345) == "2.35 s"
+    assert format_duration(0.0123) == "12.3 ms"
+    assert format_duration(0.00042) == "420 us"
+    assert format_duration(None) == "n/a"
