@@ -65,6 +65,23 @@ def test_muon_gun_hough_chain_efficiency(tmp_path, cache_dir):
     assert on_disk["seeders"]["hough"]["tracking"]["efficiency"] == hough["tracking"]["efficiency"]
     assert (out / "performance.root").is_file()
     assert (out / "dataset" / "tracker_hits.parquet").is_file()
+    # timing.csv names each algorithm's branch
+    import csv
+
+    with (out / "timing.csv").open() as f:
+        rows = list(csv.DictReader(f))
+    branch = {r["identifier"]: r["branch"] for r in rows}
+    assert branch["Algorithm:HoughSeedingAlgorithm"] == "hough"
+    assert branch["Algorithm:FatrasSimulation"] == "common"
+    # ROOT histograms read well: titles, axis titles, binomial errors on efficiencies
+    import uproot
+
+    with uproot.open(out / "performance.root") as f:
+        h = f["hough/track/trackeff_vs_eta"]
+        assert "efficiency" in h.title and h.member("fXaxis").member("fTitle") == "#eta"
+        e, n = h.values(), f["hough/track/trackeff_vs_eta_total"].values()
+        ok = n > 0
+        assert np.allclose(h.errors()[ok], np.sqrt(e[ok] * (1 - e[ok]) / n[ok]))
 
 
 def test_muon_gun_chain_with_a_shipped_cnn(tmp_path, cache_dir):

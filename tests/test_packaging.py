@@ -177,3 +177,27 @@ def test_short_times_print_in_their_unit():
     assert format_duration(0.0123) == "12.3 ms"
     assert format_duration(0.00042) == "420 us"
     assert format_duration(None) == "n/a"
+
+
+def test_efficiency_errors_are_binomial_not_sqrt_content():
+    import numpy as np
+
+    from acts_hough.acts.outputs import binomial_errors
+
+    err = binomial_errors(np.array([10.0, 5.0, 0.0, 0.0]), np.array([10.0, 10.0, 4.0, 0.0]))
+    assert err == pytest.approx([0.0, np.sqrt(0.25 / 10), 0.0, 0.0])
+
+
+def test_process_says_why_there_is_no_efficiency(tmp_path):
+    """An event display without its particles: seeds, and a reason for the missing metrics."""
+    import json
+
+    src = json.loads((REPO / "tests/data/colliderml_event_display/event_0.json").read_text())
+    for h in src["all_tracker_hits"]:
+        h["particle_id"] = 0
+    src.pop("tracks", None)
+    path = tmp_path / "event_0.json"
+    path.write_text(json.dumps(src))
+    res = _cli("process", str(path), "-o", str(tmp_path / "out"), "-q", "-j", "1")
+    assert res.returncode == 0, res.stderr
+    assert "no reconstructable particle in the input" in res.stdout
