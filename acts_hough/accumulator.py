@@ -296,12 +296,14 @@ def _fill_kernel(phi, r, layer, source, qpt_samples, curvature, exact, ext, cent
             continue
         first = n_cand
         row = plane[c]
+        # room for the row's maxima (at most one in two bins) before the scan: no
+        # reallocation inside it (see _collect_row)
+        if n_cand + n_phi // 2 + 1 > len(cand_q):
+            cand_q = _grown(cand_q, n_cand, n_cand + n_phi // 2 + 1)
+            cand_p = _grown(cand_p, n_cand, n_cand + n_phi // 2 + 1)
         for j in range(pad, pad + n_phi):
             if row[j] < threshold or not is_local_max(plane, c, j, w, pad, n_phi):
                 continue
-            if n_cand == len(cand_q):
-                cand_q = _grown(cand_q, n_cand)
-                cand_p = _grown(cand_p, n_cand)
             cand_q[n_cand] = c
             cand_p[n_cand] = j - pad
             cand_id[j] = n_cand
@@ -336,7 +338,28 @@ def _fill_kernel(phi, r, layer, source, qpt_samples, curvature, exact, ext, cent
 
 @numba.njit(nogil=True, cache=True)
 def _collect_row(row_lo, row_hi, bits, cand_id, pad, n_phi, source, pair_c, pair_p, n_pairs):
-    """Append (candidate, point) for every point whose span covers a candidate bin."""
+    """Append (candidate, point) for every point whose span covers a candidate bin.
+
+    The pair buffers grow before the loop, to the row's total span: an array that
+    may be reallocated inside the loop costs numba reference counting on every
+    append (2-3x slower on ttbar PU200).
+    """
+    need = n_pairs
+    for p in range(len(row_lo)):
+        need += max(min(row_hi[p], pad + n_phi - 1) - max(row_lo[p], pad) + 1, 0)
+    if need > len(pair_c):
+        size = max(need, 2 * len(pair_c))
+        grown_c = np.empty(size, dtype=pair_c.dtype)
+        grown_p = np.empty(size, dtype=pair_p.dtype)
+        grown_c[:n_pairs] = pair_c[:n_pairs]
+        grown_p[:n_pairs] = pair_p[:n_pairs]
+        pair_c, pair_p = grown_c, grown_p
+    n_pairs = _collect_row_into(row_lo, row_hi, bits, cand_id, pad, n_phi, source, pair_c, pair_p, n_pairs)
+    return pair_c, pair_p, n_pairs
+
+
+@numba.njit(nogil=True, cache=True)
+def _collect_row_into(row_lo, row_hi, bits, cand_id, pad, n_phi, source, pair_c, pair_p, n_pairs):
     for p in range(len(row_lo)):
         jlo = max(row_lo[p], pad)
         jhi = min(row_hi[p], pad + n_phi - 1)
@@ -345,13 +368,10 @@ def _collect_row(row_lo, row_hi, bits, cand_id, pad, n_phi, source, pair_c, pair
         for j in range(jlo, jhi + 1):
             k = cand_id[j]
             if k >= 0:
-                if n_pairs == len(pair_c):
-                    pair_c = _grown(pair_c, n_pairs)
-                    pair_p = _grown(pair_p, n_pairs)
                 pair_c[n_pairs] = k
                 pair_p[n_pairs] = source[p]
                 n_pairs += 1
-    return pair_c, pair_p, n_pairs
+    return n_pairs
 
 
 @numba.njit(inline="always")
@@ -372,8 +392,8 @@ def _any_bit(bits, jlo, jhi):
 
 
 @numba.njit(inline="always")
-def _grown(a, n):
-    b = np.empty(2 * len(a), dtype=a.dtype)
+def _grown(a, n, at_least=0):
+    b = np.empty(max(2 * len(a), at_least), dtype=a.dtype)
     b[:n] = a[:n]
     return b
 

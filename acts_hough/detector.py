@@ -39,6 +39,9 @@ class DetectorProfile:
 
     name: str
     layers: tuple[LayerSpec, ...]
+    #: Peak threshold per eta slice of the paper's 13, from the Hough layers a track
+    #: crosses there (None: the peak finder's single threshold).
+    slice_thresholds: tuple[int, ...] | None = None
 
     def __post_init__(self):
         keys = [layer_key(s.volume_id, s.layer_id) for s in self.layers]
@@ -99,11 +102,22 @@ def _volume_layers(volume_id, layer_ids, subdetector, barrel):
     return tuple(LayerSpec(volume_id, lid, subdetector, barrel) for lid in layer_ids)
 
 
-def _profile(name, volumes):
+def _profile(name, volumes, slice_thresholds=None):
     layers = ()
     for volume_id, layer_ids, subdetector, barrel in volumes:
         layers += _volume_layers(volume_id, layer_ids, subdetector, barrel)
-    return DetectorProfile(name, layers)
+    return DetectorProfile(name, layers, slice_thresholds)
+
+
+#: Thresholds of the paper's 13 slices for the ODD's layout (the Generic detector has
+#: the same): a track crosses 7 Hough layers in the barrel (|eta| < 0.7: the fourth
+#: pixel layer, four short-strip and two long-strip layers) and 7-10 in the end-caps
+#: (|eta| > 1.6), but only 5-6 where barrel and end-caps meet (the slices centred at
+#: |eta| = 0.92 and 1.38). A muon scan (300 events x 10 muons, pT 1-100 GeV, PU0)
+#: gives the best peak heights per slice: 7 in 83% of the barrel muons, 5-7 at
+#: |eta| ~ 1.4, 8-10 at |eta| ~ 2.8. 6 is asked where tracks cross 7 or more,
+#: 5 in the transition (NOTES.md: peaks per event and efficiency with and without).
+ODD_SLICE_THRESHOLDS = (6, 6, 6, 5, 5, 6, 6, 6, 5, 5, 6, 6, 6)
 
 
 _P, _S, _L = SubDetector.PIXEL, SubDetector.SHORT_STRIP, SubDetector.LONG_STRIP
@@ -124,6 +138,7 @@ ODD = _profile(
         (29, range(2, 5, 2), _L, True),
         (30, range(2, 13, 2), _L, False),
     ],
+    ODD_SLICE_THRESHOLDS,
 )
 
 #: The ACTS Generic detector (same layer layout as the ODD, other volume ids).
@@ -140,6 +155,7 @@ GENERIC = _profile(
         (17, range(2, 5, 2), _L, True),
         (18, range(2, 13, 2), _L, False),
     ],
+    ODD_SLICE_THRESHOLDS,
 )
 
 PROFILES = {"odd": ODD, "generic": GENERIC}

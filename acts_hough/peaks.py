@@ -17,11 +17,9 @@ import numpy as np
 
 @dataclass(frozen=True)
 class PeakFinderConfig:
-    #: Minimum number of distinct layers in a peak bin. 5, not the authors'
-    #: prototype's 6: a track crosses only 5-6 Hough layers at |eta| ~ 1-1.5 in the
-    #: ODD, and on ttbar PU200 (ODD replica, 3 events) 5 gives peak efficiency
-    #: 0.997 and fake rate 0.95 (the paper's figures) and CKF efficiency 0.977,
-    #: where 6 gives 0.987, 0.84 and 0.962.
+    #: Minimum number of distinct layers in a peak bin where no table per slice
+    #: applies. 5, not the authors' prototype's 6: a track crosses only 5-6 Hough
+    #: layers at |eta| ~ 1-1.5 in the ODD.
     threshold: int = 5
     #: Merge touching equal-height maxima into one peak (the paper's plateau clustering).
     plateau_clustering: bool = True
@@ -29,12 +27,36 @@ class PeakFinderConfig:
     #: local maximum; larger values suppress the side maxima that surround
     #: dense regions (the authors' prototype uses a 16 x 16 sliding window).
     neighbourhood: int = 1
+    #: Threshold per eta slice (one entry per slice), replacing ``threshold``;
+    #: "detector": the detector profile's table where it has one for this number of
+    #: slices; None: ``threshold`` everywhere. The ODD table (6 where tracks cross 7
+    #: layers or more) cuts the maxima by a third but costs 0.3 points of CKF
+    #: efficiency on ttbar PU200, so it is not the default (NOTES.md).
+    slice_thresholds: tuple[int, ...] | str | None = None
 
     def __post_init__(self):
         if not 1 <= self.threshold <= 255:
             raise ValueError("threshold must be between 1 and 255 layers")
         if not 1 <= self.neighbourhood <= 16:
             raise ValueError("neighbourhood must be between 1 and 16 bins")
+        if isinstance(self.slice_thresholds, str):
+            if self.slice_thresholds != "detector":
+                raise ValueError(f"slice_thresholds: a tuple, 'detector' or None, got {self.slice_thresholds!r}")
+        elif self.slice_thresholds is not None:
+            if not all(isinstance(t, (int, np.integer)) and 1 <= t <= 255 for t in self.slice_thresholds):
+                raise ValueError(f"slice_thresholds must be integers between 1 and 255, got {self.slice_thresholds}")
+
+    def thresholds(self, n_slices: int, detector_table=None) -> np.ndarray:
+        """The threshold of each of ``n_slices`` slices (``detector_table``: the profile's)."""
+        table = self.slice_thresholds
+        if table == "detector":
+            table = detector_table if detector_table is not None and len(detector_table) == n_slices else None
+        if table is None:
+            return np.full(n_slices, self.threshold, dtype=np.int64)
+        if len(table) != n_slices:
+            raise ValueError(f"slice_thresholds has {len(self.slice_thresholds)} entries for "
+                             f"{n_slices} eta slices")
+        return np.asarray(table, dtype=np.int64)
 
 
 @numba.njit(inline="always")

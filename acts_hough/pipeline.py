@@ -24,27 +24,20 @@ from .accumulator import (
     qpt_bin_edges,
 )
 from .classifier import ClassifierConfig
+from .csr import csr_take
 from .detector import DetectorProfile, get_profile
 from .peaks import PeakFinderConfig, cluster_plateaux
+from .ridges import RidgeMergeConfig, merge_ridges
+from .rzcheck import RzCheckConfig, rz_consistent
 from .seeds import SeedConfig, Seeds, build_seeds
 from .slicing import EtaSliceConfig, eta_slice_mask, hough_layer_selection, slice_members
 from .spacepoints import SpacePoints
 from .windows import WindowBatch, WindowConfig, extract_windows
 
 #: Timed stages. "fill" is one pass that fills the plane, finds its local maxima
-#: and collects their points; "peaks" is the plateau clustering.
-STAGES = ("slicing", "fill", "peaks", "windows", "classifier", "seeds")
-
-
-def csr_take(offsets, rows, idx):
-    """The CSR sub-table of the groups ``idx`` (in that order)."""
-    idx = np.asarray(idx, dtype=np.int64)
-    starts = offsets[idx]
-    lengths = offsets[idx + 1] - starts
-    new_offsets = np.zeros(len(idx) + 1, dtype=np.int64)
-    np.cumsum(lengths, out=new_offsets[1:])
-    gather = np.repeat(starts - new_offsets[:-1], lengths) + np.arange(new_offsets[-1])
-    return new_offsets, rows[gather]
+#: and collects their points; "peaks" is the plateau clustering; "ridges" merges
+#: the maxima of one ridge.
+STAGES = ("slicing", "fill", "peaks", "rz", "ridges", "windows", "classifier", "seeds")
 
 
 @dataclass(frozen=True)
@@ -53,6 +46,8 @@ class HoughConfig:
     slices: EtaSliceConfig = EtaSliceConfig()
     accumulator: AccumulatorConfig = AccumulatorConfig()
     peaks: PeakFinderConfig = PeakFinderConfig()
+    rz: RzCheckConfig = RzCheckConfig()
+    ridges: RidgeMergeConfig = RidgeMergeConfig()
     windows: WindowConfig = WindowConfig()
     seeds: SeedConfig = SeedConfig()
     #: Keep the windows of all peaks in the result (for training data).
@@ -70,6 +65,7 @@ class HoughConfig:
             raise ValueError(f"classify must be 'auto', 'seeded' or 'all', got {self.classify!r}")
         if self.n_threads < 1:
             raise ValueError("n_threads must be >= 1")
+        self.peaks.thresholds(self.slices.n_slices)  # one per slice, or a clear error
 
     @property
     def profile(self) -> DetectorProfile:
@@ -160,6 +156,7 @@ class HoughSeeder:
         self.qpt_centres = qpt_bin_centres(self.qpt_edges)
         self.phi_centres = phi_bin_centres(config.accumulator.n_phi)
         self.layer_used = hough_layer_selection(self.profile, config.slices)
+        self.thresholds = config.peaks.thresholds(config.slices.n_slices, self.profile.slice_thresholds)
         self._scratch = threading.local()
 
     def run(self, points: SpacePoints) -> EventResult:
@@ -186,7 +183,7 @@ class HoughSeeder:
                   if cfg.seeds.coarse_z_volumes else None)
 
         def work(s):
-            return self._run_slice(points, layer, members[s], windows_for, coarse)
+            return self._run_slice(points, layer, members[s], s, windows_for, coarse)
 
         if cfg.n_threads > 1:
             with ThreadPoolExecutor(cfg.n_threads) as pool:
@@ -226,19 +223,35 @@ class HoughSeeder:
             n_slice_entries=int(sum(len(m) for m in members)),
         )
 
-    def _run_slice(self, points, layer, rows, windows_for, coarse=None) -> _SliceOutput:
+    def _run_slice(self, points, layer, rows, s, windows_for, coarse=None) -> _SliceOutput:
         cfg = self.config
         acc = cfg.accumulator
         t0 = time.perf_counter()
         # one pass: the plane, its local maxima and the points of each maximum
         plane, cand_q, cand_p, cand_offsets, cand_rows = fill_and_find_maxima(
             points.phi[rows], points.r[rows], layer[rows], self.qpt_edges, acc,
-            cfg.peaks.threshold, cfg.peaks.neighbourhood,
+            int(self.thresholds[s]), cfg.peaks.neighbourhood,
         )
         t1 = time.perf_counter()
-        rep, size = cluster_plateaux(plane, cand_q, cand_p, cfg.peaks, self._cand_map(plane.shape))
+        scratch = self._cand_map(plane.shape)
+        rep, size = cluster_plateaux(plane, cand_q, cand_p, cfg.peaks, scratch)
         qi, pj = cand_q[rep], cand_p[rep]
         offsets, local = csr_take(cand_offsets, cand_rows, rep)
+        t_plateaux = time.perf_counter()
+        ok, on_line = rz_consistent(offsets, rows[local], layer, points.r, points.z, self.qpt_centres[qi],
+                           cfg.slices.eta_range(s), cfg.slices.z0_max_mm, acc.curvature_constant,
+                           self.thresholds[s], cfg.rz, coarse)
+        if not ok.all():
+            rep, size, qi, pj, on_line = rep[ok], size[ok], qi[ok], pj[ok], on_line[ok]
+            offsets, local = csr_take(offsets, local, np.flatnonzero(ok))
+        t_rz = time.perf_counter()
+        # the ridge's representative: most layers on an r-z line, then the highest
+        rank = on_line.astype(np.int64) * 256 + plane[qi, pj]
+        keep = merge_ridges(qi, pj, rank, offsets, local, self.qpt_edges, plane.shape[1],
+                            cfg.ridges, scratch)
+        if not keep.all():
+            rep, size, qi, pj = rep[keep], size[keep], qi[keep], pj[keep]
+            offsets, local = csr_take(offsets, local, np.flatnonzero(keep))
         peak_rows = rows[local]
         t2 = time.perf_counter()
         seeds = build_seeds(
@@ -255,7 +268,8 @@ class HoughSeeder:
             window_peak = np.zeros(0, np.int64)
         windows = extract_windows(plane, qi[window_peak], pj[window_peak], cfg.windows)
         t4 = time.perf_counter()
-        t = dict(fill=t1 - t0, peaks=t2 - t1, seeds=t3 - t2, windows=t4 - t3)
+        t = dict(fill=t1 - t0, peaks=t_plateaux - t1, rz=t_rz - t_plateaux, ridges=t2 - t_rz,
+                 seeds=t3 - t2, windows=t4 - t3)
         return _SliceOutput(qi, pj, plane[qi, pj], size, offsets, peak_rows, seeds, windows, window_peak, t)
 
     def _cand_map(self, shape):

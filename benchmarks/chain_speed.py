@@ -32,7 +32,7 @@ def run_chain(out: Path, events: int, pileup: int, model: str | None, seed: int,
         sys.executable, str(REPO / "scripts" / "full_chain_odd.py"),
         "--ttbar", "--ttbar-pu", str(pileup), "-n", str(events), "--seeding", "both",
         "-j", "1", "--seed", str(seed), "--detector", detector, "-o", str(out),
-        "--no-dataset", "--loglevel", "WARNING",
+        "--no-dataset", "--loglevel", "WARNING", "-q",
     ]
     if model:
         # the classifier sees only the peaks that gave a seed: the same seeds as
@@ -73,6 +73,7 @@ def figures(summary: dict, peak_mb: float) -> dict:
         r["chain_s"] = r["seeding_s"] + r["params_s"] + r["ckf_s"]
     return {
         "events": summary["events"], "sample": summary["sample"], "detector": summary["detector"],
+        "space_points_per_event": engine.get("space_points_per_event", float("nan")),
         "peak_memory_mb": peak_mb, "seeders": rows,
         "ratios": {
             "seeding": rows["hough"]["seeding_s"] / rows["triplet"]["seeding_s"],
@@ -84,8 +85,8 @@ def figures(summary: dict, peak_mb: float) -> dict:
 
 def print_figures(f: dict) -> None:
     h, t = f["seeders"]["hough"], f["seeders"]["triplet"]
-    print(f"{f['sample']} on {f['detector']}, {f['events']} events, one thread; "
-          f"peak memory {f['peak_memory_mb']:.0f} MB")
+    print(f"{f['sample']} on {f['detector']}, {f['events']} events, one thread, "
+          f"{f['space_points_per_event']:.0f} space points per event; peak memory {f['peak_memory_mb']:.0f} MB")
     print("Hough stages per event:")
     for k, v in h["stages_s"].items():
         print(f"  {k:<12s} {v * 1e3:9.1f} ms")
@@ -121,8 +122,28 @@ def main(argv=None):
     tmp.write_text(json.dumps(points, indent=2))
     os.replace(tmp, out / "chain_speed.json")
     if args.sweep and len(points) > 1:
-        plot_sweep(points, out / "chain_speed.png")
+        exponents = scaling_exponents(points)
+        print("seeding time ~ (space points)^k, fitted over the sweep: "
+              + ", ".join(f"{name} k = {k:.2f}" for name, k in exponents.items()))
+        points["scaling_exponents"] = exponents
+        tmp.write_text(json.dumps(points, indent=2))
+        os.replace(tmp, out / "chain_speed.json")
+        plot_sweep({pu: f for pu, f in points.items() if pu != "scaling_exponents"}, out / "chain_speed.png")
         print(f"wrote {out / 'chain_speed.png'}")
+
+
+def scaling_exponents(points: dict) -> dict:
+    """k of seeding time = c N^k per seeder, N the space points per event (log-log fit)."""
+    import numpy as np
+
+    pus = sorted(points)
+    n = np.array([points[p]["space_points_per_event"] for p in pus], float)
+    out = {}
+    for name in ("hough", "triplet"):
+        t = np.array([points[p]["seeders"][name]["seeding_s"] for p in pus], float)
+        ok = (n > 0) & (t > 0)
+        out[name] = float(np.polyfit(np.log(n[ok]), np.log(t[ok]), 1)[0]) if ok.sum() >= 2 else float("nan")
+    return out
 
 
 def plot_sweep(points: dict, path: Path) -> None:

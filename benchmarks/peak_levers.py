@@ -14,21 +14,23 @@ configuration (the baseline) measured in the same run.
 from __future__ import annotations
 
 import argparse
-import json
 import time
 
 import numpy as np
 
 from acts_hough import HoughSeeder
 from acts_hough.dataset.process import build_config
-from acts_hough.metrics import PeakPerformance, evaluate_peak_selections
+from acts_hough.metrics import PeakPerformance, associate, evaluate_peak_selections
 from acts_hough.pipeline import STAGES
 from acts_hough.training.data import read_events
 
 #: the levers of NOTES.md's table, each one added to the previous ones
 LEVERS = {
-    "baseline (threshold 5 everywhere, 3x3 maxima)": [
-        "peaks.slice_thresholds=None", "peaks.ridge_merge=False", "peaks.min_layer_run=0"],
+    "baseline (threshold 5 everywhere, 3x3 maxima, plateaux)": [
+        "peaks.slice_thresholds=null", "rz.enabled=false", "ridges.enabled=false"],
+    "+ r-z test of each maximum (4 layers on a line)": ["rz.enabled=true"],
+    "+ ridge merging": ["ridges.enabled=true"],
+    "+ thresholds per slice (the detector's table)": ['peaks.slice_thresholds="detector"'],
 }
 
 
@@ -36,7 +38,7 @@ def measure(events, settings, detector):
     cfg = build_config("none", detector=detector, settings=settings)
     seeder = HoughSeeder(cfg)
     seeder.run(events[0][1])  # numba: compile or load from the cache
-    finding, seeded, times, stages, n_seeds = [], [], [], [], []
+    finding, seeded, times, stages, n_seeds, seeded_sel = [], [], [], [], [], []
     for _, points, particles in events:
         t0 = time.perf_counter()
         res = seeder.run(points)
@@ -46,6 +48,17 @@ def measure(events, settings, detector):
         has_seed[res.seeds.peak] = True
         perf = evaluate_peak_selections(res, points, particles, seeder.profile,
                                         {"finding": slice(None), "seeded": has_seed})
+        # ACTS's seeding efficiency: selected particles (pT > 1 GeV, |eta| < 3, >= 9 hits)
+        # with a seed of which more than half the points are theirs
+        owner = associate(res.seeds.offsets, res.seeds.rows, points.particle_id)
+        hits = np.bincount(np.searchsorted(np.sort(particles.particle_id), points.particle_id).clip(
+            0, len(particles.particle_id) - 1), minlength=len(particles.particle_id))
+        ids_sorted = np.sort(particles.particle_id)
+        sel = (particles.pt > 1.0) & (np.abs(particles.eta) < 3.0)
+        nhit = hits[np.searchsorted(ids_sorted, particles.particle_id)]
+        sel &= nhit >= 9
+        sel_ids = particles.particle_id[sel]
+        seeded_sel.append((np.isin(sel_ids, owner).sum(), len(sel_ids)))
         finding.append(perf["finding"])
         seeded.append(perf["seeded"])
         n_seeds.append(len(res.seeds))
@@ -62,6 +75,7 @@ def measure(events, settings, detector):
         "seeded_efficiency": s["technical_efficiency"],
         "seeded_fake_rate": s["fake_rate"],
         "seeds_per_event": sum(n_seeds) / n,
+        "seeding_efficiency_selected": sum(a for a, _ in seeded_sel) / max(sum(b for _, b in seeded_sel), 1),
         "reconstructable_particles": f["reconstructable_particles"],
         "time_per_event_s": float(np.mean(times)),
         "busiest_event_s": float(np.max(times)),
@@ -97,7 +111,8 @@ def main(argv=None):
         base = next(iter(rows.values()))
         print(f"{name}:\n  peaks/event {r['peaks_per_event']:9.0f}  peaks/particle {r['peaks_per_particle']:.2f}  "
               f"finding eff {r['finding_efficiency']:.4f}  dup {r['duplicate_rate']:.3f}  fake {r['fake_rate']:.3f}  "
-              f"seeded eff {r['seeded_efficiency']:.4f}  seeds/event {r['seeds_per_event']:.0f}\n"
+              f"seeded eff {r['seeded_efficiency']:.4f}  seeds/event {r['seeds_per_event']:.0f}  "
+              f"seed eff (ACTS selection) {r['seeding_efficiency_selected']:.4f}\n"
               f"  engine {r['time_per_event_s'] * 1e3:.0f} ms/event (x{r['time_per_event_s'] / base['time_per_event_s']:.2f}), "
               f"busiest {r['busiest_event_s'] * 1e3:.0f} ms; "
               + ", ".join(f"{k} {v * 1e3:.0f}" for k, v in r["stages_s"].items()) + " ms")

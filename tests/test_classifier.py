@@ -223,9 +223,17 @@ def test_seeded_windows_are_those_of_the_peaks_with_a_seed():
 
     rng = np.random.default_rng(17)
     event = _toy_points(rng, n_mu=15, n_pu=200, n_noise=3000).points
-    seeded = build_windows({"toy": [event]}, CONFIG, progress=False, peaks="seeded")
     every = build_windows({"toy": [event]}, CONFIG, progress=False)
-    result = HoughSeeder(CONFIG).run(event)
+    assert (every.label == 0).sum() == 0  # the finder's r-z test leaves no fake in this toy
+    # without it, as the shipped networks saw the peaks, the cleaning has fakes to remove
+    from dataclasses import replace
+
+    from acts_hough.rzcheck import RzCheckConfig
+
+    old = replace(CONFIG, rz=RzCheckConfig(enabled=False))
+    seeded = build_windows({"toy": [event]}, old, progress=False, peaks="seeded")
+    every = build_windows({"toy": [event]}, old, progress=False)
+    result = HoughSeeder(old).run(event)
     with_seed = np.unique(result.seeds.peak)
     label = associate(result.peaks.offsets, result.peaks.rows, event.particle_id) != 0
     assert seeded.peak_set == "seeded" and every.peak_set == "all"

@@ -74,6 +74,8 @@ def build_parser(prog: str = "full_chain_odd.py") -> argparse.ArgumentParser:
                    help="classifier working point on P(true) (default: the model card's)")
     p.add_argument("--cnn-threads", type=_positive_int, default=1,
                    help="onnxruntime threads of the classifier (default 1)")
+    p.add_argument("--set", dest="settings", action="append", default=[], metavar="SECTION.FIELD=VALUE",
+                   help="Hough seeder option, e.g. peaks.threshold=6 or ridges.enabled=false (repeatable)")
     p.add_argument("--detector", choices=("odd", "odd-dd4hep", "generic"), default="odd",
                    help="detector (default odd: the ODD built in Python; odd-dd4hep: the real ODD "
                         "through DD4hep; generic: ACTS's Generic detector)")
@@ -115,6 +117,14 @@ def parse_args(argv=None, prog: str = "full_chain_odd.py") -> argparse.Namespace
         p.error(f"--cnn-threshold must lie in [0, 1], got {args.cnn_threshold:g}")
     if args.seed < 0:
         p.error(f"--seed must be >= 0, got {args.seed}")
+    if args.settings:
+        from .. import HoughConfig
+        from ..dataset.process import apply_settings
+
+        try:
+            apply_settings(HoughConfig(), args.settings)
+        except ValueError as exc:
+            p.error(str(exc))
     from ..atomic import output_folder_problem
 
     if (problem := output_folder_problem(args.output)) is not None:
@@ -177,8 +187,10 @@ def run(args) -> dict:
             sp = hough_sp
             cnn = ClassifierConfig(model=None if args.model is None else str(args.model),
                                    threshold=args.cnn_threshold, n_threads=args.cnn_threads)
-            hcfg = HoughConfig(detector=setup.profile, classifier=cnn,
-                               classify=args.classify).with_field(chain.BFIELD_T)
+            from ..dataset.process import apply_settings
+
+            hcfg = apply_settings(HoughConfig(detector=setup.profile, classifier=cnn, classify=args.classify),
+                                  args.settings).with_field(chain.BFIELD_T)
         else:
             sp = chain.addSpacePoints(s, setup, chain.tripletVolumes(setup), "triplet_spacepoints", logLevel=level)
             hcfg = None
@@ -220,6 +232,7 @@ def run(args) -> dict:
         "threads": args.jobs,
         "field_T": chain.BFIELD_T,
         "digitization": digitization.describe(setup.profile),
+        "hough_settings": list(args.settings),
         "generated_files": {k: Path(v).name for k, v in files.items()},
         "generation_s": t_gen,
         "wall_time_s": wall,

@@ -100,6 +100,11 @@ def build_config(preset="colliderml", bfield=None, detector=None, threads=1, set
     if bfield is not None:
         cfg = cfg.with_field(float(bfield))
     cfg = replace(cfg, n_threads=int(threads))
+    return apply_settings(cfg, settings)
+
+
+def apply_settings(cfg, settings):
+    """``cfg`` with 'section.field=value' overrides (values in JSON, else strings)."""
     for item in settings:
         cfg = _apply_setting(cfg, item)
     return cfg

@@ -1,0 +1,141 @@
+"""Merging the maxima of one ridge: one peak per track, not one per local maximum.
+
+A track's layer-count peak is a ridge, not a point: module overlaps, multiple
+scattering and the q/pT binning widen it, and it shows several local maxima that
+the 3 x 3 test and the plateau clustering keep apart (up to ~10 q/pT and ~15 phi
+bins from the highest one). Those maxima are made of the same points. So are the
+fake maxima that a track's points make with a few random ones beside it.
+
+Here the peaks of a slice are taken best first (most layers on an r-z line, then
+the highest); a peak is merged into (dropped in favour of) a better one already
+kept within +-``qpt_window`` (e/GeV) x +-``phi_bins`` bins when at least
+``min_shared`` (90%) of its points are the other's: it brings almost nothing of its
+own. Equal ranks are taken with the smaller point set first, the purer one. The
+kept peaks keep their own points. Merging on the union of both point sets instead
+(``overlap="union"``) merges more, and costs efficiency (NOTES.md).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numba
+import numpy as np
+
+
+@dataclass(frozen=True)
+class RidgeMergeConfig:
+    enabled: bool = True
+    #: Half-width of the search window in q/pT (e/GeV): 8 of the coarse bins. A stiff
+    #: track's ridge is as long in q/pT as a soft one's, so in the fine bins of the
+    #: stiff tracks the window spans more bins.
+    qpt_window: float = 0.09
+    #: Half-width of the search window in phi bins.
+    phi_bins: int = 12
+    #: Shared points needed to merge, over the union of both peaks' points
+    #: (``overlap="union"``) or over the points of the lower-ranked one ("lower":
+    #: it is merged when it brings little of its own).
+    min_shared: float = 0.9
+    overlap: str = "lower"
+
+    def __post_init__(self):
+        if self.qpt_window < 0 or self.phi_bins < 0:
+            raise ValueError("qpt_window and phi_bins must be >= 0")
+        if not 0.0 < self.min_shared <= 1.0:
+            raise ValueError("min_shared must lie in (0, 1]")
+        if self.overlap not in ("union", "lower"):
+            raise ValueError(f"overlap must be 'union' or 'lower', got {self.overlap!r}")
+
+    def qpt_rows(self, qpt_edges) -> tuple[np.ndarray, np.ndarray]:
+        """Per q/pT row, the first and last row whose centre lies within the window."""
+        edges = np.asarray(qpt_edges, np.float64)
+        centres = 0.5 * (edges[1:] + edges[:-1])
+        lo = np.searchsorted(centres, centres - self.qpt_window - 1e-12, side="left")
+        hi = np.searchsorted(centres, centres + self.qpt_window + 1e-12, side="right") - 1
+        return lo.astype(np.int64), hi.astype(np.int64)
+
+
+@numba.njit(inline="always")
+def _shared(rows, a0, a1, b0, b1):
+    """Common entries of the sorted runs rows[a0:a1] and rows[b0:b1]."""
+    n = 0
+    while a0 < a1 and b0 < b1:
+        x = rows[a0]
+        y = rows[b0]
+        if x == y:
+            n += 1
+            a0 += 1
+            b0 += 1
+        elif x < y:
+            a0 += 1
+        else:
+            b0 += 1
+    return n
+
+
+@numba.njit(nogil=True, cache=True)
+def _merge_kernel(qi, pj, rank, offsets, rows, kept_map, row_lo, row_hi, wp, min_shared, of_union):
+    n = len(qi)
+    n_qpt, n_phi = kept_map.shape
+    size = offsets[1:] - offsets[:-1]
+    srt = rows.copy()
+    for k in range(n):
+        srt[offsets[k]:offsets[k + 1]] = np.sort(rows[offsets[k]:offsets[k + 1]])
+    # highest first; then the smaller point set; then scan order
+    key = np.empty(n, dtype=np.int64)
+    for k in range(n):
+        key[k] = ((65535 - np.int64(rank[k])) << 40) | (np.int64(min(size[k], 65535)) << 24) | k
+    order = np.argsort(key)
+    keep = np.zeros(n, dtype=np.bool_)
+    for t in range(n):
+        k = order[t]
+        i = qi[k]
+        j = pj[k]
+        b0 = offsets[k]
+        b1 = offsets[k + 1]
+        merged = False
+        for ii in range(row_lo[i], row_hi[i] + 1):
+            for dj in range(-wp, wp + 1):
+                jj = j + dj
+                if jj < 0:
+                    jj += n_phi
+                elif jj >= n_phi:
+                    jj -= n_phi
+                o = kept_map[ii, jj]
+                if o < 0:
+                    continue
+                common = _shared(srt, offsets[o], offsets[o + 1], b0, b1)
+                base = size[o] + size[k] - common if of_union else size[k]
+                if common >= min_shared * base:
+                    merged = True
+                    break
+            if merged:
+                break
+        if not merged:
+            keep[k] = True
+            kept_map[i, j] = k
+    for k in range(n):
+        if keep[k]:
+            kept_map[qi[k], pj[k]] = -1  # leave the scratch map clean
+    return keep
+
+
+def merge_ridges(qi, pj, rank, offsets, rows, qpt_edges, n_phi: int,
+                 config: RidgeMergeConfig = RidgeMergeConfig(), kept_map=None) -> np.ndarray:
+    """Which peaks of one slice stay after merging the maxima of each ridge (bool mask).
+
+    ``rank`` orders the peaks, best first (the layer count, or better a count of
+    consistent layers); equal ranks take the smaller point set first.
+    ``offsets``/``rows``: the points of each peak (CSR); ``qpt_edges`` the plane's q/pT
+    bin edges. ``kept_map`` is an optional
+    int32 (n_qpt, n_phi) scratch plane filled with -1 (it is left that way).
+    """
+    n = len(qi)
+    if not config.enabled or n < 2:
+        return np.ones(n, dtype=bool)
+    if kept_map is None:
+        kept_map = np.full((len(qpt_edges) - 1, n_phi), -1, dtype=np.int32)
+    return _merge_kernel(np.asarray(qi, np.int64), np.asarray(pj, np.int64), np.asarray(rank, np.int64),
+                         np.asarray(offsets, np.int64), np.asarray(rows, np.int64), kept_map,
+                         *config.qpt_rows(qpt_edges), config.phi_bins, config.min_shared,
+                         config.overlap == "union")

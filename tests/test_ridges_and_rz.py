@@ -1,0 +1,219 @@
+"""The peak finder's r-z test, ridge merging and per-slice thresholds."""
+
+import math
+
+import numpy as np
+import pytest
+
+from acts_hough import HoughConfig, HoughSeeder
+from acts_hough.accumulator import qpt_bin_edges
+from acts_hough.detector import GENERIC, ODD, ODD_SLICE_THRESHOLDS
+from acts_hough.metrics import associate
+from acts_hough.peaks import PeakFinderConfig
+from acts_hough.ridges import RidgeMergeConfig, merge_ridges
+from acts_hough.rzcheck import RzCheckConfig, rz_consistent, rz_layers
+from acts_hough.toy import Particles, make_event
+
+EDGES = qpt_bin_edges()
+
+# ------------------------------------------------------------------ r-z test
+
+R = np.array([260.0, 360.0, 500.0, 660.0, 820.0, 1020.0])
+LAYER = np.arange(6)
+
+
+def _line(z0, cot):
+    return z0 + cot * R
+
+
+def _rz(z, qpt=1e-9, eta_range=(-0.23, 0.23), threshold=6, **cfg):
+    offsets = np.array([0, len(z)])
+    rows = np.arange(len(z))
+    return rz_layers(offsets, rows, LAYER[: len(z)], R[: len(z)], z, np.array([qpt]), eta_range, 150.0,
+                     3.0e-4, threshold, RzCheckConfig(**cfg))[0]
+
+
+@pytest.mark.parametrize("z0", [-149.0, -37.0, 0.0, 12.5, 149.0])
+@pytest.mark.parametrize("cot", [-0.2, 0.0, 0.21])
+def test_points_on_a_line_from_the_luminous_region_all_line_up(z0, cot):
+    assert _rz(_line(z0, cot)) == 6
+
+
+def test_a_point_off_the_line_is_not_counted_and_tolerance_brings_it_back():
+    z = _line(20.0, 0.1)
+    z[3] += 100.0  # 100 mm off at r = 660 mm (the cells let ~40 mm through there)
+    assert _rz(z) == 5
+    assert _rz(z, tolerance_mm=60.0) == 6
+
+
+def test_a_vertex_outside_the_luminous_region_fails():
+    # every pair gives z0 = 400 mm: no vertex within +-150 mm (+ tolerance) fits all six
+    assert _rz(_line(400.0, 0.05)) < 6
+
+
+def test_the_line_must_point_into_the_slice():
+    z = _line(0.0, math.sinh(1.0))  # eta = 1, far from the central slice (+- 0.23, margin 0.25)
+    assert _rz(z) < 6
+    assert _rz(z, eta_range=(0.77, 1.23)) == 6
+
+
+def test_curvature_uses_the_arc_length():
+    # a 1 GeV track at 2 T: z is linear in s, not in r
+    qpt, a = 1.0, 3.0e-4
+    s = np.arcsin(R * a * qpt) / (a * qpt)
+    z = 10.0 + 0.15 * s
+    assert _rz(z, qpt=qpt) == 6
+
+
+def test_rz_consistent_passes_at_min_layers_and_disabled_passes_all():
+    z = _line(0.0, 0.0)
+    z[[1, 3]] += 100.0
+    offsets, rows = np.array([0, 6]), np.arange(6)
+    args = (offsets, rows, LAYER, R, z, np.array([1e-9]), (-0.23, 0.23), 150.0, 3.0e-4, 5)
+    ok, n = rz_consistent(*args, RzCheckConfig(min_layers=4))
+    assert ok[0] and n[0] == 4
+    ok, _ = rz_consistent(*args, RzCheckConfig(min_layers=5))
+    assert not ok[0]
+    ok, n = rz_consistent(*args, RzCheckConfig(enabled=False))
+    assert ok[0] and n[0] == 0
+
+
+def test_coarse_points_get_their_tolerance():
+    z = _line(0.0, 0.0)
+    z[5] += 100.0
+    offsets, rows = np.array([0, 6]), np.arange(6)
+    coarse = np.zeros(6, bool)
+    base = (offsets, rows, LAYER, R, z, np.array([1e-9]), (-0.23, 0.23), 150.0, 3.0e-4, 6)
+    assert rz_layers(*base, RzCheckConfig())[0] == 5
+    coarse[5] = True
+    assert rz_layers(*base, RzCheckConfig(), coarse_z=coarse)[0] == 6
+
+
+# ------------------------------------------------------------- ridge merging
+
+
+def _csr(groups):
+    offsets = np.cumsum([0] + [len(g) for g in groups])
+    return offsets, np.concatenate([np.asarray(g, np.int64) for g in groups])
+
+
+def test_maxima_sharing_their_points_merge_into_the_best_ranked():
+    offsets, rows = _csr([[1, 2, 3, 4, 5], [1, 2, 3, 4, 5, 9], [20, 21, 22, 23, 24]])
+    qi = np.array([10, 12, 11])
+    pj = np.array([100, 103, 101])
+    rank = np.array([5, 6, 5])
+    keep = merge_ridges(qi, pj, rank, offsets, rows, EDGES, 7000)
+    assert keep.tolist() == [False, True, True]  # 5/6 shared: one ridge; the third is another track
+
+
+def test_no_merge_beyond_the_window_or_below_the_overlap():
+    offsets, rows = _csr([[1, 2, 3, 4, 5], [1, 2, 3, 4, 5]])
+    keep = merge_ridges(np.array([10, 40]), np.array([100, 100]), np.array([5, 5]), offsets, rows, EDGES, 7000)
+    assert keep.all()  # 30 q/pT bins apart
+    offsets, rows = _csr([[1, 2, 3, 7, 8], [1, 2, 3, 4, 5]])  # 3 of 7 shared
+    keep = merge_ridges(np.array([10, 11]), np.array([100, 101]), np.array([5, 5]), offsets, rows, EDGES, 7000)
+    assert keep.all()
+    keep = merge_ridges(np.array([10, 11]), np.array([100, 101]), np.array([5, 5]), offsets, rows, EDGES, 7000,
+                        RidgeMergeConfig(min_shared=0.4))
+    assert keep.sum() == 1
+
+
+def test_merging_wraps_around_phi_and_equal_ranks_keep_the_purer():
+    offsets, rows = _csr([[1, 2, 3, 4, 5, 6], [1, 2, 3, 4, 5]])
+    union = RidgeMergeConfig(overlap="union", min_shared=0.8)
+    keep = merge_ridges(np.array([10, 10]), np.array([6998, 2]), np.array([5, 5]), offsets, rows, EDGES, 7000,
+                        union)
+    assert keep.tolist() == [False, True]  # 5 of 6 shared: the purer, smaller one stays
+    # the default measures the lower-ranked peak's own points: 5 of its 6 are shared,
+    # less than 90%: it brings a point of its own and stays
+    keep = merge_ridges(np.array([10, 10]), np.array([6998, 2]), np.array([5, 5]), offsets, rows, EDGES, 7000)
+    assert keep.tolist() == [True, True]
+
+
+def test_a_subset_of_a_better_peak_merges_whatever_its_size():
+    big = list(range(1, 21))
+    offsets, rows = _csr([big, big[:6]])
+    keep = merge_ridges(np.array([10, 11]), np.array([100, 104]), np.array([9, 5]), offsets, rows, EDGES, 7000)
+    assert keep.tolist() == [True, False]  # IoU 0.3, but all of its points are the better one's
+
+
+def test_bad_ridge_config():
+    with pytest.raises(ValueError, match="min_shared"):
+        RidgeMergeConfig(min_shared=0.0)
+    with pytest.raises(ValueError, match="overlap"):
+        RidgeMergeConfig(overlap="jaccard")
+
+
+# ------------------------------------------------------------ thresholds per slice
+
+
+def test_the_detector_table_on_request_and_its_replacements():
+    assert HoughSeeder(HoughConfig()).thresholds.tolist() == [5] * 13  # the default
+    seeder = HoughSeeder(HoughConfig(peaks=PeakFinderConfig(slice_thresholds="detector")))
+    assert seeder.thresholds.tolist() == list(ODD_SLICE_THRESHOLDS)
+    # a slicing the table was not made for falls back to the single threshold
+    from acts_hough.slicing import EtaSliceConfig
+
+    other = HoughConfig(peaks=PeakFinderConfig(slice_thresholds="detector"),
+                        slices=EtaSliceConfig(centres=(-1.0, 0.0, 1.0), half_width=0.5))
+    assert HoughSeeder(other).thresholds.tolist() == [5] * 3
+    assert GENERIC.slice_thresholds == ODD.slice_thresholds
+    flat = HoughSeeder(HoughConfig(peaks=PeakFinderConfig(threshold=5, slice_thresholds=None)))
+    assert flat.thresholds.tolist() == [5] * 13
+    mine = tuple(range(4, 17))
+    assert HoughSeeder(HoughConfig(peaks=PeakFinderConfig(slice_thresholds=mine))).thresholds.tolist() == list(mine)
+
+
+def test_bad_slice_thresholds_are_clear_errors():
+    with pytest.raises(ValueError, match="entries for 13 eta slices"):
+        HoughConfig(peaks=PeakFinderConfig(slice_thresholds=(5, 6)))
+    with pytest.raises(ValueError, match="between 1 and 255"):
+        PeakFinderConfig(slice_thresholds=(0,) * 13)
+    with pytest.raises(ValueError, match="'detector' or None"):
+        PeakFinderConfig(slice_thresholds="odd")
+
+
+def test_per_slice_thresholds_drop_only_the_low_peaks_of_their_slice(rng):
+    from acts_hough.toy import pileup_like
+
+    ev = make_event(pileup_like(1500, rng), rng, n_noise=1500)
+    flat = HoughSeeder(HoughConfig(peaks=PeakFinderConfig(slice_thresholds=None),
+                                   rz=RzCheckConfig(enabled=False), ridges=RidgeMergeConfig(enabled=False)))
+    table = (5,) * 6 + (8,) + (5,) * 6
+    high = HoughSeeder(HoughConfig(peaks=PeakFinderConfig(slice_thresholds=table),
+                                   rz=RzCheckConfig(enabled=False), ridges=RidgeMergeConfig(enabled=False)))
+    a, b = flat.run(ev.points).peaks, high.run(ev.points).peaks
+    expect = (a.slice != 6) | (a.n_layers >= 8)
+    assert np.array_equal(a.qpt_bin[expect], b.qpt_bin) and np.array_equal(a.slice[expect], b.slice)
+    assert (~expect).sum() > 0
+
+
+# --------------------------------------------------- the finder on exact helices
+
+
+def _pair(q, pt, eta, phi):
+    n = len(q)
+    return Particles(np.arange(1, n + 1, dtype=np.uint64), np.asarray(q, float), np.asarray(pt, float),
+                     np.asarray(eta, float), np.asarray(phi, float), np.zeros(n))
+
+
+@pytest.mark.parametrize("eta", [-2.9, -1.38, -0.69, 0.0, 0.46, 1.15, 2.2])
+def test_one_peak_per_slice_for_a_lone_track(rng, eta):
+    """A lone helix gives one peak in each slice it is in: the ridge's side maxima merge."""
+    seeder = HoughSeeder(HoughConfig())
+    for q in (-1.0, 1.0):
+        for pt in (1.5, 20.0):
+            ev = make_event(_pair([q], [pt], [eta], [0.3]), rng)
+            res = seeder.run(ev.points)
+            owner = associate(res.peaks.offsets, res.peaks.rows, ev.points.particle_id)
+            assert (owner == 1).sum() >= 1 and (owner == 0).sum() == 0
+            per_slice = np.bincount(res.peaks.slice[owner == 1], minlength=13)
+            assert per_slice.max() == 1, (q, pt, per_slice)
+
+
+def test_close_tracks_are_not_merged(rng):
+    seeder = HoughSeeder(HoughConfig())
+    ev = make_event(_pair([1.0, 1.0], [30.0, 30.0], [0.2, 0.2], [0.5, 0.504]), rng)
+    res = seeder.run(ev.points)
+    owner = associate(res.peaks.offsets, res.peaks.rows, ev.points.particle_id)
+    assert {1, 2} <= set(owner.tolist())
