@@ -247,23 +247,31 @@ class HoughSeeder:
         t_rz = time.perf_counter()
         # the ridge's representative: most layers on an r-z line, then the highest
         rank = on_line.astype(np.int64) * 256 + plane[qi, pj]
-        keep = merge_ridges(qi, pj, rank, offsets, local, self.qpt_edges, plane.shape[1],
+        into = merge_ridges(qi, pj, rank, offsets, local, self.qpt_edges, plane.shape[1],
                             cfg.ridges, scratch)
-        if not keep.all():
-            rep, size, qi, pj = rep[keep], size[keep], qi[keep], pj[keep]
-            offsets, local = csr_take(offsets, local, np.flatnonzero(keep))
-        peak_rows = rows[local]
         t2 = time.perf_counter()
+        # every maximum gives a seed; those merged into a ridge are its fallbacks
         seeds = build_seeds(
-            offsets, peak_rows, layer, points.r, points.z, points.phi,
+            offsets, rows[local], layer, points.r, points.z, points.phi,
             self.qpt_centres[qi], self.phi_centres[pj],
             acc.curvature_constant, acc.exact, cfg.seeds, coarse,
         )
+        keep = into < 0
+        if not keep.all():
+            owner = np.where(keep, np.arange(len(keep)), into)
+            new_index = np.cumsum(keep) - 1
+            seeds.fallback = ~keep[seeds.peak]
+            seeds.peak = new_index[owner[seeds.peak]]
+            rep, size, qi, pj = rep[keep], size[keep], qi[keep], pj[keep]
+            offsets, local = csr_take(offsets, local, np.flatnonzero(keep))
+        else:
+            seeds.fallback = np.zeros(len(seeds), dtype=bool)
+        peak_rows = rows[local]
         t3 = time.perf_counter()
         if windows_for == "all":
             window_peak = np.arange(len(qi))
         elif windows_for == "seeded":
-            window_peak = seeds.peak
+            window_peak = np.unique(seeds.peak)
         else:
             window_peak = np.zeros(0, np.int64)
         windows = extract_windows(plane, qi[window_peak], pj[window_peak], cfg.windows)
@@ -304,6 +312,7 @@ class HoughSeeder:
             offsets=_concat_offsets([o.seeds.offsets for o in outputs]),
             rows=np.concatenate([o.seeds.rows for o in outputs]).astype(np.int64),
             peak=np.concatenate([o.seeds.peak + f for o, f in zip(outputs, first_peak, strict=True)]).astype(np.int64),
+            fallback=np.concatenate([o.seeds.fallback for o in outputs]).astype(bool),
         )
         size = self.config.windows.size
         windows = None
@@ -318,15 +327,17 @@ class HoughSeeder:
         return peaks, seeds, windows
 
     def _order_seeds(self, seeds: Seeds, peaks: Peaks) -> Seeds:
-        """Seeds of kept peaks, best score first.
+        """Seeds of kept peaks, best score first, the ridges' fallbacks after all others.
 
         The CKF takes seeds in order and skips those already used by a track:
-        best-scored peaks first (stable, so equal scores keep slice order).
+        best-scored peaks first (stable, so equal scores keep slice order); a
+        fallback seed is tried only when its ridge's own seed found no track.
         """
         keep = np.flatnonzero(peaks.kept[seeds.peak])
-        keep = keep[np.argsort(-peaks.score[seeds.peak[keep]], kind="stable")]
+        fallback = seeds.fallback[keep] if seeds.fallback is not None else np.zeros(len(keep), bool)
+        keep = keep[np.lexsort((-peaks.score[seeds.peak[keep]], fallback))]
         offsets, rows = csr_take(seeds.offsets, seeds.rows, keep)
-        return Seeds(offsets, rows, seeds.peak[keep])
+        return Seeds(offsets, rows, seeds.peak[keep], np.sort(fallback))
 
 
 def _concat_offsets(parts):

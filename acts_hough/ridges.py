@@ -86,6 +86,7 @@ def _merge_kernel(qi, pj, rank, offsets, rows, kept_map, row_lo, row_hi, wp, min
     for k in range(n):
         key[k] = ((65535 - np.int64(rank[k])) << 40) | (np.int64(min(size[k], 65535)) << 24) | k
     order = np.argsort(key)
+    into = np.full(n, -1, dtype=np.int64)
     keep = np.zeros(n, dtype=np.bool_)
     for t in range(n):
         k = order[t]
@@ -108,6 +109,7 @@ def _merge_kernel(qi, pj, rank, offsets, rows, kept_map, row_lo, row_hi, wp, min
                 base = size[o] + size[k] - common if of_union else size[k]
                 if common >= min_shared * base:
                     merged = True
+                    into[k] = o
                     break
             if merged:
                 break
@@ -117,12 +119,12 @@ def _merge_kernel(qi, pj, rank, offsets, rows, kept_map, row_lo, row_hi, wp, min
     for k in range(n):
         if keep[k]:
             kept_map[qi[k], pj[k]] = -1  # leave the scratch map clean
-    return keep
+    return into
 
 
 def merge_ridges(qi, pj, rank, offsets, rows, qpt_edges, n_phi: int,
                  config: RidgeMergeConfig = RidgeMergeConfig(), kept_map=None) -> np.ndarray:
-    """Which peaks of one slice stay after merging the maxima of each ridge (bool mask).
+    """The peak each peak of one slice merges into (-1: it stays, the ridge's own).
 
     ``rank`` orders the peaks, best first (the layer count, or better a count of
     consistent layers); equal ranks take the smaller point set first.
@@ -132,7 +134,7 @@ def merge_ridges(qi, pj, rank, offsets, rows, qpt_edges, n_phi: int,
     """
     n = len(qi)
     if not config.enabled or n < 2:
-        return np.ones(n, dtype=bool)
+        return np.full(n, -1, dtype=np.int64)
     if kept_map is None:
         kept_map = np.full((len(qpt_edges) - 1, n_phi), -1, dtype=np.int32)
     return _merge_kernel(np.asarray(qi, np.int64), np.asarray(pj, np.int64), np.asarray(rank, np.int64),

@@ -83,12 +83,15 @@ class Seeds:
     """Seeds as CSR: the points of seed k are ``rows[offsets[k]:offsets[k+1]]``.
 
     ``rows`` index the event's SpacePoints (innermost first); ``peak`` is the index
-    of the peak each seed came from.
+    of the peak each seed came from. ``fallback`` marks the seeds of maxima merged
+    into that peak's ridge (acts_hough.ridges): they follow its own seed, for the CKF
+    to try when that one fails (None: none is).
     """
 
     offsets: np.ndarray
     rows: np.ndarray
     peak: np.ndarray
+    fallback: np.ndarray | None = None
 
     def __len__(self) -> int:
         return len(self.peak)

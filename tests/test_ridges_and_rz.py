@@ -92,6 +92,10 @@ def test_coarse_points_get_their_tolerance():
 # ------------------------------------------------------------- ridge merging
 
 
+def _keep(*args, **kwargs):
+    return merge_ridges(*args, **kwargs) < 0
+
+
 def _csr(groups):
     offsets = np.cumsum([0] + [len(g) for g in groups])
     return offsets, np.concatenate([np.asarray(g, np.int64) for g in groups])
@@ -102,18 +106,18 @@ def test_maxima_sharing_their_points_merge_into_the_best_ranked():
     qi = np.array([10, 12, 11])
     pj = np.array([100, 103, 101])
     rank = np.array([5, 6, 5])
-    keep = merge_ridges(qi, pj, rank, offsets, rows, EDGES, 7000)
+    keep = _keep(qi, pj, rank, offsets, rows, EDGES, 7000)
     assert keep.tolist() == [False, True, True]  # 5/6 shared: one ridge; the third is another track
 
 
 def test_no_merge_beyond_the_window_or_below_the_overlap():
     offsets, rows = _csr([[1, 2, 3, 4, 5], [1, 2, 3, 4, 5]])
-    keep = merge_ridges(np.array([10, 40]), np.array([100, 100]), np.array([5, 5]), offsets, rows, EDGES, 7000)
+    keep = _keep(np.array([10, 40]), np.array([100, 100]), np.array([5, 5]), offsets, rows, EDGES, 7000)
     assert keep.all()  # 30 q/pT bins apart
     offsets, rows = _csr([[1, 2, 3, 7, 8], [1, 2, 3, 4, 5]])  # 3 of 7 shared
-    keep = merge_ridges(np.array([10, 11]), np.array([100, 101]), np.array([5, 5]), offsets, rows, EDGES, 7000)
+    keep = _keep(np.array([10, 11]), np.array([100, 101]), np.array([5, 5]), offsets, rows, EDGES, 7000)
     assert keep.all()
-    keep = merge_ridges(np.array([10, 11]), np.array([100, 101]), np.array([5, 5]), offsets, rows, EDGES, 7000,
+    keep = _keep(np.array([10, 11]), np.array([100, 101]), np.array([5, 5]), offsets, rows, EDGES, 7000,
                         RidgeMergeConfig(min_shared=0.4))
     assert keep.sum() == 1
 
@@ -121,19 +125,19 @@ def test_no_merge_beyond_the_window_or_below_the_overlap():
 def test_merging_wraps_around_phi_and_equal_ranks_keep_the_purer():
     offsets, rows = _csr([[1, 2, 3, 4, 5, 6], [1, 2, 3, 4, 5]])
     union = RidgeMergeConfig(overlap="union", min_shared=0.8)
-    keep = merge_ridges(np.array([10, 10]), np.array([6998, 2]), np.array([5, 5]), offsets, rows, EDGES, 7000,
+    keep = _keep(np.array([10, 10]), np.array([6998, 2]), np.array([5, 5]), offsets, rows, EDGES, 7000,
                         union)
     assert keep.tolist() == [False, True]  # 5 of 6 shared: the purer, smaller one stays
     # the default measures the lower-ranked peak's own points: 5 of its 6 are shared,
     # less than 90%: it brings a point of its own and stays
-    keep = merge_ridges(np.array([10, 10]), np.array([6998, 2]), np.array([5, 5]), offsets, rows, EDGES, 7000)
+    keep = _keep(np.array([10, 10]), np.array([6998, 2]), np.array([5, 5]), offsets, rows, EDGES, 7000)
     assert keep.tolist() == [True, True]
 
 
 def test_a_subset_of_a_better_peak_merges_whatever_its_size():
     big = list(range(1, 21))
     offsets, rows = _csr([big, big[:6]])
-    keep = merge_ridges(np.array([10, 11]), np.array([100, 104]), np.array([9, 5]), offsets, rows, EDGES, 7000)
+    keep = _keep(np.array([10, 11]), np.array([100, 104]), np.array([9, 5]), offsets, rows, EDGES, 7000)
     assert keep.tolist() == [True, False]  # IoU 0.3, but all of its points are the better one's
 
 
