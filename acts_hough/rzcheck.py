@@ -44,9 +44,10 @@ class RzCheckConfig:
     #: points, and a true peak (more than half of its points from one particle) may
     #: hold a stray layer.
     min_layers: int | None = 4
-    #: A first pass on cells this many times larger in z0 and in cot theta: a cell's
-    #: count bounds those of the cells it holds, so the maxima it rejects would fail
-    #: the fine pass too, at a quarter of the cost (most maxima are rejected there).
+    #: First passes on cells this many times (then half as many times) larger in z0
+    #: and in cot theta: a cell's count bounds those of the cells it holds, so the
+    #: maxima a pass rejects would fail the fine one too, at a fraction of the cost
+    #: (most maxima are rejected in the first).
     coarse_factor: int = 4
     #: Vertex range beyond the slices' z0_max: tracks from vertices a little further
     #: out still fill the slices' planes (their neighbours' z0 ranges overlap).
@@ -58,8 +59,8 @@ class RzCheckConfig:
     def __post_init__(self):
         if not 1 <= self.z0_bins <= 256:
             raise ValueError("z0_bins must be between 1 and 256")
-        if not 1 <= self.coarse_factor <= self.z0_bins:
-            raise ValueError("coarse_factor must be between 1 and z0_bins")
+        if self.coarse_factor not in (1, 2, 4, 8) or self.z0_bins % self.coarse_factor:
+            raise ValueError("coarse_factor must be 1, 2, 4 or 8 and divide z0_bins")
         if not self.cot_bin > 0 or not self.tolerance_mm >= 0 or not self.coarse_tolerance_mm >= 0:
             raise ValueError("cot_bin must be > 0 and the tolerances >= 0")
 
@@ -73,8 +74,9 @@ def _popcount(v):
 
 
 @numba.njit(nogil=True, cache=True)
-def _rz_kernel(offsets, rows, layer, r, z, coarse, qpt, curvature, z0_max, n_z0, cot_lo, cot_w,
+def _rz_kernel(offsets, layer, r, z, coarse, qpt, curvature, z0_max, n_z0, cot_lo, cot_w,
                n_cot, tol, coarse_tol, threshold):
+    """``layer``, ``r``, ``z``, ``coarse``: the columns of each peak's points, in CSR order."""
     n_peaks = len(offsets) - 1
     best = np.zeros(n_peaks, dtype=np.uint8)
     cells = np.zeros(n_cot, dtype=np.uint64)
@@ -98,7 +100,7 @@ def _rz_kernel(offsets, rows, layer, r, z, coarse, qpt, curvature, z0_max, n_z0,
         aq = curvature * qpt[k]
         all_bits = np.uint64(0)
         for t in range(m):
-            p = rows[a + t]
+            p = a + t
             x = r[p] * aq
             s = r[p]
             if abs(x) > 1e-6:
@@ -151,24 +153,38 @@ def rz_layers(offsets, rows, layer, r, z, qpt, eta_range: tuple[float, float], z
     offsets = np.asarray(offsets, np.int64)
     rows = np.asarray(rows, np.int64)
     lo, hi = eta_range[0] - config.eta_margin, eta_range[1] + config.eta_margin
-    columns = (np.asarray(layer, np.int64), np.asarray(r, np.float64), np.asarray(z, np.float64),
-               np.zeros(len(r), np.bool_) if coarse_z is None else np.asarray(coarse_z, np.bool_))
+    # the points' columns gathered once in CSR order: the kernel then streams them
+    # instead of jumping through the event's arrays
+    columns = [np.asarray(layer, np.int64)[rows], np.asarray(r, np.float64)[rows],
+               np.asarray(z, np.float64)[rows],
+               np.zeros(len(rows), np.bool_) if coarse_z is None else np.asarray(coarse_z, np.bool_)[rows]]
     qpt = np.asarray(qpt, np.float64)
 
-    def scan(offs, rws, q, n_z0, cot_bin):
-        width = cot_bin * math.cosh(0.5 * (lo + hi))
-        n_cot = int(math.ceil((math.sinh(hi) - math.sinh(lo)) / width)) + 4
-        return _rz_kernel(offs, rws, *columns, q, float(curvature), float(z0_max_mm) + config.z0_margin_mm,
-                          n_z0, math.sinh(lo) - 2 * width, width, n_cot, config.tolerance_mm,
+    # cells of every pass share one origin, so that each coarse cell holds whole
+    # finer ones and its count bounds theirs
+    fine_width = config.cot_bin * math.cosh(0.5 * (lo + hi))
+    origin = math.sinh(lo) - 2 * config.coarse_factor * fine_width
+
+    def scan(offs, cols, q, factor):
+        width = fine_width * factor
+        n_cot = int(math.ceil((math.sinh(hi) + 2 * width - origin) / width)) + 1
+        return _rz_kernel(offs, *cols, q, float(curvature), float(z0_max_mm) + config.z0_margin_mm,
+                          config.z0_bins // factor, origin, width, n_cot, config.tolerance_mm,
                           config.coarse_tolerance_mm, int(threshold))
 
-    f = config.coarse_factor
-    best = scan(offsets, rows, qpt, max(config.z0_bins // f, 1), config.cot_bin * f)
-    if f > 1:
-        again = np.flatnonzero(best >= threshold)
-        if len(again):
-            sub_offsets, sub_rows = csr_take(offsets, rows, again)
-            best[again] = scan(sub_offsets, sub_rows, qpt[again], config.z0_bins, config.cot_bin)
+    # coarse to fine: each pass sees only the maxima the one before let through
+    factors = [f for f in (config.coarse_factor, config.coarse_factor // 2) if f > 1] + [1]
+    todo = np.arange(len(offsets) - 1)
+    best = np.zeros(len(todo), dtype=np.uint8)
+    sub_offsets, sub_columns = offsets, columns
+    for i, factor in enumerate(factors):
+        if i:
+            todo = todo[best[todo] >= threshold]
+            if not len(todo):
+                break
+            sub_offsets, take = csr_take(offsets, np.arange(len(rows)), todo)
+            sub_columns = [c[take] for c in columns]
+        best[todo] = scan(sub_offsets, sub_columns, qpt[todo], factor)
     return best
 
 
