@@ -160,9 +160,12 @@ def test_shipped_models_classify_the_windows_of_an_event(name):
     assert peaks.kept.sum() <= len(windows)
     # the same scores as a direct call on the windows (batched in chunks)
     np.testing.assert_allclose(seeder.classifier(windows), peaks.score[windows.peak], atol=1e-6)
-    # the seeds are those of the kept peaks, best score first
+    # the seeds are those of the kept peaks, best score first, the ridges' fallbacks after
     assert np.all(peaks.kept[result.seeds.peak])
-    assert np.all(np.diff(peaks.score[result.seeds.peak]) <= 0)
+    fb = result.seeds.fallback
+    assert np.all(np.diff(fb.astype(int)) >= 0)
+    for part in (~fb, fb):
+        assert np.all(np.diff(peaks.score[result.seeds.peak[part]]) <= 0)
     # isolated muons make clean peaks: the filter keeps most of them
     assert peaks.kept.sum() > 0.5 * len(windows)
 
