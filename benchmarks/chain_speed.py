@@ -132,17 +132,20 @@ def main(argv=None):
         print(f"wrote {out / 'chain_speed.png'}")
 
 
-def scaling_exponents(points: dict) -> dict:
-    """k of seeding time = c N^k per seeder, N the space points per event (log-log fit)."""
+def scaling_exponents(points: dict, min_pileup: int = 100) -> dict:
+    """k of seeding time = c N^k per seeder, N the space points per event (log-log fit),
+    over the whole sweep and over pile-up >= ``min_pileup`` (where the Hough seeder's
+    fixed cost, a pass over every bin, no longer dominates)."""
     import numpy as np
 
-    pus = sorted(points)
-    n = np.array([points[p]["space_points_per_event"] for p in pus], float)
     out = {}
-    for name in ("hough", "triplet"):
-        t = np.array([points[p]["seeders"][name]["seeding_s"] for p in pus], float)
-        ok = (n > 0) & (t > 0)
-        out[name] = float(np.polyfit(np.log(n[ok]), np.log(t[ok]), 1)[0]) if ok.sum() >= 2 else float("nan")
+    for label, pus in (("all", sorted(points)), (f"pu>={min_pileup}", [p for p in sorted(points) if p >= min_pileup])):
+        n = np.array([points[p]["space_points_per_event"] for p in pus], float)
+        for name in ("hough", "triplet"):
+            t = np.array([points[p]["seeders"][name]["seeding_s"] for p in pus], float)
+            ok = (n > 0) & (t > 0)
+            out[f"{name} ({label})"] = (float(np.polyfit(np.log(n[ok]), np.log(t[ok]), 1)[0])
+                                        if ok.sum() >= 2 else float("nan"))
     return out
 
 
