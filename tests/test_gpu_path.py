@@ -32,3 +32,37 @@ def test_torch_accumulator_matches_the_cpu_kernels(rng, cfg):
 def test_empty_slice():
     out = TorchAccumulator(device="cpu").run(np.zeros(0), np.zeros(0), np.zeros(0, int), qpt_bin_edges(), 5)
     assert out[0].shape == (256, 7000) and len(out[1]) == 0
+
+
+def test_the_finder_after_the_torch_accumulator_is_the_cpu_finder(rng):
+    """Plateaux, the r-z test and ridge merging run on the accumulator's output: fed the
+    torch path's maxima and points they give the CPU path's peaks."""
+    from acts_hough.csr import csr_take
+    from acts_hough.peaks import cluster_plateaux
+    from acts_hough.ridges import merge_ridges
+    from acts_hough.rzcheck import rz_consistent
+
+    cfg = AccumulatorConfig()
+    r, phi, layer = layered_points(rng, 2500, 9, 100.0, 30.0, n_at_pi=60)
+    z = rng.uniform(-300, 300, len(r))
+    edges = qpt_bin_edges(cfg)
+    centres = 0.5 * (edges[1:] + edges[:-1])
+
+    def finder(out):
+        plane, qi, pj, offsets, rows = out
+        rep, _ = cluster_plateaux(plane, qi, pj)
+        qi, pj = qi[rep], pj[rep]
+        offsets, rows = csr_take(offsets, rows, rep)
+        # rows of one bin in a canonical order (the two paths group them differently)
+        rows = np.concatenate([np.sort(rows[offsets[k]:offsets[k + 1]]) for k in range(len(qi))])
+        ok, on_line = rz_consistent(offsets, rows, layer, r, z, centres[qi], (-0.23, 0.23), 150.0,
+                                    cfg.curvature_constant, 4)
+        into = merge_ridges(qi, pj, on_line.astype(np.int64) * 256 + plane[qi, pj], offsets, rows,
+                            edges, cfg.n_phi)
+        return qi, pj, ok, into
+
+    cpu = finder(fill_and_find_maxima(phi, r, layer, edges, cfg, 4, 1))
+    dev = finder(TorchAccumulator(cfg, device=default_device()).run(phi, r, layer, edges, 4, 1))
+    for a, b in zip(cpu, dev, strict=True):
+        assert np.array_equal(a, b)
+    assert len(cpu[0]) > 20

@@ -14,29 +14,12 @@ import sys
 import time
 from pathlib import Path
 
+from ..argtypes import non_negative_float as _non_negative_float
+from ..argtypes import positive_int as _positive_int
+
 log = logging.getLogger("full_chain_odd")
 
 SEEDERS = ("hough", "triplet")
-
-
-def _positive_int(s):
-    try:
-        v = int(s)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected an integer, got {s!r}") from None
-    if v < 1:
-        raise argparse.ArgumentTypeError(f"must be at least 1, got {v}")
-    return v
-
-
-def _non_negative_float(s):
-    try:
-        v = float(s)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a number, got {s!r}") from None
-    if not v >= 0 or v == float("inf"):
-        raise argparse.ArgumentTypeError(f"must be a finite number >= 0, got {s}")
-    return v
 
 
 def build_parser(prog: str = "full_chain_odd.py") -> argparse.ArgumentParser:

@@ -1,0 +1,25 @@
+"""argparse types of the command lines: numbers with their bounds, clear messages."""
+
+from __future__ import annotations
+
+import argparse
+import math
+
+
+def _number(kind, low: float, what: str):
+    def parse(s: str):
+        try:
+            v = kind(s)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"expected {'an integer' if kind is int else 'a number'}, "
+                                             f"got {s!r}") from None
+        if not (v >= low and math.isfinite(v)):
+            raise argparse.ArgumentTypeError(f"must be {what}, got {s}")
+        return v
+
+    return parse
+
+
+positive_int = _number(int, 1, "at least 1")
+non_negative_int = _number(int, 0, ">= 0")
+non_negative_float = _number(float, 0.0, "a finite number >= 0")
