@@ -34,7 +34,8 @@ class RidgeMergeConfig:
     phi_bins: int = 12
     #: Shared points needed to merge, over the union of both peaks' points
     #: (``overlap="union"``) or over the points of the lower-ranked one ("lower":
-    #: it is merged when it brings little of its own).
+    #: it is merged when it brings little of its own); "line": merged when the
+    #: shared points hold as many layers as its r-z line (its strays aside).
     min_shared: float = 0.9
     overlap: str = "lower"
 
@@ -43,8 +44,8 @@ class RidgeMergeConfig:
             raise ValueError("qpt_window and phi_bins must be >= 0")
         if not 0.0 < self.min_shared <= 1.0:
             raise ValueError("min_shared must lie in (0, 1]")
-        if self.overlap not in ("union", "lower"):
-            raise ValueError(f"overlap must be 'union' or 'lower', got {self.overlap!r}")
+        if self.overlap not in ("union", "lower", "line"):
+            raise ValueError(f"overlap must be 'union', 'lower' or 'line', got {self.overlap!r}")
 
     def qpt_rows(self, qpt_edges) -> tuple[np.ndarray, np.ndarray]:
         """Per q/pT row, the first and last row whose centre lies within the window."""
@@ -73,8 +74,35 @@ def _shared(rows, a0, a1, b0, b1):
     return n
 
 
+@numba.njit(inline="always")
+def _shared_layers(rows, point_layer, a0, a1, b0, b1):
+    """Distinct layers (a bit mask) of the common entries of two sorted runs."""
+    bits = np.uint64(0)
+    while a0 < a1 and b0 < b1:
+        x = rows[a0]
+        y = rows[b0]
+        if x == y:
+            bits |= np.uint64(1) << np.uint64(point_layer[x] & 63)
+            a0 += 1
+            b0 += 1
+        elif x < y:
+            a0 += 1
+        else:
+            b0 += 1
+    return bits
+
+
+@numba.njit(inline="always")
+def _popcount(v):
+    v = v - ((v >> np.uint64(1)) & np.uint64(0x5555555555555555))
+    v = (v & np.uint64(0x3333333333333333)) + ((v >> np.uint64(2)) & np.uint64(0x3333333333333333))
+    v = (v + (v >> np.uint64(4))) & np.uint64(0x0F0F0F0F0F0F0F0F)
+    return (v * np.uint64(0x0101010101010101)) >> np.uint64(56)
+
+
 @numba.njit(nogil=True, cache=True)
-def _merge_kernel(qi, pj, rank, offsets, rows, kept_map, row_lo, row_hi, wp, min_shared, of_union):
+def _merge_kernel(qi, pj, rank, offsets, rows, kept_map, row_lo, row_hi, wp, min_shared, mode,
+                  on_line, point_layer):
     n = len(qi)
     n_qpt, n_phi = kept_map.shape
     size = offsets[1:] - offsets[:-1]
@@ -105,9 +133,14 @@ def _merge_kernel(qi, pj, rank, offsets, rows, kept_map, row_lo, row_hi, wp, min
                 o = kept_map[ii, jj]
                 if o < 0:
                     continue
-                common = _shared(srt, offsets[o], offsets[o + 1], b0, b1)
-                base = size[o] + size[k] - common if of_union else size[k]
-                if common >= min_shared * base:
+                if mode == 2:  # every layer of its r-z line is shared
+                    same = _popcount(_shared_layers(srt, point_layer, offsets[o], offsets[o + 1], b0, b1))
+                    ok = same >= on_line[k]
+                else:
+                    common = _shared(srt, offsets[o], offsets[o + 1], b0, b1)
+                    base = size[o] + size[k] - common if mode == 0 else size[k]
+                    ok = common >= min_shared * base
+                if ok:
                     merged = True
                     into[k] = o
                     break
@@ -123,7 +156,8 @@ def _merge_kernel(qi, pj, rank, offsets, rows, kept_map, row_lo, row_hi, wp, min
 
 
 def merge_ridges(qi, pj, rank, offsets, rows, qpt_edges, n_phi: int,
-                 config: RidgeMergeConfig = RidgeMergeConfig(), kept_map=None) -> np.ndarray:
+                 config: RidgeMergeConfig = RidgeMergeConfig(), kept_map=None, on_line=None,
+                 point_layer=None) -> np.ndarray:
     """The peak each peak of one slice merges into (-1: it stays, the ridge's own).
 
     ``rank`` orders the peaks, best first (the layer count, or better a count of
@@ -140,4 +174,6 @@ def merge_ridges(qi, pj, rank, offsets, rows, qpt_edges, n_phi: int,
     return _merge_kernel(np.asarray(qi, np.int64), np.asarray(pj, np.int64), np.asarray(rank, np.int64),
                          np.asarray(offsets, np.int64), np.asarray(rows, np.int64), kept_map,
                          *config.qpt_rows(qpt_edges), config.phi_bins, config.min_shared,
-                         config.overlap == "union")
+                         ("union", "lower", "line").index(config.overlap),
+                         np.zeros(n, np.uint8) if on_line is None else np.asarray(on_line, np.uint8),
+                         np.zeros(1, np.int64) if point_layer is None else np.asarray(point_layer, np.int64))

@@ -221,3 +221,18 @@ def test_close_tracks_are_not_merged(rng):
     res = seeder.run(ev.points)
     owner = associate(res.peaks.offsets, res.peaks.rows, ev.points.particle_id)
     assert {1, 2} <= set(owner.tolist())
+
+
+def test_line_mode_merges_a_maximum_whose_r_z_line_is_the_better_ones():
+    # B shares the four layers of its r-z line with A and adds two strays
+    offsets, rows = _csr([[1, 2, 3, 4, 5, 6], [1, 2, 3, 4, 30, 31]])
+    layer_of = np.zeros(40, np.int64)
+    layer_of[1:7] = np.arange(6)
+    layer_of[30:32] = [6, 7]
+    args = (np.array([10, 11]), np.array([100, 102]), np.array([6 * 256 + 6, 4 * 256 + 6]), offsets, rows,
+            EDGES, 7000)
+    assert _keep(*args).tolist() == [True, True]  # 4 of its 6 points: not 90%
+    line = RidgeMergeConfig(overlap="line")
+    assert _keep(*args, line, None, np.array([6, 4]), layer_of).tolist() == [True, False]
+    # with a line of 5 layers, one of them its own, it stays
+    assert _keep(*args, line, None, np.array([6, 5]), layer_of).tolist() == [True, True]
