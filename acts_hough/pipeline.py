@@ -248,7 +248,8 @@ class HoughSeeder:
         # the ridge's representative: most layers on an r-z line, then the highest
         rank = on_line.astype(np.int64) * 256 + plane[qi, pj]
         into = merge_ridges(qi, pj, rank, offsets, local, self.qpt_edges, plane.shape[1],
-                            cfg.ridges, scratch, on_line, layer[rows])
+                            cfg.ridges, scratch, on_line,
+                            layer[rows] if cfg.ridges.overlap == "line" else None)
         t2 = time.perf_counter()
         # every maximum gives a seed; those merged into a ridge are its fallbacks
         seeds = build_seeds(

@@ -22,6 +22,8 @@ from dataclasses import dataclass
 import numba
 import numpy as np
 
+from .rzcheck import popcount
+
 
 @dataclass(frozen=True)
 class RidgeMergeConfig:
@@ -57,47 +59,25 @@ class RidgeMergeConfig:
 
 
 @numba.njit(inline="always")
-def _shared(rows, a0, a1, b0, b1):
-    """Common entries of the sorted runs rows[a0:a1] and rows[b0:b1]."""
+def _shared(rows, point_layer, a0, a1, b0, b1, with_layers):
+    """Common entries of the sorted runs rows[a0:a1] and rows[b0:b1], and (with_layers)
+    the bit mask of their layers."""
     n = 0
-    while a0 < a1 and b0 < b1:
-        x = rows[a0]
-        y = rows[b0]
-        if x == y:
-            n += 1
-            a0 += 1
-            b0 += 1
-        elif x < y:
-            a0 += 1
-        else:
-            b0 += 1
-    return n
-
-
-@numba.njit(inline="always")
-def _shared_layers(rows, point_layer, a0, a1, b0, b1):
-    """Distinct layers (a bit mask) of the common entries of two sorted runs."""
     bits = np.uint64(0)
     while a0 < a1 and b0 < b1:
         x = rows[a0]
         y = rows[b0]
         if x == y:
-            bits |= np.uint64(1) << np.uint64(point_layer[x] & 63)
+            n += 1
+            if with_layers:
+                bits |= np.uint64(1) << np.uint64(point_layer[x] & 63)
             a0 += 1
             b0 += 1
         elif x < y:
             a0 += 1
         else:
             b0 += 1
-    return bits
-
-
-@numba.njit(inline="always")
-def _popcount(v):
-    v = v - ((v >> np.uint64(1)) & np.uint64(0x5555555555555555))
-    v = (v & np.uint64(0x3333333333333333)) + ((v >> np.uint64(2)) & np.uint64(0x3333333333333333))
-    v = (v + (v >> np.uint64(4))) & np.uint64(0x0F0F0F0F0F0F0F0F)
-    return (v * np.uint64(0x0101010101010101)) >> np.uint64(56)
+    return n, bits
 
 
 @numba.njit(nogil=True, cache=True)
@@ -133,11 +113,10 @@ def _merge_kernel(qi, pj, rank, offsets, rows, kept_map, row_lo, row_hi, wp, min
                 o = kept_map[ii, jj]
                 if o < 0:
                     continue
+                common, bits = _shared(srt, point_layer, offsets[o], offsets[o + 1], b0, b1, mode == 2)
                 if mode == 2:  # every layer of its r-z line is shared
-                    same = _popcount(_shared_layers(srt, point_layer, offsets[o], offsets[o + 1], b0, b1))
-                    ok = same >= on_line[k]
+                    ok = popcount(bits) >= on_line[k]
                 else:
-                    common = _shared(srt, offsets[o], offsets[o + 1], b0, b1)
                     base = size[o] + size[k] - common if mode == 0 else size[k]
                     ok = common >= min_shared * base
                 if ok:

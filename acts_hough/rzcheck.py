@@ -66,7 +66,8 @@ class RzCheckConfig:
 
 
 @numba.njit(inline="always")
-def _popcount(v):
+def popcount(v):
+    """Set bits of a uint64 (layer masks)."""
     v = v - ((v >> np.uint64(1)) & np.uint64(0x5555555555555555))
     v = (v & np.uint64(0x3333333333333333)) + ((v >> np.uint64(2)) & np.uint64(0x3333333333333333))
     v = (v + (v >> np.uint64(4))) & np.uint64(0x0F0F0F0F0F0F0F0F)
@@ -111,7 +112,7 @@ def _rz_kernel(offsets, layer, r, z, coarse, qpt, curvature, z0_max, n_z0, cot_l
             u_tol[t] = (coarse_tol if coarse[p] else tol) * inv_s
             bits[t] = np.uint64(1) << np.uint64(layer[p] & 63)
             all_bits |= bits[t]
-        n_layers = _popcount(all_bits)
+        n_layers = popcount(all_bits)
         if n_layers < threshold:
             continue
         top = 0
@@ -133,7 +134,7 @@ def _rz_kernel(offsets, layer, r, z, coarse, qpt, curvature, z0_max, n_z0, cot_l
                 for j in range(j1, j2 + 1):
                     cells[j] |= bits[t]
             for j in range(lo, hi + 1):
-                top = max(top, _popcount(cells[j]))
+                top = max(top, popcount(cells[j]))
                 cells[j] = 0
             if top == n_layers:  # every layer lines up: no cell can hold more
                 break

@@ -20,7 +20,7 @@ import numpy as np
 
 from acts_hough import HoughSeeder
 from acts_hough.dataset.process import build_config
-from acts_hough.metrics import PeakPerformance, associate, evaluate_peak_selections
+from acts_hough.metrics import PeakPerformance, associate, evaluate_peak_selections, hit_counts
 from acts_hough.pipeline import STAGES
 from acts_hough.training.data import read_events
 
@@ -51,12 +51,8 @@ def measure(events, settings, detector):
         # ACTS's seeding efficiency: selected particles (pT > 1 GeV, |eta| < 3, >= 9 hits)
         # with a seed of which more than half the points are theirs
         owner = associate(res.seeds.offsets, res.seeds.rows, points.particle_id)
-        hits = np.bincount(np.searchsorted(np.sort(particles.particle_id), points.particle_id).clip(
-            0, len(particles.particle_id) - 1), minlength=len(particles.particle_id))
-        ids_sorted = np.sort(particles.particle_id)
-        sel = (particles.pt > 1.0) & (np.abs(particles.eta) < 3.0)
-        nhit = hits[np.searchsorted(ids_sorted, particles.particle_id)]
-        sel &= nhit >= 9
+        n_hits = hit_counts(particles.particle_id, points, seeder.profile)[0]
+        sel = (particles.pt > 1.0) & (np.abs(particles.eta) < 3.0) & (n_hits >= 9)
         sel_ids = particles.particle_id[sel]
         seeded_sel.append((np.isin(sel_ids, owner).sum(), len(sel_ids)))
         finding.append(perf["finding"])

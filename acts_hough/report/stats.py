@@ -96,13 +96,6 @@ def _clopper_pearson(k, n, alpha, lo, hi):
         hi[i] = _beta_quantile(1 - alpha / 2, k[i] + 1, n[i] - k[i]) if k[i] < n[i] else 1.0
 
 
-def incomplete_beta(x, a, b):
-    """The regularized incomplete beta function I_x(a, b) (vectorized)."""
-    x, a, b = np.broadcast_arrays(*(np.asarray(v, dtype=np.float64) for v in (x, a, b)))
-    out = np.array([_incomplete_beta(*v) for v in zip(x.ravel(), a.ravel(), b.ravel(), strict=True)])
-    return out.reshape(x.shape)
-
-
 def wilson(k, n, z: float = 1.0):
     """Wilson score interval (lo, hi) of k successes in n trials (z standard deviations)."""
     k = np.asarray(k, dtype=np.float64)
