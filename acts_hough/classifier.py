@@ -84,10 +84,10 @@ class ClassifierConfig:
     chunk: int = 1024
 
     def __post_init__(self):
-        if self.threshold is not None and not 0.0 <= self.threshold <= 1.0:
-            raise ValueError(f"classifier threshold must lie in [0, 1], got {self.threshold}")
-        if self.n_threads < 1:
-            raise ValueError("classifier n_threads must be >= 1")
+        if self.threshold is not None:
+            check_threshold(self.threshold, "classifier threshold")
+        check_count(self.n_threads, "classifier n_threads")
+        check_count(self.chunk, "classifier chunk")
 
     def build(self):
         """The OnnxPeakClassifier this config describes, or None without a model."""
@@ -96,11 +96,66 @@ class ClassifierConfig:
         return OnnxPeakClassifier(self.model, self.threshold, self.n_threads, self.chunk)
 
 
+def check_threshold(value, what: str) -> float:
+    """A working point on P(true): a number in [0, 1], else a ValueError naming ``what``."""
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
+        raise ValueError(f"{what} must be a number in [0, 1], got {value!r}")
+    if not 0.0 <= float(value) <= 1.0:  # also rejects NaN
+        raise ValueError(f"{what} must lie in [0, 1], got {value}")
+    return float(value)
+
+
+def check_count(value, what: str) -> int:
+    """A count >= 1 (threads, windows per call), else a ValueError naming ``what``."""
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 1:
+        raise ValueError(f"{what} must be an integer >= 1, got {value!r}")
+    return int(value)
+
+
 def read_card(model_path) -> dict:
+    """The JSON card beside a model ({} when there is none); ValueError naming the
+    card when it is not a JSON object."""
     card = Path(model_path).with_suffix(".json")
     if not card.is_file():
         return {}
-    return json.loads(card.read_text())
+    try:
+        data = json.loads(card.read_text())
+    except (ValueError, UnicodeDecodeError) as e:
+        raise ValueError(f"model card {card} is not valid JSON ({e})") from None
+    if not isinstance(data, dict):
+        raise ValueError(f"model card {card} must hold a JSON object, got {type(data).__name__}")
+    return data
+
+
+def _card_number(card: dict, path: Path, *keys, default: float = 0.0) -> float:
+    node = card
+    for k in keys[:-1]:
+        node = node.get(k, {})
+        if not isinstance(node, dict):
+            raise ValueError(f"model card {path.with_suffix('.json')}: {'.'.join(keys[:-1])} must be an object")
+    value = node.get(keys[-1], default)
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not np.isfinite(value):
+        raise ValueError(f"model card {path.with_suffix('.json')}: {'.'.join(keys)} must be a finite "
+                         f"number, got {value!r}")
+    return float(value)
+
+
+def check_probabilities(prob, n: int, name: str) -> np.ndarray:
+    """P(true) of ``n`` windows from a model output, which must be (n, 2) softmax
+    probabilities: a broadcast, a missing column, NaN or logits are errors, never
+    scores."""
+    prob = np.asarray(prob)
+    if prob.shape != (n, 2):
+        raise ValueError(f"{name}: the model returned an output of shape {prob.shape} for {n} windows, "
+                         f"expected ({n}, 2) probabilities (fake, true)")
+    if not np.all(np.isfinite(prob)):
+        bad = int(np.count_nonzero(~np.isfinite(prob).all(axis=1)))
+        raise ValueError(f"{name}: the model returned NaN or infinite outputs for {bad} of {n} windows")
+    tol = 1e-4
+    if prob.min() < -tol or prob.max() > 1 + tol:
+        raise ValueError(f"{name}: the model's outputs span [{prob.min():.3g}, {prob.max():.3g}], not "
+                         "probabilities in [0, 1] (logits? the model must end with a softmax)")
+    return np.clip(prob[:, 1], 0.0, 1.0).astype(np.float32)
 
 
 class OnnxPeakClassifier:
@@ -122,22 +177,29 @@ class OnnxPeakClassifier:
         if not self.path.is_file():
             raise FileNotFoundError(f"classifier model not found: {self.path}")
         self.card = read_card(self.path)
-        inputs = self.card.get("inputs", {})
-        self.image_scale = float(inputs.get("image", {}).get("scale", 1.0))
-        self.image_offset = float(inputs.get("image", {}).get("offset", 0.0))
-        self.qpt_scale = float(inputs.get("qpt", {}).get("scale", 1.0))
-        self.qpt_offset = float(inputs.get("qpt", {}).get("offset", 0.0))
-        self.threshold = float(threshold if threshold is not None else self.card.get("threshold", 0.5))
+        card_file = self.path.with_suffix(".json")
+        self.image_scale = _card_number(self.card, self.path, "inputs", "image", "scale", default=1.0)
+        self.image_offset = _card_number(self.card, self.path, "inputs", "image", "offset")
+        self.qpt_scale = _card_number(self.card, self.path, "inputs", "qpt", "scale", default=1.0)
+        self.qpt_offset = _card_number(self.card, self.path, "inputs", "qpt", "offset")
+        if threshold is None:
+            self.threshold = check_threshold(self.card.get("threshold", 0.5), f"the threshold of {card_file}")
+        else:
+            self.threshold = check_threshold(threshold, "classifier threshold")
         #: the peaks the model was trained on: "all" or "seeded" (cards before the
         #: cascade have no such entry: all peaks)
         self.peaks = str(self.card.get("peaks", "all"))
-        self.n_threads = int(n_threads)
-        self.chunk = int(chunk)
+        self.n_threads = check_count(n_threads, "classifier n_threads")
+        self.chunk = check_count(chunk, "classifier chunk")
         opts = ort.SessionOptions()
         opts.intra_op_num_threads = self.n_threads
         opts.inter_op_num_threads = 1
         opts.graph_optimization_level = ort.GraphOptimizationLevel.ORT_ENABLE_ALL
-        self.session = ort.InferenceSession(str(self.path), opts, providers=["CPUExecutionProvider"])
+        try:
+            self.session = ort.InferenceSession(str(self.path), opts, providers=["CPUExecutionProvider"])
+        except Exception as e:  # onnxruntime raises its own types for corrupt or truncated files
+            first = str(e).strip().splitlines()[0] if str(e).strip() else type(e).__name__
+            raise ValueError(f"{self.path}: not a loadable ONNX model ({first})") from None
         self._inputs = {i.name: i.shape for i in self.session.get_inputs()}
         self._output = self.session.get_outputs()[0].name
         for name in ("image", "qpt"):
@@ -183,7 +245,7 @@ class OnnxPeakClassifier:
         for a in range(0, n, self.chunk):
             img, q = self.normalize(windows.images[a : a + self.chunk], windows.qpt[a : a + self.chunk])
             prob = self.session.run([self._output], {"image": img, "qpt": q})[0]
-            out[a : a + len(q)] = prob[:, 1]
+            out[a : a + len(q)] = check_probabilities(prob, len(q), self.path.name)
         return out
 
     def __repr__(self) -> str:

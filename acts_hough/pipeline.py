@@ -201,6 +201,9 @@ class HoughSeeder:
             scores = np.asarray(self.classifier(windows), dtype=np.float32) if len(windows) else np.zeros(0, np.float32)
             if scores.shape != (len(windows),):
                 raise ValueError(f"classifier returned {scores.shape} scores for {len(windows)} windows")
+            if not np.all((scores >= 0.0) & (scores <= 1.0)):  # NaN fails both
+                raise ValueError("classifier returned scores that are NaN or outside [0, 1]; "
+                                 "it must return P(true) per window")
             peaks.score = np.zeros(len(peaks), dtype=np.float32)
             peaks.score[windows.peak] = scores
             peaks.kept = np.zeros(len(peaks), dtype=bool)

@@ -38,6 +38,7 @@ event instead of 32k with 3).
 from __future__ import annotations
 
 import math
+import warnings
 from dataclasses import dataclass
 
 import numba
@@ -72,10 +73,16 @@ class SeedConfig:
     position_uncertainty_mm: float = 2.0
     min_points: int = 4
     max_points: int = MAX_SEED_POINTS
+    #: peaks with more points give no seed (and a warning): the cleaning's scratch
+    #: and time grow as the square of a peak's points, and so many points in one
+    #: bin are a hot spot or duplicated rows, not a track
+    max_peak_points: int = 512
 
     def __post_init__(self):
         if not 3 <= self.min_points <= self.max_points <= MAX_SEED_POINTS:
             raise ValueError(f"need 3 <= min_points <= max_points <= {MAX_SEED_POINTS}")
+        if self.max_peak_points < self.min_points:
+            raise ValueError(f"max_peak_points must be >= min_points, got {self.max_peak_points}")
 
 
 @dataclass
@@ -147,10 +154,15 @@ def _densest_of(values, n, hist, width, n_coarse, only_precise):
     total = 0.0
     count = 0
     for a in range(n):
-        if lo <= values[a] < hi and not (only_precise and n_coarse[a] > 0):
+        if only_precise and n_coarse[a] > 0:
+            continue
+        # the same binning as above, not lo <= v < hi: a value within rounding of a
+        # bin edge must land where it was counted
+        b = min(int((values[a] + 1.0) / width), nb - 2)
+        if b == best or b == best + 1:
             total += values[a]
             count += 1
-    return total / count
+    return total / count if count else 0.5 * (lo + hi)
 
 
 @numba.njit(cache=True)
@@ -277,6 +289,7 @@ def _build_seeds_kernel(
     sigma,
     min_points,
     max_points,
+    max_peak_points,
 ):
     n_peaks = len(peak_offsets) - 1
     out_offsets = np.zeros(n_peaks + 1, dtype=np.int64)
@@ -285,7 +298,9 @@ def _build_seeds_kernel(
     # scratch buffers sized once for the largest peak: no allocation per peak
     m_max = 1
     for k in range(n_peaks):
-        m_max = max(m_max, peak_offsets[k + 1] - peak_offsets[k])
+        m = peak_offsets[k + 1] - peak_offsets[k]
+        if m <= max_peak_points:
+            m_max = max(m_max, m)
     npair = max(m_max * (m_max - 1) // 2, 1)
     buf = np.empty(m_max, dtype=np.int64)
     resid = np.empty(m_max)
@@ -305,7 +320,7 @@ def _build_seeds_kernel(
     for k in range(n_peaks):
         start = peak_offsets[k]
         m = peak_offsets[k + 1] - start
-        if m < min_points:
+        if m < min_points or m > max_peak_points:
             continue
         for a in range(m):
             buf[a] = peak_rows[start + a]
@@ -417,7 +432,14 @@ def build_seeds(
         config.position_uncertainty_mm,
         config.min_points,
         config.max_points,
+        config.max_peak_points,
     )
+    oversized = np.diff(peak_offsets) > config.max_peak_points
+    if oversized.any():
+        warnings.warn(
+            f"{int(oversized.sum())} peak(s) with more than {config.max_peak_points} points (up to "
+            f"{int(np.diff(peak_offsets).max())}) gave no seed: duplicated rows or a hot spot in the "
+            "input? (SeedConfig.max_peak_points)", UserWarning, stacklevel=2)
     return Seeds(offsets, rows, peak)
 
 

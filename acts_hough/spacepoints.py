@@ -6,6 +6,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .detector import check_id_range
+
 
 @dataclass
 class SpacePoints:
@@ -32,8 +34,8 @@ class SpacePoints:
         self.y = _float_column("y", self.y)
         self.z = _float_column("z", self.z)
         n = len(self.x)
-        self.volume_id = _int_column("volume_id", self.volume_id, np.int32)
-        self.layer_id = _int_column("layer_id", self.layer_id, np.int32)
+        self.volume_id = _int_column("volume_id", self.volume_id, np.int32, check_id_range)
+        self.layer_id = _int_column("layer_id", self.layer_id, np.int32, check_id_range)
         if self.source_index is None:
             self.source_index = np.arange(n, dtype=np.int64)
         else:
@@ -94,11 +96,13 @@ def _float_column(name, values):
     return np.ascontiguousarray(arr, dtype=np.float64)
 
 
-def _int_column(name, values, dtype):
+def _int_column(name, values, dtype, check_range=None):
     arr = _column(name, values)
     if arr.dtype.kind == "f":
         if not np.all(np.isfinite(arr)) or np.any(arr != np.round(arr)):
             raise ValueError(f"space point column {name!r} must hold integers")
     elif arr.dtype.kind not in "iub" and arr.size:
         raise ValueError(f"space point column {name!r} must hold integers, got dtype {arr.dtype}")
+    if check_range is not None:  # before the cast, which would wrap
+        check_range(f"space point column {name!r}", arr)
     return np.ascontiguousarray(arr.astype(dtype, copy=False))

@@ -1,0 +1,54 @@
+"""Writes the tiny ONNX models of the classifier's fault tests (needs the onnx package).
+
+Each takes the shipped models' inputs, ``image`` (N, 1, 32, 32) and ``qpt`` (N, 1),
+and returns what a broken export might: a (1, 2) constant, NaN, logits, or one
+column. Rerun after changing it: ``python tests/data/broken_models/make_broken_models.py``.
+"""
+
+from pathlib import Path
+
+import numpy as np
+import onnx
+from onnx import TensorProto, helper, numpy_helper
+
+HERE = Path(__file__).resolve().parent
+
+
+def _model(name, nodes, initializers, out_shape):
+    graph = helper.make_graph(
+        nodes, name,
+        [helper.make_tensor_value_info("image", TensorProto.FLOAT, ["N", 1, 32, 32]),
+         helper.make_tensor_value_info("qpt", TensorProto.FLOAT, ["N", 1])],
+        [helper.make_tensor_value_info("probability", TensorProto.FLOAT, out_shape)],
+        [numpy_helper.from_array(np.asarray(v, np.float32), k) for k, v in initializers.items()],
+    )
+    model = helper.make_model(graph, opset_imports=[helper.make_opsetid("", 13)])
+    model.ir_version = 8
+    onnx.checker.check_model(model)
+    onnx.save(model, HERE / f"{name}.onnx")
+
+
+def _two_columns(name, fake, true):
+    """(N, 2) from qpt * 0 + constants."""
+    _model(name, [
+        helper.make_node("Mul", ["qpt", "zero"], ["z"]),
+        helper.make_node("Add", ["z", "a"], ["c0"]),
+        helper.make_node("Add", ["z", "b"], ["c1"]),
+        helper.make_node("Concat", ["c0", "c1"], ["probability"], axis=1),
+    ], {"zero": [0.0], "a": [fake], "b": [true]}, ["N", 2])
+
+
+def main():
+    _model("constant_1x2", [helper.make_node("Identity", ["p"], ["probability"])],
+           {"p": [[0.2, 0.8]]}, [1, 2])
+    _two_columns("nan_output", np.nan, np.nan)
+    _two_columns("logits", -3.0, 5.0)
+    _model("one_column", [
+        helper.make_node("Mul", ["qpt", "zero"], ["z"]),
+        helper.make_node("Add", ["z", "a"], ["probability"]),
+    ], {"zero": [0.0], "a": [0.9]}, ["N", 1])
+    _two_columns("good", 0.25, 0.75)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,167 @@
+"""Bad input and broken models against the engine and the classifier (issue 17).
+
+Each test names the fault it reproduces; before the fixes each of them either
+crashed, gave garbage with exit code 0, or raised an error that did not say what
+was wrong.
+"""
+
+from __future__ import annotations
+
+import json
+import shutil
+import warnings
+
+import numpy as np
+import pytest
+
+from acts_hough import toy
+from acts_hough.classifier import ClassifierConfig, OnnxPeakClassifier, default_model_path
+from acts_hough.pipeline import HoughConfig, HoughSeeder
+from acts_hough.spacepoints import SpacePoints
+from acts_hough.windows import WindowBatch
+
+from .conftest import DATA
+
+BROKEN = DATA / "broken_models"
+
+
+def _windows(n=5):
+    rng = np.random.default_rng(2)
+    return WindowBatch(rng.integers(0, 8, (n, 32, 32)).astype(np.float32),
+                       rng.uniform(-1, 1, n).astype(np.float32))
+
+
+def _model_copy(tmp_path, name, card=None):
+    """A copy of a broken model with a card (the shipped small one's, edited)."""
+    path = tmp_path / f"{name}.onnx"
+    shutil.copy(BROKEN / f"{name}.onnx", path)
+    if card is not None:
+        path.with_suffix(".json").write_text(card if isinstance(card, str) else json.dumps(card))
+    return path
+
+
+# ------------------------------------------------------------ the classifier
+
+
+@pytest.mark.parametrize("chunk", [0, -5, 2.5])
+def test_a_chunk_below_one_is_refused_not_turned_into_scores(chunk):
+    with pytest.raises(ValueError, match="chunk must be an integer >= 1"):
+        ClassifierConfig(model="small", chunk=chunk)
+    with pytest.raises(ValueError, match="chunk must be an integer >= 1"):
+        OnnxPeakClassifier("small", chunk=chunk)
+
+
+@pytest.mark.parametrize("name, message", [
+    ("constant_1x2", r"output of shape \(1, 2\) for 5 windows"),
+    ("one_column", r"output of shape \(5, 1\) for 5 windows"),
+    ("nan_output", "NaN or infinite outputs for 5 of 5 windows"),
+    ("logits", r"span \[-3, 5\].*logits"),
+])
+def test_a_model_output_that_is_not_n_probabilities_is_an_error(name, message):
+    clf = OnnxPeakClassifier(BROKEN / f"{name}.onnx")
+    with pytest.raises(ValueError, match=message):
+        clf(_windows())
+
+
+def test_a_good_model_gives_its_probability():
+    np.testing.assert_allclose(OnnxPeakClassifier(BROKEN / "good.onnx")(_windows()), 0.75)
+
+
+@pytest.mark.parametrize("threshold", [1.5, -0.1, float("nan")])
+def test_a_threshold_outside_zero_one_is_refused(threshold, tmp_path):
+    with pytest.raises(ValueError, match=r"threshold must lie in \[0, 1\]"):
+        OnnxPeakClassifier("small", threshold=threshold)
+    path = _model_copy(tmp_path, "good", {"threshold": threshold})
+    with pytest.raises(ValueError, match=rf"threshold of {path.with_suffix('.json')} must lie in \[0, 1\]"):
+        OnnxPeakClassifier(path)
+
+
+@pytest.mark.parametrize("card, message", [
+    ("{not json", "is not valid JSON"),
+    ('[1, 2]', "must hold a JSON object"),
+    ('{"threshold": "abc"}', "must be a number in"),
+    ('{"inputs": {"image": {"scale": "big"}}}', r"inputs\.image\.scale must be a finite number"),
+])
+def test_a_broken_card_gives_an_error_naming_the_card(card, message, tmp_path):
+    path = _model_copy(tmp_path, "good", card)
+    with pytest.raises(ValueError, match=message) as info:
+        OnnxPeakClassifier(path)
+    assert str(path.with_suffix(".json")) in str(info.value) or "threshold" in str(info.value)
+    assert path.stem in str(info.value)
+
+
+@pytest.mark.parametrize("damage", ["truncated", "garbage", "empty"])
+def test_a_corrupt_model_file_is_named_in_a_plain_error(damage, tmp_path):
+    src = default_model_path("small").read_bytes()
+    data = {"truncated": src[: len(src) // 3], "garbage": b"\x00not an onnx model" * 50, "empty": b""}[damage]
+    path = tmp_path / "broken.onnx"
+    path.write_bytes(data)
+    with pytest.raises(ValueError, match=r"broken\.onnx: not a loadable ONNX model"):
+        OnnxPeakClassifier(path)
+
+
+def test_the_seeder_refuses_scores_outside_zero_one_from_any_classifier():
+    class Logits:
+        threshold = 0.5
+
+        def __call__(self, windows):
+            return np.full(len(windows), 3.0)
+
+    event = toy.make_event(toy.particle_gun(3, np.random.default_rng(1)), np.random.default_rng(2))
+    with pytest.raises(ValueError, match=r"NaN or outside \[0, 1\]"):
+        HoughSeeder(HoughConfig(), classifier=Logits()).run(event.points)
+
+
+# ------------------------------------------------------------- the seed stage
+
+
+def test_a_pair_direction_on_a_histogram_bin_edge_makes_a_seed_not_a_division_by_zero():
+    r = np.array([260.0, 360, 500, 660, 820, 1020])
+    points = SpacePoints(r, 0 * r, -1e-17 * r, [24, 24, 24, 24, 29, 29], [2, 4, 6, 8, 2, 4])
+    result = HoughSeeder(HoughConfig()).run(points)
+    assert len(result.seeds) >= 1
+    assert set(result.seeds.rows.tolist()) <= set(range(6))
+
+
+def test_the_seed_scratch_memory_is_bounded_for_a_hot_spot():
+    """One helix with every hit repeated 1,500 times: before, 2.4 GB of pair scratch."""
+    rng = np.random.default_rng(5)
+    event = toy.make_event(toy.particle_gun(1, rng), rng)
+    p = event.points
+    rep = np.repeat(np.arange(len(p)), 1500)
+    hot = p.take(rep)
+    config = HoughConfig()
+    with pytest.warns(UserWarning, match=r"more than 512 points.*no seed"):
+        result = HoughSeeder(config).run(hot)
+    assert len(result.peaks) >= 1 and len(result.seeds) == 0
+    # a cap large enough keeps the seed: the bound is the config's choice
+    from dataclasses import replace
+
+    big = replace(config, seeds=replace(config.seeds, max_peak_points=20000))
+    small = p.take(np.repeat(np.arange(len(p)), 3))
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        assert len(HoughSeeder(big).run(small).seeds) >= 1
+
+
+# -------------------------------------------------------- space-point keys
+
+
+@pytest.mark.parametrize("volume, layer, message", [
+    (24, 65536 + 2, r"'layer_id' out of range \[0, 65535\]: 65538"),
+    (2**32 + 24, 2, r"'volume_id' out of range \[0, 65535\]: 4294967320"),
+    (24, -2, r"'layer_id' out of range \[0, 65535\]: -2"),
+])
+def test_layer_keys_out_of_range_are_refused_not_aliased(volume, layer, message):
+    v = np.array([24, volume], np.int64)
+    lay = np.array([2, layer], np.int64)
+    with pytest.raises(ValueError, match=message):
+        SpacePoints(np.ones(2), np.ones(2), np.ones(2), v, lay)
+
+
+def test_layer_key_refuses_ids_that_would_alias():
+    from acts_hough.detector import layer_key
+
+    assert layer_key(24, 2) == (24 << 16) | 2
+    with pytest.raises(ValueError, match="layer_id"):
+        layer_key(24, 65536 + 2)
