@@ -60,8 +60,9 @@ class AccumulatorConfig:
         coarse = self.n_qpt - self.n_qpt_fine
         if self.n_qpt_fine < 0 or self.n_qpt_fine % 2 or coarse <= 0 or coarse % 2:
             raise ValueError("n_qpt_fine and n_qpt - n_qpt_fine must be even and positive")
-        if self.bfield_tesla <= 0:
-            raise ValueError("bfield_tesla must be positive")
+        if not (isinstance(self.bfield_tesla, (int, float)) and math.isfinite(self.bfield_tesla)
+                and self.bfield_tesla > 0):
+            raise ValueError(f"bfield_tesla must be a finite number > 0, got {self.bfield_tesla!r}")
         if self.phi_extension < 0:
             raise ValueError("phi_extension must be >= 0")
         if self.line_mode not in ("span", "centre"):

@@ -23,3 +23,11 @@ def _number(kind, low: float, what: str):
 positive_int = _number(int, 1, "at least 1")
 non_negative_int = _number(int, 0, ">= 0")
 non_negative_float = _number(float, 0.0, "a finite number >= 0")
+
+
+def positive_float(s: str) -> float:
+    """A finite number > 0 (a magnetic field, a scale)."""
+    v = non_negative_float(s)
+    if v == 0.0:
+        raise argparse.ArgumentTypeError(f"must be a finite number > 0, got {s}")
+    return v

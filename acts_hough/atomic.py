@@ -71,17 +71,30 @@ def json_safe(x):
 def output_folder_problem(path) -> str | None:
     """Why ``path`` cannot be (or become) an output folder, or None when it can.
 
-    A folder needs every existing ancestor to be a folder: ``-o README.md/out``
-    names a file as a parent.
+    Tried, not guessed from permission bits (which say nothing for root or on
+    network file systems): the folder is created if needed and a probe file is
+    written to it and removed. ``-o README.md/out`` names a file as a parent.
     """
     path = Path(path)
-    if path.exists():
-        return None if path.is_dir() else f"{path} exists and is not a folder"
+    if path.exists() and not path.is_dir():
+        return f"{path} exists and is not a folder"
     for parent in path.parents:
         if parent.exists():
             if not parent.is_dir():
                 return f"{parent} is a file, so {path} cannot be a folder"
-            if not os.access(parent, os.W_OK | os.X_OK):
-                return f"cannot create {path}: {parent} is not writable"
-            return None
+            break
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+    except OSError as e:
+        return f"cannot create {path}: {e.strerror or e}"
+    probe = path / f".write-probe-{os.getpid()}"
+    try:
+        probe.write_bytes(b"")
+    except OSError as e:
+        return f"cannot write to {path}: {e.strerror or e}"
+    finally:
+        try:
+            probe.unlink(missing_ok=True)
+        except OSError:
+            pass
     return None

@@ -37,6 +37,9 @@ from .windows import WindowBatch, WindowConfig, extract_windows
 #: Timed stages. "fill" is one pass that fills the plane, finds its local maxima
 #: and collects their points; "peaks" is the plateau clustering; "ridges" merges
 #: the maxima of one ridge.
+#: Points closer to the beam axis are not used (no tracking layer is; r = 0 has no phi).
+MIN_RADIUS_MM = 1.0
+
 STAGES = ("slicing", "fill", "peaks", "rz", "ridges", "windows", "classifier", "seeds")
 
 
@@ -164,7 +167,8 @@ class HoughSeeder:
         timings = dict.fromkeys(STAGES, 0.0)
         t0 = time.perf_counter()
         layer = self.profile.layer_index(points.volume_id, points.layer_id)
-        used_rows = np.flatnonzero(self.layer_used[layer])
+        # a point on the beam axis has no azimuth: it lies on no track's curve
+        used_rows = np.flatnonzero(self.layer_used[layer] & (points.r >= MIN_RADIUS_MM))
         mask = eta_slice_mask(points.r[used_rows], points.z[used_rows], cfg.slices)
         members = [used_rows[slice_members(mask, s)] for s in range(cfg.slices.n_slices)]
         timings["slicing"] = time.perf_counter() - t0

@@ -50,7 +50,8 @@ def point_eta_range(r, z, z0_max_mm):
     """(eta_min, eta_max) of each point over vertices z0 in [-z0_max, z0_max]."""
     r = np.asarray(r, dtype=np.float64)
     z = np.asarray(z, dtype=np.float64)
-    return np.arcsinh((z - z0_max_mm) / r), np.arcsinh((z + z0_max_mm) / r)
+    with np.errstate(divide="ignore", invalid="ignore"):  # a point on the axis spans every eta
+        return np.arcsinh((z - z0_max_mm) / r), np.arcsinh((z + z0_max_mm) / r)
 
 
 def eta_slice_mask(r, z, config: EtaSliceConfig = EtaSliceConfig()) -> np.ndarray:

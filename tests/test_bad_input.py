@@ -165,3 +165,15 @@ def test_layer_key_refuses_ids_that_would_alias():
     assert layer_key(24, 2) == (24 << 16) | 2
     with pytest.raises(ValueError, match="layer_id"):
         layer_key(24, 65536 + 2)
+
+
+def test_a_point_on_the_beam_axis_breaks_nothing():
+    """Found by the property suite: r = 0 divided by zero in the r-z test."""
+    rng = np.random.default_rng(8)
+    p = toy.make_event(toy.particle_gun(4, rng), rng).points
+    axis = SpacePoints(np.append(p.x, 0.0), np.append(p.y, 0.0), np.append(p.z, 12.0),
+                       np.append(p.volume_id, p.volume_id[0]), np.append(p.layer_id, p.layer_id[0]))
+    seeder = HoughSeeder(HoughConfig())
+    with_axis, without = seeder.run(axis), seeder.run(p)
+    np.testing.assert_array_equal(with_axis.seeds.rows, without.seeds.rows)
+    assert len(without.seeds) >= 4

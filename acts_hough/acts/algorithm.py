@@ -57,6 +57,10 @@ class HoughRunStats:
             self.events[event] = rec
 
 
+class SeedingError(ValueError):
+    """The seeder refused an event (bad input, a broken classifier): the chain stops."""
+
+
 class HoughSeedingAlgorithm(acts.examples.IAlgorithm):
     """Hough-transform seeding (+ optional CNN filter) on the whiteboard space points.
 
@@ -115,7 +119,10 @@ class HoughSeedingAlgorithm(acts.examples.IAlgorithm):
         x, y, z, vol, lay, meas = self.converter.convert(container)
         points = SpacePoints(x, y, z, vol, lay)
         t1 = time.perf_counter()
-        res = self.seeder.run(points)
+        try:
+            res = self.seeder.run(points)
+        except ValueError as exc:  # a broken model or input: stop at this event, say which
+            raise SeedingError(f"Hough seeding failed on event {ctx.eventNumber}: {exc}") from None
         t2 = time.perf_counter()
         seeds = make_seed_container(container, res.seeds.offsets, res.seeds.rows, points,
                                     res.peaks.score[res.seeds.peak])

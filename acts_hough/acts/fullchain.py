@@ -86,6 +86,8 @@ def parse_args(argv=None, prog: str = "full_chain_odd.py") -> argparse.Namespace
         p.error(f"--gun-eta-range: |eta| beyond 4 is outside the tracker, got {lo:g} {hi:g}")
     if args.jobs == 0 or args.jobs < -1:
         p.error(f"--jobs: use a positive number of threads or -1 for all cores, got {args.jobs}")
+    if args.cnn_threshold is not None and not 0.0 <= args.cnn_threshold <= 1.0:
+        p.error(f"--cnn-threshold must lie in [0, 1], got {args.cnn_threshold:g}")
     from ..classifier import MODEL_NAMES, resolve_model
 
     if args.model is not None and str(args.model) in ("default", *MODEL_NAMES):
@@ -96,8 +98,12 @@ def parse_args(argv=None, prog: str = "full_chain_odd.py") -> argparse.Namespace
         if not args.model.is_file():
             p.error(f"--model: no such file: {args.model}; a shipped model is one of "
                     f"default, {', '.join(MODEL_NAMES)}, or give the path of an .onnx file")
-    if args.cnn_threshold is not None and not 0.0 <= args.cnn_threshold <= 1.0:
-        p.error(f"--cnn-threshold must lie in [0, 1], got {args.cnn_threshold:g}")
+        from ..classifier import OnnxPeakClassifier
+
+        try:  # a truncated file or a broken card fails here, before any event is generated
+            OnnxPeakClassifier(args.model, args.cnn_threshold)
+        except ValueError as exc:
+            p.error(f"--model: {exc}")
     if args.seed < 0:
         p.error(f"--seed must be >= 0, got {args.seed}")
     if args.settings:
@@ -319,9 +325,17 @@ def format_duration(seconds) -> str:
 
 
 def main(argv=None, prog: str = "full_chain_odd.py") -> int:
+    """0 when the chain ran; 1 when it stopped on an event the seeder refused; 2 (from
+    argparse) for bad options."""
+    from .algorithm import SeedingError
+
     logging.basicConfig(level=logging.INFO, format="%(asctime)s %(name)s %(levelname)s %(message)s")
     args = parse_args(argv, prog)
-    run(args)
+    try:
+        run(args)
+    except SeedingError as exc:
+        print(f"{prog}: {exc}", file=sys.stderr)
+        return 1
     return 0
 
 

@@ -36,11 +36,13 @@ from pathlib import Path
 
 import numpy as np
 
+from ..argtypes import positive_float, positive_int
 from ..atomic import atomic_output, output_folder_problem
 from ..metrics import PeakPerformance, associate, evaluate_peaks
 from ..pipeline import HoughConfig, HoughSeeder
 from ..spacepoints import SpacePoints
 from .reader import Shard, ShardError, discover_shards, read_shard
+from .resume import FolderLock, output_record, remove_stale_temporaries, verify_outputs
 from .strips import LongStripMode, apply_long_strips
 from .writer import EventTableWriter, write_json
 
@@ -128,13 +130,42 @@ def _apply_setting(cfg, item: str):
             raise ValueError(f"--set {item!r}: {type(obj).__name__} has no field {path[0]!r}; "
                              f"known: {', '.join(sorted(names))}")
         if len(path) == 1:
-            return replace(obj, **{path[0]: value})
+            try:
+                return replace(obj, **{path[0]: _typed_like(getattr(obj, path[0]), value, item)})
+            except TypeError as e:  # a config's own checks meeting a value of another type
+                raise ValueError(f"--set {item!r}: {e}") from None
         inner = getattr(obj, path[0])
         if not is_dataclass(inner):
             raise ValueError(f"--set {item!r}: {path[0]!r} is not a section")
         return replace(obj, **{path[0]: set_in(inner, path[1:])})
 
     return set_in(cfg, path)
+
+
+def _typed_like(current, value, item: str):
+    """``value`` as the type of the field's current value: a clear error for
+    ``n_phi=abc`` instead of a TypeError deep in the config's checks."""
+    def wrong(expected):
+        return ValueError(f"--set {item!r}: expected {expected}, got {value!r}")
+
+    if is_dataclass(current):
+        raise ValueError(f"--set {item!r}: this is a section; set one of its fields "
+                         f"({', '.join(f.name for f in fields(current))})")
+    if isinstance(current, bool):
+        if not isinstance(value, bool):
+            raise wrong("true or false")
+        return value
+    if isinstance(current, int):
+        if isinstance(value, bool) or not isinstance(value, int):
+            raise wrong("an integer")
+        return value
+    if isinstance(current, float):
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise wrong("a number")
+        return float(value)
+    if isinstance(current, tuple) and not isinstance(value, tuple):
+        raise wrong("a JSON list, e.g. [1, 2]")
+    return value  # strings, None (optional fields) and the rest: the config checks them
 
 
 # ---------------------------------------------------------------------- worker
@@ -157,15 +188,19 @@ def shard_paths(out_dir, name) -> dict:
 
 
 def is_done(shard: Shard, out_dir, options: ProcessOptions) -> dict | None:
-    """The done record of a shard when its outputs match these inputs and options."""
+    """The done record of a shard when its outputs match these inputs and options and
+    are the files it vouches for (size and checksum): else the shard is redone."""
     paths = shard_paths(out_dir, shard.name)
     try:
         rec = json.loads(paths["done"].read_text())
     except (OSError, ValueError):
         return None
+    if not isinstance(rec, dict) or rec.get("format") != FORMAT_VERSION:
+        return None
     if rec.get("options") != options.fingerprint() or rec.get("inputs") != _jsonable(shard.fingerprint()):
         return None
-    if not all(paths[k].is_file() for k in ("seeds", "peaks")):
+    required = ("seeds", "peaks", "perf") if rec.get("stats", {}).get("truth_events") else ("seeds", "peaks")
+    if verify_outputs(paths, rec.get("outputs", {}), required) is not None:
         return None
     return rec
 
@@ -192,8 +227,10 @@ def process_shard(shard: Shard, out_dir, options: ProcessOptions, progress=None)
                  strips_paired=0, strips_unpaired=0, seed_s=0.0, truth_events=0)
     failed_events = []
     pending = 0
+    n_read = 0
     try:
         for ev in read_shard(shard, options.batch_events):
+            n_read += 1
             try:
                 rows, perf, st = _process_event(ev, seeder, options)
             except ValueError as e:
@@ -217,36 +254,49 @@ def process_shard(shard: Shard, out_dir, options: ProcessOptions, progress=None)
                 pending = 0
         if tick is not None and pending:
             tick(pending)
+        if n_read and not stats["events"]:  # nothing to vouch for: not done, retried next run
+            raise ShardError(shard.hits, f"all {n_read} events failed; the first: event "
+                                         f"{failed_events[0]['event_id']}: {failed_events[0]['reason']}")
         for w in writers.values():
             w.commit()
         if stats["truth_events"]:
             _write_perf(paths["perf"], perfs)
         else:
             paths["perf"].unlink(missing_ok=True)
+        rec = {
+            "status": "done",
+            "format": FORMAT_VERSION,
+            "name": shard.name,
+            "file": shard.hits,
+            "particles_file": shard.particles,
+            "options": options.fingerprint(),
+            "inputs": _jsonable(shard.fingerprint()),
+            "outputs": output_record({k: paths[k] for k in ("seeds", "peaks", "perf")}),
+            "stats": stats,
+            "failed_events": failed_events,
+            "wall_s": time.perf_counter() - t_start,
+            "worker": f"{os.uname().nodename}:{os.getpid()}",
+        }
+        write_json(paths["done"], rec)
     except ShardError as e:
-        for w in writers.values():
-            w.abort()
-        return {"status": "failed", "name": shard.name, "file": e.path, "reason": e.reason}
+        _abort(writers)
+        return {"status": "failed", "name": shard.name, "file": e.path, "reason": e.reason,
+                "failed_events": failed_events}
+    except OSError as e:  # a full disk, a folder gone: this shard fails, the others are tried
+        _abort(writers)
+        return {"status": "failed", "name": shard.name, "file": shard.hits,
+                "reason": f"cannot write its outputs: {e.strerror or e} ({e.filename or paths['done'].parent})"}
     except Exception as e:  # a bug or an unexpected file: report it, keep the others going
-        for w in writers.values():
-            w.abort()
+        _abort(writers)
         where = traceback.extract_tb(e.__traceback__)[-1]
         return {"status": "failed", "name": shard.name, "file": shard.hits,
                 "reason": f"{type(e).__name__}: {e} (at {Path(where.filename).name}:{where.lineno})"}
-    rec = {
-        "status": "done",
-        "name": shard.name,
-        "file": shard.hits,
-        "particles_file": shard.particles,
-        "options": options.fingerprint(),
-        "inputs": _jsonable(shard.fingerprint()),
-        "stats": stats,
-        "failed_events": failed_events,
-        "wall_s": time.perf_counter() - t_start,
-        "worker": f"{os.uname().nodename}:{os.getpid()}",
-    }
-    write_json(paths["done"], rec)
     return rec
+
+
+def _abort(writers):
+    for w in writers.values():
+        w.abort()
 
 
 def _process_event(ev, seeder: HoughSeeder, options: ProcessOptions):
@@ -331,15 +381,22 @@ def read_perf(path) -> dict[str, PeakPerformance]:
 
 def run(inputs, out_dir, options: ProcessOptions = ProcessOptions(), jobs=None, scheduler=None,
         progress=True, log=sys.stderr) -> dict:
-    """Process all shards of ``inputs`` into ``out_dir``; returns (and writes) the summary."""
-    from tqdm import tqdm
+    """Process all shards of ``inputs`` into ``out_dir``; returns (and writes) the summary.
 
+    FolderBusy when another run works in ``out_dir``."""
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     shards = discover_shards(inputs)
     if not shards:
         raise ValueError(f"no Parquet or event-display files in {', '.join(map(str, inputs))}")
-    _remove_stale_temporaries(out_dir / "shards")
+    with FolderLock(out_dir):
+        remove_stale_temporaries(out_dir / "shards")
+        return _run_locked(shards, out_dir, options, jobs, scheduler, progress, log)
+
+
+def _run_locked(shards, out_dir, options, jobs, scheduler, progress, log) -> dict:
+    from tqdm import tqdm
+
     t0 = time.perf_counter()
     bars = [
         tqdm(total=len(shards), desc="shards", unit="shard", position=0, disable=not progress, file=log),
@@ -371,14 +428,6 @@ def run(inputs, out_dir, options: ProcessOptions = ProcessOptions(), jobs=None, 
     return summary
 
 
-def _remove_stale_temporaries(folder: Path):
-    """Temporary files of an interrupted earlier run (never of a shard in progress:
-    this runs before any worker starts)."""
-    if folder.is_dir():
-        for p in folder.glob(".*.tmp-*"):
-            p.unlink(missing_ok=True)
-
-
 def _run_local(shards, out_dir, options, jobs, finished, event_bar):
     if jobs <= 1:
         for sh in shards:
@@ -389,22 +438,47 @@ def _run_local(shards, out_dir, options, jobs, finished, event_bar):
     from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 
     ctx = mp.get_context("spawn")
-    with ctx.Manager() as manager:
-        ticks = manager.Queue()
-        with ProcessPoolExecutor(max_workers=jobs, mp_context=ctx) as pool:
-            todo = {pool.submit(process_shard, sh, out_dir, options, ticks): sh for sh in shards}
-            while todo:
-                done, _ = wait(todo, timeout=0.25, return_when=FIRST_COMPLETED)
-                _drain(ticks, event_bar, queue.Empty)
-                for f in done:
-                    sh = todo.pop(f)
-                    try:
-                        rep = f.result()
-                    except Exception as e:  # a worker that died
-                        rep = {"status": "failed", "name": sh.name, "file": sh.hits,
-                               "reason": f"worker failed: {type(e).__name__}: {e}"}
-                    finished(rep)
+    # the progress queue reaches the workers through their initializer (no manager
+    # process that could outlive this one)
+    ticks = ctx.Queue()
+    with ProcessPoolExecutor(max_workers=jobs, mp_context=ctx, initializer=_worker_init,
+                             initargs=(ticks, os.getpid())) as pool:
+        todo = {pool.submit(_worker_shard, sh, out_dir, options): sh for sh in shards}
+        while todo:
+            done, _ = wait(todo, timeout=0.25, return_when=FIRST_COMPLETED)
             _drain(ticks, event_bar, queue.Empty)
+            for f in done:
+                sh = todo.pop(f)
+                try:
+                    rep = f.result()
+                except Exception as e:  # a worker that died
+                    rep = {"status": "failed", "name": sh.name, "file": sh.hits,
+                           "reason": f"worker failed: {type(e).__name__}: {e}"}
+                finished(rep)
+        _drain(ticks, event_bar, queue.Empty)
+
+
+_WORKER_TICKS = None
+
+
+def _worker_init(ticks, parent_pid):
+    """In each worker: the progress queue, and a watchdog that ends the worker when
+    its parent is gone (killed with ``kill -9``), instead of leaving it idle for good."""
+    global _WORKER_TICKS
+    _WORKER_TICKS = ticks
+    import threading
+
+    def watch():
+        while True:
+            time.sleep(0.5)
+            if os.getppid() != parent_pid:
+                os._exit(1)
+
+    threading.Thread(target=watch, daemon=True, name="parent-watchdog").start()
+
+
+def _worker_shard(shard, out_dir, options):
+    return process_shard(shard, out_dir, options, _WORKER_TICKS)
 
 
 def _drain(q, bar, empty):
@@ -464,9 +538,9 @@ def summarize(shards, reports, out_dir, options, wall, n_workers, scheduler) -> 
         if rep["status"] == "done":
             new_events += rep["stats"]["events"]
             worker_s += rep["wall_s"]
-        perf_path = shard_paths(out_dir, sh.name)["perf"]
-        if rep["stats"]["truth_events"] and perf_path.is_file():
-            p = read_perf(perf_path)
+        if rep["stats"]["truth_events"]:
+            # is_done checked it against its checksum; it may only have gone since
+            p = read_perf(shard_paths(out_dir, sh.name)["perf"])
             for s in STAGES:
                 perfs[s].append(p[s])
     n_slices = options.config.slices.n_slices
@@ -510,41 +584,54 @@ def add_arguments(ap):
     ap.add_argument("-o", "--output", required=True, help="output folder")
     ap.add_argument("--preset", default="colliderml", choices=("colliderml", "none"),
                     help="colliderml: ODD ids, 3 T (default); none: HoughConfig() defaults (2 T)")
-    ap.add_argument("--bfield", type=float, default=None, help="solenoid field in T (overrides the preset)")
+    ap.add_argument("--bfield", type=positive_float, default=None,
+                    help="solenoid field in T (overrides the preset)")
     ap.add_argument("--detector", default=None, help="detector profile: odd or generic")
     ap.add_argument("--set", dest="settings", action="append", default=[], metavar="SECTION.FIELD=VALUE",
                     help="seeder option, e.g. peaks.threshold=7 or slices.z0_max_mm=200 (repeatable)")
     ap.add_argument("--long-strips", default="auto", choices=[m.value for m in LongStripMode],
                     help="end-cap long-strip hits: stereo crossing of the two sides (auto: for "
                          "measurements, not for space points) or strip centre")
-    ap.add_argument("-j", "--jobs", type=int, default=None, help="local worker processes (default: cores)")
+    ap.add_argument("-j", "--jobs", type=positive_int, default=None,
+                    help="local worker processes (default: cores)")
     ap.add_argument("--scheduler", default=None, metavar="ADDRESS",
                     help="Dask distributed scheduler (tcp://host:8786) instead of the local pool")
-    ap.add_argument("--threads", type=int, default=1, help="threads per event (slices in parallel)")
-    ap.add_argument("--batch-events", type=int, default=16, help="events read and written at a time")
+    ap.add_argument("--threads", type=positive_int, default=1, help="threads per event (slices in parallel)")
+    ap.add_argument("--batch-events", type=positive_int, default=16, help="events read and written at a time")
     ap.add_argument("-q", "--quiet", action="store_true", help="no progress bars")
 
 
+#: exit codes of ``acts-hough process``
+EXIT_OK, EXIT_PARTIAL, EXIT_USAGE = 0, 1, 2
+
+
 def main(args) -> int:
+    """0: every event seeded; 1: done, but shards or events failed (listed in the
+    summary); 2: nothing done (bad options, model or output folder)."""
+    def fail(message):
+        print(f"acts-hough process: {message}", file=sys.stderr)
+        return EXIT_USAGE
+
     try:
         cfg = build_config(args.preset, args.bfield, args.detector, args.threads, args.settings)
     except ValueError as e:
-        print(f"acts-hough process: {e}", file=sys.stderr)
-        return 2
-    if args.jobs is not None and args.jobs < 1:
-        print("acts-hough process: --jobs must be >= 1", file=sys.stderr)
-        return 2
+        return fail(e)
     if (problem := output_folder_problem(args.output)) is not None:
-        print(f"acts-hough process: --output: {problem}", file=sys.stderr)
-        return 2
-    options = ProcessOptions(cfg, args.long_strips, max(1, args.batch_events))
+        return fail(f"--output: {problem}")
+    if cfg.classifier.model is not None:  # a broken model fails here, not once per shard
+        try:
+            cfg.classifier.build()
+        except (OSError, ValueError) as e:
+            return fail(f"classifier model: {e}")
+    options = ProcessOptions(cfg, args.long_strips, args.batch_events)
     try:
         summary = run(args.inputs, args.output, options, args.jobs, args.scheduler, not args.quiet)
-    except (ValueError, RuntimeError) as e:
-        print(f"acts-hough process: {e}", file=sys.stderr)
-        return 2
+    except (ValueError, RuntimeError) as e:  # FolderBusy among them
+        return fail(e)
+    except OSError as e:  # the summary itself could not be written (a full disk)
+        return fail(f"cannot write to {args.output}: {e.strerror or e}")
     print(format_summary(summary, Path(args.output) / "summary.json"))
-    return 1 if summary["failed_shards"] else 0
+    return EXIT_PARTIAL if summary["failed_shards"] or summary["failed_events"] else EXIT_OK
 
 
 def format_summary(s, path) -> str:

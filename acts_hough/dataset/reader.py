@@ -197,6 +197,7 @@ class _ParticleSource:
         sizes = [md.row_group(i).num_rows for i in range(md.num_row_groups)]
         self.group_start = np.concatenate([[0], np.cumsum(sizes)]).astype(np.int64)
         ids = self.pf.read(columns=["event_id"]).column("event_id").to_numpy()
+        _check_unique_events(ids, path, "particles")
         self.row_of = {int(e): i for i, e in enumerate(ids)}
         self._group = None
         self._cache = None
@@ -213,6 +214,16 @@ class _ParticleSource:
         k = row - int(self.group_start[g])
         cols = {n: v[off[k] : off[k + 1]] for n, (off, v) in self._cache.items()}
         return particles_from_columns(cols)
+
+
+def _check_unique_events(ids, path, what):
+    """ShardError when an event_id has several rows (its counts would be doubled)."""
+    values, counts = np.unique(np.asarray(ids), return_counts=True)
+    if np.any(counts > 1):
+        dup = values[counts > 1]
+        shown = ", ".join(str(int(v)) for v in dup[:5]) + (f" and {len(dup) - 5} more" if len(dup) > 5 else "")
+        raise ShardError(path, f"{what}: event_id {shown} appear(s) in more than one row; "
+                               "one row per event is expected")
 
 
 def particles_from_columns(cols: dict) -> Particles:
@@ -255,6 +266,8 @@ def read_shard(shard: Shard, batch_events: int = 16):
     import pyarrow as pa
 
     try:
+        _check_unique_events(pf.read(columns=["event_id"]).column("event_id").to_numpy(), shard.hits,
+                             "tracker_hits")
         batches = pf.iter_batches(batch_size=batch_events, columns=["event_id", *columns])
         for batch in batches:
             table = pa.Table.from_batches([batch])

@@ -89,6 +89,15 @@ class EventTableWriter:
         os.replace(self.tmp, self.path)
 
     def abort(self):
+        """Drop the temporary file; never raises (it runs while another error is handled,
+        a full disk among them, where closing the writer fails too)."""
         if self._writer is not None:
-            self._writer.close()
-        self.tmp.unlink(missing_ok=True)
+            try:
+                self._writer.close()
+            except Exception:  # noqa: BLE001 - the file is removed just below
+                pass
+            self._writer = None
+        try:
+            self.tmp.unlink(missing_ok=True)
+        except OSError:
+            pass

@@ -129,6 +129,22 @@ def predict(model, img, q, batch: int = 2048) -> np.ndarray:
     return np.concatenate(out) if out else np.zeros(0, np.float32)
 
 
+def load_checkpoint(path) -> dict:
+    """A checkpoint of this module's training, loaded as weights only: tensors and
+    plain containers, never code (a crafted pickle is refused, not run)."""
+    import pickle
+
+    try:
+        state = torch.load(path, weights_only=True, map_location="cpu")
+    except (pickle.UnpicklingError, RuntimeError, EOFError, OSError, ValueError) as e:
+        first = str(e).strip().splitlines()[0] if str(e).strip() else type(e).__name__
+        raise ValueError(f"{path}: not a loadable training checkpoint ({first}); only weights, "
+                         "tensors and plain values are loaded") from None
+    if not isinstance(state, dict) or "model" not in state:
+        raise ValueError(f"{path}: not a training checkpoint (no 'model' entry)")
+    return state
+
+
 def train(ws: WindowSet, cfg: TrainConfig, out_dir, resume: bool = False, log=print, init=None):
     """Train ``cfg.arch`` on ``ws``; returns (model, info dict). Checkpoints in ``out_dir``."""
     from tqdm import tqdm
@@ -150,14 +166,14 @@ def train(ws: WindowSet, cfg: TrainConfig, out_dir, resume: bool = False, log=pr
 
     model = build_model(cfg.arch, **(cfg.arch_kwargs or {}))
     if init is not None:  # warm start from an earlier run's checkpoint
-        model.load_state_dict(torch.load(init, weights_only=False)["model"])
+        model.load_state_dict(load_checkpoint(init)["model"])
         log(f"initialized from {init}")
     opt = torch.optim.Adam(model.parameters(), lr=cfg.lr, weight_decay=cfg.weight_decay)
     loss_fn = nn.CrossEntropyLoss(reduction="none")
     history, best_auc, best_epoch, start = [], -1.0, -1, 0
     ckpt_last, ckpt_best = out_dir / "last.pt", out_dir / "best.pt"
     if resume and ckpt_last.is_file():
-        state = torch.load(ckpt_last, weights_only=False)
+        state = load_checkpoint(ckpt_last)
         model.load_state_dict(state["model"])
         opt.load_state_dict(state["optimizer"])
         torch.set_rng_state(state["torch_rng"])
@@ -209,7 +225,7 @@ def train(ws: WindowSet, cfg: TrainConfig, out_dir, resume: bool = False, log=pr
         if epoch - best_epoch >= cfg.patience:  # NaN AUCs never improve
             stopped = "early stopping"
             break
-    model.load_state_dict(torch.load(ckpt_best, weights_only=False)["model"])
+    model.load_state_dict(load_checkpoint(ckpt_best)["model"])
     model.eval()
     info = {
         "config": asdict(cfg),
