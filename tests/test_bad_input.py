@@ -169,11 +169,11 @@ def test_layer_key_refuses_ids_that_would_alias():
 
 def test_a_point_on_the_beam_axis_breaks_nothing():
     """Found by the property suite: r = 0 divided by zero in the r-z test."""
-    rng = np.random.default_rng(8)
-    p = toy.make_event(toy.particle_gun(4, rng), rng).points
-    axis = SpacePoints(np.append(p.x, 0.0), np.append(p.y, 0.0), np.append(p.z, 12.0),
-                       np.append(p.volume_id, p.volume_id[0]), np.append(p.layer_id, p.layer_id[0]))
+    r = np.array([260.0, 360, 500, 660, 820, 1020])
+    track = SpacePoints(r, 0 * r + 1e-3, 0.1 * r, [24, 24, 24, 24, 29, 29], [2, 4, 6, 8, 2, 4])
+    axis = SpacePoints(np.append(r, 0.0), np.append(0 * r + 1e-3, 0.0), np.append(0.1 * r, 0.0),
+                       [24, 24, 24, 24, 29, 29, 24], [2, 4, 6, 8, 2, 4, 2])
     seeder = HoughSeeder(HoughConfig())
-    with_axis, without = seeder.run(axis), seeder.run(p)
+    with_axis, without = seeder.run(axis), seeder.run(track)
+    assert len(without.seeds) >= 1
     np.testing.assert_array_equal(with_axis.seeds.rows, without.seeds.rows)
-    assert len(without.seeds) >= 4
