@@ -1,0 +1,335 @@
+"""Faults against ``acts-hough process`` (issue 17): bad options, bad shards, damaged
+outputs, two runs on one folder, kills and a full disk.
+
+The kill, two-run and worker tests start real ``acts-hough process`` subprocesses;
+the full disk is a small tmpfs where the machine lets us mount one, else a file
+size limit (RLIMIT_FSIZE), which fails writes the same way.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import pathlib
+import signal
+import subprocess
+import sys
+import time
+
+import numpy as np
+import pyarrow as pa
+import pyarrow.parquet as pq
+import pytest
+
+from acts_hough.cli import main
+from acts_hough.dataset import discover_shards
+from acts_hough.dataset.process import run, shard_paths
+from acts_hough.dataset.resume import LOCK_NAME, FolderLock
+
+from .conftest import DATA, EVENT_DISPLAY
+from .test_dataset import OPTIONS, _shards, _tables
+
+
+def _process(*args):
+    return main(["process", *map(str, args), "-q"])
+
+
+def _summary(out):
+    return json.loads((pathlib.Path(out) / "summary.json").read_text())
+
+
+def _rewrite_column(path, name, change):
+    """Rewrite one list column of a Parquet shard: ``change(k, values) -> values`` per event."""
+    t = pq.read_table(path)
+    rows = [change(k, np.asarray(v)) for k, v in enumerate(t.column(name).to_pylist())]
+    i = t.schema.get_field_index(name)
+    pq.write_table(t.set_column(i, name, pa.array([np.asarray(r).tolist() for r in rows])), path)
+
+
+# ------------------------------------------------------------------ options
+
+
+@pytest.mark.parametrize("chunk", ["-5", "0"])
+def test_a_classifier_chunk_below_one_stops_before_any_event(chunk, tmp_path, capsys):
+    rc = _process(EVENT_DISPLAY / "event_1.json", "-o", tmp_path / "out", "--set", 'classifier.model="nominal"',
+                  "--set", f"classifier.chunk={chunk}")
+    assert rc == 2
+    assert "chunk must be an integer >= 1" in capsys.readouterr().err
+    assert not (tmp_path / "out" / "shards").exists()
+
+
+@pytest.mark.parametrize("value", ["nan", "inf", "-inf", "0", "-3"])
+def test_a_field_that_is_not_finite_and_positive_is_refused(value, tmp_path, capsys):
+    with pytest.raises(SystemExit) as info:
+        _process(EVENT_DISPLAY / "event_1.json", "-o", tmp_path / "out", f"--bfield={value}")
+    assert info.value.code == 2
+    assert "--bfield" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("setting, message", [
+    ("accumulator.n_phi=abc", "expected an integer, got 'abc'"),
+    ("peaks.threshold=2.5", "expected an integer, got 2.5"),
+    ("seeds.one_per_layer=1", "expected true or false"),
+    ("accumulator=3", "this is a section"),
+    ("classifier.threshold=\"abc\"", "must be a number in"),
+])
+def test_a_setting_of_the_wrong_type_is_named(setting, message, tmp_path, capsys):
+    rc = _process(EVENT_DISPLAY / "event_1.json", "-o", tmp_path / "out", "--set", setting)
+    err = capsys.readouterr().err
+    assert rc == 2 and message in err and "Traceback" not in err
+
+
+@pytest.mark.parametrize("damage", ["truncated", "not json", "missing"])
+def test_a_broken_model_stops_process_with_one_message(damage, tmp_path, capsys):
+    from acts_hough.classifier import default_model_path
+
+    model = tmp_path / "m.onnx"
+    src = default_model_path("small")
+    if damage == "truncated":
+        model.write_bytes(src.read_bytes()[:5000])
+    elif damage == "not json":
+        model.write_bytes(src.read_bytes())
+        model.with_suffix(".json").write_text("{threshold: 0.5")
+    rc = _process(EVENT_DISPLAY / "event_1.json", "-o", tmp_path / "out", "-j", "1",
+                  "--set", f'classifier.model="{model}"')
+    err = capsys.readouterr().err
+    assert rc == 2 and "Traceback" not in err and "m." in err
+    assert {"truncated": "not a loadable ONNX model", "not json": "is not valid JSON",
+            "missing": "not found"}[damage] in err
+
+
+def test_output_folders_that_cannot_be_made_or_written(tmp_path, capsys):
+    src = EVENT_DISPLAY / "event_1.json"
+    a_file = tmp_path / "file"
+    a_file.write_text("x")
+    cases = [(a_file / "out", "is a file"), (a_file, "is not a folder")]
+    if os.geteuid() == 0:  # root writes anywhere a mode allows: use places no one can write
+        cases += [(pathlib.Path("/proc/acts-hough-out"), "cannot create"),
+                  (pathlib.Path("/proc/self"), "cannot write to")]
+    else:
+        locked = tmp_path / "locked"
+        locked.mkdir(mode=0o500)
+        cases += [(locked / "out", "cannot create"), (locked, "cannot write to")]
+    for out, message in cases:
+        assert _process(src, "-o", out) == 2
+        err = capsys.readouterr().err
+        assert message in err and "Traceback" not in err, (out, err)
+
+
+# ------------------------------------------------------------------- shards
+
+
+def test_a_shard_whose_events_all_failed_is_failed_not_done(tmp_path, capsys):
+    (hits, _), = _shards(tmp_path / "in", n=1, events=2)
+    _rewrite_column(hits, "x", lambda k, v: np.full(len(v), np.nan))
+    assert _process(tmp_path / "in", "-o", tmp_path / "out", "-j", "1") == 1
+    s = _summary(tmp_path / "out")
+    assert s["shards"]["failed"] == 1 and s["shards"]["done"] == 0
+    assert "all 2 events failed" in s["failed_shards"][0]["reason"]
+    assert "non-finite" in s["failed_shards"][0]["reason"]
+    shard, = discover_shards([hits])
+    assert not shard_paths(tmp_path / "out", shard.name)["done"].exists()  # retried next run
+    assert "all 2 events failed" in capsys.readouterr().out
+
+
+def test_failed_events_make_a_nonzero_exit_and_are_listed(tmp_path):
+    (hits, _), = _shards(tmp_path / "in", n=1, events=3)
+    # one event with a layer id beyond 16 bits: before, it became another volume's layer
+    _rewrite_column(hits, "layer_id", lambda k, v: v.astype(np.int64) + (65536 if k == 1 else 0))
+    assert _process(tmp_path / "in", "-o", tmp_path / "out", "-j", "1") == 1
+    s = _summary(tmp_path / "out")
+    assert s["shards"]["done"] == 1 and s["totals"]["events"] == 2
+    (fe,) = s["failed_events"]
+    assert fe["event_id"] == 1 and "layer_id" in fe["reason"] and "out of range" in fe["reason"]
+
+
+@pytest.mark.parametrize("which", ["tracker_hits", "particles"])
+def test_duplicate_event_ids_fail_the_shard(which, tmp_path):
+    (hits, parts), = _shards(tmp_path / "in", n=1, events=2)
+    path = hits if which == "tracker_hits" else parts
+    t = pq.read_table(path)
+    pq.write_table(pa.concat_tables([t, t.slice(0, 1)]), path)
+    assert _process(tmp_path / "in", "-o", tmp_path / "out", "-j", "1") == 1
+    (failed,) = _summary(tmp_path / "out")["failed_shards"]
+    assert f"{which}: event_id 0 appear(s) in more than one row" in failed["reason"]
+
+
+def test_a_model_giving_nan_fails_its_events_with_the_reason(tmp_path):
+    rc = _process(EVENT_DISPLAY / "event_1.json", "-o", tmp_path / "out",
+                  "--set", f'classifier.model="{DATA / "broken_models" / "nan_output.onnx"}"')
+    assert rc == 1
+    (failed,) = _summary(tmp_path / "out")["failed_shards"]
+    assert "NaN or infinite outputs" in failed["reason"]
+
+
+# ------------------------------------------------------------------- resume
+
+
+@pytest.mark.parametrize("damage", ["truncate seeds", "truncate perf", "delete perf", "flip a byte of peaks",
+                                    "truncate done"])
+def test_resume_redoes_a_shard_whose_outputs_were_damaged(damage, tmp_path):
+    _shards(tmp_path / "in", n=2, events=2)
+    out = tmp_path / "out"
+    first = run([tmp_path / "in"], out, OPTIONS, jobs=1, progress=False)
+    reference = _tables(out)
+    victim = shard_paths(out, discover_shards([tmp_path / "in"])[0].name)
+    verb, what = damage.split()[0], damage.split()[-1]
+    path = victim[what]
+    data = path.read_bytes()
+    if verb == "truncate":
+        path.write_bytes(data[: len(data) // 2])
+    elif verb == "delete":
+        path.unlink()
+    else:
+        path.write_bytes(data[:100] + bytes([data[100] ^ 1]) + data[101:])
+    again = run([tmp_path / "in"], out, OPTIONS, jobs=1, progress=False)
+    assert again["shards"] == {"total": 2, "done": 1, "skipped": 1, "failed": 0}
+    assert again["metrics"] == first["metrics"]
+    for k, t in _tables(out).items():
+        assert t.equals(reference[k])
+
+
+def test_a_second_run_on_a_busy_folder_is_refused_and_leaves_the_first_alone(tmp_path, capsys):
+    _shards(tmp_path / "in", n=1, events=1)
+    out = tmp_path / "out"
+    out.mkdir()
+    stale = out / "shards" / ".x.seeds.parquet.tmp-1"
+    stale.parent.mkdir()
+    stale.write_bytes(b"the first run's file")
+    with FolderLock(out):  # the first run
+        assert _process(tmp_path / "in", "-o", out) == 2
+        err = capsys.readouterr().err
+        assert "in use by another acts-hough process run (pid" in err
+        assert stale.exists()
+    assert _process(tmp_path / "in", "-o", out) == 0  # free again: the leftovers go
+    assert not stale.exists()
+
+
+# ------------------------------------------------ real processes: kill, workers
+
+
+def _start(inputs, out, *extra):
+    env = dict(os.environ, PYTHONUNBUFFERED="1")
+    return subprocess.Popen([sys.executable, "-m", "acts_hough.cli", "process", str(inputs), "-o", str(out),
+                             "-q", *extra], stdout=subprocess.PIPE, stderr=subprocess.PIPE, env=env,
+                            start_new_session=True)
+
+
+def _wait_for(predicate, timeout, what):
+    t0 = time.monotonic()
+    while not predicate():
+        if time.monotonic() - t0 > timeout:
+            raise AssertionError(f"timed out waiting for {what}")
+        time.sleep(0.05)
+
+
+def _children(pid):
+    """Direct children of pid (Linux /proc)."""
+    out = []
+    for d in pathlib.Path("/proc").iterdir():
+        if d.name.isdigit():
+            try:
+                stat = (d / "stat").read_text()
+            except OSError:
+                continue
+            if int(stat.rsplit(")", 1)[1].split()[1]) == pid:
+                out.append(int(d.name))
+    return out
+
+
+def _alive(pid):
+    try:
+        stat = pathlib.Path(f"/proc/{pid}/stat").read_text()
+    except OSError:
+        return False
+    return stat.rsplit(")", 1)[1].split()[0] != "Z"
+
+
+@pytest.mark.slow
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="reads /proc")
+def test_kill_at_random_points_then_resume_gives_identical_outputs(tmp_path):
+    """Two runs on one folder are refused while the first works; a kill -9 of the first
+    at a random moment (seeded), then a resume, gives the outputs of an uninterrupted run."""
+    _shards(tmp_path / "in", n=8, events=3, n_pileup=150)
+    reference_out = tmp_path / "reference"
+    reference = run([tmp_path / "in"], reference_out, OPTIONS, jobs=1, progress=False)
+    rng = np.random.default_rng(17)
+    for trial in range(2):
+        out = tmp_path / f"out{trial}"
+        first = _start(tmp_path / "in", out, "-j", "1", "--batch-events", "2")
+        lock = out / LOCK_NAME
+        _wait_for(lambda: lock.is_file() and f"pid {first.pid}" in lock.read_text(), 120, "the first run")
+        second = _start(tmp_path / "in", out, "-j", "1")
+        _, err = second.communicate(timeout=120)
+        assert second.returncode == 2 and b"in use by another acts-hough process run" in err
+        time.sleep(rng.uniform(0.0, 2.0))
+        assert first.poll() is None, "the first run ended before the kill: give it more work"
+        first.send_signal(signal.SIGKILL)
+        first.wait(timeout=30)
+        again = run([tmp_path / "in"], out, OPTIONS, jobs=1, progress=False)
+        assert again["shards"]["failed"] == 0 and again["shards"]["total"] == 8
+        assert again["shards"]["done"] >= 1  # the kill left work to do
+        assert again["metrics"] == reference["metrics"]
+        assert _tables(out).keys() == _tables(reference_out).keys()
+        for k, t in _tables(out).items():
+            assert t.equals(_tables(reference_out)[k])
+        assert not list((out / "shards").glob(".*.tmp-*"))
+
+
+@pytest.mark.slow
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="reads /proc")
+def test_workers_end_when_their_parent_is_killed(tmp_path):
+    _shards(tmp_path / "in", n=4, events=4)
+    proc = _start(tmp_path / "in", tmp_path / "out", "-j", "2")
+    _wait_for(lambda: len(_children(proc.pid)) >= 2, 120, "two workers")
+    workers = _children(proc.pid)
+    time.sleep(1.0)
+    proc.send_signal(signal.SIGKILL)
+    proc.wait(timeout=30)
+    _wait_for(lambda: not any(_alive(w) for w in workers), 30, "the workers to end")
+
+
+# ---------------------------------------------------------------- full disk
+
+
+def _small_tmpfs(path, size):
+    """Mount a tmpfs of ``size`` at path; False where this machine does not allow it."""
+    if os.geteuid() != 0 or not sys.platform.startswith("linux"):
+        return False
+    path.mkdir(parents=True, exist_ok=True)
+    return subprocess.run(["mount", "-t", "tmpfs", "-o", f"size={size}", "tmpfs", str(path)],
+                          capture_output=True).returncode == 0
+
+
+def _file_size_limit(limit):
+    def apply():
+        import resource
+
+        signal.signal(signal.SIGXFSZ, signal.SIG_IGN)  # a write past the limit then fails with EFBIG
+        resource.setrlimit(resource.RLIMIT_FSIZE, (limit, limit))
+    return apply
+
+
+@pytest.mark.slow
+def test_a_full_disk_fails_shard_by_shard_without_a_traceback_and_resumes(tmp_path):
+    _shards(tmp_path / "in", n=3, events=2)
+    out = tmp_path / "disk"
+    mounted = _small_tmpfs(out, "24k")
+    try:
+        cmd = [sys.executable, "-m", "acts_hough.cli", "process", str(tmp_path / "in"), "-o", str(out),
+               "-q", "-j", "1"]
+        res = subprocess.run(cmd, capture_output=True, text=True, timeout=300,
+                             preexec_fn=None if mounted else _file_size_limit(6000))
+        assert res.returncode in (1, 2), res.stderr
+        assert "Traceback" not in res.stderr, res.stderr
+        full = "No space left on device" if mounted else "File too large"
+        assert full in res.stdout + res.stderr
+        assert res.stderr.count("FAILED") + res.stdout.count("failed:") >= 2  # every shard was tried
+        assert not list((out / "shards").glob(".*.tmp-*"))  # no temporary file left behind
+        if mounted:  # room again: the resume finishes the work
+            subprocess.run(["mount", "-o", "remount,size=16m", str(out)], check=True)
+        again = run([tmp_path / "in"], out if mounted else tmp_path / "roomy", OPTIONS, jobs=1, progress=False)
+        assert again["shards"]["failed"] == 0 and again["shards"]["total"] == 3
+    finally:
+        if mounted:
+            subprocess.run(["umount", str(out)], check=False)
