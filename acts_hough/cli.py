@@ -8,6 +8,7 @@ import sys
 import time
 
 from .argtypes import non_negative_int as _non_negative_int
+from .argtypes import positive_float
 from .argtypes import positive_int as _positive_int
 
 
@@ -64,7 +65,7 @@ def _add_demo(sub):
                       help="muons per event, pT 1-100 GeV, |eta| < 3 (default 1)")
     demo.add_argument("--pileup", type=_non_negative_int, default=0,
                       help="soft pile-up-like particles added per event (default 0)")
-    demo.add_argument("--bfield", type=float, default=2.0, help="solenoid field in T (default 2)")
+    demo.add_argument("--bfield", type=positive_float, default=2.0, help="solenoid field in T (default 2)")
     demo.add_argument("--threads", type=_positive_int, default=1,
                       help="threads per event, slices in parallel (default 1)")
     demo.add_argument("--seed", type=_non_negative_int, default=1, help="random seed (default 1)")

@@ -288,3 +288,15 @@ def test_add_hough_seeding_as_custom_seeder_of_add_seeding(tmp_path, cache_dir):
         assert len(seeds) >= 10  # 10 muons, about 2 seeds each
         assert all(len(sd) >= 3 for sd in seeds)
     assert math.isclose(alg.config.accumulator.bfield_tesla, 2.0)
+
+
+def test_a_model_giving_nan_stops_the_chain_at_the_first_event(tmp_path, cache_dir, capsys):
+    """Before, the FPE monitor caught it only at the end of the run, and nothing was written."""
+    from acts_hough.acts.fullchain import main
+
+    model = REPO / "tests" / "data" / "broken_models" / "nan_output.onnx"
+    rc = main(["-n", "3", "--seeding", "hough", "-j", "1", "-q", "-o", str(tmp_path / "out"),
+               "--cache-dir", str(cache_dir), "--model", str(model)])
+    assert rc == 1
+    err = capsys.readouterr().err
+    assert "Hough seeding failed on event 0" in err and "NaN or infinite outputs" in err

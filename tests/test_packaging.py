@@ -8,6 +8,7 @@ import re
 import subprocess
 import sys
 import tomllib
+from pathlib import Path
 
 import pytest
 
@@ -149,13 +150,51 @@ def test_an_output_below_a_file_is_a_clear_error(tmp_path):
         assert "is a file" in res.stderr and "Traceback" not in res.stderr
 
 
-def test_output_folder_problem():
+def test_output_folder_problem(tmp_path):
     from acts_hough.atomic import output_folder_problem
 
-    assert output_folder_problem(REPO / "tests") is None
-    assert output_folder_problem(REPO / "no" / "such" / "folder") is None
+    assert output_folder_problem(tmp_path) is None
+    assert output_folder_problem(tmp_path / "no" / "such" / "folder") is None
+    assert (tmp_path / "no" / "such" / "folder").is_dir() and not list((tmp_path / "no/such/folder").iterdir())
     assert "not a folder" in output_folder_problem(REPO / "README.md")
     assert "is a file" in output_folder_problem(REPO / "README.md" / "out")
+
+
+@pytest.mark.parametrize("option, value", [("-n", "0"), ("--threads", "0"), ("--bfield", "0"),
+                                           ("--bfield", "nan"), ("--pileup", "-5"), ("--seed", "-1")])
+def test_demo_rejects_bad_numbers_cleanly(option, value):
+    res = _cli("demo", option, value)
+    assert res.returncode == 2
+    assert option in res.stderr and "Traceback" not in res.stderr
+
+
+def _unwritable(tmp_path):
+    """A folder no one can write to, and a path no one can create."""
+    import os
+
+    if os.geteuid() == 0:  # root passes mode bits
+        return Path("/proc/self"), Path("/proc/acts-hough-out")
+    locked = tmp_path / "locked"
+    locked.mkdir(mode=0o500)
+    return locked, locked / "out"
+
+
+def test_the_chain_refuses_an_output_it_cannot_write(tmp_path):
+    for out in _unwritable(tmp_path):
+        res = _cli("chain", "-n", "1", "-o", str(out))
+        assert res.returncode == 2, res.stderr
+        assert "--output: cannot" in res.stderr and "Traceback" not in res.stderr
+
+
+def test_the_chain_refuses_a_truncated_model_before_generating(tmp_path):
+    from acts_hough.classifier import default_model_path
+
+    model = tmp_path / "cut.onnx"
+    model.write_bytes(default_model_path("small").read_bytes()[:3000])
+    res = _cli("chain", "-n", "1", "-o", str(tmp_path / "out"), "--model", str(model))
+    assert res.returncode == 2
+    assert "cut.onnx: not a loadable ONNX model" in res.stderr and "Traceback" not in res.stderr
+    assert not (tmp_path / "out" / "generated").exists()
 
 
 def test_chain_command_has_the_scripts_options():
