@@ -8,6 +8,7 @@ was wrong.
 from __future__ import annotations
 
 import json
+import pathlib
 import shutil
 import warnings
 
@@ -20,7 +21,7 @@ from acts_hough.pipeline import HoughConfig, HoughSeeder
 from acts_hough.spacepoints import SpacePoints
 from acts_hough.windows import WindowBatch
 
-from .conftest import DATA
+from .conftest import DATA, NEEDS_TRAIN
 
 BROKEN = DATA / "broken_models"
 
@@ -177,3 +178,43 @@ def test_a_point_on_the_beam_axis_breaks_nothing():
     with_axis, without = seeder.run(axis), seeder.run(track)
     assert len(without.seeds) >= 1
     np.testing.assert_array_equal(with_axis.seeds.rows, without.seeds.rows)
+
+
+# ------------------------------------------------------------- checkpoints
+
+
+class _Payload:
+    """Pickles to a call that leaves a marker file: what a crafted checkpoint runs."""
+
+    def __init__(self, marker):
+        self.marker = str(marker)
+
+    def __reduce__(self):
+        return (pathlib.Path.touch, (pathlib.Path(self.marker),))
+
+
+@pytest.mark.extra
+def test_a_crafted_checkpoint_is_refused_not_run(tmp_path):
+    torch = pytest.importorskip("torch", reason=NEEDS_TRAIN)
+    from acts_hough.training.data import WindowSet
+    from acts_hough.training.train import TrainConfig, load_checkpoint, train
+
+    marker = tmp_path / "ran"
+    evil = tmp_path / "evil.pt"
+    torch.save({"model": _Payload(marker)}, evil)
+    with pytest.raises(ValueError, match=r"evil\.pt: not a loadable training checkpoint"):
+        load_checkpoint(evil)
+    rng = np.random.default_rng(1)
+    n = 64
+    label = (np.arange(n) % 2).astype(np.int8)
+    ws = WindowSet(rng.integers(0, 5, (n, 32, 32)).astype(np.uint8), rng.uniform(-1, 1, n).astype(np.float32),
+                   label, np.arange(n, dtype=np.int32) % 8, np.zeros(n, np.int8), ["x"], np.ones(n, np.float32))
+    with pytest.raises(ValueError, match="not a loadable training checkpoint"):
+        train(ws, TrainConfig(arch="small", epochs=1, progress=False), tmp_path / "run", init=evil,
+              log=lambda *_: None)
+    assert not marker.exists()
+    # a real checkpoint of the training still loads
+    model, _ = train(ws, TrainConfig(arch="small", epochs=1, progress=False), tmp_path / "ok", log=lambda *_: None)
+    assert set(load_checkpoint(tmp_path / "ok" / "best.pt")["model"]) == set(model.state_dict())
+    model2, _ = train(ws, TrainConfig(arch="small", epochs=2, progress=False), tmp_path / "ok", resume=True,
+                      log=lambda *_: None)
