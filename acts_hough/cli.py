@@ -1,4 +1,4 @@
-"""The ``acts-hough`` command: demo, chain, process, report."""
+"""The ``acts-hough`` command: demo, chain, process, show, report."""
 
 from __future__ import annotations
 
@@ -91,6 +91,12 @@ def build_parser() -> argparse.ArgumentParser:
     proc = sub.add_parser("process", help="seed ColliderML-style Parquet datasets: seeds, peaks and metrics")
     _process.add_arguments(proc)
     proc.set_defaults(func=_process.main)
+    from .show import cli as _show
+
+    show = sub.add_parser("show", help="pictures of one event: the Hough plane of a slice with its "
+                                       "peaks and the truth, r-z views of peaks, the CNN's windows")
+    _show.add_arguments(show)
+    show.set_defaults(func=_show.main)
     from .report import cli as _report
 
     rep = sub.add_parser("report", help="the paper's performance figures and tables from chain output folders")

@@ -166,11 +166,7 @@ class HoughSeeder:
         cfg = self.config
         timings = dict.fromkeys(STAGES, 0.0)
         t0 = time.perf_counter()
-        layer = self.profile.layer_index(points.volume_id, points.layer_id)
-        # a point on the beam axis has no azimuth: it lies on no track's curve
-        used_rows = np.flatnonzero(self.layer_used[layer] & (points.r >= MIN_RADIUS_MM))
-        mask = eta_slice_mask(points.r[used_rows], points.z[used_rows], cfg.slices)
-        members = [used_rows[slice_members(mask, s)] for s in range(cfg.slices.n_slices)]
+        layer, used_rows, members = self._slice_rows(points)
         timings["slicing"] = time.perf_counter() - t0
 
         # Which peaks get a window: all of them for training data or for the
@@ -229,6 +225,27 @@ class HoughSeeder:
             n_points_used=len(used_rows),
             n_slice_entries=int(sum(len(m) for m in members)),
         )
+
+    def _slice_rows(self, points: SpacePoints):
+        """(dense layer index per point, rows in Hough layers, the rows of each slice)."""
+        layer = self.profile.layer_index(points.volume_id, points.layer_id)
+        # a point on the beam axis has no azimuth: it lies on no track's curve
+        used_rows = np.flatnonzero(self.layer_used[layer] & (points.r >= MIN_RADIUS_MM))
+        mask = eta_slice_mask(points.r[used_rows], points.z[used_rows], self.config.slices)
+        members = [used_rows[slice_members(mask, s)] for s in range(self.config.slices.n_slices)]
+        return layer, used_rows, members
+
+    def slice_plane(self, points: SpacePoints, s: int) -> np.ndarray:
+        """The layer-count plane (q/pT bins x phi bins) of slice ``s``, as ``run`` fills it
+        (for pictures: ``run`` keeps no plane)."""
+        if not 0 <= s < self.config.slices.n_slices:
+            raise ValueError(f"slice must be in 0..{self.config.slices.n_slices - 1}, got {s}")
+        layer, _, members = self._slice_rows(points)
+        rows = members[s]
+        plane, *_ = fill_and_find_maxima(points.phi[rows], points.r[rows], layer[rows], self.qpt_edges,
+                                         self.config.accumulator, int(self.thresholds[s]),
+                                         self.config.peaks.neighbourhood)
+        return plane
 
     def _run_slice(self, points, layer, rows, s, windows_for, coarse=None) -> _SliceOutput:
         cfg = self.config

@@ -268,6 +268,53 @@ def _outliers(r, z, layer, theta_tol, sigma):
     return bad
 
 
+@numba.njit(inline="always")
+def _arc_lengths(rows, m, r, curvature, abs_qpt, exact, path):
+    """path[rows[:m]]: the transverse arc length s of each point at the peak's curvature.
+
+    z is linear in s, not in r: s = 2R asin(r / 2R) with r / 2R = r * curvature * |q/pT|.
+    At 1 GeV in 2 T ds/dr reaches 1.05 at r = 1 m, which turns the outer segments of
+    a track at |eta| ~ 1 by 0.02 rad against the inner ones, far beyond the tolerance.
+    """
+    for a in range(m):
+        q = rows[a]
+        x = min(r[q] * curvature * abs_qpt, 0.999999)
+        path[q] = r[q] * _curve_offset(x, exact) / x if exact and x > 0.0 else r[q]
+
+
+@numba.njit(cache=True)
+def _peak_outliers_kernel(rows, layer, r, z, coarse, coarse_z, curvature, abs_qpt, exact, theta_tol,
+                          sigma, min_layers):
+    m = len(rows)
+    buf = rows.copy()
+    _insertion_sort_by(buf, m, r)
+    path = np.empty(len(r))
+    _arc_lengths(buf, m, r, curvature, abs_qpt, exact, path)
+    npair = max(m * (m - 1) // 2, 1)
+    bad = np.zeros(m, dtype=np.bool_)
+    _outliers_into(path, z, layer, coarse, coarse_z, buf, m, theta_tol, sigma, bad, np.empty(m),
+                   np.empty((4, npair)), np.empty((2, npair), np.int64), np.empty(m, np.int64),
+                   np.empty(m, np.int64), np.empty(m, np.int64), min_layers,
+                   np.zeros((layer.max() if len(layer) else 0) + 2, np.int64), _direction_histogram())
+    return buf, bad
+
+
+def peak_outliers(rows, layer, r, z, qpt: float, curvature: float, exact: bool,
+                  config: SeedConfig = SeedConfig(), coarse_z=None):
+    """(rows innermost first, removed by the cot(theta) cleaning) for one peak's points,
+    exactly as the seed stage cleans them (for pictures and checks; the seed stage
+    runs its own kernel over all peaks)."""
+    rows = np.asarray(rows, np.int64)
+    if len(rows) > config.max_peak_points:
+        raise ValueError(f"peak has {len(rows)} points, more than max_peak_points={config.max_peak_points}")
+    coarse = np.zeros(len(r), np.uint8) if coarse_z is None else np.asarray(coarse_z, np.uint8)
+    return _peak_outliers_kernel(
+        rows, np.asarray(layer, np.int64), np.asarray(r, np.float64), np.asarray(z, np.float64), coarse,
+        float(config.coarse_z_mm), float(curvature), abs(float(qpt)), bool(exact),
+        config.theta_tolerance + config.scattering_tolerance * abs(float(qpt)),
+        config.position_uncertainty_mm, config.min_points if config.one_per_layer else 0)
+
+
 @numba.njit(cache=True)
 def _build_seeds_kernel(
     peak_offsets,
@@ -326,14 +373,7 @@ def _build_seeds_kernel(
             buf[a] = peak_rows[start + a]
         if clean:
             _insertion_sort_by(buf, m, r)
-            # z is linear in the transverse arc length s, not in r: s = 2R asin(r / 2R)
-            # at the peak's curvature (r / 2R = r * curvature * |q/pT|). At 1 GeV in 2 T
-            # ds/dr reaches 1.05 at r = 1 m, which turns the outer segments of a track
-            # at |eta| ~ 1 by 0.02 rad against the inner ones, far beyond the tolerance.
-            for a in range(m):
-                q = buf[a]
-                x = min(r[q] * curvature * abs(peak_qpt[k]), 0.999999)
-                path[q] = r[q] * _curve_offset(x, exact) / x if exact and x > 0.0 else r[q]
+            _arc_lengths(buf, m, r, curvature, abs(peak_qpt[k]), exact, path)
             _outliers_into(path, z, layer, coarse, coarse_z, buf, m, theta_tol + scattering_tol * abs(peak_qpt[k]),
                            sigma, bad, quality, pairs, pair_ends,
                            agree, others, alive, min_points if one_per_layer else 0, layer_mark, hist)

@@ -300,3 +300,21 @@ def test_a_model_giving_nan_stops_the_chain_at_the_first_event(tmp_path, cache_d
     assert rc == 1
     err = capsys.readouterr().err
     assert "Hough seeding failed on event 0" in err and "NaN or infinite outputs" in err
+
+
+def test_show_on_a_chain_run_reproduces_its_peaks(tmp_path, cache_dir):
+    """acts-hough show reruns the engine on the chain's dataset: the same peaks, slice by slice."""
+    from acts_hough.show.cli import make_pictures
+
+    out = tmp_path / "run"
+    summary = _run_chain(["-n", "2", "--gun-particles", "10", "--gun-pu", "20", "--seeding", "hough", "-j", "1",
+                          "-o", str(out), "--cache-dir", str(cache_dir), "--seed", "11", "-q"])
+    per_event = summary["seeders"]["hough"]["peaks"]["finding"]["per_event"]
+    k = per_event["event"].index(1)
+    for s in (None, 6):
+        rec = make_pictures(out, tmp_path / "pics", event=1, slice_index=s, per_group=4)
+        c = rec["counts"]
+        assert c["peaks"] == per_event["peaks_by_slice"][k][rec["slice"]] > 0
+        assert c["true"] + c["duplicate"] == per_event["true_peaks_by_slice"][k][rec["slice"]]
+        for f in (rec["files"]["plane"], rec["files"]["gallery"], *rec["files"]["peaks"]):
+            assert Path(f).stat().st_size > 5000

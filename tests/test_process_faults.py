@@ -258,7 +258,8 @@ def test_kill_at_random_points_then_resume_gives_identical_outputs(tmp_path):
         out = tmp_path / f"out{trial}"
         first = _start(tmp_path / "in", out, "-j", "1", "--batch-events", "2")
         lock = out / LOCK_NAME
-        _wait_for(lambda: lock.is_file() and f"pid {first.pid}" in lock.read_text(), 120, "the first run")
+        _wait_for(lambda lock=lock, pid=first.pid: lock.is_file() and f"pid {pid}" in lock.read_text(), 120,
+                  "the first run")
         second = _start(tmp_path / "in", out, "-j", "1")
         _, err = second.communicate(timeout=120)
         assert second.returncode == 2 and b"in use by another acts-hough process run" in err

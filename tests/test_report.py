@@ -132,8 +132,10 @@ def chain_runs(tmp_path_factory):
 
     base = tmp_path_factory.mktemp("report_runs")
     cache = base / "cache"
-    common = ["--seeding", "both", "-j", "1", "--no-dataset", "--cache-dir", str(cache)]
-    run(parse_args(["--gun-particles", "2", "-n", "2", "--seed", "3", "-o", str(base / "gun"), *common]))
+    common = ["--seeding", "both", "-j", "1", "--cache-dir", str(cache)]
+    run(parse_args(["--gun-particles", "2", "-n", "2", "--seed", "3", "-o", str(base / "gun"), "--no-dataset",
+                    *common]))
+    # with its dataset: the report's pictures of the plane rerun the engine on it
     run(parse_args(["--ttbar", "--ttbar-pu", "3", "-n", "1", "--seed", "5", "-o", str(base / "ttbar"), *common]))
     return {"gun": base / "gun", "ttbar": base / "ttbar", "base": base}
 
@@ -159,7 +161,7 @@ def test_report_builds_every_section(full_report):
     html = (out / "report.html").read_text()
     for section in ("Seeding performance with single muons", "Seeding performance in high pile-up",
                     "Table 3", "Effect of the neural network size", "Track reconstruction performance",
-                    "Timing", "side by side"):
+                    "Timing", "side by side", "Inside the seeder"):
         assert section in md, section
     expected = ["muon_peakeff_vs_eta", "muon_peakeff_vs_pt", "muon_peakduplicate_vs_eta",
                 "muon_peakduplicate_vs_pt", "muon_peaksperparticle_vs_eta", "muon_peaksperparticle_vs_pt",
@@ -176,7 +178,10 @@ def test_report_builds_every_section(full_report):
             assert f.is_file() and f.stat().st_size > 1000, f
     # every image of the HTML exists, relative to the report
     imgs = re.findall(r'<img src="([^"]+)"', html)
-    assert len(imgs) == len(expected)
+    inside = [i for i in imgs if "/inside/" in i]
+    assert any("/plane_e" in i for i in inside) and any("/gallery_e" in i for i in inside)
+    assert len(imgs) == len(expected) + len(inside)
+    assert "**Plane.**" in md and "**Windows.**" in md
     assert all((out / i).is_file() for i in imgs)
     assert not any(Path(i).is_absolute() for i in imgs)
     assert "## Missing or skipped" not in md

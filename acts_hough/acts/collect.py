@@ -153,10 +153,12 @@ class EventCollector(acts.examples.IAlgorithm):
                 rec.points = _with_truth(rec.points, rec.measurement_index, mp)
                 perf = self._evaluate(rec, table)
                 pts = rec.points
+                # float64, as the seeder saw them: a rerun on the dataset (acts-hough
+                # show, process) gives the chain's very peaks
                 hits = {
-                    "x": pts.x.astype(np.float32),
-                    "y": pts.y.astype(np.float32),
-                    "z": pts.z.astype(np.float32),
+                    "x": pts.x,
+                    "y": pts.y,
+                    "z": pts.z,
                     "particle_id": pts.particle_id,
                     "volume_id": pts.volume_id.astype(np.int32),
                     "layer_id": pts.layer_id.astype(np.int32),
@@ -170,7 +172,7 @@ class EventCollector(acts.examples.IAlgorithm):
             x, y, z, vol, lay, meas = self._conv.convert(self._sp(ctx.eventStore))
             pid = _lookup(mp, meas)
             hits = {
-                "x": x.astype(np.float32), "y": y.astype(np.float32), "z": z.astype(np.float32),
+                "x": x, "y": y, "z": z,
                 "particle_id": pid, "volume_id": vol, "layer_id": lay,
                 "space_point_index": np.arange(len(x), dtype=np.int64),
             }

@@ -40,10 +40,10 @@ from ..argtypes import positive_float, positive_int
 from ..atomic import atomic_output, output_folder_problem
 from ..metrics import PeakPerformance, associate, evaluate_peaks
 from ..pipeline import HoughConfig, HoughSeeder
-from ..spacepoints import SpacePoints
+from .events import event_space_points
 from .reader import Shard, ShardError, discover_shards, read_shard
 from .resume import FolderLock, output_record, remove_stale_temporaries, verify_outputs
-from .strips import LongStripMode, apply_long_strips
+from .strips import LongStripMode
 from .writer import EventTableWriter, write_json
 
 FORMAT_VERSION = 1
@@ -55,6 +55,10 @@ class ProcessOptions:
     config: HoughConfig = HoughConfig.colliderml()
     long_strips: str = LongStripMode.AUTO.value
     batch_events: int = 16
+    #: how ``config`` was built (build_config), recorded in the summary so that a
+    #: run's seeder can be rebuilt (acts-hough show); not part of the fingerprint
+    preset: str = "colliderml"
+    settings: tuple = ()
 
     def fingerprint(self) -> str:
         text = repr((FORMAT_VERSION, self.config, str(LongStripMode(self.long_strips).value),
@@ -301,16 +305,8 @@ def _abort(writers):
 
 def _process_event(ev, seeder: HoughSeeder, options: ProcessOptions):
     profile = seeder.profile
-    h = ev.hits
-    x, y, n_pair, n_single = apply_long_strips(h, profile, options.long_strips, ev.layout)
-    known = _known_layers(profile, h["volume_id"], h["layer_id"])
-    rows = np.flatnonzero(known)
-    pid = h.get("particle_id")
-    points = SpacePoints(
-        x[rows], y[rows], np.asarray(h["z"], np.float64)[rows],
-        np.asarray(h["volume_id"])[rows], np.asarray(h["layer_id"])[rows],
-        source_index=rows, particle_id=None if pid is None else pid[rows],
-    )
+    points, n_pair, n_single = event_space_points(ev, profile, options.long_strips)
+    rows = points.source_index
     t0 = time.perf_counter()
     res = seeder.run(points)
     dt = time.perf_counter() - t0
@@ -347,13 +343,6 @@ def _process_event(ev, seeder: HoughSeeder, options: ProcessOptions):
               seeds=len(seeds), peaks=len(peaks), strips_paired=n_pair, strips_unpaired=n_single,
               seed_s=dt)
     return {"seeds": seeds_row, "peaks": peaks_row}, perf, st
-
-
-def _known_layers(profile, volume_id, layer_id) -> np.ndarray:
-    from ..detector import layer_key
-
-    table = np.array([layer_key(s.volume_id, s.layer_id) for s in profile.layers], np.int64)
-    return np.isin(layer_key(np.asarray(volume_id), np.asarray(layer_id)), table)
 
 
 def _write_perf(path, perfs):
@@ -563,7 +552,8 @@ def summarize(shards, reports, out_dir, options, wall, n_workers, scheduler) -> 
         "format_version": FORMAT_VERSION,
         "options": {"fingerprint": options.fingerprint(), "long_strips": options.long_strips,
                     "bfield_tesla": options.config.accumulator.bfield_tesla,
-                    "detector": options.config.profile.name, "config": repr(options.config)},
+                    "detector": options.config.profile.name, "preset": options.preset,
+                    "settings": list(options.settings), "config": repr(options.config)},
         "shards": {"total": len(shards), **status},
         "failed_shards": failed,
         "failed_events": failed_events,
@@ -623,7 +613,7 @@ def main(args) -> int:
             cfg.classifier.build()
         except (OSError, ValueError) as e:
             return fail(f"classifier model: {e}")
-    options = ProcessOptions(cfg, args.long_strips, args.batch_events)
+    options = ProcessOptions(cfg, args.long_strips, args.batch_events, args.preset, tuple(args.settings))
     try:
         summary = run(args.inputs, args.output, options, args.jobs, args.scheduler, not args.quiet)
     except (ValueError, RuntimeError) as e:  # FolderBusy among them

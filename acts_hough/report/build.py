@@ -14,6 +14,7 @@ from ..slicing import PAPER_SLICE_CENTRES
 from . import figures as F
 from . import paper, stats
 from .document import Doc
+from .inside import add_inside_section
 from .runs import Run, RunError, timing_by_branch
 
 log = logging.getLogger("acts_hough.report")
@@ -149,6 +150,7 @@ class Report:
         self._intro()
         self._peaks_section(self.inp.muon, "muon")
         self._peaks_section(self.inp.ttbar, "ttbar")
+        add_inside_section(self, self.inp.ttbar or self.inp.muon)
         self._table3()
         self._models()
         self._tracking()

@@ -1,0 +1,34 @@
+"""One event of a dataset as the seeder sees it: EventData to SpacePoints."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..detector import layer_key
+from ..spacepoints import SpacePoints
+from .strips import apply_long_strips
+
+
+def event_space_points(ev, profile, long_strips: str):
+    """(SpacePoints, strip hits paired, strip hits left single) of an EventData.
+
+    Long-strip hits become stereo crossings (or strip centres, per ``long_strips``);
+    hits on layers the profile does not have are dropped (``source_index`` keeps each
+    point's row in the event's hit lists).
+    """
+    h = ev.hits
+    x, y, n_pair, n_single = apply_long_strips(h, profile, long_strips, ev.layout)
+    rows = np.flatnonzero(known_layers(profile, h["volume_id"], h["layer_id"]))
+    pid = h.get("particle_id")
+    points = SpacePoints(
+        x[rows], y[rows], np.asarray(h["z"], np.float64)[rows],
+        np.asarray(h["volume_id"])[rows], np.asarray(h["layer_id"])[rows],
+        source_index=rows, particle_id=None if pid is None else pid[rows],
+    )
+    return points, n_pair, n_single
+
+
+def known_layers(profile, volume_id, layer_id) -> np.ndarray:
+    """Mask of the hits on the profile's layers."""
+    table = np.array([layer_key(s.volume_id, s.layer_id) for s in profile.layers], np.int64)
+    return np.isin(layer_key(np.asarray(volume_id), np.asarray(layer_id)), table)

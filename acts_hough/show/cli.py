@@ -1,0 +1,120 @@
+"""``acts-hough show``: pictures of one event's Hough plane, peaks and windows."""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from ..argtypes import non_negative_int
+
+
+def add_arguments(ap):
+    ap.add_argument("source", metavar="RUN_DIR_OR_SHARD",
+                    help="a chain or process output folder, a tracker_hits Parquet file or a "
+                         "ColliderML event-display JSON")
+    ap.add_argument("-o", "--output", required=True, help="folder for the PNG (and PDF) pictures")
+    ap.add_argument("--event", type=non_negative_int, default=None, help="event_id (default: the first)")
+    ap.add_argument("--slice", type=non_negative_int, default=None,
+                    help="eta slice 0-12 of the plane (default: the one with the most peaks)")
+    ap.add_argument("--peak", type=non_negative_int, action="append", default=None,
+                    help="peak index to draw in r-z and x-y (repeatable; default: the slice's worst "
+                         "fakes and the event's missed particles)")
+    ap.add_argument("--phi-range", type=float, nargs=2, default=None, metavar=("MIN", "MAX"),
+                    help="phi range of the plane in rad (default: all)")
+    ap.add_argument("--qpt-range", type=float, nargs=2, default=None, metavar=("MIN", "MAX"),
+                    help="q/pT range of the plane in e/GeV (default: all)")
+    ap.add_argument("--model", default=None,
+                    help="classifier: a shipped name or .onnx path, or none (default: the run's)")
+    ap.add_argument("--gallery", type=non_negative_int, default=8, help="windows per gallery row (default 8)")
+    ap.add_argument("--preset", default="colliderml", choices=("colliderml", "none"),
+                    help="seeder preset for a bare shard, as in process (default colliderml)")
+    ap.add_argument("--bfield", type=float, default=None, help="field in T for a bare shard")
+    ap.add_argument("--set", dest="settings", action="append", default=[], metavar="SECTION.FIELD=VALUE",
+                    help="seeder option for a bare shard, as in process (repeatable)")
+
+
+def make_pictures(source, out, event=None, slice_index=None, peaks=None, phi_range=None, qpt_range=None,
+                  model=None, per_group=8, preset="colliderml", bfield=None, settings=()) -> dict:
+    """Draw the pictures of one event; returns what was drawn (counts and files)."""
+    from ..atomic import write_json
+    from . import draw
+    from .scene import build_scene, missed_particle_rows, peak_detail
+    from .source import open_event
+
+    inp = open_event(source, event, preset=preset, settings=settings, bfield=bfield, model=model)
+    scene = build_scene(inp, slice_index)
+    n_peaks = len(scene.result.peaks)
+    for k in peaks or ():
+        if not 0 <= k < n_peaks:
+            raise ValueError(f"--peak must be in 0..{n_peaks - 1}, got {k}")
+    out = Path(out)
+    tag = f"e{inp.event_id}_s{scene.slice}"
+    files = {"plane": str(draw.plane_figure(scene, out / f"plane_{tag}", phi_range, qpt_range))}
+    chosen = list(peaks) if peaks else [int(k) for k in scene.worst_fakes(3)]
+    files["peaks"], drawn = [], []
+    for k in chosen:
+        detail = peak_detail(scene, k)
+        files["peaks"].append(str(draw.peak_figure(scene, detail, out / f"peak_e{inp.event_id}_p{k}")))
+        drawn.append({"peak": int(k), "category": detail.category, "points": len(detail.rows),
+                      "removed": int(detail.removed.sum()), "seed_points": len(detail.seed_rows),
+                      "particles": int(len(np.unique(detail.particle[detail.particle != 0]))),
+                      "noise_points": int((detail.particle == 0).sum()) if scene.has_truth else None,
+                      "layers": int(scene.result.peaks.n_layers[k]), "title": detail.title,
+                      "seed_purity": _purity(detail.particle[np.isin(detail.rows, detail.seed_rows)])})
+    files["missed"] = []
+    if not peaks:
+        for pid in scene.missed[:3]:
+            rows = missed_particle_rows(scene, pid)
+            files["missed"].append(str(draw.particle_figure(scene, int(pid), rows,
+                                                            out / f"missed_e{inp.event_id}_{int(pid)}")))
+    if per_group:
+        files["gallery"] = str(draw.gallery_figure(scene, out / f"gallery_e{inp.event_id}", per_group))
+    p = scene.result.peaks
+    k = scene.peaks
+
+    def mean_abs_qpt(cat):
+        sel = k[scene.category == cat]
+        return float(np.abs(p.qpt[sel]).mean()) if len(sel) else None
+
+    record = {
+        "source": str(inp.source), "event": inp.event_id, "slice": scene.slice,
+        "label": inp.label, "classifier": inp.config.classifier.model,
+        "counts": scene.counts(), "has_truth": scene.has_truth,
+        "peaks_drawn": drawn,
+        "mean_abs_qpt": {"true": mean_abs_qpt(0), "duplicate": mean_abs_qpt(1), "fake": mean_abs_qpt(2)},
+        "gallery": {name: [int(x) for x in idx] for name, idx in draw.gallery_groups(scene, per_group).items()}
+        if per_group else {},
+        "files": files,
+    }
+    write_json(out / f"show_{tag}.json", record)
+    return record
+
+
+def _purity(particle) -> float | None:
+    """Share of the points held by their most common particle (noise never counts)."""
+    real = particle[particle != 0]
+    if not len(particle) or not len(real):
+        return None if not len(particle) else 0.0
+    return float(np.unique(real, return_counts=True)[1].max() / len(particle))
+
+
+def main(args) -> int:
+    from ..extras import MissingExtra  # noqa: F401 - matplotlib is a core dependency
+    from .source import SourceError
+
+    try:
+        rec = make_pictures(args.source, args.output, args.event, args.slice, args.peak, args.phi_range,
+                            args.qpt_range, args.model, args.gallery, args.preset, args.bfield, args.settings)
+    except (SourceError, ValueError, FileNotFoundError) as e:
+        print(f"acts-hough show: {e}", file=sys.stderr)
+        return 2
+    c = rec["counts"]
+    print(f"{rec['label']}, slice {rec['slice']}: {c['peaks']} peaks: {c['true']} true, {c['duplicate']} "
+          f"duplicate, {c['fake']} fake; {c['kept']} kept, {c['rejected']} rejected by the classifier; "
+          f"{c['truth_found']} of {c['truth_particles']} reconstructable particles of the slice found")
+    for what, f in rec["files"].items():
+        for path in [f] if isinstance(f, str) else f:
+            print(f"  {what}: {path}")
+    return 0
