@@ -49,10 +49,11 @@ def _in_unit(x):
 def test_muon_gun_hough_chain_efficiency(tmp_path, cache_dir):
     out = tmp_path / "gun"
     summary = _run_chain(
-        ["-n", "5", "--gun-particles", "4", "--seeding", "hough", "-j", "1",
+        ["-n", "5", "--gun-particles", "4", "--seeding", "hough", "-j", "1", "--no-ambiguity",
          "-o", str(out), "--cache-dir", str(cache_dir), "--seed", "7"]
     )
     hough = summary["seeders"]["hough"]
+    assert "resolved" not in hough  # --no-ambiguity: the CKF's tracks are the last
     assert set(summary["seeders"]) == {"hough"}
     # the reconstructable muons (ACTS's particles_selected: pT > 1 GeV, |eta| < 3,
     # >= 9 measurements) are found by the CKF on Hough seeds
@@ -136,6 +137,13 @@ def test_ttbar_pu200_both_seeders_summary(tmp_path, cache_dir):
         assert seeding["efficiency"] > 0.8, name
         assert tracking["efficiency"] > 0.8, name
         assert tracking["fake_ratio"] < 0.1, name
+        # ACTS's greedy ambiguity resolution: fewer tracks, fewer duplicates, as ACTS's ODD chain
+        resolved = entry["resolved"]
+        assert _in_unit(resolved["efficiency"]) and resolved["efficiency"] <= tracking["efficiency"]
+        assert resolved["efficiency"] > 0.8, name
+        assert resolved["duplicate_ratio"] < tracking["duplicate_ratio"], name
+        assert 0 < resolved["tracks_per_event"] < tracking["tracks_per_event"], name
+        assert resolved["time_per_event_s"] > 0 and resolved["config"]["maximumSharedHits"] == 3
     peaks = summary["seeders"]["hough"]["peaks"]
     assert set(peaks) == {"finding", "filtering"}
     for stage in peaks.values():
@@ -153,7 +161,8 @@ def test_ttbar_pu200_both_seeders_summary(tmp_path, cache_dir):
         names = set(f.keys(cycle=False))
     for branch in ("hough", "triplet"):
         for what in ("seed/seedeff_vs_eta", "track/trackeff_vs_pT", "track/fakeRatio_vs_eta",
-                     "track/duplicationRatio_vs_phi"):
+                     "track/duplicationRatio_vs_phi", "resolved/resolvedeff_vs_eta",
+                     "resolved/resolvedeff_vs_LogPt"):
             assert f"{branch}/{what}" in names, (branch, what)
     assert "hough/peaks_finding/peakeff_vs_eta" in names
     hits = pq.read_table(out / "dataset" / "tracker_hits.parquet")
@@ -318,3 +327,48 @@ def test_show_on_a_chain_run_reproduces_its_peaks(tmp_path, cache_dir):
         assert c["true"] + c["duplicate"] == per_event["true_peaks_by_slice"][k][rec["slice"]]
         for f in (rec["files"]["plane"], rec["files"]["gallery"], *rec["files"]["peaks"]):
             assert Path(f).stat().st_size > 5000
+
+
+# ------------------------------------------------------------ particle guns
+
+
+def test_the_gun_draws_its_species_with_the_pdg_charge_convention(tmp_path):
+    import pyhepmc
+
+    from acts_hough.acts import generation as g
+
+    f = g.generate(tmp_path, g.ParticleGun(40, (1.0, 10.0), (-2.0, 2.0), ("e-", "pi", "mu+")), 3, 5)
+    counts = {}
+    with pyhepmc.open(f) as reader:
+        for ev in reader:
+            for p in ev.particles:
+                if p.status == 1:
+                    counts[p.pid] = counts.get(p.pid, 0) + 1
+                    mass = {11: g.ELECTRON_MASS_GEV, 211: g.PION_MASS_GEV, 13: g.MUON_MASS_GEV}[abs(p.pid)]
+                    assert p.generated_mass == pytest.approx(mass)
+    # e- is +11, mu+ is -13, pions of both charges (+-211); each species about a third
+    assert set(counts) == {11, 211, -211, -13}
+    assert sum(counts.values()) == 200
+    for n in (counts[11], counts[211] + counts[-211], counts[-13]):
+        assert 40 < n < 95
+    # the muon gun keeps its file names and events from before species existed
+    assert g.ParticleGun().kind == "muongun" and g.MuonGun is g.ParticleGun
+    assert g._params_hash(g.ParticleGun(), 42) == "5037f10637c7"
+    with pytest.raises(ValueError, match="unknown gun particle 'kaon'"):
+        g.gun_species(["kaon"])
+    assert g.gun_species(["11", "-211", "e"]) == ("e-", "pi-", "e")
+
+
+def test_an_electron_gun_runs_with_the_electron_hypothesis(tmp_path, cache_dir):
+    summary = _run_chain(["-n", "3", "--gun-particles", "4", "--gun-pdg", "e-", "e+", "-j", "1", "-q",
+                          "-o", str(tmp_path / "e"), "--cache-dir", str(cache_dir), "--seed", "5"])
+    assert summary["gun_species"] == ["e-", "e+"] and summary["particle_hypothesis"] == "electron"
+    assert summary["sample"].startswith("e-/e+ gun")
+    for name in ("hough", "triplet"):
+        assert summary["seeders"][name]["resolved"]["efficiency"] > 0.7, name
+    from acts_hough.acts.fullchain import parse_args
+
+    with pytest.raises(SystemExit):
+        parse_args(["--gun-pdg", "kaon", "-o", str(tmp_path / "x")])
+    with pytest.raises(SystemExit):
+        parse_args(["--ttbar", "--gun-pdg", "e-", "-o", str(tmp_path / "x")])

@@ -161,7 +161,7 @@ def test_report_builds_every_section(full_report):
     html = (out / "report.html").read_text()
     for section in ("Seeding performance with single muons", "Seeding performance in high pile-up",
                     "Table 3", "Effect of the neural network size", "Track reconstruction performance",
-                    "Timing", "side by side", "Inside the seeder"):
+                    "Timing", "side by side", "Inside the seeder", "Resolved tracks"):
         assert section in md, section
     expected = ["muon_peakeff_vs_eta", "muon_peakeff_vs_pt", "muon_peakduplicate_vs_eta",
                 "muon_peakduplicate_vs_pt", "muon_peaksperparticle_vs_eta", "muon_peaksperparticle_vs_pt",
@@ -171,6 +171,7 @@ def test_report_builds_every_section(full_report):
                 "ttbar_peaksperparticle_vs_eta", "ttbar_peaksperparticle_vs_pt",
                 "models_peakeff_vs_eta", "models_peakeff_vs_pt", "models_peakfake_vs_phi", "models_peakfake_vs_pt",
                 "tracking_trackeff_vs_eta", "tracking_trackeff_vs_logpt",
+                "resolved_eff_vs_eta", "resolved_eff_vs_logpt",
                 "timing_hough_stages", "timing_chains"]
     for name in expected:
         for ext in (".png", ".pdf"):

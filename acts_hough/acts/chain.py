@@ -16,6 +16,7 @@ from pathlib import Path
 
 import acts
 import acts.examples
+from acts.examples.reconstruction import AmbiguityResolutionConfig
 from acts.examples.simulation import (
     ParticleSelectorConfig,
     addDigiParticleSelection,
@@ -61,9 +62,20 @@ GenerationConfig = namedtuple(
         "vertexSigmaXY",  # mm
         "vertexSigmaT",  # ns
         "seed",
+        "gunSpecies",  # names of generation.GUN_SPECIES: ("mu",), ("e-",), ("e-", "pi"), ...
     ],
-    defaults=[False, 0.0, 4, (1.0, 100.0), (-3.0, 3.0), 55.5, 0.0125, 0.0, 42],
+    defaults=[False, 0.0, 4, (1.0, 100.0), (-3.0, 3.0), 55.5, 0.0125, 0.0, 42, ("mu",)],
 )
+
+
+def particleHypothesisName(species) -> str:
+    """The hypothesis of the track parameters: "electron" for an electron gun (so that
+    the CKF's brem-aware finder runs), else "muon", as ACTS's ODD chain."""
+    return "electron" if species and all(sp.startswith("e") for sp in species) else "muon"
+
+
+def particleHypothesis(species) -> acts.ParticleHypothesis:
+    return getattr(acts.ParticleHypothesis, particleHypothesisName(species))
 
 CkfSetup = namedtuple(
     "CkfSetup",
@@ -99,6 +111,10 @@ PARAM_ESTIMATION = dict(
     initialSigmaPtRel=0.1,
     initialVarInflation=[1.0] * 6,
 )
+
+
+#: the greedy ambiguity resolution of ACTS's full_chain_odd.py (None: ACTS's default)
+ODD_AMBIGUITY = AmbiguityResolutionConfig(maximumSharedHits=3, maximumIterations=1000000, nMeasurementsMin=7)
 
 
 class OptionError(ValueError):
@@ -165,11 +181,11 @@ def generationInputs(cacheDir, nEvents: int, cfg: GenerationConfig):
         hard = generation.generate(cacheDir, generation.TTBAR, cfg.seed, nEvents)
         label = "ttbar"
     else:
-        gun = generation.MuonGun(
-            cfg.gunParticles, tuple(cfg.gunPtRange), tuple(cfg.gunEtaRange)
+        gun = generation.ParticleGun(
+            cfg.gunParticles, tuple(cfg.gunPtRange), tuple(cfg.gunEtaRange), tuple(cfg.gunSpecies)
         )
         hard = generation.generate(cacheDir, gun, cfg.seed, nEvents)
-        label = f"muon gun ({cfg.gunParticles} per event, pT {cfg.gunPtRange[0]:g}-{cfg.gunPtRange[1]:g} GeV)"
+        label = f"{gun.label} ({cfg.gunParticles} per event, pT {cfg.gunPtRange[0]:g}-{cfg.gunPtRange[1]:g} GeV)"
     inputs = [hepmc3.HepMC3Reader.Input.Fixed(str(hard), 1)]
     files = {"hard_scatter": str(hard)}
     if cfg.pileup > 0:
@@ -349,8 +365,11 @@ def addHoughBranchSeeding(
 
 
 def addParamsEstimation(
-    s: acts.examples.Sequencer, setup: DetectorSetup, seeds: str, prefix: str, logLevel=None
+    s: acts.examples.Sequencer, setup: DetectorSetup, seeds: str, prefix: str, logLevel=None,
+    particleHypothesis=None,
 ):
+    """Track parameters of the seeds, as ACTS's full_chain_odd.py estimates them (muon
+    hypothesis unless one is given: the CKF's brem-aware finder follows an electron's)."""
     level = acts.examples.defaultLogging(s, logLevel)()
     alg = acts.examples.TrackParamsEstimationAlgorithm(
         level=level,
@@ -359,7 +378,7 @@ def addParamsEstimation(
         outputSeeds=f"{prefix}estimatedseeds",
         trackingGeometry=setup.trackingGeometry,
         magneticField=setup.field,
-        particleHypothesis=acts.ParticleHypothesis.muon,
+        particleHypothesis=particleHypothesis or acts.ParticleHypothesis.muon,
         **PARAM_ESTIMATION,
     )
     s.addAlgorithm(alg)
@@ -471,25 +490,50 @@ def addCkf(
         maxStripHoles=ckf.maxStripHoles,
     )
     s.addAlgorithm(finder)
+    return _matchedTrackWriter(s, finder.config.outputTracks, f"{prefix}ckf", "track", logLevel)
+
+
+def _matchedTrackWriter(s, tracks: str, key: str, label: str, logLevel=None):
+    """Truth matching of tracks (> 50% of the hits, double matching, as ACTS's CKF
+    performance) and their performance writer; the matchings are ``KEY_track_particle_matching``
+    and ``KEY_particle_track_matching``."""
+    level = acts.examples.defaultLogging(s, logLevel)()
     s.addAlgorithm(
         acts.examples.TrackTruthMatcher(
             level=level,
-            inputTracks=finder.config.outputTracks,
+            inputTracks=tracks,
             inputParticles="particles_selected",
             inputMeasurementParticlesMap="measurement_particles_map",
-            outputTrackParticleMatching=f"{prefix}ckf_track_particle_matching",
-            outputParticleTrackMatching=f"{prefix}ckf_particle_track_matching",
+            outputTrackParticleMatching=f"{key}_track_particle_matching",
+            outputParticleTrackMatching=f"{key}_particle_track_matching",
             doubleMatching=True,
         )
     )
-    return _performanceWriter(
-        s,
-        finder.config.outputTracks,
-        f"{prefix}ckf_track_particle_matching",
-        f"{prefix}ckf_particle_track_matching",
-        "track",
-        logLevel,
+    return _performanceWriter(s, tracks, f"{key}_track_particle_matching", f"{key}_particle_track_matching",
+                              label, logLevel)
+
+
+def addAmbiguityResolution(
+    s: acts.examples.Sequencer,
+    prefix: str,
+    config: AmbiguityResolutionConfig = ODD_AMBIGUITY,
+    logLevel=None,
+):
+    """ACTS's greedy ambiguity resolution on the branch's CKF tracks (``PREFIXambi_tracks``),
+    as ACTS's ODD chain runs it, with truth matching and a performance writer."""
+    level = acts.examples.defaultLogging(s, logLevel)()
+    alg = acts.examples.GreedyAmbiguityResolutionAlgorithm(
+        level=level,
+        inputTracks=f"{prefix}ckf_tracks",
+        outputTracks=f"{prefix}ambi_tracks",
+        **acts.examples.defaultKWArgs(
+            maximumSharedHits=config.maximumSharedHits,
+            nMeasurementsMin=config.nMeasurementsMin,
+            maximumIterations=config.maximumIterations,
+        ),
     )
+    s.addAlgorithm(alg)
+    return _matchedTrackWriter(s, alg.config.outputTracks, f"{prefix}ambi", "resolved", logLevel)
 
 
 def addSeedingBranch(
@@ -501,9 +545,12 @@ def addSeedingBranch(
     model=None,
     ckf: CkfSetup | None = None,
     selection: TrackSelection | None = None,
+    ambiguity: AmbiguityResolutionConfig | None = ODD_AMBIGUITY,
+    particleHypothesis=None,
     logLevel=None,
 ):
-    """One seeding branch (``hough`` or ``triplet``) up to the CKF and its writers.
+    """One seeding branch (``hough`` or ``triplet``): seeds, parameters, CKF, the
+    greedy ambiguity resolution (None: none) and their writers.
 
     Returns a dict with the branch's prefix, writers and (hough) algorithm.
     """
@@ -520,9 +567,11 @@ def addSeedingBranch(
     else:
         raise OptionError(f"unknown seeder {seeder!r}; use hough or triplet")
     out["seeds"] = seeds
-    addParamsEstimation(s, setup, seeds, prefix, logLevel=logLevel)
+    addParamsEstimation(s, setup, seeds, prefix, logLevel=logLevel, particleHypothesis=particleHypothesis)
     out["seedWriter"] = addSeedPerformance(s, setup, prefix, logLevel=logLevel)
     out["trackWriter"] = addCkf(s, setup, prefix, ckf, selection, logLevel=logLevel)
+    if ambiguity is not None:
+        out["resolvedWriter"] = addAmbiguityResolution(s, prefix, ambiguity, logLevel=logLevel)
     return out
 
 

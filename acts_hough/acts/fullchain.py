@@ -39,7 +39,11 @@ def build_parser(prog: str = "full_chain_odd.py") -> argparse.ArgumentParser:
     p.add_argument("--ttbar", action="store_true", help="Pythia8 ttbar at 14 TeV instead of the muon gun")
     p.add_argument("--ttbar-pu", type=_non_negative_float, default=200.0,
                    help="mean pile-up with --ttbar (Poisson, SoftQCD; default 200)")
-    p.add_argument("--gun-particles", type=_positive_int, default=4, help="muons per gun event (default 4)")
+    p.add_argument("--gun-particles", type=_positive_int, default=4, help="particles per gun event (default 4)")
+    p.add_argument("--gun-pdg", nargs="+", default=["mu"], metavar="PARTICLE",
+                   help="the gun's particles, each drawn from this list: mu, e, pi (random charge), "
+                        "mu-, mu+, e-, e+, pi-, pi+ or PDG ids (13, -11, 211, ...); default mu. An "
+                        "electron gun's seeds carry the electron hypothesis (the CKF's brem-aware finder)"),
     p.add_argument("--gun-pt-range", type=float, nargs=2, default=(1.0, 100.0), metavar=("MIN", "MAX"),
                    help="muon transverse momentum range in GeV (default 1 100)")
     p.add_argument("--gun-eta-range", type=float, nargs=2, default=(-3.0, 3.0), metavar=("MIN", "MAX"),
@@ -64,6 +68,9 @@ def build_parser(prog: str = "full_chain_odd.py") -> argparse.ArgumentParser:
                         "through DD4hep; generic: ACTS's Generic detector)")
     p.add_argument("--cache-dir", type=Path, default=None,
                    help="generated HepMC3 files (default $ACTS_HOUGH_CACHE or OUTPUT/generated)")
+    p.add_argument("--ambiguity", action=argparse.BooleanOptionalAction, default=True,
+                   help="ACTS's greedy ambiguity resolution after the CKF, as its ODD chain "
+                        "(maximumSharedHits 3, nMeasurementsMin 7; default on)")
     p.add_argument("--dataset", action=argparse.BooleanOptionalAction, default=True,
                    help="write the Parquet dataset (default on)")
     p.add_argument("--loglevel", choices=("VERBOSE", "DEBUG", "INFO", "WARNING", "ERROR"), default="WARNING",
@@ -84,6 +91,14 @@ def parse_args(argv=None, prog: str = "full_chain_odd.py") -> argparse.Namespace
         p.error(f"--gun-eta-range: need MIN < MAX, got {lo:g} {hi:g}")
     if max(abs(lo), abs(hi)) > 4.0:
         p.error(f"--gun-eta-range: |eta| beyond 4 is outside the tracker, got {lo:g} {hi:g}")
+    from .generation import gun_species
+
+    try:
+        args.gun_pdg = list(gun_species(args.gun_pdg))
+    except ValueError as exc:
+        p.error(f"--gun-pdg: {exc}")
+    if args.ttbar and args.gun_pdg != ["mu"]:
+        p.error("--gun-pdg is for the particle gun; it has no effect with --ttbar")
     if args.jobs == 0 or args.jobs < -1:
         p.error(f"--jobs: use a positive number of threads or -1 for all cores, got {args.jobs}")
     if args.cnn_threshold is not None and not 0.0 <= args.cnn_threshold <= 1.0:
@@ -153,6 +168,7 @@ def run(args) -> dict:
         gunPtRange=tuple(args.gun_pt_range),
         gunEtaRange=tuple(args.gun_eta_range),
         seed=args.seed,
+        gunSpecies=tuple(getattr(args, "gun_pdg", ["mu"])),
     )
     s = acts.examples.Sequencer(
         events=args.events,
@@ -184,7 +200,9 @@ def run(args) -> dict:
             sp = chain.addSpacePoints(s, setup, chain.tripletVolumes(setup), "triplet_spacepoints", logLevel=level)
             hcfg = None
         branches[name] = chain.addSeedingBranch(
-            s, setup, name, sp, houghConfig=hcfg, logLevel=level  # the model is in hcfg
+            s, setup, name, sp, houghConfig=hcfg, logLevel=level,  # the model is in hcfg
+            ambiguity=chain.ODD_AMBIGUITY if getattr(args, "ambiguity", True) else None,
+            particleHypothesis=chain.particleHypothesis(gen.gunSpecies) if not gen.ttbar else None,
         )
     hough_alg = branches.get("hough", {}).get("algorithm")
     from tqdm import tqdm
@@ -217,6 +235,9 @@ def run(args) -> dict:
         "detector_note": setup.note,
         "events": n,
         "sample": label,
+        "gun_species": None if args.ttbar else list(gen.gunSpecies),
+        "particle_hypothesis": "muon" if args.ttbar else chain.particleHypothesisName(gen.gunSpecies),
+        "ambiguity_resolution": dict(chain.ODD_AMBIGUITY._asdict()) if getattr(args, "ambiguity", True) else None,
         "seed": args.seed,
         "threads": args.jobs,
         "field_T": chain.BFIELD_T,
@@ -246,6 +267,14 @@ def run(args) -> dict:
         tracking["tracks_per_event"] = track_stats.get("nTotalTracks", 0) / n
         tracking["time_per_event_s"] = outputs.nth_time(timing, "Algorithm:TrackFindingAlgorithm", i)
         entry = {"seeding": seeding, "tracking": tracking}
+        if "resolvedWriter" in b:
+            resolved_stats = b["resolvedWriter"].stats()
+            resolved = outputs.writer_figures(resolved_stats)
+            resolved["tracks_per_event"] = resolved_stats.get("nTotalTracks", 0) / n
+            resolved["time_per_event_s"] = outputs.nth_time(
+                timing, "Algorithm:GreedyAmbiguityResolutionAlgorithm", i)
+            resolved["config"] = dict(chain.ODD_AMBIGUITY._asdict())
+            entry["resolved"] = resolved
         if name == "hough":
             recs = list(hough_alg.stats.events.values())
             entry["seeding"]["seeds_written_per_event"] = sum(r.n_seeds for r in recs) / n
@@ -266,6 +295,9 @@ def run(args) -> dict:
         entry["acts_writer_stats"] = {"seeding": seed_stats, "tracking": track_stats}
         summary["seeders"][name] = entry
         writers[name] = {"seed": b["seedWriter"], "track": b["trackWriter"]}
+        if "resolvedWriter" in b:
+            entry["acts_writer_stats"]["resolved"] = resolved_stats
+            writers[name]["resolved"] = b["resolvedWriter"]
 
     peaks_perf = None
     if hough_alg is not None and collector.peak_performance:
@@ -305,6 +337,10 @@ def _log_table(summary):
             f"fake {_f(tr['fake_ratio'])}  dup {_f(tr['duplicate_ratio'])}  "
             f"CKF t/ev {format_duration(tr['time_per_event_s'])}"
         )
+        if "resolved" in e:
+            rs = e["resolved"]
+            rows[-1] += (f" | resolved eff {_f(rs['efficiency'])}  fake {_f(rs['fake_ratio'])}  "
+                         f"dup {_f(rs['duplicate_ratio'])}  tracks/ev {rs['tracks_per_event']:.1f}")
     for r in rows:
         log.info(r)
 

@@ -33,6 +33,8 @@ GENERATION_VERSION = 1
 SUFFIX = ".hepmc3.gz"
 
 MUON_MASS_GEV = 0.1056583755
+ELECTRON_MASS_GEV = 0.00051099895
+PION_MASS_GEV = 0.13957039
 PDG_MUON = 13
 PROTON_MASS_GEV = 0.93827208816
 
@@ -53,18 +55,70 @@ TTBAR = PythiaSample(
 SOFTQCD = PythiaSample("softqcd", ("SoftQCD:all = on",))
 
 
+#: the gun's species: name -> (|PDG id|, mass in GeV, charge sign of the positive PDG
+#: id, charge: 0 = random as ACTS's randomizeCharge, else fixed)
+GUN_SPECIES = {
+    "mu": (13, MUON_MASS_GEV, -1, 0), "mu-": (13, MUON_MASS_GEV, -1, -1), "mu+": (13, MUON_MASS_GEV, -1, 1),
+    "e": (11, ELECTRON_MASS_GEV, -1, 0), "e-": (11, ELECTRON_MASS_GEV, -1, -1),
+    "e+": (11, ELECTRON_MASS_GEV, -1, 1),
+    "pi": (211, PION_MASS_GEV, 1, 0), "pi-": (211, PION_MASS_GEV, 1, -1), "pi+": (211, PION_MASS_GEV, 1, 1),
+}
+#: PDG ids accepted for the names above (a PDG id fixes the charge)
+GUN_PDG_IDS = {13: "mu-", -13: "mu+", 11: "e-", -11: "e+", 211: "pi+", -211: "pi-"}
+
+
+def gun_species(values) -> tuple[str, ...]:
+    """Species names from names or PDG ids (``["e-", "211"]``); ValueError naming a bad one."""
+    out = []
+    for v in values:
+        v = str(v).strip()
+        try:
+            v = GUN_PDG_IDS[int(v)]
+        except ValueError:
+            pass
+        except KeyError:
+            raise ValueError(f"unsupported PDG id {v}; use one of {sorted(GUN_PDG_IDS)}") from None
+        if v not in GUN_SPECIES:
+            raise ValueError(f"unknown gun particle {v!r}; use {', '.join(GUN_SPECIES)} or a PDG id "
+                             f"({', '.join(map(str, GUN_PDG_IDS))})")
+        out.append(v)
+    if not out:
+        raise ValueError("the gun needs at least one particle species")
+    return tuple(out)
+
+
 @dataclass(frozen=True)
-class MuonGun:
-    """Muons from the origin, uniform in pT, eta and phi, random charge."""
+class ParticleGun:
+    """Particles from the origin, uniform in pT, eta and phi; each particle's species
+    drawn uniformly from ``species`` (names of GUN_SPECIES: "mu", "e" and "pi" have a
+    random charge, "e-", "pi+", ... a fixed one)."""
 
     particles_per_event: int = 4
     pt_range_gev: tuple[float, float] = (1.0, 100.0)
     eta_range: tuple[float, float] = (-3.0, 3.0)
-    kind: str = field(default="muongun", init=False)
+    species: tuple[str, ...] = ("mu",)
+    kind: str = field(default="muongun", init=False)  # the muon gun's random stream and file name
+
+    def __post_init__(self):
+        gun_species(self.species)
+        if self.species != ("mu",):
+            object.__setattr__(self, "kind", "gun_" + "_".join(s.replace("+", "p").replace("-", "m")
+                                                             for s in self.species))
+
+    @property
+    def label(self) -> str:
+        names = {"mu": "muon", "e": "electron", "pi": "pion"}
+        return "/".join(names.get(s, s) for s in self.species) + " gun"
+
+
+#: the muon gun of earlier versions (same events)
+MuonGun = ParticleGun
 
 
 def _params_hash(sample, seed: int) -> str:
     params = {"sample": asdict(sample), "seed": int(seed), "version": GENERATION_VERSION}
+    if params["sample"].get("species") == ["mu"] or params["sample"].get("species") == ("mu",):
+        del params["sample"]["species"]  # the muon gun's files from before species existed
     blob = json.dumps(params, sort_keys=True, default=list).encode()
     return hashlib.sha256(blob).hexdigest()[:12]
 
@@ -97,7 +151,7 @@ def generate(cache_dir, sample, seed: int, n_events: int) -> Path:
     t0 = time.perf_counter()
     log.info("generating %d %s events (seed %d) into %s", n_events, sample.kind, seed, target)
     try:
-        if isinstance(sample, MuonGun):
+        if isinstance(sample, ParticleGun):
             _write_gun(tmp, sample, seed, n_events)
         else:
             _write_pythia(tmp, sample, seed, n_events)
@@ -234,27 +288,33 @@ def _root_vertex(ev, sqrt_s_gev: float):
     return root
 
 
-def _write_gun(path: Path, gun: MuonGun, seed: int, n_events: int) -> None:
+def _write_gun(path: Path, gun: ParticleGun, seed: int, n_events: int) -> None:
     import pyhepmc
 
     rng = np.random.default_rng(derived_seed(seed, gun.kind))
     k = gun.particles_per_event
+    table = [GUN_SPECIES[s] for s in gun.species]
     with _open_hepmc(path) as f:
         for number in range(n_events):
             pt = rng.uniform(*gun.pt_range_gev, size=k)
             eta = rng.uniform(*gun.eta_range, size=k)
             phi = rng.uniform(-np.pi, np.pi, size=k)
             q = rng.choice([-1, 1], size=k)
+            # one species: no draw, so the muon gun keeps its events
+            which = rng.integers(0, len(table), size=k) if len(table) > 1 else np.zeros(k, int)
+            mass = np.array([table[w][1] for w in which])
             px, py, pz = pt * np.cos(phi), pt * np.sin(phi), pt * np.sinh(eta)
-            e = np.sqrt(px**2 + py**2 + pz**2 + MUON_MASS_GEV**2)
+            e = np.sqrt(px**2 + py**2 + pz**2 + mass**2)
             ev = pyhepmc.GenEvent(pyhepmc.Units.GEV, pyhepmc.Units.MM)
             ev.event_number = number
             vtx = _root_vertex(ev, 14000.0)
             for j in range(k):
-                # mu- is pdg 13 (negative charge)
-                pdg = -PDG_MUON * int(q[j])
+                abs_pdg, _, sign_of_positive_id, fixed = table[which[j]]
+                charge = fixed or int(q[j])
+                # mu- and e- have positive PDG ids, pi+ has: the id's sign from the charge
+                pdg = abs_pdg * charge * sign_of_positive_id
                 part = pyhepmc.GenParticle(pyhepmc.FourVector(px[j], py[j], pz[j], e[j]), pdg, 1)
-                part.generated_mass = MUON_MASS_GEV
+                part.generated_mass = float(mass[j])
                 vtx.add_particle_out(part)
             f.write(ev)
 

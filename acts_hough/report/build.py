@@ -15,6 +15,7 @@ from . import figures as F
 from . import paper, stats
 from .document import Doc
 from .inside import add_inside_section
+from .resolved import add_resolved_section
 from .runs import Run, RunError, timing_by_branch
 
 log = logging.getLogger("acts_hough.report")
@@ -154,6 +155,7 @@ class Report:
         self._table3()
         self._models()
         self._tracking()
+        add_resolved_section(self, self.run_with_both_seeders())
         self._timing()
         self._side_by_side()
         self._reproduce()
@@ -590,15 +592,43 @@ class Report:
             "high p_T) and raise the fake rate by about 20%.")
 
     # --------------------------------------------------------------- tracking
+    def run_with_both_seeders(self) -> Run | None:
+        """The ttbar run when it ran both seeders, else the first run that did."""
+        if self.inp.ttbar is not None and len(self.inp.ttbar.seeders) == 2:
+            return self.inp.ttbar
+        cands = [r for r in [self.inp.ttbar, self.inp.muon, *self.inp.others] if r and len(r.seeders) == 2]
+        return cands[0] if cands else None
+
+    def branch_efficiency_figures(self, run, hist, fig, ylabel, info, extra=()) -> list:
+        """Hough against triplet efficiency vs eta and pT from ``BRANCH/HIST_vs_VAR``
+        (and the Hough curves of ``extra`` runs); [(png, caption)]."""
+        figs = []
+        for var, xlabel, logx in (("eta", ETA_LABEL, False), ("LogPt", PT_LABEL, True)):
+            name = f"{hist}_vs_{var}"
+            hh, ht = run.hist(f"hough/{name}"), run.hist(f"triplet/{name}")
+            if (hh is None or ht is None) and var == "LogPt":
+                name = f"{hist}_vs_pT"
+                hh, ht = run.hist(f"hough/{name}"), run.hist(f"triplet/{name}")
+                logx = False
+            if hh is None or ht is None:
+                continue
+            series = [F.Series.efficiency("triplet seeds (ACTS GridTriplet)", ht, **F.FINDING),
+                      F.Series.efficiency(_hough_label(run), hh, **F.FILTERING)]
+            for j, r in enumerate(extra):
+                he = r.hist(f"hough/{name}")
+                if he is not None and len(he.total) == len(hh.total):
+                    series.append(F.Series.efficiency(_hough_label(r), he, **F.PALETTE[2 + j]))
+            png = self._plot(f"{fig}_vs_{var.lower()}", series, xlabel=xlabel, ylabel=ylabel,
+                             ratio_label="Hough / triplet", logx=logx, info=info, hline=1.0)
+            figs.append((png, f"{ylabel} vs {'η' if var == 'eta' else 'p_T'}"))
+        return figs
+
     def _tracking(self):
         d = self.doc
         d.h(2, "Track reconstruction performance (CKF on Hough seeds and on triplet seeds)")
-        run = self.inp.ttbar if self.inp.ttbar is not None and len(self.inp.ttbar.seeders) == 2 else None
-        if run is None:
-            cands = [r for r in [self.inp.ttbar, self.inp.muon, *self.inp.others] if r and len(r.seeders) == 2]
-            run = cands[0] if cands else None
-            if run is not None:
-                d.note(f"no ttbar run with both seeders; using {run.path.name} ({run.sample}).")
+        run = self.run_with_both_seeders()
+        if run is not None and run is not self.inp.ttbar:
+            d.note(f"no ttbar run with both seeders; using {run.path.name} ({run.sample}).")
         if run is None:
             d.note("skipped: needs a run with `--seeding both`.")
             self.missing.append("full chain: no run with both seeders")
@@ -610,28 +640,8 @@ class Report:
                  if r is not run and r.kind == run.kind and r.sample == run.sample and r.events == run.events
                  and "hough" in r.seeders and r.classifier != run.classifier]
         extra = list({(r.classifier or ""): r for r in extra}.values())[:2]
-        figs = []
-        for var, xlabel, logx in (("eta", ETA_LABEL, False), ("LogPt", PT_LABEL, True)):
-            name = f"track/trackeff_vs_{var}"
-            hh, ht = run.hist(f"hough/{name}"), run.hist(f"triplet/{name}")
-            if (hh is None or ht is None) and var == "LogPt":
-                name = "track/trackeff_vs_pT"
-                hh, ht = run.hist(f"hough/{name}"), run.hist(f"triplet/{name}")
-                logx = False
-            if hh is None or ht is None:
-                continue
-            st = F.Series.efficiency("triplet seeds (ACTS GridTriplet)", ht, **F.FINDING)
-            sh = F.Series.efficiency(_hough_label(run), hh, **F.FILTERING)
-            series = [st, sh]
-            for j, r in enumerate(extra):
-                he = r.hist(f"hough/{name}")
-                if he is not None and len(he.total) == len(hh.total):
-                    series.append(F.Series.efficiency(_hough_label(r), he, **F.PALETTE[2 + j]))
-            png = self._plot(f"tracking_trackeff_vs_{var.lower()}", series, xlabel=xlabel,
-                             ylabel="CKF technical efficiency", ratio_label="Hough / triplet", logx=logx,
-                             info=info, hline=1.0)
-            figs.append((png, f"CKF technical efficiency vs {'η' if var == 'eta' else 'p_T'}"))
-        d.figures(figs)
+        d.figures(self.branch_efficiency_figures(run, "track/trackeff", "tracking_trackeff",
+                                                 "CKF technical efficiency", info, extra))
         rows = []
         for name, r in [("hough", run), ("triplet", run)] + [("hough", r) for r in extra]:
             e = r.seeders.get(name, {})
