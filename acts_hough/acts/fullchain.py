@@ -123,7 +123,7 @@ def parse_args(argv=None, prog: str = "full_chain_odd.py") -> argparse.Namespace
         p.error(f"--seed must be >= 0, got {args.seed}")
     if args.settings:
         from .. import HoughConfig
-        from ..dataset.process import apply_settings
+        from ..dataset.settings import apply_settings
 
         try:
             apply_settings(HoughConfig(), args.settings)
@@ -192,7 +192,7 @@ def run(args) -> dict:
             sp = hough_sp
             cnn = ClassifierConfig(model=None if args.model is None else str(args.model),
                                    threshold=args.cnn_threshold, n_threads=args.cnn_threads)
-            from ..dataset.process import apply_settings
+            from ..dataset.settings import apply_settings
 
             hcfg = apply_settings(HoughConfig(detector=setup.profile, classifier=cnn, classify=args.classify),
                                   args.settings).with_field(chain.BFIELD_T)

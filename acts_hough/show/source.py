@@ -41,7 +41,7 @@ def open_event(path, event: int | None = None, *, preset: str = "colliderml", se
     ``acts-hough process`` would); a run folder brings its own. ``model`` overrides
     the classifier ("none" turns it off).
     """
-    from ..dataset.process import build_config
+    from ..dataset.settings import build_config
 
     path = Path(path)
     if not path.exists():
@@ -81,8 +81,8 @@ def _summary(folder: Path) -> dict:
 
 
 def _chain_run(folder: Path, summary: dict):
-    from ..dataset.process import apply_settings
     from ..dataset.reader import discover_shards
+    from ..dataset.settings import apply_settings
 
     hits = folder / "dataset" / "tracker_hits.parquet"
     if not hits.is_file():
@@ -100,8 +100,8 @@ def _chain_run(folder: Path, summary: dict):
 
 
 def _process_run(folder: Path, summary: dict):
-    from ..dataset.process import build_config
     from ..dataset.reader import discover_shards
+    from ..dataset.settings import build_config
 
     opts = summary["options"]
     config = build_config(opts.get("preset", "colliderml"), opts.get("bfield_tesla"), opts.get("detector"), 1,
