@@ -120,6 +120,16 @@ def _find_root(parent, a):
     return a
 
 
+@numba.njit(inline="always")
+def wrap_phi_bin(j, n_phi):
+    """A phi bin index one window away from the plane, back into 0..n_phi-1 (phi is periodic)."""
+    if j < 0:
+        return j + n_phi
+    if j >= n_phi:
+        return j - n_phi
+    return j
+
+
 @numba.njit(nogil=True, cache=True)
 def _cluster_plateaux(plane, qi, pj, cand_map, w):
     """Union touching equal-height candidates; return representatives and sizes."""
@@ -137,11 +147,7 @@ def _cluster_plateaux(plane, qi, pj, cand_map, w):
             if ii < 0 or ii >= n_qpt:
                 continue
             for dj in range(-w, w + 1):
-                jj = j + dj
-                if jj < 0:
-                    jj += n_phi
-                elif jj >= n_phi:
-                    jj -= n_phi
+                jj = wrap_phi_bin(j + dj, n_phi)
                 o = cand_map[ii, jj]
                 if o > c and plane[ii, jj] == v:
                     ra = _find_root(parent, c)

@@ -179,8 +179,7 @@ class HoughSeeder:
         else:
             windows_for = "none"
 
-        coarse = (np.isin(points.volume_id, cfg.seeds.coarse_z_volumes)
-                  if cfg.seeds.coarse_z_volumes else None)
+        coarse = self.coarse_z(points)
 
         def work(s):
             return self._run_slice(points, layer, members[s], s, windows_for, coarse)
@@ -235,27 +234,30 @@ class HoughSeeder:
         members = [used_rows[slice_members(mask, s)] for s in range(self.config.slices.n_slices)]
         return layer, used_rows, members
 
+    def coarse_z(self, points: SpacePoints):
+        """Per point: its z is known only to the strip length (SeedConfig.coarse_z_volumes), or None."""
+        volumes = self.config.seeds.coarse_z_volumes
+        return np.isin(points.volume_id, volumes) if volumes else None
+
     def slice_plane(self, points: SpacePoints, s: int) -> np.ndarray:
         """The layer-count plane (q/pT bins x phi bins) of slice ``s``, as ``run`` fills it
         (for pictures: ``run`` keeps no plane)."""
         if not 0 <= s < self.config.slices.n_slices:
             raise ValueError(f"slice must be in 0..{self.config.slices.n_slices - 1}, got {s}")
         layer, _, members = self._slice_rows(points)
-        rows = members[s]
-        plane, *_ = fill_and_find_maxima(points.phi[rows], points.r[rows], layer[rows], self.qpt_edges,
-                                         self.config.accumulator, int(self.thresholds[s]),
-                                         self.config.peaks.neighbourhood)
-        return plane
+        return self._fill(points, layer, members[s], s)[0]
+
+    def _fill(self, points, layer, rows, s):
+        """One pass: the plane of slice ``s``, its local maxima and the points of each."""
+        return fill_and_find_maxima(points.phi[rows], points.r[rows], layer[rows], self.qpt_edges,
+                                    self.config.accumulator, int(self.thresholds[s]),
+                                    self.config.peaks.neighbourhood)
 
     def _run_slice(self, points, layer, rows, s, windows_for, coarse=None) -> _SliceOutput:
         cfg = self.config
         acc = cfg.accumulator
         t0 = time.perf_counter()
-        # one pass: the plane, its local maxima and the points of each maximum
-        plane, cand_q, cand_p, cand_offsets, cand_rows = fill_and_find_maxima(
-            points.phi[rows], points.r[rows], layer[rows], self.qpt_edges, acc,
-            int(self.thresholds[s]), cfg.peaks.neighbourhood,
-        )
+        plane, cand_q, cand_p, cand_offsets, cand_rows = self._fill(points, layer, rows, s)
         t1 = time.perf_counter()
         scratch = self._cand_map(plane.shape)
         rep, size = cluster_plateaux(plane, cand_q, cand_p, cfg.peaks, scratch)

@@ -22,6 +22,7 @@ from dataclasses import dataclass
 import numba
 import numpy as np
 
+from .peaks import wrap_phi_bin
 from .rzcheck import popcount
 
 
@@ -105,11 +106,7 @@ def _merge_kernel(qi, pj, rank, offsets, rows, kept_map, row_lo, row_hi, wp, min
         merged = False
         for ii in range(row_lo[i], row_hi[i] + 1):
             for dj in range(-wp, wp + 1):
-                jj = j + dj
-                if jj < 0:
-                    jj += n_phi
-                elif jj >= n_phi:
-                    jj -= n_phi
+                jj = wrap_phi_bin(j + dj, n_phi)
                 o = kept_map[ii, jj]
                 if o < 0:
                     continue

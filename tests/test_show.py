@@ -36,6 +36,9 @@ def test_show_on_a_real_colliderml_event_agrees_with_process(tmp_path):
         # as many true peaks drawn (true + their duplicates) as the metrics count
         assert c["true"] + c["duplicate"] == round(metrics["true_peaks_per_event_by_slice"][s])
         assert c["fake"] == c["peaks"] - c["true"] - c["duplicate"]
+        fs = rec["fake_seeds"]
+        assert fs["fake_peaks"] == c["fake"] and fs["seeds_pure"] <= fs["seeds_75pct_one_particle"] <= fs["with_a_seed"]
+        assert sum(v["peaks"] for v in rec["by_category"].values()) == c["peaks"]
         assert s == int(np.argmax(metrics["peaks_per_event_by_slice"]))  # the busiest by default
         _pngs_ok(rec)
     # another slice, zoomed, a chosen peak, without the gallery

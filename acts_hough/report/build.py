@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import csv
 import logging
-import math
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -14,6 +13,7 @@ from ..slicing import PAPER_SLICE_CENTRES
 from . import figures as F
 from . import paper, stats
 from .document import Doc
+from .document import fmt as _fmt
 from .inside import add_inside_section
 from .resolved import add_resolved_section
 from .runs import Run, RunError, timing_by_branch
@@ -70,10 +70,6 @@ def select_inputs(runs, compare=None) -> Inputs:
 # ------------------------------------------------------------------------ helpers
 
 
-def _fmt(x, digits=3):
-    if x is None or (isinstance(x, float) and not math.isfinite(x)):
-        return "n/a"
-    return f"{x:.{digits}f}"
 
 
 def _pm(v, lo, hi=None, digits=3):

@@ -157,7 +157,7 @@ def ratio_plot(path, series, *, xlabel, ylabel, ratio_label, logx=False, info=""
     ax.legend(loc="upper right")
     if info:
         ax.text(0.05, 0.95, info, transform=ax.transAxes, va="top", ha="left", fontsize=12)
-    return _save(fig, path)
+    return save(fig, path)
 
 
 def bar_chart(path, labels, groups, *, xlabel, title="", info="", log=False):
@@ -196,16 +196,18 @@ def bar_chart(path, labels, groups, *, xlabel, title="", info="", log=False):
     if info:
         ax.set_title(info, fontsize=11, loc="left")
     fig.tight_layout()
-    return _save(fig, path)
+    return save(fig, path)
 
 
-def _save(fig, path) -> Path:
+def save(fig, path, pdf: bool = True) -> Path:
+    """``path``.png (and .pdf), each written atomically; the figure is closed."""
     import matplotlib.pyplot as plt
 
+    from ..atomic import atomic_output
+
     path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    png = path.with_suffix(".png")
-    fig.savefig(png, bbox_inches="tight")
-    fig.savefig(path.with_suffix(".pdf"), bbox_inches="tight")
+    for suffix in (".png", ".pdf") if pdf else (".png",):
+        with atomic_output(path.with_suffix(suffix), suffix=suffix) as tmp:
+            fig.savefig(tmp, bbox_inches="tight")
     plt.close(fig)
-    return png
+    return path.with_suffix(".png")

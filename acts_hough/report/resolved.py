@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from .document import fmt as _fmt
+
 
 def add_resolved_section(report, run) -> None:
     d = report.doc
@@ -27,6 +29,3 @@ def add_resolved_section(report, run) -> None:
             caption="From summary.json (ACTS performance writers; particles_selected; greedy resolution with "
                     "maximumSharedHits 3, nMeasurementsMin 7, as ACTS's full_chain_odd.py)")
 
-
-def _fmt(x, digits=3):
-    return "n/a" if x is None else f"{x:.{digits}f}"

@@ -78,18 +78,39 @@ def make_pictures(source, out, event=None, slice_index=None, peaks=None, phi_ran
         sel = k[scene.category == cat]
         return float(np.abs(p.qpt[sel]).mean()) if len(sel) else None
 
+    def describe(cat):
+        sel = k[scene.category == cat]
+        if not len(sel):
+            return {"peaks": 0}
+        return {"peaks": len(sel), "mean_abs_qpt": float(np.abs(p.qpt[sel]).mean()),
+                "share_abs_qpt_above_0.5": float((np.abs(p.qpt[sel]) > 0.5).mean()),
+                "mean_layers": float(p.n_layers[sel].mean())}
+
     record = {
         "source": str(inp.source), "event": inp.event_id, "slice": scene.slice,
         "label": inp.label, "classifier": inp.config.classifier.model,
         "counts": scene.counts(), "has_truth": scene.has_truth,
         "peaks_drawn": drawn,
         "mean_abs_qpt": {"true": mean_abs_qpt(0), "duplicate": mean_abs_qpt(1), "fake": mean_abs_qpt(2)},
+        "by_category": {name: describe(c) for c, name in enumerate(("true", "duplicate", "fake"))},
+        "fake_seeds": _fake_seed_purity(scene) if scene.has_truth else None,
         "gallery": {name: [int(x) for x in idx] for name, idx in draw.gallery_groups(scene, per_group).items()}
         if per_group else {},
         "files": files,
     }
     write_json(out / f"show_{tag}.json", record)
     return record
+
+
+def _fake_seed_purity(scene) -> dict:
+    """The own seeds of the slice's fake peaks: how many, and how many come mostly
+    (>= 75%) or wholly from one particle (fake by the bin's 50% rule, true as seeds)."""
+    seeds, pid = scene.result.seeds, scene.input.points.particle_id
+    fakes = scene.peaks[scene.category == 2]
+    own = np.flatnonzero(np.isin(seeds.peak, fakes) & ~seeds.fallback)
+    purity = np.array([_purity(pid[seeds.points_of(int(j))]) for j in own], float)
+    return {"fake_peaks": len(fakes), "with_a_seed": len(own),
+            "seeds_75pct_one_particle": int((purity >= 0.75).sum()), "seeds_pure": int((purity == 1).sum())}
 
 
 def _purity(particle) -> float | None:
@@ -101,7 +122,6 @@ def _purity(particle) -> float | None:
 
 
 def main(args) -> int:
-    from ..extras import MissingExtra  # noqa: F401 - matplotlib is a core dependency
     from .source import SourceError
 
     try:

@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import numpy as np
 
 from ..report import figures as F
@@ -71,7 +69,7 @@ def plane_figure(scene: EventScene, path, phi_range=None, qpt_range=None):
                  f"{c['peaks']} peaks", fontsize=11, loc="left")
     ax.legend(loc="upper right", fontsize=9, frameon=True, framealpha=0.85)
     fig.tight_layout()
-    return _save(fig, path)
+    return F.save(fig, path, pdf=False)  # looked at, not printed
 
 
 def peak_figure(scene: EventScene, detail: PeakDetail, path):
@@ -142,7 +140,7 @@ def _finish_views(fig, az, axy, title, path):
     az.legend(loc="best", fontsize=8)
     fig.suptitle(title, fontsize=11, x=0.01, ha="left")
     fig.tight_layout()
-    return _save(fig, path)
+    return F.save(fig, path, pdf=False)  # looked at, not printed
 
 
 def gallery_figure(scene: EventScene, path, per_group: int = 8):
@@ -176,7 +174,7 @@ def gallery_figure(scene: EventScene, path, per_group: int = 8):
     fig.suptitle(f"{scene.input.label}: windows (rows q/pT, columns phi), score | layers",
                  fontsize=10, x=0.01, ha="left")
     fig.tight_layout()
-    return _save(fig, path)
+    return F.save(fig, path, pdf=False)  # looked at, not printed
 
 
 def gallery_groups(scene: EventScene, per_group: int = 8) -> dict:
@@ -198,15 +196,3 @@ def gallery_groups(scene: EventScene, per_group: int = 8) -> dict:
             out[name] = sel[:per_group]
     return out
 
-
-def _save(fig, path):
-    """PNG only: these are looked at, not printed."""
-    import matplotlib.pyplot as plt
-
-    from ..atomic import atomic_output
-
-    png = Path(path).with_suffix(".png")
-    with atomic_output(png, suffix=".png") as tmp:
-        fig.savefig(tmp, bbox_inches="tight")
-    plt.close(fig)
-    return png

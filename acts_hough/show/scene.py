@@ -139,9 +139,9 @@ def peak_detail(scene: EventScene, k: int) -> PeakDetail:
         raise ValueError(f"--peak must be in 0..{len(res.peaks) - 1}, got {k}")
     cfg = seeder.config
     layer = seeder.profile.layer_index(pts.volume_id, pts.layer_id)
-    coarse = np.isin(pts.volume_id, cfg.seeds.coarse_z_volumes) if cfg.seeds.coarse_z_volumes else None
     rows, removed = peak_outliers(res.peaks.points_of(k), layer, pts.r, pts.z, res.peaks.qpt[k],
-                                  cfg.accumulator.curvature_constant, cfg.accumulator.exact, cfg.seeds, coarse)
+                                  cfg.accumulator.curvature_constant, cfg.accumulator.exact, cfg.seeds,
+                                  seeder.coarse_z(pts))
     own = np.flatnonzero(res.seeds.peak == k)
     if res.seeds.fallback is not None and len(own):
         own = own[np.argsort(res.seeds.fallback[own], kind="stable")]  # its own seed before fallbacks
