@@ -414,22 +414,9 @@ def addSeedPerformance(
             trackingGeometry=setup.trackingGeometry,
         )
     )
-    s.addAlgorithm(
-        acts.examples.TrackTruthMatcher(
-            level=level,
-            inputTracks=tracks,
-            inputParticles="particles_selected",
-            inputMeasurementParticlesMap="measurement_particles_map",
-            outputTrackParticleMatching=f"{prefix}seed_particle_matching",
-            outputParticleTrackMatching=f"{prefix}particle_seed_matching",
-            matchingRatio=1.0,
-            doubleMatching=False,
-        )
-    )
-    return _performanceWriter(
-        s, tracks, f"{prefix}seed_particle_matching", f"{prefix}particle_seed_matching",
-        "seed", logLevel,
-    )
+    # a seed matches only when all of its points are one particle's (ACTS's seeding performance)
+    return _matchedTrackWriter(s, tracks, f"{prefix}seed", "seed", logLevel, matchingRatio=1.0,
+                               doubleMatching=False)
 
 
 def addCkf(
@@ -493,10 +480,11 @@ def addCkf(
     return _matchedTrackWriter(s, finder.config.outputTracks, f"{prefix}ckf", "track", logLevel)
 
 
-def _matchedTrackWriter(s, tracks: str, key: str, label: str, logLevel=None):
-    """Truth matching of tracks (> 50% of the hits, double matching, as ACTS's CKF
-    performance) and their performance writer; the matchings are ``KEY_track_particle_matching``
-    and ``KEY_particle_track_matching``."""
+def _matchedTrackWriter(s, tracks: str, key: str, label: str, logLevel=None, matchingRatio=None,
+                        doubleMatching=True):
+    """Truth matching of tracks (by default > 50% of the hits and double matching, as
+    ACTS's CKF performance) and their performance writer; the matchings are
+    ``KEY_track_particle_matching`` and ``KEY_particle_track_matching``."""
     level = acts.examples.defaultLogging(s, logLevel)()
     s.addAlgorithm(
         acts.examples.TrackTruthMatcher(
@@ -506,7 +494,8 @@ def _matchedTrackWriter(s, tracks: str, key: str, label: str, logLevel=None):
             inputMeasurementParticlesMap="measurement_particles_map",
             outputTrackParticleMatching=f"{key}_track_particle_matching",
             outputParticleTrackMatching=f"{key}_particle_track_matching",
-            doubleMatching=True,
+            doubleMatching=doubleMatching,
+            **acts.examples.defaultKWArgs(matchingRatio=matchingRatio),
         )
     )
     return _performanceWriter(s, tracks, f"{key}_track_particle_matching", f"{key}_particle_track_matching",
