@@ -4,6 +4,8 @@ The model (``models/*.onnx``, exported by ``acts_hough.training``) takes
 
 - ``image``: (N, 1, S, S) float32, the window's layer counts times ``image.scale``;
 - ``qpt``: (N, 1) float32, the peak's q/pT times ``qpt.scale``;
+- ``features`` (models that have it): (N, F) float32, the peak's seed features
+  (acts_hough.peakfeatures, scaled by the seeder; the card lists their names);
 
 and returns (N, 2) softmax probabilities (fake, true). The normalization and the
 working point come from the JSON card beside the model (same name, ``.json``).
@@ -27,11 +29,15 @@ from pathlib import Path
 
 import numpy as np
 
+from .selection import SecondChanceConfig
 from .windows import WindowBatch
 
 #: the shipped models (repository ``models/``); ``$ACTS_HOUGH_MODELS`` overrides
 MODEL_NAMES = ("nominal", "medium", "small", "fast")
-DEFAULT_MODEL = "nominal"
+#: the seeder's network unless told otherwise: the one cheap enough for every event
+DEFAULT_MODEL = "fast"
+#: the names that switch the classifier off (``--model none``)
+NO_MODEL = ("none", "off")
 
 
 def models_dir() -> Path:
@@ -48,7 +54,7 @@ def models_dir() -> Path:
 
 
 def default_model_path(name: str = DEFAULT_MODEL) -> Path:
-    """Path of a shipped model (``nominal`` by default)."""
+    """Path of a shipped model (the default one, ``DEFAULT_MODEL``, unless named)."""
     if name not in MODEL_NAMES:
         raise ValueError(f"unknown shipped model {name!r}; choose from {MODEL_NAMES}")
     path = models_dir() / f"peak_cnn_{name}.onnx"
@@ -60,7 +66,7 @@ def default_model_path(name: str = DEFAULT_MODEL) -> Path:
 
 
 def resolve_model(model) -> Path:
-    """A model path from a path or a shipped model's name ("default" is the nominal one)."""
+    """A model path from a path or a shipped model's name ("default" is DEFAULT_MODEL)."""
     s = str(model)
     if s == "default":
         return default_model_path()
@@ -71,10 +77,12 @@ def resolve_model(model) -> Path:
 
 @dataclass(frozen=True)
 class ClassifierConfig:
-    """The CNN filter of the seeder's config: no model means peak finding only."""
+    """The CNN filter of the seeder's config: the shipped default network unless
+    ``model`` is None (or "none"), which means peak finding only."""
 
-    #: an .onnx path or a shipped model's name ("default", "nominal", ...)
-    model: str | None = None
+    #: an .onnx path or a shipped model's name ("default", "nominal", ...); None or
+    #: "none": no classifier
+    model: str | None = "default"
     #: working point on P(true); None takes the model card's (0.5 if it has none)
     threshold: float | None = None
     #: onnxruntime intra-op threads
@@ -82,8 +90,15 @@ class ClassifierConfig:
     #: windows per onnxruntime call: bounds the memory (nominal: +0.35 GB at 1024,
     #: +3.9 GB at 16384) and is no slower (smaller activations stay in cache)
     chunk: int = 1024
+    #: peaks below the working point whose points no kept seed claims are kept
+    #: (acts_hough.selection)
+    second_chance: SecondChanceConfig = SecondChanceConfig()
 
     def __post_init__(self):
+        if isinstance(self.model, str) and self.model.strip().lower() in NO_MODEL:
+            object.__setattr__(self, "model", None)
+        if self.model is not None and not isinstance(self.model, (str, os.PathLike)):
+            raise ValueError(f"classifier model must be a path, a shipped name or None, got {self.model!r}")
         if self.threshold is not None:
             check_threshold(self.threshold, "classifier threshold")
         check_count(self.n_threads, "classifier n_threads")
@@ -214,21 +229,52 @@ class OnnxPeakClassifier:
                 f"{self.path.name}: input 'image' has shape {shape}, expected (N, 1, S, S)"
             )
         self.window = shape[2] if isinstance(shape[2], int) else None
+        #: whether the model takes the peaks' seed features (a third input)
+        self.uses_features = "features" in self._inputs
+        if self.uses_features:
+            self._check_feature_names(card_file)
+
+    def _check_feature_names(self, card_file):
+        from .peakfeatures import FEATURE_NAMES
+
+        names = self.card.get("inputs", {}).get("features", {}).get("names")
+        if names is None:
+            raise ValueError(f"{self.path.name} takes peak features but its card {card_file} does not "
+                             "name them (inputs.features.names)")
+        if list(names) != list(FEATURE_NAMES):
+            raise ValueError(f"{self.path.name} was trained on the peak features {list(names)}, but this "
+                             f"seeder computes {list(FEATURE_NAMES)}: retrain the model")
+        width = self._inputs["features"][-1]
+        if isinstance(width, int) and width != len(FEATURE_NAMES):
+            raise ValueError(f"{self.path.name}: input 'features' has {width} columns, the card names "
+                             f"{len(FEATURE_NAMES)}")
 
     def _describe(self) -> str:
         return ", ".join(f"{k!r} {tuple(v)}" for k, v in self._inputs.items())
 
     def check(self, windows: WindowBatch) -> None:
+        """The seeder's windows must be the model's, or larger: a model on a central crop
+        (``self.window`` smaller than the windows, the same centre) gets that crop."""
         shape = self._inputs["image"]
         found = tuple(windows.images.shape[1:])
         expected = tuple(d if isinstance(d, int) else None for d in shape[2:])
-        if len(found) != 2 or any(e is not None and e != f for e, f in zip(expected, found, strict=False)):
+        ok = len(found) == 2 and found[0] == found[1]
+        for e, f in zip(expected, found, strict=False):
+            ok = ok and (e is None or (e <= f and (f - e) % 2 == 0))
+        if not ok:
             raise ValueError(
                 f"{self.path.name}: the model expects windows of shape (N, 1, {expected[0]}, "
                 f"{expected[1]}) but found windows of shape (N, 1, {found[0] if found else '?'}, "
                 f"{found[1] if len(found) > 1 else '?'}); the seeder's WindowConfig.size must match "
-                "the model's"
+                "the model's (or exceed it by an even number: the model then sees the central crop)"
             )
+
+    def _crop(self, images: np.ndarray) -> np.ndarray:
+        side = images.shape[-1]
+        if self.window is None or self.window == side:
+            return images
+        lo = (side - self.window) // 2  # the peak sits at side // 2, and at window // 2 of the crop
+        return images[:, lo : lo + self.window, lo : lo + self.window]
 
     def normalize(self, images: np.ndarray, qpt: np.ndarray):
         img = images.astype(np.float32, copy=False)[:, None, :, :]
@@ -241,10 +287,16 @@ class OnnxPeakClassifier:
         if n == 0:
             return np.zeros(0, np.float32)
         self.check(windows)
+        if self.uses_features and windows.features is None:
+            raise ValueError(f"{self.path.name} needs the peaks' seed features (WindowBatch.features)")
         out = np.empty(n, np.float32)
         for a in range(0, n, self.chunk):
-            img, q = self.normalize(windows.images[a : a + self.chunk], windows.qpt[a : a + self.chunk])
-            prob = self.session.run([self._output], {"image": img, "qpt": q})[0]
+            img, q = self.normalize(self._crop(windows.images[a : a + self.chunk]),
+                                    windows.qpt[a : a + self.chunk])
+            feeds = {"image": img, "qpt": q}
+            if self.uses_features:
+                feeds["features"] = np.ascontiguousarray(windows.features[a : a + self.chunk], np.float32)
+            prob = self.session.run([self._output], feeds)[0]
             out[a : a + len(q)] = check_probabilities(prob, len(q), self.path.name)
         return out
 

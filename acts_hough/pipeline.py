@@ -1,4 +1,4 @@
-"""The seeder: eta slicing -> accumulator -> peaks -> windows -> classifier -> seeds.
+"""The seeder: eta slicing -> accumulator -> peaks -> seeds -> windows and features -> classifier.
 
 Each stage is a pure function in its own module; this one wires them per event
 and times them. Slices are independent (the paper's first level of parallelism):
@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import threading
 import time
+import warnings
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field, replace
 
@@ -26,10 +27,12 @@ from .accumulator import (
 from .classifier import ClassifierConfig
 from .csr import csr_take
 from .detector import DetectorProfile, get_profile
+from .peakfeatures import peak_features
 from .peaks import PeakFinderConfig, cluster_plateaux
 from .ridges import RidgeMergeConfig, merge_ridges
 from .rzcheck import RzCheckConfig, rz_consistent
 from .seeds import SeedConfig, Seeds, build_seeds
+from .selection import select_peaks
 from .slicing import EtaSliceConfig, eta_slice_mask, hough_layer_selection, slice_members
 from .spacepoints import SpacePoints
 from .windows import WindowBatch, WindowConfig, extract_windows
@@ -85,6 +88,39 @@ class HoughConfig:
         return cls(detector="odd", **kwargs).with_field(3.0)
 
 
+#: settings that do not change which peaks and windows the classifier sees
+_NOT_ENGINE = {"accumulator": ("bfield_tesla",), "seeds": ("coarse_z_volumes", "coarse_z_mm")}
+
+
+def engine_signature(config: HoughConfig | None = None) -> dict:
+    """The settings that make the classifier's input (peak finder, r-z test, ridges,
+    cleaning, windows), as JSON values: written into a model's card at training and
+    compared with the seeder's when it loads the model."""
+    import json
+    from dataclasses import asdict
+
+    config = config or HoughConfig()
+    out = {}
+    for name in ("slices", "accumulator", "peaks", "rz", "ridges", "seeds", "windows"):
+        d = asdict(getattr(config, name))
+        for k in _NOT_ENGINE.get(name, ()):
+            d.pop(k, None)
+        out[name] = d
+    return json.loads(json.dumps(out))
+
+
+def engine_differences(card_engine: dict, config: HoughConfig) -> list[str]:
+    """``section.field: card value -> seeder value`` for each setting that differs."""
+    now = engine_signature(config)
+    diffs = []
+    for section, fields in now.items():
+        was = card_engine.get(section, {})
+        for k, v in fields.items():
+            if k in was and was[k] != v:
+                diffs.append(f"{section}.{k}: {was[k]!r} -> {v!r}")
+    return diffs
+
+
 @dataclass
 class Peaks:
     """All peaks of an event, slice by slice, with the event rows of their points.
@@ -114,10 +150,14 @@ class Peaks:
 
 @dataclass
 class EventResult:
+    """One event's peaks, the seeds passed on (of the kept peaks, in the CKF's order)
+    and ``candidate_seeds``: every peak's seeds before the classifier's selection."""
+
     peaks: Peaks
     seeds: Seeds
     windows: WindowBatch | None
     timings: dict = field(default_factory=dict)
+    candidate_seeds: Seeds | None = None
     n_points_used: int = 0
     n_slice_entries: int = 0
 
@@ -161,6 +201,27 @@ class HoughSeeder:
         self.layer_used = hough_layer_selection(self.profile, config.slices)
         self.thresholds = config.peaks.thresholds(config.slices.n_slices, self.profile.slice_thresholds)
         self._scratch = threading.local()
+        self._warn_engine_mismatch()
+
+    def _warn_engine_mismatch(self):
+        """A model learns the peaks of the engine that made its training windows; with
+        another peak finder or cleaning its scores (and working point) are not those
+        it was validated at."""
+        card = getattr(self.classifier, "card", None)
+        if not isinstance(card, dict):
+            return
+        name = getattr(getattr(self.classifier, "path", None), "name", "the classifier")
+        if "engine" not in card:
+            warnings.warn(f"{name}: its card does not say which peak finder made its training windows "
+                          "(a model from before the r-z test and ridge merging?); retrain it for this "
+                          "seeder", UserWarning, stacklevel=3)
+            return
+        diffs = engine_differences(card["engine"], self.config)
+        if diffs:
+            shown = "; ".join(diffs[:4]) + (f"; and {len(diffs) - 4} more" if len(diffs) > 4 else "")
+            warnings.warn(f"{name} was trained on windows of another peak finder or cleaning ({shown}): "
+                          "its scores and working point do not hold for this seeder", UserWarning,
+                          stacklevel=3)
 
     def run(self, points: SpacePoints) -> EventResult:
         cfg = self.config
@@ -194,6 +255,12 @@ class HoughSeeder:
                 timings[k] += v
 
         peaks, seeds, windows = self._merge(outputs, windows_for)
+        if windows is not None:
+            t0 = time.perf_counter()
+            acc = cfg.accumulator
+            windows.features = peak_features(windows.peak, peaks, seeds, points.r, points.z, points.phi,
+                                             acc.curvature_constant, acc.exact, acc.phi_bin_width)
+            timings["windows"] += time.perf_counter() - t0
 
         t0 = time.perf_counter()
         if self.classifier is not None:
@@ -205,8 +272,8 @@ class HoughSeeder:
                                  "it must return P(true) per window")
             peaks.score = np.zeros(len(peaks), dtype=np.float32)
             peaks.score[windows.peak] = scores
-            peaks.kept = np.zeros(len(peaks), dtype=bool)
-            peaks.kept[windows.peak] = scores >= self.classifier.threshold
+            peaks.kept = select_peaks(peaks.score, self.classifier.threshold, seeds, len(points),
+                                      cfg.classifier.second_chance)
             if self.classify == "seeded":  # the cascade: a peak without a seed is rejected
                 has_seed = np.zeros(len(peaks), dtype=bool)
                 has_seed[seeds.peak] = True
@@ -214,11 +281,13 @@ class HoughSeeder:
         timings["classifier"] = time.perf_counter() - t0
 
         t0 = time.perf_counter()
+        candidates = seeds
         seeds = self._order_seeds(seeds, peaks)
         timings["seeds"] += time.perf_counter() - t0
         return EventResult(
             peaks=peaks,
             seeds=seeds,
+            candidate_seeds=candidates,
             windows=windows,
             timings=timings,
             n_points_used=len(used_rows),

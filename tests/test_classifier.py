@@ -6,13 +6,16 @@ import numpy as np
 import pytest
 
 from acts_hough import toy
+from acts_hough.classifier import ClassifierConfig
 from acts_hough.pipeline import HoughConfig, HoughSeeder
+from acts_hough.selection import SecondChanceConfig
 from acts_hough.training.data import qpt_flat_weights
 from acts_hough.windows import WindowBatch
 
 from .conftest import NEEDS_TRAIN
 
 CONFIG = HoughConfig(detector="odd")  # the toy uses ODD ids
+NO_CNN = HoughConfig(detector="odd", classifier=ClassifierConfig(model=None))  # the engine alone
 
 
 def _toy_points(rng, n_mu=10, n_pu=300, n_noise=4000):
@@ -96,18 +99,22 @@ def test_training_end_to_end_and_onnx_matches_torch(toy_windows, tmp_path):
     clf = OnnxPeakClassifier(onnx_path, chunk=97)
     n = min(500, len(ws))
     img, q = normalize(ws.images[:n], ws.qpt[:n], cfg)
-    p_torch = torch_probability(model, img, q)
-    p_onnx = clf(WindowBatch(ws.images[:n].astype(np.float32), ws.qpt[:n]))
+    feats = np.ascontiguousarray(ws.features[:n])
+    assert clf.uses_features and np.any(feats != 0)  # the seeder's peak features were stored
+    p_torch = torch_probability(model, img, q, feats)
+    p_onnx = clf(WindowBatch(ws.images[:n].astype(np.float32), ws.qpt[:n], features=ws.features[:n]))
     np.testing.assert_allclose(p_onnx, p_torch, atol=1e-5)
     assert clf.threshold == 0.5
+    with pytest.raises(ValueError, match="needs the peaks' seed features"):
+        clf(WindowBatch(ws.images[:n].astype(np.float32), ws.qpt[:n]))
 
     # the same seed gives the same model
     model2, _ = train(ws, cfg, tmp_path / "run2", log=lambda *_: None)
-    np.testing.assert_allclose(torch_probability(model2, img, q), p_torch, atol=1e-6)
+    np.testing.assert_allclose(torch_probability(model2, img, q, feats), p_torch, atol=1e-6)
 
 
 @pytest.mark.extra
-@pytest.mark.parametrize("arch", ["nominal", "medium", "small"])
+@pytest.mark.parametrize("arch", ["nominal", "medium", "small", "fast"])
 def test_architectures_export_with_dynamic_batch(arch, tmp_path):
     torch = pytest.importorskip("torch", reason=NEEDS_TRAIN)
     pytest.importorskip("onnx", reason=NEEDS_TRAIN)
@@ -116,19 +123,27 @@ def test_architectures_export_with_dynamic_batch(arch, tmp_path):
     from acts_hough.training.export import export_onnx, torch_probability
     from acts_hough.training.models import build_model, n_parameters
 
+    from acts_hough.peakfeatures import N_FEATURES
+    from acts_hough.training.models import input_window
+
     torch.manual_seed(0)
-    model = build_model(arch).eval()
     if arch == "nominal":
-        assert n_parameters(model) == 171_810  # the paper's "about 2e5"
+        assert n_parameters(build_model(arch)) == 171_810  # the paper's "about 2e5"
+    model = build_model(arch, n_features=N_FEATURES).eval()
     path = export_onnx(model, tmp_path / f"{arch}.onnx")
     sess = ort.InferenceSession(str(path), providers=["CPUExecutionProvider"])
+    side = input_window(model)
+    assert side == (16 if arch == "fast" else 32)  # fast takes the central crop
     rng = np.random.default_rng(0)
     for n in (1, 7):
         img = rng.uniform(0, 1, (n, 1, 32, 32)).astype(np.float32)
+        crop = np.ascontiguousarray(img[:, :, (32 - side) // 2 : (32 + side) // 2, (32 - side) // 2 : (32 + side) // 2])
         q = rng.uniform(-1, 1, (n, 1)).astype(np.float32)
-        p = sess.run(None, {"image": img, "qpt": q})[0]
+        f = rng.uniform(0, 1, (n, N_FEATURES)).astype(np.float32)
+        p = sess.run(None, {"image": crop, "qpt": q, "features": f})[0]
         assert p.shape == (n, 2)
-        np.testing.assert_allclose(p[:, 1], torch_probability(model, img, q), atol=1e-5)
+        # the graph on the crop equals torch on the whole window
+        np.testing.assert_allclose(p[:, 1], torch_probability(model, img, q, f), atol=1e-5)
 
 
 # -------------------------------------------------------------- shipped models
@@ -151,12 +166,15 @@ def test_shipped_models_classify_the_windows_of_an_event(name):
     assert seeder.classify == "seeded"
     result = seeder.run(event.points)
     peaks, windows = result.peaks, result.windows
-    plain = HoughSeeder(HoughConfig(detector="odd")).run(event.points)
+    plain = HoughSeeder(NO_CNN).run(event.points)
     # one window per peak with a seed, the rest rejected
     np.testing.assert_array_equal(np.sort(windows.peak), np.unique(plain.seeds.peak))
     assert 0 < len(windows) < len(peaks)
     assert np.all((peaks.score >= 0) & (peaks.score <= 1))
-    np.testing.assert_array_equal(peaks.kept[windows.peak], peaks.score[windows.peak] >= card["threshold"])
+    # kept: at or above the working point, or taken on the second chance (acts_hough.selection)
+    above = peaks.score[windows.peak] >= card["threshold"]
+    assert np.all(peaks.kept[windows.peak][above])
+    assert np.all(peaks.score[peaks.kept] >= min(card["threshold"], SecondChanceConfig().min_score))
     assert peaks.kept.sum() <= len(windows)
     # the same scores as a direct call on the windows (batched in chunks)
     np.testing.assert_allclose(seeder.classifier(windows), peaks.score[windows.peak], atol=1e-6)
@@ -170,10 +188,15 @@ def test_shipped_models_classify_the_windows_of_an_event(name):
     assert peaks.kept.sum() > 0.5 * len(windows)
 
 
-def test_default_model_is_the_nominal_one():
-    from acts_hough.classifier import default_model_path, resolve_model
+def test_default_model_is_the_fast_one_and_on_by_default():
+    from acts_hough.classifier import ClassifierConfig, OnnxPeakClassifier, default_model_path, resolve_model
 
-    assert default_model_path().name == "peak_cnn_nominal.onnx"
+    assert default_model_path().name == "peak_cnn_fast.onnx"
+    assert ClassifierConfig().model == "default"
+    assert isinstance(HoughSeeder(HoughConfig()).classifier, OnnxPeakClassifier)
+    for off in (None, "none", "None", "off"):
+        assert ClassifierConfig(model=off).model is None
+        assert HoughSeeder(HoughConfig(classifier=ClassifierConfig(model=off))).classifier is None
     assert resolve_model("default") == default_model_path()
     assert resolve_model("small") == default_model_path("small")
 
@@ -189,11 +212,20 @@ def test_mismatched_window_size_gives_a_clear_error(tmp_path):
     from acts_hough.training.export import export_onnx
     from acts_hough.training.models import build_model
 
-    path = export_onnx(build_model("small", window=16), tmp_path / "w16.onnx", window=16)
+    path = export_onnx(build_model("small", window=48), tmp_path / "w48.onnx", window=48)
     clf = OnnxPeakClassifier(path)
     windows = WindowBatch(np.zeros((3, 32, 32), np.float32), np.zeros(3, np.float32))
-    with pytest.raises(ValueError, match=r"expects windows of shape \(N, 1, 16, 16\).*\(N, 1, 32, 32\)"):
+    with pytest.raises(ValueError, match=r"expects windows of shape \(N, 1, 48, 48\).*\(N, 1, 32, 32\)"):
         clf(windows)
+    # a model on a smaller window sees the central crop of the seeder's windows
+    path = export_onnx(build_model("small", window=16), tmp_path / "w16.onnx", window=16)
+    rng = np.random.default_rng(3)
+    big = rng.integers(0, 9, (5, 32, 32)).astype(np.float32)
+    p_big = OnnxPeakClassifier(path)(WindowBatch(big, np.zeros(5, np.float32)))
+    p_crop = OnnxPeakClassifier(path)(WindowBatch(np.ascontiguousarray(big[:, 8:24, 8:24]), np.zeros(5, np.float32)))
+    np.testing.assert_array_equal(p_big, p_crop)
+    with pytest.raises(ValueError, match="even number"):
+        OnnxPeakClassifier(path)(WindowBatch(big[:, :31, :31], np.zeros(5, np.float32)))
 
 
 @pytest.mark.extra
@@ -292,17 +324,17 @@ def test_the_config_builds_the_classifier_and_auto_follows_its_card(tmp_path):
         assert seeder.classifier.threshold == 0.3 and seeder.classify == peaks
         r = seeder.run(event)
         has_seed = np.zeros(len(r.peaks), bool)
-        has_seed[np.unique(HoughSeeder(HoughConfig(detector="odd")).run(event).seeds.peak)] = True
+        has_seed[np.unique(HoughSeeder(NO_CNN).run(event).seeds.peak)] = True
         if peaks == "seeded":  # the cascade: only peaks with a seed are scored; the rest are rejected
             np.testing.assert_array_equal(np.sort(r.windows.peak), np.flatnonzero(has_seed))
             assert not r.peaks.kept[~has_seed].any()
         else:
             assert len(r.windows) == len(r.peaks)
-        np.testing.assert_array_equal(r.peaks.kept[r.windows.peak], r.peaks.score[r.windows.peak] >= 0.3)
+        assert np.all(r.peaks.kept[r.windows.peak][r.peaks.score[r.windows.peak] >= 0.3])
     # an explicit classify overrides the card
     assert HoughSeeder(HoughConfig(detector="odd", classify="all",
                                    classifier=ClassifierConfig(model=str(path)))).classify == "all"
-    assert HoughSeeder(HoughConfig(detector="odd")).classifier is None
+    assert HoughSeeder(NO_CNN).classifier is None
     with pytest.raises(ValueError, match="threshold"):
         ClassifierConfig(model="small", threshold=1.5)
     with pytest.raises(FileNotFoundError):

@@ -197,10 +197,13 @@ def warm_up(seeder: HoughSeeder, n_particles: int = 20) -> None:
 
 def _with_model(config: HoughConfig, model) -> HoughConfig:
     """``config`` with its classifier's model set to ``model`` (a path or a shipped
-    model's name), checked to exist; unchanged for None."""
+    model's name), checked to exist; unchanged for None; "none" switches it off."""
     if model is None:
         return config
-    from ..classifier import resolve_model
+    from ..classifier import NO_MODEL, resolve_model
+
+    if str(model).strip().lower() in NO_MODEL:
+        return replace(config, classifier=replace(config.classifier, model=None))
 
     path = resolve_model(model)  # a path, "default" or a shipped model's name
     if not path.is_file():

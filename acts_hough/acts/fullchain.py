@@ -52,7 +52,10 @@ def build_parser(prog: str = "full_chain_odd.py") -> argparse.ArgumentParser:
                    help="mean pile-up under the gun (default 0)")
     p.add_argument("--seeding", choices=("hough", "triplet", "both"), default="both",
                    help="seeder(s) to run (default both)")
-    p.add_argument("--model", type=Path, default=None, help="classifier model for the Hough seeder (default none)")
+    p.add_argument("--model", default=None,
+                   help="classifier of the Hough seeder's peaks: a shipped network (default: the "
+                        "default one; nominal, medium, small, fast), an .onnx path, or none (peak "
+                        "finding only)")
     p.add_argument("--classify", choices=("auto", "all", "seeded"), default="auto",
                    help="peaks the classifier sees: all (the paper), only those that gave a seed "
                         "(the cascade, a fraction of the inference cost) or auto (default): what the "
@@ -103,13 +106,20 @@ def parse_args(argv=None, prog: str = "full_chain_odd.py") -> argparse.Namespace
         p.error(f"--jobs: use a positive number of threads or -1 for all cores, got {args.jobs}")
     if args.cnn_threshold is not None and not 0.0 <= args.cnn_threshold <= 1.0:
         p.error(f"--cnn-threshold must lie in [0, 1], got {args.cnn_threshold:g}")
-    from ..classifier import MODEL_NAMES, resolve_model
+    from ..classifier import MODEL_NAMES, NO_MODEL, resolve_model
 
-    if args.model is not None and str(args.model) in ("default", *MODEL_NAMES):
-        args.model = resolve_model(args.model)  # a shipped model: models/peak_cnn_NAME.onnx
-    if args.model is not None:
-        if args.seeding == "triplet":
+    explicit = args.model is not None
+    if explicit and str(args.model).strip().lower() in NO_MODEL:
+        args.model = None
+    elif args.seeding == "triplet":
+        if explicit:
             p.error("--model is for the Hough seeder; it has no effect with --seeding triplet")
+        args.model = None
+    elif not explicit or str(args.model) in ("default", *MODEL_NAMES):
+        args.model = resolve_model(args.model or "default")  # a shipped model: models/peak_cnn_NAME.onnx
+    else:
+        args.model = Path(args.model)
+    if args.model is not None:
         if not args.model.is_file():
             p.error(f"--model: no such file: {args.model}; a shipped model is one of "
                     f"default, {', '.join(MODEL_NAMES)}, or give the path of an .onnx file")

@@ -496,6 +496,10 @@ def add_arguments(ap):
     ap.add_argument("--detector", default=None, help="detector profile: odd or generic")
     ap.add_argument("--set", dest="settings", action="append", default=[], metavar="SECTION.FIELD=VALUE",
                     help="seeder option, e.g. peaks.threshold=7 or slices.z0_max_mm=200 (repeatable)")
+    ap.add_argument("--model", default=None,
+                    help="CNN peak filter: a shipped network (default: the default one; nominal, "
+                         "medium, small, fast), an .onnx path, or none (peak finding only); "
+                         "the same as --set classifier.model=...")
     ap.add_argument("--long-strips", default="auto", choices=[m.value for m in LongStripMode],
                     help="end-cap long-strip hits: stereo crossing of the two sides (auto: for "
                          "measurements, not for space points) or strip centre")
@@ -519,8 +523,11 @@ def main(args) -> int:
         print(f"acts-hough process: {message}", file=sys.stderr)
         return EXIT_USAGE
 
+    settings = list(args.settings)
+    if getattr(args, "model", None) is not None:
+        settings.append(f"classifier.model={args.model}")
     try:
-        cfg = build_config(args.preset, args.bfield, args.detector, args.threads, args.settings)
+        cfg = build_config(args.preset, args.bfield, args.detector, args.threads, settings)
     except ValueError as e:
         return fail(e)
     if (problem := output_folder_problem(args.output)) is not None:
@@ -530,7 +537,7 @@ def main(args) -> int:
             cfg.classifier.build()
         except (OSError, ValueError) as e:
             return fail(f"classifier model: {e}")
-    options = ProcessOptions(cfg, args.long_strips, args.batch_events, args.preset, tuple(args.settings))
+    options = ProcessOptions(cfg, args.long_strips, args.batch_events, args.preset, tuple(settings))
     try:
         summary = run(args.inputs, args.output, options, args.jobs, args.scheduler, not args.quiet)
     except (ValueError, RuntimeError) as e:  # FolderBusy among them

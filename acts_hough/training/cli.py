@@ -27,9 +27,11 @@ def _kv(s: str):
 
 
 def _config(detector: str):
+    """The engine alone (no classifier: the models under study are passed in)."""
+    from ..classifier import ClassifierConfig
     from ..pipeline import HoughConfig
 
-    return HoughConfig(detector=detector)
+    return HoughConfig(detector=detector, classifier=ClassifierConfig(model=None))
 
 
 def cmd_windows(args) -> int:
@@ -53,8 +55,8 @@ def _train_config(args):
     return TrainConfig(
         arch=args.arch, epochs=args.epochs, batch_size=args.batch_size, lr=args.lr,
         patience=args.patience, seed=args.seed, fake_fraction=args.fake_fraction,
-        max_windows=args.max_windows, class_balance=args.class_balance, threads=args.threads, max_minutes=args.max_minutes,
-        progress=not args.quiet,
+        max_windows=args.max_windows, class_balance=args.class_balance, threads=args.threads,
+        max_minutes=args.max_minutes, progress=not args.quiet, features=args.features, label=args.label,
     )
 
 
@@ -72,7 +74,7 @@ def _test_entries(card: dict, clf, test, threshold: float, plot_path: Path, name
     from ..windows import WindowBatch
     from .metrics import confusion, plot_roc_and_confusion, roc_auc
 
-    p = clf(WindowBatch(test.images.astype(np.float32), test.qpt))
+    p = clf(WindowBatch(test.images.astype(np.float32), test.qpt, features=test.features))
     card["test_auc"] = roc_auc(test.label, p)
     card["confusion_at_working_point"] = confusion(test.label, p, threshold, test.base_weight)
     plot = plot_roc_and_confusion(test.label, p, plot_path, threshold=threshold,
@@ -89,8 +91,9 @@ def finish_model(model, info, cfg, ws, test, models_dir: Path, workdir: Path, na
 
     from ..classifier import OnnxPeakClassifier
     from ..windows import WindowBatch
+    from ..pipeline import engine_signature
     from .export import export_onnx, torch_probability, write_card
-    from .models import describe
+    from .models import describe, input_window
     from .train import normalize
 
     path = export_onnx(model, models_dir / f"peak_cnn_{name}.onnx")
@@ -98,7 +101,14 @@ def finish_model(model, info, cfg, ws, test, models_dir: Path, workdir: Path, na
         "name": name,
         "format": "onnx",
         "file": path.name,
-        "task": "P(true peak) for a Hough peak from its 32x32 window and q/pT",
+        "task": "P(true peak) for a Hough peak from its 32x32 window, q/pT"
+                + (" and its seed's features" if cfg.features else ""),
+        "label": {"bin": "true: the paper's 50% rule on the peak's points",
+                  "bin_or_seed": "true: the paper's 50% rule, or a first seed at least "
+                                 f"{cfg.seed_purity:g} from one particle"}[cfg.label],
+        # the engine that made the training windows: a seeder whose peak finder or
+        # cleaning differs gets a warning (acts_hough.classifier.check_engine)
+        "engine": engine_signature(),
         # the peaks it was trained on and is meant for: "all", or "seeded" (the cascade:
         # the peaks that give a seed after the cot(theta) cleaning); classify="auto" follows it
         "peaks": ws.peak_set,
@@ -114,14 +124,20 @@ def finish_model(model, info, cfg, ws, test, models_dir: Path, workdir: Path, na
         "training_sample": {**ws.summary(), **_built_from(windows_file)},
         "versions": {"torch": torch.__version__, "onnxruntime": ort.__version__},
     }
+    side = input_window(model)
+    if side != 32:
+        card["inputs"]["image"].update(shape=["N", 1, side, side], content=(
+            f"layer counts of the central {side}x{side} bins of the 32x32 window around the peak "
+            "(the classifier cuts them out; rows q/pT, columns phi)"))
     write_card(path, card)
     # the exported graph must reproduce torch
     k = min(len(test) if test is not None else len(ws), 2048)
     src = test if test is not None else ws
     img, q = normalize(src.images[:k], src.qpt[:k], cfg)
-    p_torch = torch_probability(model, img, q)
+    feats = np.ascontiguousarray(src.features[:k]) if cfg.features else None
+    p_torch = torch_probability(model, img, q, feats)
     clf = OnnxPeakClassifier(path, n_threads=cfg.threads)
-    p_onnx = clf(WindowBatch(src.images[:k].astype(np.float32), src.qpt[:k]))
+    p_onnx = clf(WindowBatch(src.images[:k].astype(np.float32), src.qpt[:k], features=src.features[:k]))
     card["onnx_check"] = {"windows": int(k),
                           "max_abs_diff_vs_torch": float(np.max(np.abs(p_torch - p_onnx)) if k else 0.0)}
     if test is not None and len(test):
@@ -150,14 +166,22 @@ def cmd_train(args) -> int:
     return 0
 
 
-def _threshold_scan(result, points, particles, profile, thresholds) -> dict:
-    """PeakPerformance of the peaks scoring at least each threshold (the filtering
-    stage at that working point; peaks the cascade left without a window score 0)."""
+def _threshold_scan(result, points, particles, profile, thresholds, second_chance=None) -> dict:
+    """PeakPerformance of the peaks the selection keeps at each threshold (the filtering
+    stage at that working point, with the seeder's second chance; peaks the cascade
+    left without a window score 0)."""
     from ..metrics import evaluate_peak_selections
+    from ..selection import SecondChanceConfig, select_peaks
 
+    second_chance = second_chance or SecondChanceConfig()
     score = result.peaks.score
-    return evaluate_peak_selections(result, points, particles, profile,
-                                    {t: score >= t if t > 0 else score > 0 for t in thresholds})
+    seeds = result.candidate_seeds
+    has_seed = np.zeros(len(score), bool)
+    has_seed[seeds.peak] = True
+    return evaluate_peak_selections(
+        result, points, particles, profile,
+        {t: select_peaks(score, t, seeds, len(points), second_chance) & has_seed & (score > 0)
+         for t in thresholds})
 
 
 def _peak_metrics(summary: dict) -> dict:
@@ -321,6 +345,11 @@ def add_train_options(p):
     p.add_argument("--class-balance", choices=("balanced", "natural"), default="balanced",
                    help="equal loss share per class (the paper) or the natural fake:true mixture")
     p.add_argument("--threads", type=int, default=1, help="torch threads (fixed for reproducibility)")
+    p.add_argument("--features", action=argparse.BooleanOptionalAction, default=True,
+                   help="the peaks' seed features as a third input (default on)")
+    p.add_argument("--label", choices=("bin", "bin_or_seed"), default="bin",
+                   help="true = the paper's 50%% rule (bin, default) or also a first seed >= 75%% "
+                        "one particle's (bin_or_seed)")
     p.add_argument("--max-minutes", type=float, default=None, help="stop training after this time")
     p.add_argument("--workdir", type=Path, default=Path("out/cnn/runs"), help="checkpoints and plots")
     p.add_argument("-q", "--quiet", action="store_true")

@@ -16,6 +16,7 @@ from types import SimpleNamespace
 import numpy as np
 
 from ..metrics import associate
+from ..peakfeatures import N_FEATURES
 from ..pipeline import HoughConfig, HoughSeeder
 from ..spacepoints import SpacePoints
 
@@ -38,33 +39,51 @@ class WindowSet:
     base_weight: np.ndarray | None = None
     #: the peaks the windows are of (one of PEAK_SETS)
     peak_set: str = "all"
+    #: (N, F) float32: the peaks' seed features as the seeder computes them
+    #: (acts_hough.peakfeatures, scaled); zeros for window sets made before them
+    features: np.ndarray | None = None
+    #: (N,) float32: the fraction of the points of the peak's first seed that come
+    #: from its most frequent particle (0 without a seed): the seed's purity
+    purity: np.ndarray | None = None
 
     def __post_init__(self):
+        n = len(self.qpt)
         if self.base_weight is None:
-            self.base_weight = np.ones(len(self.qpt), np.float32)
+            self.base_weight = np.ones(n, np.float32)
+        if self.features is None:
+            self.features = np.zeros((n, N_FEATURES), np.float32)
+        if self.purity is None:
+            self.purity = np.zeros(n, np.float32)
 
     def __len__(self) -> int:
         return len(self.qpt)
 
     def take(self, idx) -> WindowSet:
         return WindowSet(self.images[idx], self.qpt[idx], self.label[idx], self.event[idx],
-                         self.source[idx], list(self.sources), self.base_weight[idx], self.peak_set)
+                         self.source[idx], list(self.sources), self.base_weight[idx], self.peak_set,
+                         self.features[idx], self.purity[idx])
 
     def save(self, path) -> Path:
         path = Path(path)
         path.parent.mkdir(parents=True, exist_ok=True)
-        np.savez(path, images=self.images, qpt=self.qpt, label=self.label, event=self.event,
+        tmp = path.with_name(path.name + ".part.npz")
+        np.savez(tmp, images=self.images, qpt=self.qpt, label=self.label, event=self.event,
                  source=self.source, sources=np.array(self.sources, dtype=str),
-                 base_weight=self.base_weight, peak_set=np.array(self.peak_set))
+                 base_weight=self.base_weight, peak_set=np.array(self.peak_set),
+                 features=self.features, purity=self.purity)
+        tmp.replace(path)
         return path
 
     @classmethod
     def load(cls, path) -> WindowSet:
         with np.load(path) as f:
+            def get(name):
+                return f[name] if name in f.files else None
+
             return cls(f["images"], f["qpt"], f["label"], f["event"], f["source"],
-                       [str(s) for s in f["sources"]],
-                       f["base_weight"] if "base_weight" in f.files else None,
-                       str(f["peak_set"]) if "peak_set" in f.files else "all")
+                       [str(s) for s in f["sources"]], get("base_weight"),
+                       str(f["peak_set"]) if "peak_set" in f.files else "all",
+                       get("features"), get("purity"))
 
     @classmethod
     def concatenate(cls, sets) -> WindowSet:
@@ -83,6 +102,7 @@ class WindowSet:
             np.concatenate([s.images for s in sets]), np.concatenate([s.qpt for s in sets]),
             np.concatenate([s.label for s in sets]), np.concatenate(ev), np.concatenate(src), sources,
             np.concatenate([s.base_weight for s in sets]), kinds.pop() if kinds else "all",
+            np.concatenate([s.features for s in sets]), np.concatenate([s.purity for s in sets]),
         )
 
     def summary(self) -> dict:
@@ -127,8 +147,30 @@ def read_events(dataset, max_events: int | None = None):
 PEAK_SETS = ("all", "seeded")
 
 
+def seed_purity(seeds, n_peaks: int, particle_id) -> np.ndarray:
+    """Per peak: the purity of its first seed (the fraction of its points from its most
+    frequent particle), 0 for a peak without a seed."""
+    out = np.zeros(n_peaks, np.float32)
+    if len(seeds) == 0:
+        return out
+    first = np.full(n_peaks, -1, np.int64)
+    order = np.lexsort((np.arange(len(seeds)), seeds.fallback if seeds.fallback is not None
+                        else np.zeros(len(seeds), bool)))
+    for k in order[::-1]:  # the peak's own seed wins over its fallbacks
+        first[seeds.peak[k]] = k
+    has = np.flatnonzero(first >= 0)
+    pid = np.asarray(particle_id, np.uint64)
+    for p in has:
+        ids = pid[seeds.points_of(first[p])]
+        ids = ids[ids != 0]
+        if len(ids):
+            out[p] = np.unique(ids, return_counts=True)[1].max() / len(seeds.points_of(first[p]))
+    return out
+
+
 def event_windows(seeder: HoughSeeder, points: SpacePoints, peaks: str = "all"):
-    """(images uint8, qpt, labels) of the peaks of one event (``peaks``: see PEAK_SETS)."""
+    """(images uint8, qpt, labels, features, seed purity) of the peaks of one event
+    (``peaks``: see PEAK_SETS)."""
     if peaks not in PEAK_SETS:
         raise ValueError(f"peaks must be one of {PEAK_SETS}, got {peaks!r}")
     result = seeder.run(points)
@@ -136,9 +178,11 @@ def event_windows(seeder: HoughSeeder, points: SpacePoints, peaks: str = "all"):
     label = (associate(result.peaks.offsets, result.peaks.rows, points.particle_id) != 0).astype(np.int8)
     if len(win) and win.images.max() > 255:
         raise ValueError("layer counts above 255 do not fit the uint8 window store")
+    purity = seed_purity(result.seeds, len(result.peaks), points.particle_id)
     # keep_windows: window k is peak k's
     take = slice(None) if peaks == "all" else np.unique(result.seeds.peak)
-    return win.images[take].astype(np.uint8), win.qpt[take].astype(np.float32), label[take]
+    return (win.images[take].astype(np.uint8), win.qpt[take].astype(np.float32), label[take],
+            win.features[take], purity[take])
 
 
 def build_windows(datasets: dict, config: HoughConfig | None = None, max_events: int | None = None,
@@ -156,8 +200,11 @@ def build_windows(datasets: dict, config: HoughConfig | None = None, max_events:
     config = config or HoughConfig(detector="generic")
     from dataclasses import replace
 
-    seeder = HoughSeeder(replace(config, keep_windows=True))
-    imgs, qpts, labels, events, srcs, bws = [], [], [], [], [], []
+    from ..classifier import ClassifierConfig
+
+    # the windows of the engine's peaks, before any classifier
+    seeder = HoughSeeder(replace(config, keep_windows=True, classifier=ClassifierConfig(model=None)))
+    imgs, qpts, labels, events, srcs, bws, feats, purs = [], [], [], [], [], [], [], []
     n_event = 0
     for s, (name, folder) in enumerate(datasets.items()):
         if isinstance(folder, (list, tuple)):  # SpacePoints with truth, e.g. toy events
@@ -165,13 +212,15 @@ def build_windows(datasets: dict, config: HoughConfig | None = None, max_events:
         else:
             it = read_events(folder, max_events)
         for _, points, _ in tqdm(it, desc=f"windows {name}", unit="event", disable=not progress):
-            im, q, lab = event_windows(seeder, points, peaks)
+            im, q, lab, feat, pur = event_windows(seeder, points, peaks)
             bw = np.ones(len(q), np.float32)
             if fake_fraction < 1.0:
                 keep = (lab == 1) | (rng.random(len(q)) < fake_fraction)
-                im, q, lab = im[keep], q[keep], lab[keep]
+                im, q, lab, feat, pur = im[keep], q[keep], lab[keep], feat[keep], pur[keep]
                 bw = np.where(lab == 1, 1.0, 1.0 / fake_fraction).astype(np.float32)
             bws.append(bw)
+            feats.append(feat)
+            purs.append(pur)
             imgs.append(im)
             qpts.append(q)
             labels.append(lab)
@@ -185,7 +234,7 @@ def build_windows(datasets: dict, config: HoughConfig | None = None, max_events:
                          list(datasets), None, peaks)
     return WindowSet(np.concatenate(imgs), np.concatenate(qpts), np.concatenate(labels),
                      np.concatenate(events), np.concatenate(srcs), list(datasets),
-                     np.concatenate(bws), peaks)
+                     np.concatenate(bws), peaks, np.concatenate(feats), np.concatenate(purs))
 
 
 def qpt_flat_weights(qpt, label, bins: int | np.ndarray = 32, qpt_range=None) -> np.ndarray:

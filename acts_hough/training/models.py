@@ -1,7 +1,9 @@
 """The peak classifiers (torch): the paper's nominal CNN and the compact medium / small ones.
 
-Every model takes ``image`` (N, 1, 32, 32), already normalized, and ``qpt`` (N, 1),
-and returns two logits (fake, true); the exported ONNX graph appends the softmax.
+Every model takes ``image`` (N, 1, 32, 32), already normalized, ``qpt`` (N, 1) and,
+when built with ``n_features`` > 0, ``features`` (N, n_features): the peak's seed
+features (acts_hough.peakfeatures), joined with q/pT after the convolutions. It
+returns two logits (fake, true); the exported ONNX graph appends the softmax.
 
 - ``nominal``: the paper's network. Two Conv-Conv-MaxPool blocks of 3x3 kernels
   (32 then 64 filters, ReLU, no padding as in Keras' default), dropout 0.25 after
@@ -21,10 +23,28 @@ from torch import nn
 WINDOW = 32
 
 
-class NominalCNN(nn.Module):
+class _Joined(nn.Module):
+    """Base: the convolutional latent vector, q/pT and the features into the head."""
+
+    n_features = 0
+
+    def forward(self, image, qpt, features=None):
+        parts = [self.latent(self.features(self.crop(image))), qpt]
+        if self.n_features:
+            if features is None:
+                raise ValueError(f"this model needs the peak features ({self.n_features} per window)")
+            parts.append(features)
+        return self.head(torch.cat(parts, dim=1))
+
+    def crop(self, image):
+        return image
+
+
+class NominalCNN(_Joined):
     def __init__(self, window: int = WINDOW, dropout_conv: float = 0.25, dropout_dense: float = 0.5,
-                 filters=(32, 64), dense: int = 64):
+                 filters=(32, 64), dense: int = 64, n_features: int = 0):
         super().__init__()
+        self.n_features = n_features
         f1, f2 = filters
         self.features = nn.Sequential(
             nn.Conv2d(1, f1, 3), nn.ReLU(),
@@ -38,20 +58,17 @@ class NominalCNN(nn.Module):
         side = ((window - 4) // 2 - 4) // 2
         self.latent = nn.Linear(f2 * side * side, dense)
         self.head = nn.Sequential(
-            nn.Linear(dense + 1, dense), nn.ReLU(), nn.Dropout(dropout_dense), nn.Linear(dense, 2)
+            nn.Linear(dense + 1 + n_features, dense), nn.ReLU(), nn.Dropout(dropout_dense), nn.Linear(dense, 2)
         )
 
-    def forward(self, image, qpt):
-        z = self.latent(self.features(image))
-        return self.head(torch.cat([z, qpt], dim=1))
 
-
-class CompactCNN(nn.Module):
+class CompactCNN(_Joined):
     """Five blocks, 9x9 first kernel, filters halving per block, Swish."""
 
     def __init__(self, base: int = 32, window: int = WINDOW, kernels=(9, 5, 3, 3, 3),
-                 dropout_early: float = 0.15, dense: int = 32, min_filters: int = 4):
+                 dropout_early: float = 0.15, dense: int = 32, min_filters: int = 4, n_features: int = 0):
         super().__init__()
+        self.n_features = n_features
         layers = []
         c_in, side = 1, window
         filters = [max(base >> i, min_filters) for i in range(len(kernels))]
@@ -66,38 +83,40 @@ class CompactCNN(nn.Module):
         layers.append(nn.Flatten())
         self.features = nn.Sequential(*layers)
         self.latent = nn.Sequential(nn.Linear(c_in * side * side, dense), nn.SiLU())
-        self.head = nn.Sequential(nn.Linear(dense + 1, dense), nn.SiLU(), nn.Linear(dense, 2))
+        self.head = nn.Sequential(nn.Linear(dense + 1 + n_features, dense), nn.SiLU(), nn.Linear(dense, 2))
         self.filters = filters
 
-    def forward(self, image, qpt):
-        z = self.latent(self.features(image))
-        return self.head(torch.cat([z, qpt], dim=1))
 
-
-class FastCNN(nn.Module):
+class FastCNN(_Joined):
     """A classifier cheap enough for every event on one CPU core (not in the paper).
 
     It looks at the central 16 x 16 bins of the window (a true peak's structure
-    lies within a few bins of its centre), with two small Conv-MaxPool blocks:
-    about 1e5 multiply-adds per window, 140 times fewer than the nominal network.
+    lies within a few bins of its centre) through two 3 x 3 convolutions of stride
+    2 (no pooling: onnxruntime's small pooling and convolution kernels cost more
+    per window than their multiply-adds), then the head with q/pT and the peak
+    features. Its ONNX input is the 16 x 16 crop (the classifier cuts it out).
     """
 
-    def __init__(self, window: int = WINDOW, crop: int = 16, filters=(8, 16), dense: int = 32):
+    def __init__(self, window: int = WINDOW, crop: int = 16, filters=(8, 16), dense: int = 32,
+                 n_features: int = 0):
         super().__init__()
+        self.n_features = n_features
+        self.input_window = crop
         self.lo = (window - crop) // 2
         self.hi = self.lo + crop
         f1, f2 = filters
         self.features = nn.Sequential(
-            nn.Conv2d(1, f1, 3, padding=1), nn.ReLU(), nn.MaxPool2d(2),
-            nn.Conv2d(f1, f2, 3, padding=1), nn.ReLU(), nn.MaxPool2d(2),
+            nn.Conv2d(1, f1, 3, stride=2, padding=1), nn.ReLU(),
+            nn.Conv2d(f1, f2, 3, stride=2, padding=1), nn.ReLU(),
             nn.Flatten(),
         )
         self.latent = nn.Sequential(nn.Linear(f2 * (crop // 4) ** 2, dense), nn.ReLU())
-        self.head = nn.Sequential(nn.Linear(dense + 1, dense), nn.ReLU(), nn.Linear(dense, 2))
+        self.head = nn.Sequential(nn.Linear(dense + 1 + n_features, dense), nn.ReLU(), nn.Linear(dense, 2))
 
-    def forward(self, image, qpt):
-        z = self.latent(self.features(image[:, :, self.lo : self.hi, self.lo : self.hi]))
-        return self.head(torch.cat([z, qpt], dim=1))
+    def crop(self, image):
+        if image.shape[-1] == self.input_window:  # already the crop (the ONNX graph's input)
+            return image
+        return image[:, :, self.lo : self.hi, self.lo : self.hi]
 
 
 ARCHITECTURES = {
@@ -124,7 +143,12 @@ def describe(model: nn.Module) -> list[str]:
     return [f"{name}: {m}" for name, m in model.named_modules() if len(list(m.children())) == 0]
 
 
-def multiply_adds(model: nn.Module, window: int = WINDOW) -> int:
+def input_window(model: nn.Module) -> int:
+    """The side of the image the exported model takes (the window, or its central crop)."""
+    return int(getattr(model, "input_window", WINDOW))
+
+
+def multiply_adds(model: nn.Module, window: int | None = None) -> int:
     """Multiply-adds of one window (convolutions and dense layers)."""
     total = 0
     hooks = []
@@ -142,10 +166,11 @@ def multiply_adds(model: nn.Module, window: int = WINDOW) -> int:
             hooks.append(m.register_forward_hook(conv_hook))
         elif isinstance(m, nn.Linear):
             hooks.append(m.register_forward_hook(lin_hook))
+    window = window or input_window(model)
     was = model.training
     model.eval()
     with torch.no_grad():
-        model(torch.zeros(1, 1, window, window), torch.zeros(1, 1))
+        model(torch.zeros(1, 1, window, window), torch.zeros(1, 1), torch.zeros(1, model.n_features))
     model.train(was)
     for h in hooks:
         h.remove()

@@ -12,16 +12,20 @@ paper's unit mean per class) or the proportions the windows stand for
 from __future__ import annotations
 
 import time
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, replace
 from pathlib import Path
 
 import numpy as np
 import torch
 from torch import nn
 
+from ..peakfeatures import FEATURE_NAMES, N_FEATURES, SCALES
 from .data import WindowSet, qpt_flat_weights
 from .metrics import roc_auc
 from .models import build_model, multiply_adds, n_parameters
+
+
+LABELS = ("bin", "bin_or_seed")
 
 
 @dataclass
@@ -47,9 +51,35 @@ class TrainConfig:
     max_minutes: float | None = None
     progress: bool = True
     arch_kwargs: dict | None = None
+    #: the peaks' seed features as a third input (acts_hough.peakfeatures)
+    features: bool = True
+    #: what "true" means: "bin" (the paper's 50% rule on the peak's points) or
+    #: "bin_or_seed" (also a peak whose first seed is at least ``seed_purity`` one
+    #: particle's: a track the CKF can follow, though strays fill its bin)
+    label: str = "bin"
+    seed_purity: float = 0.75
+
+    def __post_init__(self):
+        if self.label not in LABELS:
+            raise ValueError(f"label must be one of {LABELS}, got {self.label!r}")
+
+    def model_kwargs(self) -> dict:
+        return {"n_features": N_FEATURES if self.features else 0, **(self.arch_kwargs or {})}
+
+    def labels(self, ws: WindowSet) -> np.ndarray:
+        """The training label of each window (1 = keep)."""
+        if self.label == "bin":
+            return ws.label.astype(np.int8)
+        return ((ws.label == 1) | (ws.purity >= self.seed_purity)).astype(np.int8)
 
     def normalization(self) -> dict:
-        return {
+        features = {}
+        if self.features:
+            features = {"features": {
+                "name": "features", "shape": ["N", N_FEATURES], "dtype": "float32",
+                "content": "the peak's seed features, scaled by the seeder (acts_hough.peakfeatures)",
+                "names": list(FEATURE_NAMES), "scales": [float(x) for x in SCALES]}}
+        return features | {
             "image": {"name": "image", "shape": ["N", 1, 32, 32], "dtype": "float32",
                       "content": "layer counts of the 32x32 window around the peak (rows q/pT, columns phi)",
                       "scale": self.image_scale, "offset": 0.0},
@@ -120,11 +150,12 @@ def sample_weights(qpt, label, cfg: TrainConfig, totals: dict | None = None) -> 
 
 
 @torch.no_grad()
-def predict(model, img, q, batch: int = 2048) -> np.ndarray:
+def predict(model, img, q, features=None, batch: int = 2048) -> np.ndarray:
     model.eval()
     out = []
     for a in range(0, len(q), batch):
-        logits = model(torch.from_numpy(img[a : a + batch]), torch.from_numpy(q[a : a + batch]))
+        f = None if features is None else torch.from_numpy(features[a : a + batch])
+        logits = model(torch.from_numpy(img[a : a + batch]), torch.from_numpy(q[a : a + batch]), f)
         out.append(torch.softmax(logits, dim=1)[:, 1].numpy())
     return np.concatenate(out) if out else np.zeros(0, np.float32)
 
@@ -153,6 +184,7 @@ def train(ws: WindowSet, cfg: TrainConfig, out_dir, resume: bool = False, log=pr
     out_dir.mkdir(parents=True, exist_ok=True)
     seed_everything(cfg.seed, cfg.threads)
     rng = np.random.default_rng(cfg.seed)
+    ws = replace(ws, label=cfg.labels(ws))
     tr_idx, va_idx = split_events(ws, cfg.val_fraction, cfg.seed)
     totals = class_totals(ws, tr_idx, cfg.class_balance)
     tr_idx = subsample(tr_idx, ws.label, cfg.fake_fraction, cfg.max_windows, rng)
@@ -163,8 +195,10 @@ def train(ws: WindowSet, cfg: TrainConfig, out_dir, resume: bool = False, log=pr
     tr_w = sample_weights(ws.qpt[tr_idx], ws.label[tr_idx], cfg, totals)
     va_img, va_q = normalize(ws.images[va_idx], ws.qpt[va_idx], cfg)
     va_y = ws.label[va_idx].astype(np.int64)
+    tr_f = np.ascontiguousarray(ws.features[tr_idx]) if cfg.features else None
+    va_f = np.ascontiguousarray(ws.features[va_idx]) if cfg.features else None
 
-    model = build_model(cfg.arch, **(cfg.arch_kwargs or {}))
+    model = build_model(cfg.arch, **cfg.model_kwargs())
     if init is not None:  # warm start from an earlier run's checkpoint
         model.load_state_dict(load_checkpoint(init)["model"])
         log(f"initialized from {init}")
@@ -183,6 +217,7 @@ def train(ws: WindowSet, cfg: TrainConfig, out_dir, resume: bool = False, log=pr
 
     X, Q = torch.from_numpy(tr_img), torch.from_numpy(tr_q)
     Y, W = torch.from_numpy(tr_y), torch.from_numpy(tr_w)
+    F = None if tr_f is None else torch.from_numpy(tr_f)
     gen = torch.Generator().manual_seed(cfg.seed)
     t_start = time.perf_counter()
     stopped = "epochs"
@@ -197,7 +232,7 @@ def train(ws: WindowSet, cfg: TrainConfig, out_dir, resume: bool = False, log=pr
         for a in bar:
             b = perm[a : a + cfg.batch_size]
             opt.zero_grad(set_to_none=True)
-            loss = (loss_fn(model(X[b], Q[b]), Y[b]) * W[b]).mean()
+            loss = (loss_fn(model(X[b], Q[b], None if F is None else F[b]), Y[b]) * W[b]).mean()
             loss.backward()
             opt.step()
             total += loss.detach().item() * len(b)
@@ -206,7 +241,7 @@ def train(ws: WindowSet, cfg: TrainConfig, out_dir, resume: bool = False, log=pr
             if cfg.max_minutes and time.perf_counter() - t_start > 60 * cfg.max_minutes:
                 out_of_time = True
                 break
-        p = predict(model, va_img, va_q)
+        p = predict(model, va_img, va_q, va_f)
         auc = roc_auc(va_y, p)
         history.append({"epoch": epoch, "loss": total / max(seen, 1), "val_auc": auc,
                         "windows_seen": seen, "elapsed_s": time.perf_counter() - t_start})
