@@ -204,6 +204,37 @@ def evaluate_peak_selections(result, points, particles, profile: DetectorProfile
     }
 
 
+@numba.njit(cache=True)
+def _pure_kernel(offsets, rows, particle_id):
+    out = np.zeros(len(offsets) - 1, dtype=np.uint64)
+    for k in range(len(offsets) - 1):
+        first = particle_id[rows[offsets[k]]]
+        pure = first != 0
+        for j in range(offsets[k] + 1, offsets[k + 1]):
+            if particle_id[rows[j]] != first:
+                pure = False
+                break
+        if pure:
+            out[k] = first
+    return out
+
+
+def pure_seed_counts(seeds, kept, points, particles, profile: DetectorProfile,
+                     cuts=ReconstructableCuts()) -> tuple[int, int]:
+    """(reconstructable particles with a pure seed among the seeds of the kept peaks,
+    reconstructable particles): a seed is pure when all its points are one particle's,
+    ACTS's seed matching (ratio 1). This tracks the chain's seeding efficiency and so
+    what the CKF can find, where the peak metrics credit the bin's majority."""
+    reco = reconstructable(particles, points, profile, cuts)
+    wanted = np.asarray(particles.particle_id, np.uint64)[reco]
+    if len(seeds) == 0:
+        return 0, int(len(wanted))
+    owner = _pure_kernel(np.asarray(seeds.offsets, np.int64), np.asarray(seeds.rows, np.int64),
+                         np.asarray(points.particle_id, np.uint64))
+    take = np.asarray(kept)[seeds.peak] & (owner != 0)
+    return int(np.isin(wanted, owner[take]).sum()), int(len(wanted))
+
+
 def _ratio(num, den) -> float:
     return float(num) / float(den) if den else float("nan")
 

@@ -47,7 +47,8 @@ N_FEATURES = len(FEATURE_NAMES)
 
 @numba.njit(nogil=True, cache=True)
 def _features_kernel(want, n_peaks, peak_offsets, n_layers, plateau_size, peak_qpt, peak_phi,
-                     seed_offsets, seed_rows, seed_peak, fallback, r, z, phi, curvature, exact, dphi, out):
+                     seed_offsets, seed_rows, seed_peak, fallback, r, z, phi, coarse, curvature, exact,
+                     dphi, out):
     first = np.full(n_peaks, -1, np.int64)
     count = np.zeros(n_peaks, np.int64)
     for k in range(len(seed_peak)):  # the peak's own seed first, else its first fallback
@@ -91,31 +92,44 @@ def _features_kernel(want, n_peaks, peak_offsets, n_layers, plateau_size, peak_q
         m = b - a
         out[i, 4] = m
         out[i, 5] = m / nl
-        # straight r-z line through the seed (least squares)
+        # straight r-z line through the seed (least squares) on its points of known z
+        # (strips kept at their centre would pull it: acts_hough.seeds.SeedConfig)
+        n_fit = 0
+        for j in range(a, b):
+            if not coarse[seed_rows[j]]:
+                n_fit += 1
+        use_all = n_fit < 2
+        if use_all:
+            n_fit = m
         sr = 0.0
         sz = 0.0
         for j in range(a, b):
-            sr += r[seed_rows[j]]
-            sz += z[seed_rows[j]]
-        mr, mz = sr / m, sz / m
+            q = seed_rows[j]
+            if use_all or not coarse[q]:
+                sr += r[q]
+                sz += z[q]
+        mr, mz = sr / n_fit, sz / n_fit
         srr = 0.0
         srz = 0.0
         for j in range(a, b):
-            dr = r[seed_rows[j]] - mr
-            srr += dr * dr
-            srz += dr * (z[seed_rows[j]] - mz)
+            q = seed_rows[j]
+            if use_all or not coarse[q]:
+                dr = r[q] - mr
+                srr += dr * dr
+                srz += dr * (z[q] - mz)
         slope = srz / srr if srr > 0.0 else 0.0
         z0 = mz - slope * mr
         res = 0.0
         dp = 0.0
         for j in range(a, b):
             q = seed_rows[j]
-            e = z[q] - (z0 + slope * r[q])
-            res += e * e
+            if use_all or not coarse[q]:
+                e = z[q] - (z0 + slope * r[q])
+                res += e * e
             d = phi[q] + _curve_offset(r[q] * curvature * peak_qpt[p], exact) - peak_phi[p]
             d = (d + math.pi) % (2.0 * math.pi) - math.pi
             dp += (d / dphi) ** 2
-        out[i, 7] = math.sqrt(res / m)
+        out[i, 7] = math.sqrt(res / n_fit)
         out[i, 8] = z0
         out[i, 9] = abs(slope)
         out[i, 10] = math.sqrt(dp / m)
@@ -135,10 +149,12 @@ def _features_kernel(want, n_peaks, peak_offsets, n_layers, plateau_size, peak_q
 
 
 def peak_features(want, peaks, seeds, r, z, phi, curvature: float, exact: bool, phi_bin_width: float,
-                  scaled: bool = True) -> np.ndarray:
+                  scaled: bool = True, coarse_z=None) -> np.ndarray:
     """(len(want), N_FEATURES) float32 features of the peaks ``want`` (indices into
     ``peaks``), from the seeds (``Seeds``: CSR of event rows, ``peak`` per seed) and
-    the event's r, z, phi columns; scaled by ``SCALES`` unless ``scaled`` is False."""
+    the event's r, z, phi columns; scaled by ``SCALES`` unless ``scaled`` is False.
+    ``coarse_z`` (bool per point, optional): points whose z is a strip's centre stay
+    out of the r-z line."""
     want = np.asarray(want, np.int64)
     out = np.zeros((len(want), N_FEATURES), np.float64)
     if len(want):
@@ -150,6 +166,7 @@ def peak_features(want, peaks, seeds, r, z, phi, curvature: float, exact: bool, 
                          np.zeros(len(seeds), np.bool_) if seeds.fallback is None
                          else np.asarray(seeds.fallback, np.bool_), np.asarray(r, np.float64),
                          np.asarray(z, np.float64), np.asarray(phi, np.float64),
+                         np.zeros(len(r), np.bool_) if coarse_z is None else np.asarray(coarse_z, np.bool_),
                          float(curvature), bool(exact), float(phi_bin_width), out)
     out = out.astype(np.float32)
     return out / SCALES if scaled else out

@@ -259,7 +259,8 @@ class HoughSeeder:
             t0 = time.perf_counter()
             acc = cfg.accumulator
             windows.features = peak_features(windows.peak, peaks, seeds, points.r, points.z, points.phi,
-                                             acc.curvature_constant, acc.exact, acc.phi_bin_width)
+                                             acc.curvature_constant, acc.exact, acc.phi_bin_width,
+                                             coarse_z=coarse)
             timings["windows"] += time.perf_counter() - t0
 
         t0 = time.perf_counter()

@@ -2,7 +2,8 @@
 
 A peak scoring at least the working point is kept. Below it, the score becomes an
 order: the remaining peaks are taken best first, and one is kept when no more than
-``max_shared`` of its seed's points already lie on a kept peak's seeds. A fake peak
+``max_shared`` (half, by default) of its seed's points already lie on a kept peak's
+seeds. A fake peak
 is most often made of the points of real tracks, whose peaks are kept; a true peak
 the network doubts whose points nobody else claims is the only candidate for them,
 and dropping it would lose its particle. Below ``min_score`` nothing is taken.
@@ -21,7 +22,7 @@ class SecondChanceConfig:
     #: peaks below the working point are considered down to this score (None: never)
     min_score: float | None = 0.05
     #: at most this fraction of the peak's seed points may lie on kept seeds
-    max_shared: float = 0.0
+    max_shared: float = 0.5
 
     def __post_init__(self):
         if self.min_score is not None and not 0.0 <= self.min_score <= 1.0:

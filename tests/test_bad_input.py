@@ -131,7 +131,7 @@ def test_the_seed_scratch_memory_is_bounded_for_a_hot_spot():
     p = event.points
     rep = np.repeat(np.arange(len(p)), 1500)
     hot = p.take(rep)
-    config = HoughConfig()
+    config = HoughConfig(classifier=ClassifierConfig(model=None))  # the engine alone
     with pytest.warns(UserWarning, match=r"more than 512 points.*no seed"):
         result = HoughSeeder(config).run(hot)
     assert len(result.peaks) >= 1 and len(result.seeds) == 0

@@ -82,12 +82,14 @@ def test_second_chance_keeps_unclaimed_peaks_best_first():
     seeds = _seeds([[0, 1, 2, 3], [2, 3, 4, 5], [10, 11, 12, 13], [12, 13, 14, 15], [20, 21, 22, 23],
                     [30, 31, 32, 33]], peak=[0, 1, 2, 3, 4, 5])
     score = np.array([0.9, 0.3, 0.2, 0.25, 0.01, 0.1], np.float32)
-    kept = select_peaks(score, 0.5, seeds, 40)
+    strict = SecondChanceConfig(max_shared=0.0)
+    kept = select_peaks(score, 0.5, seeds, 40, strict)
     np.testing.assert_array_equal(kept, [True, False, False, True, False, True])
     np.testing.assert_array_equal(select_peaks(score, 0.5, seeds, 40, SecondChanceConfig(min_score=None)),
                                   score >= 0.5)
     # half of its points may be claimed: peak 1 (2 of 4) and peak 2 (2 of 4 after 3) come back
-    loose = select_peaks(score, 0.5, seeds, 40, SecondChanceConfig(max_shared=0.5))
+    loose = select_peaks(score, 0.5, seeds, 40)  # the default: half may be claimed
+    assert SecondChanceConfig().max_shared == 0.5
     np.testing.assert_array_equal(loose, [True, True, True, True, False, True])
     with pytest.raises(ValueError, match="max_shared"):
         SecondChanceConfig(max_shared=1.0)
@@ -123,3 +125,18 @@ def test_the_shipped_models_were_made_by_this_engine():
         card = read_card(default_model_path(name))
         assert card["engine"] == engine_signature(HoughConfig()), name
         assert card["inputs"]["features"]["names"] == list(FEATURE_NAMES), name
+
+
+def test_strips_at_their_centre_stay_out_of_the_rz_line():
+    r = np.array([40.0, 80.0, 120.0, 160.0, 600.0])
+    z = 20.0 + 0.5 * r
+    z[4] += 40.0  # a long strip kept at its module centre
+    peaks = _peaks([0, 5], n_layers=[5], qpt=[0.0], phi=[0.0])
+    seeds = _seeds([[0, 1, 2, 3, 4]], peak=[0])
+    phi = np.zeros(5)
+    args = ([0], peaks, seeds, r, z, phi, 0.0003, True, 1e-3)
+    loose = peak_features(*args, scaled=False)[0]
+    exact = peak_features(*args, scaled=False, coarse_z=np.array([0, 0, 0, 0, 1], bool))[0]
+    assert loose[F["z_residual_mm"]] > 2
+    assert exact[F["z_residual_mm"]] == pytest.approx(0.0, abs=1e-4)
+    assert exact[F["z0_mm"]] == pytest.approx(20.0, abs=1e-4)

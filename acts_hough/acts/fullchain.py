@@ -269,6 +269,8 @@ def run(args) -> dict:
         seed_alg = "Algorithm:HoughSeedingAlgorithm" if name == "hough" else "Algorithm:GridTripletSeedingAlgorithm"
         seeding = outputs.writer_figures(seed_stats)
         seeding["seeds_per_event"] = seed_stats.get("nTotalTracks", 0) / n
+        # seeds matched to no particle (ACTS's seed matching: all points one particle's)
+        seeding["fake_seeds_per_event"] = seed_stats.get("nTotalTracks", 0) * (seeding["fake_ratio"] or 0.0) / n
         seeding["time_per_event_s"] = outputs.nth_time(timing, seed_alg, 0)
         seeding["param_estimation_time_per_event_s"] = outputs.nth_time(
             timing, "Algorithm:TrackParamsEstimationAlgorithm", i

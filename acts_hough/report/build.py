@@ -9,6 +9,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..classifier import DEFAULT_MODEL
 from ..slicing import PAPER_SLICE_CENTRES
 from . import figures as F
 from . import paper, stats
@@ -39,12 +40,12 @@ def select_inputs(runs, compare=None) -> Inputs:
     """Pick the single-muon <mu>=0 run and the ttbar run (highest pile-up, most events)."""
     inp = Inputs()
     muons = [r for r in runs if r.kind == "muon" and r.pileup == 0]
-    # the ttbar run: highest pile-up, then most events, then one with a CNN (nominal first)
+    # the ttbar run: highest pile-up, then most events, then one with a CNN (the default first)
     def rank(r):
-        return (r.pileup, r.events, r.has_filter, r.model_label == "nominal")
+        return (r.pileup, r.events, r.has_filter, r.model_label == DEFAULT_MODEL)
 
     ttbars = sorted((r for r in runs if r.kind == "ttbar"), key=rank, reverse=True)
-    muons.sort(key=lambda r: (r.events, r.has_filter, r.model_label == "nominal"), reverse=True)
+    muons.sort(key=lambda r: (r.events, r.has_filter, r.model_label == DEFAULT_MODEL), reverse=True)
     if inp.ttbar is None and ttbars:
         inp.ttbar = ttbars[0]
     if muons and inp.ttbar is not None and inp.ttbar.has_filter:
@@ -214,9 +215,9 @@ class Report:
         if which == "ttbar" and run.pileup != 200:
             d.note(f"the ttbar run has ⟨μ⟩ = {run.pileup:g}, not 200 as in the paper.")
         if not run.has_filter:
-            d.note("this run has no CNN classifier (`--model`): the filtering stage keeps every peak, "
-                   "so the red squares repeat the blue circles and the ratio is 1. Rerun with "
-                   "`--model models/peak_cnn_nominal.onnx` once the model exists.")
+            d.note("this run has no CNN classifier (it ran with `--model none`): the filtering stage "
+                   "keeps every peak, so the red squares repeat the blue circles and the ratio is 1. "
+                   "The chain's default runs the shipped network.")
         info = _info(run)
         pre = which
         fl = _filter_label(run)

@@ -57,15 +57,32 @@ def _train_config(args):
         patience=args.patience, seed=args.seed, fake_fraction=args.fake_fraction,
         max_windows=args.max_windows, class_balance=args.class_balance, threads=args.threads,
         max_minutes=args.max_minutes, progress=not args.quiet, features=args.features, label=args.label,
+        seed_purity=args.seed_purity,
     )
 
 
-def _built_from(windows_file) -> dict:
-    """The chain outputs a windows file was built from (its JSON sidecar), if known."""
-    if windows_file is None or not Path(windows_file).with_suffix(".json").is_file():
+def _built_from(windows_files) -> dict:
+    """The chain outputs windows files were built from (their JSON sidecars), if known."""
+    if windows_files is None:
         return {}
-    side = json.loads(Path(windows_file).with_suffix(".json").read_text())
-    return {"file": Path(windows_file).name, "datasets": side.get("datasets")}
+    files = [windows_files] if isinstance(windows_files, (str, Path)) else list(windows_files)
+    datasets = {}
+    for f in files:
+        if Path(f).with_suffix(".json").is_file():
+            datasets.update(json.loads(Path(f).with_suffix(".json").read_text()).get("datasets") or {})
+    if not datasets:
+        return {}
+    return {"file": Path(files[0]).name if len(files) == 1 else [Path(f).name for f in files],
+            "datasets": datasets}
+
+
+def load_windows(files):
+    """One WindowSet from one or more .npz files of 'windows'."""
+    from .data import WindowSet
+
+    files = [files] if isinstance(files, (str, Path)) else list(files)
+    sets = [WindowSet.load(f) for f in files]
+    return sets[0] if len(sets) == 1 else WindowSet.concatenate(sets)
 
 
 def _test_entries(card: dict, clf, test, threshold: float, plot_path: Path, name: str):
@@ -155,7 +172,7 @@ def cmd_train(args) -> int:
     from .data import WindowSet
     from .train import train
 
-    ws = WindowSet.load(args.windows)
+    ws = load_windows(args.windows)
     test = WindowSet.load(args.test_windows) if args.test_windows else None
     cfg = _train_config(args)
     name = args.name or args.arch
@@ -167,10 +184,10 @@ def cmd_train(args) -> int:
 
 
 def _threshold_scan(result, points, particles, profile, thresholds, second_chance=None) -> dict:
-    """PeakPerformance of the peaks the selection keeps at each threshold (the filtering
-    stage at that working point, with the seeder's second chance; peaks the cascade
-    left without a window score 0)."""
-    from ..metrics import evaluate_peak_selections
+    """{threshold: (PeakPerformance, pure-seed counts)} of the peaks the selection keeps
+    at each threshold (the filtering stage at that working point, with the seeder's
+    second chance; peaks the cascade left without a window score 0)."""
+    from ..metrics import evaluate_peak_selections, pure_seed_counts
     from ..selection import SecondChanceConfig, select_peaks
 
     second_chance = second_chance or SecondChanceConfig()
@@ -178,10 +195,29 @@ def _threshold_scan(result, points, particles, profile, thresholds, second_chanc
     seeds = result.candidate_seeds
     has_seed = np.zeros(len(score), bool)
     has_seed[seeds.peak] = True
-    return evaluate_peak_selections(
-        result, points, particles, profile,
-        {t: select_peaks(score, t, seeds, len(points), second_chance) & has_seed & (score > 0)
-         for t in thresholds})
+    kept = {t: select_peaks(score, t, seeds, len(points), second_chance) & has_seed & (score > 0)
+            for t in thresholds}
+    perf = evaluate_peak_selections(result, points, particles, profile, kept)
+    return {t: (perf[t], pure_seed_counts(seeds, kept[t], points, particles, profile)) for t in thresholds}
+
+
+class _Stage:
+    """Peak metrics and pure-seed counts of one selection, summed over events."""
+
+    def __init__(self):
+        self.perf, self.found, self.total = [], 0, 0
+
+    def add(self, perf, counts):
+        self.perf.append(perf)
+        self.found += counts[0]
+        self.total += counts[1]
+
+    def summary(self) -> dict:
+        from ..metrics import PeakPerformance
+
+        out = _peak_metrics(PeakPerformance.concatenate(self.perf).summary())
+        out["pure_seed_efficiency"] = self.found / self.total if self.total else float("nan")
+        return out
 
 
 def _peak_metrics(summary: dict) -> dict:
@@ -195,7 +231,7 @@ def cmd_evaluate(args) -> int:
     from tqdm import tqdm
 
     from ..classifier import OnnxPeakClassifier, resolve_model
-    from ..metrics import PeakPerformance, evaluate_peak_selections, evaluate_peaks
+    from ..metrics import evaluate_peak_selections, evaluate_peaks, pure_seed_counts
     from ..pipeline import HoughSeeder
     from .data import read_events
 
@@ -203,16 +239,17 @@ def cmd_evaluate(args) -> int:
     events = list(read_events(args.dataset, args.max_events))
     report = {"dataset": str(args.dataset), "events": len(events), "models": {}}
     base = HoughSeeder(config)
-    finding, cleaning = [], []
+    finding, cleaning = _Stage(), _Stage()
     for _, points, particles in tqdm(events, desc="peak finding", disable=args.quiet):
         r = base.run(points)
         # the cascade's input: the peaks whose points survive the seed cleaning
         m = evaluate_peak_selections(r, points, particles, base.profile,
                                      {"finding": slice(None), "seeded": np.unique(r.seeds.peak)})
-        finding.append(m["finding"])
-        cleaning.append(m["seeded"])
-    report["finding"] = _peak_metrics(PeakPerformance.concatenate(finding).summary())
-    report["seeded_peaks"] = _peak_metrics(PeakPerformance.concatenate(cleaning).summary())
+        every = pure_seed_counts(r.seeds, np.ones(len(r.peaks), bool), points, particles, base.profile)
+        finding.add(m["finding"], every)
+        cleaning.add(m["seeded"], every)
+    report["finding"] = finding.summary()
+    report["seeded_peaks"] = cleaning.summary()
     for model in args.models:
         path = resolve_model(model)
         out = {}
@@ -220,16 +257,18 @@ def cmd_evaluate(args) -> int:
             clf = OnnxPeakClassifier(path, threshold=args.threshold, n_threads=threads)
             seeder = HoughSeeder(config, classifier=clf)
             todo = events if i == 0 or args.timing_events is None else events[: args.timing_events]
-            perf, n_win, t_clf, scan = [], 0, 0.0, {}
+            filtering, n_win, t_clf, scan = _Stage(), 0, 0.0, {}
             for _, points, particles in tqdm(todo, desc=f"{path.stem} {threads} thr",
                                              disable=args.quiet):
                 r = seeder.run(points)
                 n_win += len(r.windows)
                 t_clf += r.timings["classifier"]
                 if i == 0:
-                    perf.append(evaluate_peaks(r, points, particles, seeder.profile)["filtering"])
-                    for t, m in _threshold_scan(r, points, particles, seeder.profile, args.scan).items():
-                        scan.setdefault(t, []).append(m)
+                    filtering.add(evaluate_peaks(r, points, particles, seeder.profile)["filtering"],
+                                  pure_seed_counts(r.seeds, r.peaks.kept, points, particles, seeder.profile))
+                    for t, (m, counts) in _threshold_scan(r, points, particles, seeder.profile,
+                                                          args.scan).items():
+                        scan.setdefault(t, _Stage()).add(m, counts)
             out[f"threads_{threads}"] = {
                 "events": len(todo),
                 "windows_per_event": n_win / max(len(todo), 1),
@@ -237,13 +276,10 @@ def cmd_evaluate(args) -> int:
                 "us_per_window": 1e6 * t_clf / max(n_win, 1),
             }
             if i == 0:
-                out["filtering"] = _peak_metrics(PeakPerformance.concatenate(perf).summary())
+                out["filtering"] = filtering.summary()
                 out["threshold"] = clf.threshold
                 if scan:
-                    out["threshold_scan"] = {
-                        f"{t:g}": _peak_metrics(PeakPerformance.concatenate(v).summary())
-                        for t, v in sorted(scan.items())
-                    }
+                    out["threshold_scan"] = {f"{t:g}": v.summary() for t, v in sorted(scan.items())}
         report["models"][path.stem] = out
         print(json.dumps({path.stem: out}, indent=1), flush=True)
     text = json.dumps(report, indent=2)
@@ -256,35 +292,51 @@ def cmd_evaluate(args) -> int:
 
 def scan_working_points(model, dataset, thresholds, max_events=None, detector="odd",
                         progress=True) -> dict:
-    """Peak metrics at finding and after the filter at each threshold, on a dataset."""
+    """Peak metrics and pure-seed efficiency at finding, of the cascade's input (the
+    peaks with a seed) and after the selection at each threshold, on a dataset."""
     from tqdm import tqdm
 
     from ..classifier import OnnxPeakClassifier
-    from ..metrics import PeakPerformance, evaluate_peaks
+    from ..metrics import evaluate_peak_selections, pure_seed_counts
     from ..pipeline import HoughSeeder
     from .data import read_events
 
     config = _config(detector)
-    seeder = HoughSeeder(config, classifier=OnnxPeakClassifier(model))
-    finding, scan = [], {float(t): [] for t in thresholds}
-    for _, points, particles in tqdm(list(read_events(dataset, max_events)), desc="working point",
-                                     disable=not progress):
+    seeder = HoughSeeder(config, classifier=OnnxPeakClassifier(model, threshold=0.0))
+    finding, seeded, scan = _Stage(), _Stage(), {float(t): _Stage() for t in thresholds}
+    datasets = [dataset] if isinstance(dataset, (str, Path)) else list(dataset)
+    events = [e for d in datasets for e in read_events(d, max_events)]
+    for _, points, particles in tqdm(events, desc="working point", disable=not progress):
         r = seeder.run(points)
-        finding.append(evaluate_peaks(r, points, particles, seeder.profile)["finding"])
-        for t, m in _threshold_scan(r, points, particles, seeder.profile, scan).items():
-            scan[t].append(m)
-    return {"finding": _peak_metrics(PeakPerformance.concatenate(finding).summary()),
-            "scan": {t: _peak_metrics(PeakPerformance.concatenate(v).summary()) for t, v in scan.items()},
-            "classify": seeder.classify}
+        every = pure_seed_counts(r.candidate_seeds, np.ones(len(r.peaks), bool), points, particles,
+                                 seeder.profile)
+        m = evaluate_peak_selections(r, points, particles, seeder.profile,
+                                     {"finding": slice(None), "seeded": np.unique(r.candidate_seeds.peak)})
+        finding.add(m["finding"], every)
+        seeded.add(m["seeded"], every)
+        for t, (perf, counts) in _threshold_scan(r, points, particles, seeder.profile, scan).items():
+            scan[t].add(perf, counts)
+    return {"finding": finding.summary(), "seeded_peaks": seeded.summary(),
+            "scan": {t: v.summary() for t, v in scan.items()}, "classify": seeder.classify}
 
 
-def choose_working_point(scan: dict, finding_efficiency: float, max_loss: float) -> float:
-    """The highest threshold whose technical efficiency is within ``max_loss`` of peak finding."""
-    ok = [t for t, m in scan.items() if m["technical_efficiency"] >= finding_efficiency - max_loss]
-    if not ok:
+def choose_working_point(scan: dict, finding_efficiency: float, max_loss: float,
+                         seed_efficiency: float | None = None, max_seed_loss: float | None = None) -> float:
+    """The highest threshold whose technical efficiency is within ``max_loss`` of peak
+    finding and, when given, whose pure-seed efficiency is within ``max_seed_loss`` of
+    the cascade's input (what the CKF can still find)."""
+    def ok(m):
+        if m["technical_efficiency"] < finding_efficiency - max_loss:
+            return False
+        return max_seed_loss is None or m["pure_seed_efficiency"] >= seed_efficiency - max_seed_loss
+
+    good = [t for t, m in scan.items() if ok(m)]
+    if not good:
         raise ValueError(f"no threshold keeps the efficiency within {max_loss} of peak finding "
-                         f"({finding_efficiency:.4f})")
-    return max(ok)
+                         f"({finding_efficiency:.4f})"
+                         + ("" if max_seed_loss is None else
+                            f" and the pure-seed efficiency within {max_seed_loss} of {seed_efficiency:.4f}"))
+    return max(good)
 
 
 def cmd_working_point(args) -> int:
@@ -297,12 +349,19 @@ def cmd_working_point(args) -> int:
     res = scan_working_points(path, args.dataset, thresholds, args.max_events, args.detector,
                               not args.quiet)
     eff = res["finding"]["technical_efficiency"]
-    t = choose_working_point(res["scan"], eff, args.max_loss)
+    seed_eff = res["seeded_peaks"]["pure_seed_efficiency"]
+    t = choose_working_point(res["scan"], eff, args.max_loss, seed_eff, args.max_seed_loss)
     chosen = res["scan"][t]
+    from ..selection import SecondChanceConfig
+
     wp = {"threshold": t, "rule": f"highest threshold (step {args.step:g}) with technical efficiency "
-                                  f">= peak finding - {args.max_loss:g} on the validation sample",
-          "validation_dataset": str(args.dataset), "events": res["finding"]["events"],
-          "classify": res["classify"], "finding": res["finding"], "at_threshold": chosen}
+                                  f">= peak finding - {args.max_loss:g} and pure-seed efficiency >= "
+                                  f"that of the peaks with a seed - {args.max_seed_loss:g} on the "
+                                  "validation sample, with the seeder's second chance",
+          "second_chance": dict(SecondChanceConfig().__dict__),
+          "validation_dataset": [str(d) for d in args.dataset], "events": res["finding"]["events"],
+          "classify": res["classify"], "finding": res["finding"], "seeded_peaks": res["seeded_peaks"],
+          "at_threshold": chosen}
     print(json.dumps(wp, indent=1))
     if args.write:
         card = read_card(path)
@@ -324,7 +383,7 @@ def cmd_search(args) -> int:
     from .data import WindowSet
     from .search import search
 
-    ws = WindowSet.load(args.windows)
+    ws = load_windows(args.windows)
     best = search(ws, _train_config(args), n_trials=args.trials, workdir=Path(args.workdir),
                   timeout_minutes=args.timeout_minutes)
     print(json.dumps(best, indent=2))
@@ -332,7 +391,8 @@ def cmd_search(args) -> int:
 
 
 def add_train_options(p):
-    p.add_argument("--windows", type=Path, required=True, help="training windows (.npz from 'windows')")
+    p.add_argument("--windows", type=Path, nargs="+", required=True,
+                   help="training windows (.npz files from 'windows', joined in this order)")
     p.add_argument("--arch", choices=("nominal", "medium", "small", "fast"), default="nominal")
     p.add_argument("--epochs", type=int, default=20)
     p.add_argument("--batch-size", type=int, default=256)
@@ -348,8 +408,10 @@ def add_train_options(p):
     p.add_argument("--features", action=argparse.BooleanOptionalAction, default=True,
                    help="the peaks' seed features as a third input (default on)")
     p.add_argument("--label", choices=("bin", "bin_or_seed"), default="bin",
-                   help="true = the paper's 50%% rule (bin, default) or also a first seed >= 75%% "
-                        "one particle's (bin_or_seed)")
+                   help="true = the paper's 50%% rule (bin, default) or also a peak whose first "
+                        "seed is at least --seed-purity one particle's (bin_or_seed)")
+    p.add_argument("--seed-purity", type=float, default=0.75,
+                   help="with --label bin_or_seed: the seed purity that makes a peak true (default 0.75)")
     p.add_argument("--max-minutes", type=float, default=None, help="stop training after this time")
     p.add_argument("--workdir", type=Path, default=Path("out/cnn/runs"), help="checkpoints and plots")
     p.add_argument("-q", "--quiet", action="store_true")
@@ -396,10 +458,13 @@ def build_parser() -> argparse.ArgumentParser:
     e.set_defaults(func=cmd_evaluate)
     wp = sub.add_parser("working-point", help="choose the card's threshold on a validation dataset")
     wp.add_argument("model", help="ONNX path or shipped name")
-    wp.add_argument("--dataset", type=Path, required=True,
-                    help="a validation chain output (independent of training and test samples)")
-    wp.add_argument("--max-loss", type=float, default=0.015,
-                    help="technical efficiency the filter may lose against peak finding (default 0.015)")
+    wp.add_argument("--dataset", type=Path, nargs="+", required=True,
+                    help="validation chain outputs (independent of training and test samples)")
+    wp.add_argument("--max-loss", type=float, default=0.01,
+                    help="technical efficiency the filter may lose against peak finding (default 0.01)")
+    wp.add_argument("--max-seed-loss", type=float, default=0.001,
+                    help="pure-seed efficiency the filter may lose against the peaks with a seed "
+                         "(default 0.001: what the CKF can find)")
     wp.add_argument("--step", type=float, default=0.02, help="threshold grid step (default 0.02)")
     wp.add_argument("--max-events", type=int, default=None)
     wp.add_argument("--detector", default="odd")
