@@ -228,7 +228,9 @@ def test_report_numbers_agree_with_summary(full_report, chain_runs):
         eff = fi["technical_efficiency"]
         assert f"| Technical efficiency | {eff:.4f}" in md
     s = _summary(chain_runs["ttbar"])
-    for name, label in (("hough", "Hough seeds (no CNN)"), ("triplet", "triplet (GridTriplet)")):
+    # the chain's default: the Hough seeder with the shipped network
+    model = Path(s["seeders"]["hough"]["engine"]["classifier"]).stem.removeprefix("peak_cnn_")
+    for name, label in (("hough", f"Hough seeds + CNN ({model})"), ("triplet", "triplet (GridTriplet)")):
         tr = s["seeders"][name]["tracking"]
         assert f"| {label} | {s['seeders'][name]['seeding']['seeds_per_event']:.0f} |" in md
         assert f"{tr['efficiency']:.4f}" in md

@@ -321,10 +321,21 @@ def scan_working_points(model, dataset, thresholds, max_events=None, detector="o
 
 
 def choose_working_point(scan: dict, finding_efficiency: float, max_loss: float,
-                         seed_efficiency: float | None = None, max_seed_loss: float | None = None) -> float:
-    """The highest threshold whose technical efficiency is within ``max_loss`` of peak
-    finding and, when given, whose pure-seed efficiency is within ``max_seed_loss`` of
-    the cascade's input (what the CKF can still find)."""
+                         seed_efficiency: float | None = None, max_seed_loss: float | None = None,
+                         max_fake_rate: float | None = None) -> float:
+    """With ``max_fake_rate``: the lowest threshold whose fake rate after filtering is at
+    most that (the purity asked for at the least efficiency), its technical efficiency
+    within ``max_loss`` of peak finding. Otherwise the highest threshold whose technical
+    efficiency is within ``max_loss`` of peak finding and, when given, whose pure-seed
+    efficiency is within ``max_seed_loss`` of the cascade's input (what the CKF can
+    still find)."""
+    if max_fake_rate is not None:
+        good = [t for t, m in scan.items() if m["fake_rate"] <= max_fake_rate
+                and m["technical_efficiency"] >= finding_efficiency - max_loss]
+        if not good:
+            raise ValueError(f"no threshold gives a fake rate <= {max_fake_rate} within {max_loss} of the "
+                             f"peak-finding efficiency ({finding_efficiency:.4f})")
+        return min(good)
     def ok(m):
         if m["technical_efficiency"] < finding_efficiency - max_loss:
             return False
@@ -350,14 +361,19 @@ def cmd_working_point(args) -> int:
                               not args.quiet)
     eff = res["finding"]["technical_efficiency"]
     seed_eff = res["seeded_peaks"]["pure_seed_efficiency"]
-    t = choose_working_point(res["scan"], eff, args.max_loss, seed_eff, args.max_seed_loss)
+    t = choose_working_point(res["scan"], eff, args.max_loss, seed_eff, args.max_seed_loss,
+                             args.max_fake_rate)
     chosen = res["scan"][t]
     from ..selection import SecondChanceConfig
 
-    wp = {"threshold": t, "rule": f"highest threshold (step {args.step:g}) with technical efficiency "
-                                  f">= peak finding - {args.max_loss:g} and pure-seed efficiency >= "
-                                  f"that of the peaks with a seed - {args.max_seed_loss:g} on the "
-                                  "validation sample, with the seeder's second chance",
+    if args.max_fake_rate is not None:
+        rule = (f"lowest threshold (step {args.step:g}) with a fake rate after filtering <= "
+                f"{args.max_fake_rate:g} and technical efficiency >= peak finding - {args.max_loss:g}")
+    else:
+        rule = (f"highest threshold (step {args.step:g}) with technical efficiency >= peak finding - "
+                f"{args.max_loss:g} and pure-seed efficiency >= that of the peaks with a seed - "
+                f"{args.max_seed_loss:g}")
+    wp = {"threshold": t, "rule": rule + " on the validation sample, with the seeder's second chance",
           "second_chance": dict(SecondChanceConfig().__dict__),
           "validation_dataset": [str(d) for d in args.dataset], "events": res["finding"]["events"],
           "classify": res["classify"], "finding": res["finding"], "seeded_peaks": res["seeded_peaks"],
@@ -465,6 +481,9 @@ def build_parser() -> argparse.ArgumentParser:
     wp.add_argument("--max-seed-loss", type=float, default=0.001,
                     help="pure-seed efficiency the filter may lose against the peaks with a seed "
                          "(default 0.001: what the CKF can find)")
+    wp.add_argument("--max-fake-rate", type=float, default=None,
+                    help="instead: the lowest threshold whose fake rate after filtering is at most this "
+                         "(e.g. 0.05), within --max-loss of peak finding")
     wp.add_argument("--step", type=float, default=0.02, help="threshold grid step (default 0.02)")
     wp.add_argument("--max-events", type=int, default=None)
     wp.add_argument("--detector", default="odd")
