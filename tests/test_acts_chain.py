@@ -207,6 +207,27 @@ def test_bad_options_clear_message(argv, message, tmp_path):
     assert not (tmp_path / "out" / "summary.json").exists()
 
 
+def test_the_cnn_is_on_by_default_and_model_none_turns_it_off(tmp_path):
+    from acts_hough.acts.fullchain import parse_args
+    from acts_hough.classifier import default_model_path
+
+    out = ["-o", str(tmp_path / "out")]
+    assert parse_args(out).model == default_model_path()  # the shipped default network
+    assert parse_args([*out, "--model", "small"]).model == default_model_path("small")
+    for off in ("none", "None", "off"):
+        assert parse_args([*out, "--model", off]).model is None
+    assert parse_args([*out, "--seeding", "triplet"]).model is None  # no Hough seeder, no CNN
+    with pytest.raises(SystemExit):
+        parse_args([*out, "--seeding", "triplet", "--model", "small"])
+    # addHoughSeeding / HoughSeedingAlgorithm: model=None keeps the config's (the default
+    # network), "none" turns it off
+    from acts_hough import HoughConfig
+    from acts_hough.acts.algorithm import _with_model
+
+    assert _with_model(HoughConfig(), None).classifier.model == "default"
+    assert _with_model(HoughConfig(), "none").classifier.model is None
+
+
 def test_odd_is_the_python_built_odd():
     from acts_hough.acts.chain import getDetector, houghVolumes
 

@@ -332,10 +332,13 @@ def choose_working_point(scan: dict, finding_efficiency: float, max_loss: float,
     if max_fake_rate is not None:
         good = [t for t, m in scan.items() if m["fake_rate"] <= max_fake_rate
                 and m["technical_efficiency"] >= finding_efficiency - max_loss]
-        if not good:
-            raise ValueError(f"no threshold gives a fake rate <= {max_fake_rate} within {max_loss} of the "
-                             f"peak-finding efficiency ({finding_efficiency:.4f})")
-        return min(good)
+        if good:
+            return min(good)
+        # the purity is out of reach within the efficiency budget: the purest within it
+        within = {t: m["fake_rate"] for t, m in scan.items()
+                  if m["technical_efficiency"] >= finding_efficiency - max_loss}
+        if within:
+            return min(within, key=lambda t: (within[t], t))
     def ok(m):
         if m["technical_efficiency"] < finding_efficiency - max_loss:
             return False
@@ -366,9 +369,13 @@ def cmd_working_point(args) -> int:
     chosen = res["scan"][t]
     from ..selection import SecondChanceConfig
 
-    if args.max_fake_rate is not None:
+    if args.max_fake_rate is not None and chosen["fake_rate"] <= args.max_fake_rate:
         rule = (f"lowest threshold (step {args.step:g}) with a fake rate after filtering <= "
                 f"{args.max_fake_rate:g} and technical efficiency >= peak finding - {args.max_loss:g}")
+    elif args.max_fake_rate is not None:
+        rule = (f"no threshold (step {args.step:g}) gives a fake rate <= {args.max_fake_rate:g} within "
+                f"{args.max_loss:g} of the peak-finding efficiency: the one with the lowest fake rate "
+                "within it")
     else:
         rule = (f"highest threshold (step {args.step:g}) with technical efficiency >= peak finding - "
                 f"{args.max_loss:g} and pure-seed efficiency >= that of the peaks with a seed - "
