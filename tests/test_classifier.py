@@ -265,7 +265,7 @@ def test_seeded_windows_are_those_of_the_peaks_with_a_seed():
 
     from acts_hough.rzcheck import RzCheckConfig
 
-    old = replace(CONFIG, rz=RzCheckConfig(enabled=False))
+    old = replace(NO_CNN, rz=RzCheckConfig(enabled=False))
     seeded = build_windows({"toy": [event]}, old, progress=False, peaks="seeded")
     every = build_windows({"toy": [event]}, old, progress=False)
     result = HoughSeeder(old).run(event)

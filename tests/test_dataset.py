@@ -230,15 +230,31 @@ def test_real_colliderml_events(tmp_path):
 
 
 def test_real_colliderml_events_through_the_shipped_cnn(tmp_path):
-    """Real Geant4 events at 3 T, which no training sample resembles (2 T, Fatras):
-    the shipped nominal network, from the seeder's config, keeps their particles."""
+    """Real Geant4 events at 3 T, which no training sample resembles (2 T, Fatras): the
+    default network, on in the seeder's config, keeps every particle that has a seed."""
+    from acts_hough.dataset.event_display import read_event_display
+    from acts_hough.dataset.events import event_space_points
+    from acts_hough.metrics import evaluate_peak_selections
+
     files = sorted(DISPLAY.glob("event_*.json"))
-    options = ProcessOptions(build_config("colliderml", settings=["classifier.model=nominal"]),
-                             batch_events=2)
-    summary = run(files, tmp_path / "out", options, jobs=1, progress=False)
+    config = build_config("colliderml")
+    assert config.classifier.model == "default"
+    summary = run(files, tmp_path / "out", ProcessOptions(config, batch_events=2), jobs=1, progress=False)
     finding, filtering = summary["metrics"]["finding"], summary["metrics"]["filtering"]
     assert filtering["peaks_per_event"] < finding["peaks_per_event"]
-    assert filtering["technical_efficiency"] >= finding["technical_efficiency"] - 0.06
-    # the networks were trained on the peaks before the finder's r-z test, which now
-    # leaves few fakes in these events (NOTES.md): they must not add any
-    assert filtering["fake_rate"] <= finding["fake_rate"] + 0.01
+    assert filtering["fake_rate"] <= finding["fake_rate"]
+    seeder = HoughSeeder(config)
+    found = {"finding": 0, "seeded": 0, "kept": 0}
+    for f in files:
+        ev = read_event_display(f)
+        points, _, _ = event_space_points(ev, seeder.profile, "auto")
+        r = seeder.run(points)
+        seeded = np.zeros(len(r.peaks), bool)
+        seeded[r.candidate_seeds.peak] = True
+        m = evaluate_peak_selections(r, points, ev.particles, seeder.profile,
+                                     {"finding": slice(None), "seeded": seeded, "kept": r.peaks.kept})
+        for k, v in m.items():
+            found[k] += int((v.particle_n_peaks > 0).sum())
+    # the cleaning may leave a found particle without a seed; the network loses none that has one
+    assert found["kept"] == found["seeded"] >= found["finding"] - 2
+    assert found["seeded"] >= 45
