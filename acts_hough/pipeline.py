@@ -26,6 +26,7 @@ from .accumulator import (
 )
 from .classifier import ClassifierConfig
 from .csr import csr_take
+from .provenance import engine_differences
 from .detector import DetectorProfile, get_profile
 from .peakfeatures import peak_features
 from .peaks import PeakFinderConfig, cluster_plateaux
@@ -86,39 +87,6 @@ class HoughConfig:
         carry z only to their module centre, 54 mm (acts_hough.dataset.strips)."""
         kwargs.setdefault("seeds", SeedConfig(coarse_z_volumes=(29,), coarse_z_mm=54.0))
         return cls(detector="odd", **kwargs).with_field(3.0)
-
-
-#: settings that do not change which peaks and windows the classifier sees
-_NOT_ENGINE = {"accumulator": ("bfield_tesla",), "seeds": ("coarse_z_volumes", "coarse_z_mm")}
-
-
-def engine_signature(config: HoughConfig | None = None) -> dict:
-    """The settings that make the classifier's input (peak finder, r-z test, ridges,
-    cleaning, windows), as JSON values: written into a model's card at training and
-    compared with the seeder's when it loads the model."""
-    import json
-    from dataclasses import asdict
-
-    config = config or HoughConfig()
-    out = {}
-    for name in ("slices", "accumulator", "peaks", "rz", "ridges", "seeds", "windows"):
-        d = asdict(getattr(config, name))
-        for k in _NOT_ENGINE.get(name, ()):
-            d.pop(k, None)
-        out[name] = d
-    return json.loads(json.dumps(out))
-
-
-def engine_differences(card_engine: dict, config: HoughConfig) -> list[str]:
-    """``section.field: card value -> seeder value`` for each setting that differs."""
-    now = engine_signature(config)
-    diffs = []
-    for section, fields in now.items():
-        was = card_engine.get(section, {})
-        for k, v in fields.items():
-            if k in was and was[k] != v:
-                diffs.append(f"{section}.{k}: {was[k]!r} -> {v!r}")
-    return diffs
 
 
 @dataclass

@@ -13,7 +13,8 @@ import pytest
 
 from acts_hough.classifier import ClassifierConfig, default_model_path
 from acts_hough.peakfeatures import FEATURE_NAMES, SCALES, peak_features
-from acts_hough.pipeline import HoughConfig, HoughSeeder, Peaks, engine_signature
+from acts_hough.pipeline import HoughConfig, HoughSeeder, Peaks
+from acts_hough.provenance import engine_signature
 from acts_hough.seeds import Seeds
 from acts_hough.selection import SecondChanceConfig, first_seeds, select_peaks
 

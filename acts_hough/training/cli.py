@@ -108,7 +108,7 @@ def finish_model(model, info, cfg, ws, test, models_dir: Path, workdir: Path, na
 
     from ..classifier import OnnxPeakClassifier
     from ..windows import WindowBatch
-    from ..pipeline import engine_signature
+    from ..provenance import engine_signature
     from .export import export_onnx, torch_probability, write_card
     from .models import describe, input_window
     from .train import normalize
