@@ -31,6 +31,7 @@ import numba
 import numpy as np
 
 from .accumulator import _curve_offset
+from .selection import first_seeds
 
 FEATURE_NAMES = (
     "n_layers", "peak_points", "points_per_layer", "plateau_size",
@@ -46,16 +47,12 @@ N_FEATURES = len(FEATURE_NAMES)
 
 
 @numba.njit(nogil=True, cache=True)
-def _features_kernel(want, n_peaks, peak_offsets, n_layers, plateau_size, peak_qpt, peak_phi,
-                     seed_offsets, seed_rows, seed_peak, fallback, r, z, phi, coarse, curvature, exact,
+def _features_kernel(want, first, peak_offsets, n_layers, plateau_size, peak_qpt, peak_phi,
+                     seed_offsets, seed_rows, seed_peak, r, z, phi, coarse, curvature, exact,
                      dphi, out):
-    first = np.full(n_peaks, -1, np.int64)
-    count = np.zeros(n_peaks, np.int64)
-    for k in range(len(seed_peak)):  # the peak's own seed first, else its first fallback
-        p = seed_peak[k]
-        if first[p] < 0 or (fallback[first[p]] and not fallback[k]):
-            first[p] = k
-        count[p] += 1
+    count = np.zeros(len(first), np.int64)
+    for k in range(len(seed_peak)):
+        count[seed_peak[k]] += 1
     # per point: the longest seed of any peak holding it, that peak, and the longest
     # of a different peak (a seed compares itself with other peaks' seeds only)
     n_rows = len(r)
@@ -158,13 +155,11 @@ def peak_features(want, peaks, seeds, r, z, phi, curvature: float, exact: bool, 
     want = np.asarray(want, np.int64)
     out = np.zeros((len(want), N_FEATURES), np.float64)
     if len(want):
-        _features_kernel(want, len(peaks), np.asarray(peaks.offsets, np.int64),
+        _features_kernel(want, first_seeds(seeds, len(peaks)), np.asarray(peaks.offsets, np.int64),
                          np.asarray(peaks.n_layers, np.int64), np.asarray(peaks.plateau_size, np.int64),
                          np.asarray(peaks.qpt, np.float64), np.asarray(peaks.phi, np.float64),
                          np.asarray(seeds.offsets, np.int64), np.asarray(seeds.rows, np.int64),
-                         np.asarray(seeds.peak, np.int64),
-                         np.zeros(len(seeds), np.bool_) if seeds.fallback is None
-                         else np.asarray(seeds.fallback, np.bool_), np.asarray(r, np.float64),
+                         np.asarray(seeds.peak, np.int64), np.asarray(r, np.float64),
                          np.asarray(z, np.float64), np.asarray(phi, np.float64),
                          np.zeros(len(r), np.bool_) if coarse_z is None else np.asarray(coarse_z, np.bool_),
                          float(curvature), bool(exact), float(phi_bin_width), out)

@@ -18,6 +18,7 @@ import numpy as np
 from ..metrics import associate
 from ..peakfeatures import N_FEATURES
 from ..pipeline import HoughConfig, HoughSeeder
+from ..selection import first_seeds
 from ..spacepoints import SpacePoints
 
 HIT_COLUMNS = ("x", "y", "z", "volume_id", "layer_id", "particle_id")
@@ -151,20 +152,14 @@ def seed_purity(seeds, n_peaks: int, particle_id) -> np.ndarray:
     """Per peak: the purity of its first seed (the fraction of its points from its most
     frequent particle), 0 for a peak without a seed."""
     out = np.zeros(n_peaks, np.float32)
-    if len(seeds) == 0:
-        return out
-    first = np.full(n_peaks, -1, np.int64)
-    order = np.lexsort((np.arange(len(seeds)), seeds.fallback if seeds.fallback is not None
-                        else np.zeros(len(seeds), bool)))
-    for k in order[::-1]:  # the peak's own seed wins over its fallbacks
-        first[seeds.peak[k]] = k
-    has = np.flatnonzero(first >= 0)
+    first = first_seeds(seeds, n_peaks)
     pid = np.asarray(particle_id, np.uint64)
-    for p in has:
-        ids = pid[seeds.points_of(first[p])]
+    for p in np.flatnonzero(first >= 0):
+        rows = seeds.points_of(first[p])
+        ids = pid[rows]
         ids = ids[ids != 0]
         if len(ids):
-            out[p] = np.unique(ids, return_counts=True)[1].max() / len(seeds.points_of(first[p]))
+            out[p] = np.unique(ids, return_counts=True)[1].max() / len(rows)
     return out
 
 
