@@ -4,15 +4,15 @@ The engine works on numpy arrays and never imports acts; ``acts_hough.acts`` is
 the thin adapter to the ACTS examples framework.
 """
 
-from .accumulator import AccumulatorConfig, fill_layer_count_plane, qpt_bin_edges
-from .classifier import ClassifierConfig
-from .detector import GENERIC, ODD, DetectorProfile, get_profile
-from .peaks import PeakFinderConfig, find_peaks
-from .pipeline import EventResult, HoughConfig, HoughSeeder, Peaks
-from .seeds import SeedConfig, Seeds, build_seeds, cot_theta_outliers
-from .slicing import EtaSliceConfig, eta_slice_mask
-from .spacepoints import SpacePoints
-from .windows import WindowBatch, WindowConfig, extract_windows
+from acts_hough.detectors.profile import GENERIC, ODD, DetectorProfile, get_profile
+from acts_hough.edm import Peaks, Seeds, SpacePoints, WindowBatch
+from acts_hough.hough.classifier import ClassifierConfig
+from acts_hough.hough.fill import AccumulatorConfig, fill_layer_count_plane, qpt_bin_edges
+from acts_hough.hough.plateaux import PeakFinderConfig, find_peaks
+from acts_hough.hough.seeder import EventResult, HoughConfig, HoughSeeder
+from acts_hough.hough.seeds import SeedConfig, build_seeds, cot_theta_outliers
+from acts_hough.hough.slicing import EtaSliceConfig, eta_slice_mask
+from acts_hough.hough.windows import WindowConfig, extract_windows
 
 __version__ = "0.1.0"
 

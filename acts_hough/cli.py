@@ -7,15 +7,15 @@ import json
 import sys
 import time
 
-from .argtypes import non_negative_int as _non_negative_int
-from .argtypes import positive_float
-from .argtypes import positive_int as _positive_int
+from acts_hough.argtypes import non_negative_int as _non_negative_int
+from acts_hough.argtypes import positive_float
+from acts_hough.argtypes import positive_int as _positive_int
 
 
 def _demo_event(args, rng):
     import numpy as np
 
-    from .toy import make_event, particle_gun, pileup_like
+    from acts_hough.detectors.toy import make_event, particle_gun, pileup_like
 
     particles = particle_gun(args.gun_particles, rng, z0_sigma=55.5)
     if args.pileup:
@@ -30,8 +30,8 @@ def _demo(args) -> int:
     import numpy as np
     from tqdm import tqdm
 
-    from .metrics import PeakPerformance, evaluate_peaks
-    from .pipeline import HoughConfig, HoughSeeder
+    from acts_hough.hough.metrics import PeakPerformance, evaluate_peaks
+    from acts_hough.hough.seeder import HoughConfig, HoughSeeder
 
     rng = np.random.default_rng(args.seed)
     config = HoughConfig(n_threads=args.threads).with_field(args.bfield)
@@ -74,7 +74,7 @@ def _add_demo(sub):
 
 
 def _chain(argv) -> int:
-    from .acts import fullchain
+    from acts_hough.acts import fullchain
 
     return fullchain.main(argv, prog="acts-hough chain")
 
@@ -86,18 +86,18 @@ def build_parser() -> argparse.ArgumentParser:
     # listed here for --help; main() hands its arguments to the chain's own parser
     sub.add_parser("chain", help="the full ACTS chain on the ODD (generation to CKF, Hough and "
                                  "triplet seeding): the options of scripts/full_chain_odd.py")
-    from .dataset import process as _process
+    from acts_hough.dataset import process as _process
 
     proc = sub.add_parser("process", help="seed ColliderML-style Parquet datasets: seeds, peaks and metrics")
     _process.add_arguments(proc)
     proc.set_defaults(func=_process.main)
-    from .show import cli as _show
+    from acts_hough.show import cli as _show
 
     show = sub.add_parser("show", help="pictures of one event: the Hough plane of a slice with its "
                                        "peaks and the truth, r-z views of peaks, the CNN's windows")
     _show.add_arguments(show)
     show.set_defaults(func=_show.main)
-    from .report import cli as _report
+    from acts_hough.report import cli as _report
 
     rep = sub.add_parser("report", help="the paper's performance figures and tables from chain output folders")
     _report.add_arguments(rep)
@@ -106,7 +106,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv=None) -> int:
-    from .extras import MissingExtra
+    from acts_hough.extras import MissingExtra
 
     argv = sys.argv[1:] if argv is None else list(argv)
     if argv[:1] == ["chain"]:

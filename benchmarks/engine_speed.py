@@ -3,7 +3,7 @@
     python benchmarks/engine_speed.py [--particles 11000] [--noise 15000] [--repeat 3] [--threads 1]
     python benchmarks/engine_speed.py --dataset OUT/dataset/tracker_hits.parquet --detector generic
 
-The event comes from acts_hough.toy (exact helices through the ODD layers, a soft
+The event comes from acts_hough.detectors.toy (exact helices through the ODD layers, a soft
 pile-up-like spectrum, uniform noise), or is the first event of a dataset written
 by scripts/full_chain_odd.py (real ACTS simulation). Times are the median over --repeat runs
 after one warm-up run (numba compilation); the floor printed beside them is one
@@ -23,8 +23,8 @@ import time
 import numpy as np
 
 from acts_hough import HoughConfig, HoughSeeder
-from acts_hough.pipeline import STAGES
-from acts_hough.toy import make_event, pileup_like
+from acts_hough.detectors.toy import make_event, pileup_like
+from acts_hough.hough.seeder import STAGES
 
 TRIPLET_SEEDING_S = 0.57  # anchors.md: GridTriplet, ttbar PU200, one thread, 2-core machine
 

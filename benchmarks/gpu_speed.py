@@ -16,9 +16,9 @@ import time
 import numpy as np
 
 from acts_hough import HoughConfig, HoughSeeder
-from acts_hough.accumulator import fill_and_find_maxima
-from acts_hough.gpu import TorchAccumulator, default_device
-from acts_hough.slicing import eta_slice_mask, slice_members
+from acts_hough.hough.fill import fill_and_find_maxima
+from acts_hough.hough.slicing import eta_slice_mask, slice_members
+from acts_hough.hough.torchfill import TorchAccumulator, default_device
 
 
 def main(argv=None):
@@ -38,7 +38,7 @@ def main(argv=None):
 
         points = load_chain_event(args.dataset, args.event)
     else:
-        from acts_hough.toy import make_event, pileup_like
+        from acts_hough.detectors.toy import make_event, pileup_like
 
         rng = np.random.default_rng(7)
         points = make_event(pileup_like(5500, rng), rng, n_noise=20000).points

@@ -20,8 +20,13 @@ import numpy as np
 
 from acts_hough import HoughSeeder
 from acts_hough.dataset.process import build_config
-from acts_hough.metrics import PeakPerformance, associate, evaluate_peak_selections, hit_counts
-from acts_hough.pipeline import STAGES
+from acts_hough.hough.metrics import (
+    PeakPerformance,
+    associate,
+    evaluate_peak_selections,
+    hit_counts,
+)
+from acts_hough.hough.seeder import STAGES
 from acts_hough.training.data import read_events
 
 #: the levers of NOTES.md's table, each one added to the previous ones

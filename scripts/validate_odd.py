@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Validate the ODD replica (acts_hough.odd) against the real ODD.
+"""Validate the ODD replica (acts_hough.detectors.odd) against the real ODD.
 
 1. Hits on modules: the fraction of the real ColliderML hits (Geant4, 3 T, three
    ttbar events in tests/data/colliderml_event_display) within a distance cut of a
@@ -31,8 +31,8 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
-from acts_hough.odd import checks  # noqa: E402
-from acts_hough.odd import layout as L  # noqa: E402
+from acts_hough.detectors.odd import checks  # noqa: E402
+from acts_hough.detectors.odd import layout as L  # noqa: E402
 
 #: the repository's copy of the ColliderML events and the ODD table (tests/data/README.md)
 DATA = Path(__file__).resolve().parent.parent / "tests" / "data"
@@ -115,8 +115,8 @@ def simulate_muons(n_events, n_muons, bfield, seed=7, threads=1):
     """Fatras muons on the replica; returns (|eta|, hits) per particle and a summary."""
     import acts
 
-    from acts_hough.odd import build_odd
-    from acts_hough.odd.muons import muon_gun_sequence
+    from acts_hough.detectors.odd import build_odd
+    from acts_hough.detectors.odd.muons import muon_gun_sequence
 
     t0 = time.perf_counter()
     odd = build_odd(bfield_tesla=bfield)
@@ -182,7 +182,7 @@ def acts_material_check(n=200):
 
     import acts
 
-    from acts_hough.odd import builder
+    from acts_hough.detectors.odd import builder
 
     g = builder.build_odd_geometry()
     gctx = acts.GeometryContext.dangerouslyDefaultConstruct()

@@ -86,7 +86,7 @@ def test_muon_gun_hough_chain_efficiency(tmp_path, cache_dir):
 
 
 def test_muon_gun_chain_with_a_shipped_cnn(tmp_path, cache_dir):
-    from acts_hough.classifier import default_model_path, read_card
+    from acts_hough.hough.classifier import default_model_path, read_card
 
     card = read_card(default_model_path("small"))
     summary = _run_chain(
@@ -209,7 +209,7 @@ def test_bad_options_clear_message(argv, message, tmp_path):
 
 def test_the_cnn_is_on_by_default_and_model_none_turns_it_off(tmp_path):
     from acts_hough.acts.fullchain import parse_args
-    from acts_hough.classifier import default_model_path
+    from acts_hough.hough.classifier import default_model_path
 
     out = ["-o", str(tmp_path / "out")]
     assert parse_args(out).model == default_model_path()  # the shipped default network

@@ -15,11 +15,10 @@ import warnings
 import numpy as np
 import pytest
 
-from acts_hough import toy
-from acts_hough.classifier import ClassifierConfig, OnnxPeakClassifier, default_model_path
-from acts_hough.pipeline import HoughConfig, HoughSeeder
-from acts_hough.spacepoints import SpacePoints
-from acts_hough.windows import WindowBatch
+from acts_hough.detectors import toy
+from acts_hough.edm import SpacePoints, WindowBatch
+from acts_hough.hough.classifier import ClassifierConfig, OnnxPeakClassifier, default_model_path
+from acts_hough.hough.seeder import HoughConfig, HoughSeeder
 
 from .conftest import DATA, NEEDS_TRAIN
 
@@ -161,7 +160,7 @@ def test_layer_keys_out_of_range_are_refused_not_aliased(volume, layer, message)
 
 
 def test_layer_key_refuses_ids_that_would_alias():
-    from acts_hough.detector import layer_key
+    from acts_hough.edm import layer_key
 
     assert layer_key(24, 2) == (24 << 16) | 2
     with pytest.raises(ValueError, match="layer_id"):

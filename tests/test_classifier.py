@@ -5,12 +5,12 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from acts_hough import toy
-from acts_hough.classifier import ClassifierConfig
-from acts_hough.pipeline import HoughConfig, HoughSeeder
-from acts_hough.selection import SecondChanceConfig
+from acts_hough.detectors import toy
+from acts_hough.edm import Particles, WindowBatch
+from acts_hough.hough.classifier import ClassifierConfig
+from acts_hough.hough.seeder import HoughConfig, HoughSeeder
+from acts_hough.hough.selection import SecondChanceConfig
 from acts_hough.training.data import qpt_flat_weights
-from acts_hough.windows import WindowBatch
 
 from .conftest import NEEDS_TRAIN
 
@@ -22,7 +22,7 @@ def _toy_points(rng, n_mu=10, n_pu=300, n_noise=4000):
     gun = toy.particle_gun(n_mu, rng, z0_sigma=55.5)
     pu = toy.pileup_like(n_pu, rng)
     pu.particle_id += np.uint64(n_mu)
-    parts = toy.Particles(*(np.concatenate([getattr(gun, f), getattr(pu, f)])
+    parts = Particles(*(np.concatenate([getattr(gun, f), getattr(pu, f)])
                             for f in gun.__dataclass_fields__))
     return toy.make_event(parts, rng, n_noise=n_noise)
 
@@ -72,7 +72,7 @@ def toy_windows():
 def test_training_end_to_end_and_onnx_matches_torch(toy_windows, tmp_path):
     pytest.importorskip("torch", reason=NEEDS_TRAIN)
     pytest.importorskip("onnx", reason=NEEDS_TRAIN)
-    from acts_hough.classifier import OnnxPeakClassifier
+    from acts_hough.hough.classifier import OnnxPeakClassifier
     from acts_hough.training.cli import finish_model
     from acts_hough.training.data import WindowSet
     from acts_hough.training.export import torch_probability
@@ -120,11 +120,9 @@ def test_architectures_export_with_dynamic_batch(arch, tmp_path):
     pytest.importorskip("onnx", reason=NEEDS_TRAIN)
     import onnxruntime as ort
 
+    from acts_hough.hough.features import N_FEATURES
     from acts_hough.training.export import export_onnx, torch_probability
-    from acts_hough.training.models import build_model, n_parameters
-
-    from acts_hough.peakfeatures import N_FEATURES
-    from acts_hough.training.models import input_window
+    from acts_hough.training.models import build_model, input_window, n_parameters
 
     torch.manual_seed(0)
     if arch == "nominal":
@@ -151,7 +149,7 @@ def test_architectures_export_with_dynamic_batch(arch, tmp_path):
 
 @pytest.mark.parametrize("name", ["nominal", "medium", "small", "fast"])
 def test_shipped_models_classify_the_windows_of_an_event(name):
-    from acts_hough.classifier import ClassifierConfig, default_model_path, read_card
+    from acts_hough.hough.classifier import ClassifierConfig, default_model_path, read_card
 
     path = default_model_path(name)
     card = read_card(path)
@@ -171,7 +169,7 @@ def test_shipped_models_classify_the_windows_of_an_event(name):
     np.testing.assert_array_equal(np.sort(windows.peak), np.unique(plain.seeds.peak))
     assert 0 < len(windows) < len(peaks)
     assert np.all((peaks.score >= 0) & (peaks.score <= 1))
-    # kept: at or above the working point, or taken on the second chance (acts_hough.selection)
+    # kept: at or above the working point, or taken on the second chance (acts_hough.hough.selection)
     above = peaks.score[windows.peak] >= card["threshold"]
     assert np.all(peaks.kept[windows.peak][above])
     assert np.all(peaks.score[peaks.kept] >= min(card["threshold"], SecondChanceConfig().min_score))
@@ -189,7 +187,12 @@ def test_shipped_models_classify_the_windows_of_an_event(name):
 
 
 def test_default_model_is_the_fast_one_and_on_by_default():
-    from acts_hough.classifier import ClassifierConfig, OnnxPeakClassifier, default_model_path, resolve_model
+    from acts_hough.hough.classifier import (
+        ClassifierConfig,
+        OnnxPeakClassifier,
+        default_model_path,
+        resolve_model,
+    )
 
     assert default_model_path().name == "peak_cnn_fast.onnx"
     assert ClassifierConfig().model == "default"
@@ -208,7 +211,7 @@ def test_default_model_is_the_fast_one_and_on_by_default():
 def test_mismatched_window_size_gives_a_clear_error(tmp_path):
     pytest.importorskip("torch", reason=NEEDS_TRAIN)
     pytest.importorskip("onnx", reason=NEEDS_TRAIN)
-    from acts_hough.classifier import OnnxPeakClassifier
+    from acts_hough.hough.classifier import OnnxPeakClassifier
     from acts_hough.training.export import export_onnx
     from acts_hough.training.models import build_model
 
@@ -232,7 +235,7 @@ def test_mismatched_window_size_gives_a_clear_error(tmp_path):
 def test_mismatched_input_names_give_a_clear_error(tmp_path):
     torch = pytest.importorskip("torch", reason=NEEDS_TRAIN)
     pytest.importorskip("onnx", reason=NEEDS_TRAIN)
-    from acts_hough.classifier import OnnxPeakClassifier
+    from acts_hough.hough.classifier import OnnxPeakClassifier
 
     class Other(torch.nn.Module):
         def forward(self, x):
@@ -253,7 +256,7 @@ def test_mismatched_input_names_give_a_clear_error(tmp_path):
 
 
 def test_seeded_windows_are_those_of_the_peaks_with_a_seed():
-    from acts_hough.metrics import associate
+    from acts_hough.hough.metrics import associate
     from acts_hough.training.data import build_windows
 
     rng = np.random.default_rng(17)
@@ -263,7 +266,7 @@ def test_seeded_windows_are_those_of_the_peaks_with_a_seed():
     # without it, as the shipped networks saw the peaks, the cleaning has fakes to remove
     from dataclasses import replace
 
-    from acts_hough.rzcheck import RzCheckConfig
+    from acts_hough.hough.rzcheck import RzCheckConfig
 
     old = replace(NO_CNN, rz=RzCheckConfig(enabled=False))
     seeded = build_windows({"toy": [event]}, old, progress=False, peaks="seeded")
@@ -308,7 +311,7 @@ def test_the_config_builds_the_classifier_and_auto_follows_its_card(tmp_path):
     import json
     import shutil
 
-    from acts_hough.classifier import ClassifierConfig, default_model_path
+    from acts_hough.hough.classifier import ClassifierConfig, default_model_path
 
     src = default_model_path("small")
     rng = np.random.default_rng(23)

@@ -12,9 +12,9 @@ import pytest
 from acts_hough import HoughSeeder, SpacePoints
 from acts_hough.dataset import discover_shards, read_shard
 from acts_hough.dataset.process import ProcessOptions, build_config, process_shard, run, shard_paths
-from acts_hough.dataset.strips import STEREO_HALF_ANGLE, strip_crossing
-from acts_hough.dataset.synthetic import write_toy_shard
-from acts_hough.metrics import PeakPerformance, evaluate_peaks
+from acts_hough.hough.metrics import PeakPerformance, evaluate_peaks
+from acts_hough.io.strips import STEREO_HALF_ANGLE, strip_crossing
+from acts_hough.io.synthetic import write_toy_shard
 
 from .conftest import EVENT_DISPLAY as DISPLAY
 from .conftest import GEOMETRY_JSON, NEEDS_DASK
@@ -215,7 +215,7 @@ def test_real_colliderml_events(tmp_path):
     assert m["technical_efficiency"] >= 0.92
     assert summary["totals"]["strips_paired"] > 80  # end-cap long-strip pairs
     # layers derived from r / z agree with the ODD table of the shared geometry
-    from acts_hough.dataset.event_display import read_event_display
+    from acts_hough.io.event_display import read_event_display
 
     layers = json.loads(GEOMETRY_JSON.read_text())["layers"]
     ev = read_event_display(files[1])
@@ -232,9 +232,9 @@ def test_real_colliderml_events(tmp_path):
 def test_real_colliderml_events_through_the_shipped_cnn(tmp_path):
     """Real Geant4 events at 3 T, which no training sample resembles (2 T, Fatras): the
     default network, on in the seeder's config, keeps every particle that has a seed."""
-    from acts_hough.dataset.event_display import read_event_display
-    from acts_hough.dataset.events import event_space_points
-    from acts_hough.metrics import evaluate_peak_selections
+    from acts_hough.hough.metrics import evaluate_peak_selections
+    from acts_hough.io.event_display import read_event_display
+    from acts_hough.io.events import event_space_points
 
     files = sorted(DISPLAY.glob("event_*.json"))
     config = build_config("colliderml")

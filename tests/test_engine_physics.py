@@ -1,4 +1,4 @@
-"""The whole engine on exact helices through the ODD layers (acts_hough.toy)."""
+"""The whole engine on exact helices through the ODD layers (acts_hough.detectors.toy)."""
 
 import json
 import math
@@ -7,9 +7,10 @@ import numpy as np
 import pytest
 
 from acts_hough import HoughConfig, HoughSeeder
-from acts_hough.metrics import associate, evaluate_peaks
-from acts_hough.slicing import PAPER_SLICE_CENTRES, PAPER_SLICE_HALF_WIDTH
-from acts_hough.toy import ODD_BARRELS, ODD_DISKS, Particles, make_event, particle_gun, pileup_like
+from acts_hough.detectors.toy import ODD_BARRELS, ODD_DISKS, make_event, particle_gun, pileup_like
+from acts_hough.edm import Particles
+from acts_hough.hough.metrics import associate, evaluate_peaks
+from acts_hough.hough.slicing import PAPER_SLICE_CENTRES, PAPER_SLICE_HALF_WIDTH
 
 from .conftest import GEOMETRY_JSON
 
@@ -58,7 +59,7 @@ def test_gun_with_vertex_spread_matches_paper_figures(seeder, rng):
     for _ in range(60):
         ev = make_event(particle_gun(1, rng, z0_sigma=55.5), rng)
         perfs.append(evaluate_peaks(seeder.run(ev.points), ev.points, ev.particles, seeder.profile)["finding"])
-    from acts_hough.metrics import PeakPerformance
+    from acts_hough.hough.metrics import PeakPerformance
 
     s = PeakPerformance.concatenate(perfs).summary()
     assert s["fake_rate"] == 0.0

@@ -19,10 +19,10 @@ hypothesis = pytest.importorskip("hypothesis", reason="needs hypothesis: pip ins
 from hypothesis import HealthCheck, given, settings  # noqa: E402
 from hypothesis import strategies as st  # noqa: E402
 
-from acts_hough import toy  # noqa: E402
-from acts_hough.detector import get_profile  # noqa: E402
-from acts_hough.pipeline import HoughConfig, HoughSeeder  # noqa: E402
-from acts_hough.spacepoints import SpacePoints  # noqa: E402
+from acts_hough.detectors import toy  # noqa: E402
+from acts_hough.detectors.profile import get_profile  # noqa: E402
+from acts_hough.edm import Particles, SpacePoints  # noqa: E402
+from acts_hough.hough.seeder import HoughConfig, HoughSeeder  # noqa: E402
 
 PROFILE = get_profile("odd")
 LAYER_KEYS = np.array([(s.volume_id, s.layer_id) for s in PROFILE.layers])
@@ -40,7 +40,7 @@ def events(draw):
     seed = draw(st.integers(0, 2**32 - 1))
     rng = np.random.default_rng(seed)
     n_tracks = draw(st.integers(0, 8))
-    parts = toy.Particles(
+    parts = Particles(
         particle_id=np.arange(1, n_tracks + 1, dtype=np.uint64),
         charge=rng.choice([-1.0, 1.0], n_tracks),
         pt=np.exp(rng.uniform(math.log(draw(st.sampled_from([0.3, 0.5, 1.0]))), math.log(200.0), n_tracks)),

@@ -4,14 +4,14 @@ import numpy as np
 import pytest
 
 from acts_hough import AccumulatorConfig, qpt_bin_edges
-from acts_hough.accumulator import fill_and_find_maxima
+from acts_hough.hough.fill import fill_and_find_maxima
 
 from .conftest import NEEDS_TRAIN, layered_points
 
 pytestmark = pytest.mark.extra
 torch = pytest.importorskip("torch", reason=NEEDS_TRAIN)
 
-from acts_hough.gpu import TorchAccumulator, default_device  # noqa: E402
+from acts_hough.hough.torchfill import TorchAccumulator, default_device  # noqa: E402
 
 
 @pytest.mark.parametrize("cfg", [AccumulatorConfig(), AccumulatorConfig(exact=False, phi_extension=1)])
@@ -37,10 +37,10 @@ def test_empty_slice():
 def test_the_finder_after_the_torch_accumulator_is_the_cpu_finder(rng):
     """Plateaux, the r-z test and ridge merging run on the accumulator's output: fed the
     torch path's maxima and points they give the CPU path's peaks."""
-    from acts_hough.csr import csr_take
-    from acts_hough.peaks import cluster_plateaux
-    from acts_hough.ridges import merge_ridges
-    from acts_hough.rzcheck import rz_consistent
+    from acts_hough.edm import csr_take
+    from acts_hough.hough.plateaux import cluster_plateaux
+    from acts_hough.hough.ridges import merge_ridges
+    from acts_hough.hough.rzcheck import rz_consistent
 
     cfg = AccumulatorConfig()
     r, phi, layer = layered_points(rng, 2500, 9, 100.0, 30.0, n_at_pi=60)

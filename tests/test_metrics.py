@@ -2,8 +2,8 @@ import numpy as np
 import pytest
 
 from acts_hough import ODD, SpacePoints
-from acts_hough.metrics import PeakPerformance, associate, hit_counts, reconstructable
-from acts_hough.toy import Particles
+from acts_hough.edm import Particles
+from acts_hough.hough.metrics import PeakPerformance, associate, hit_counts, reconstructable
 
 
 def test_majority_needs_more_than_half():

@@ -1,4 +1,4 @@
-"""The ODD replica (acts_hough.odd): layout, ACTS geometry, ids, layers crossed, real hits.
+"""The ODD replica (acts_hough.detectors.odd): layout, ACTS geometry, ids, layers crossed, real hits.
 
 The layout and real-hit tests are numpy only; the ACTS ones (``acts`` marker) build the
 geometry once (a few seconds) and simulate two single muons with Fatras.
@@ -13,9 +13,9 @@ import math
 import numpy as np
 import pytest
 
-from acts_hough.detector import ODD
-from acts_hough.odd import builder, checks
-from acts_hough.odd import layout as L
+from acts_hough.detectors.odd import builder, checks
+from acts_hough.detectors.odd import layout as L
+from acts_hough.detectors.profile import ODD
 
 from .conftest import EVENT_DISPLAY, GEOMETRY_JSON
 
@@ -113,7 +113,7 @@ def test_material_at_eta0_near_the_reference():
 def odd():
     pytest.importorskip("acts")
     pytest.importorskip("acts.json")
-    from acts_hough.odd import build_odd
+    from acts_hough.detectors.odd import build_odd
 
     return build_odd(bfield_tesla=2.0)
 
@@ -149,7 +149,7 @@ def test_geometry_builds_with_odd_ids(odd):
 def _muon_layers(odd, eta, tmp_path, phi=0.3):
     import acts
 
-    from acts_hough.odd.muons import muon_gun_sequence
+    from acts_hough.detectors.odd.muons import muon_gun_sequence
 
     s = muon_gun_sequence(odd, tmp_path, pt_gev=(10.0, 10.0), eta=(eta, eta + 1e-6),
                           phi=(phi, phi + 1e-6), randomize_charge=False, interactions=False)

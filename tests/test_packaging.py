@@ -187,7 +187,7 @@ def test_the_chain_refuses_an_output_it_cannot_write(tmp_path):
 
 
 def test_the_chain_refuses_a_truncated_model_before_generating(tmp_path):
-    from acts_hough.classifier import default_model_path
+    from acts_hough.hough.classifier import default_model_path
 
     model = tmp_path / "cut.onnx"
     model.write_bytes(default_model_path("small").read_bytes()[:3000])

@@ -11,12 +11,12 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from acts_hough.classifier import ClassifierConfig, default_model_path
-from acts_hough.peakfeatures import FEATURE_NAMES, SCALES, peak_features
-from acts_hough.pipeline import HoughConfig, HoughSeeder, Peaks
-from acts_hough.provenance import engine_signature
-from acts_hough.seeds import Seeds
-from acts_hough.selection import SecondChanceConfig, first_seeds, select_peaks
+from acts_hough.edm import Peaks, Seeds
+from acts_hough.hough.classifier import ClassifierConfig, default_model_path
+from acts_hough.hough.features import FEATURE_NAMES, SCALES, peak_features
+from acts_hough.hough.provenance import engine_signature
+from acts_hough.hough.seeder import HoughConfig, HoughSeeder
+from acts_hough.hough.selection import SecondChanceConfig, first_seeds, select_peaks
 
 F = {name: i for i, name in enumerate(FEATURE_NAMES)}
 
@@ -120,7 +120,7 @@ def test_a_model_from_another_peak_finder_gets_a_warning(tmp_path):
 
 
 def test_the_shipped_models_were_made_by_this_engine():
-    from acts_hough.classifier import MODEL_NAMES, read_card
+    from acts_hough.hough.classifier import MODEL_NAMES, read_card
 
     for name in MODEL_NAMES:
         card = read_card(default_model_path(name))

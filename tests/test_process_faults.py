@@ -81,7 +81,7 @@ def test_a_setting_of_the_wrong_type_is_named(setting, message, tmp_path, capsys
 
 @pytest.mark.parametrize("damage", ["truncated", "not json", "missing"])
 def test_a_broken_model_stops_process_with_one_message(damage, tmp_path, capsys):
-    from acts_hough.classifier import default_model_path
+    from acts_hough.hough.classifier import default_model_path
 
     model = tmp_path / "m.onnx"
     src = default_model_path("small")

@@ -6,13 +6,14 @@ import numpy as np
 import pytest
 
 from acts_hough import HoughConfig, HoughSeeder
-from acts_hough.accumulator import qpt_bin_edges
-from acts_hough.detector import GENERIC, ODD, ODD_SLICE_THRESHOLDS
-from acts_hough.metrics import associate
-from acts_hough.peaks import PeakFinderConfig
-from acts_hough.ridges import RidgeMergeConfig, merge_ridges
-from acts_hough.rzcheck import RzCheckConfig, rz_consistent, rz_layers
-from acts_hough.toy import Particles, make_event
+from acts_hough.detectors.profile import GENERIC, ODD, ODD_SLICE_THRESHOLDS
+from acts_hough.detectors.toy import make_event
+from acts_hough.edm import Particles
+from acts_hough.hough.fill import qpt_bin_edges
+from acts_hough.hough.metrics import associate
+from acts_hough.hough.plateaux import PeakFinderConfig
+from acts_hough.hough.ridges import RidgeMergeConfig, merge_ridges
+from acts_hough.hough.rzcheck import RzCheckConfig, rz_consistent, rz_layers
 
 EDGES = qpt_bin_edges()
 
@@ -156,7 +157,7 @@ def test_the_detector_table_on_request_and_its_replacements():
     seeder = HoughSeeder(HoughConfig(peaks=PeakFinderConfig(slice_thresholds="detector")))
     assert seeder.thresholds.tolist() == list(ODD_SLICE_THRESHOLDS)
     # a slicing the table was not made for falls back to the single threshold
-    from acts_hough.slicing import EtaSliceConfig
+    from acts_hough.hough.slicing import EtaSliceConfig
 
     other = HoughConfig(peaks=PeakFinderConfig(slice_thresholds="detector"),
                         slices=EtaSliceConfig(centres=(-1.0, 0.0, 1.0), half_width=0.5))
@@ -178,7 +179,7 @@ def test_bad_slice_thresholds_are_clear_errors():
 
 
 def test_per_slice_thresholds_drop_only_the_low_peaks_of_their_slice(rng):
-    from acts_hough.toy import pileup_like
+    from acts_hough.detectors.toy import pileup_like
 
     ev = make_event(pileup_like(1500, rng), rng, n_noise=1500)
     flat = HoughSeeder(HoughConfig(peaks=PeakFinderConfig(slice_thresholds=None),

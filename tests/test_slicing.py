@@ -2,8 +2,8 @@ import numpy as np
 import pytest
 
 from acts_hough import GENERIC, ODD, EtaSliceConfig, eta_slice_mask
-from acts_hough.detector import SubDetector
-from acts_hough.slicing import (
+from acts_hough.detectors.profile import SubDetector
+from acts_hough.hough.slicing import (
     PAPER_SLICE_CENTRES,
     hough_layer_selection,
     point_eta_range,

@@ -12,6 +12,6 @@
   histograms, Parquet dataset and the CLI of ``scripts/full_chain_odd.py``.
 """
 
-from .algorithm import HoughSeedingAlgorithm, addHoughSeeding, lastHoughAlgorithm
+from acts_hough.acts.algorithm import HoughSeedingAlgorithm, addHoughSeeding, lastHoughAlgorithm
 
 __all__ = ["HoughSeedingAlgorithm", "addHoughSeeding", "lastHoughAlgorithm"]

@@ -21,8 +21,8 @@ import acts
 import acts.examples
 import numpy as np
 
-from .. import HoughConfig, HoughSeeder, SpacePoints
-from .convert import SpacePointConverter
+from acts_hough import HoughConfig, HoughSeeder, SpacePoints
+from acts_hough.acts.convert import SpacePointConverter
 
 #: the most space points ACTS's SeedContainer stores per seed (uint8 counts)
 MAX_SEED_SIZE = 255
@@ -180,7 +180,7 @@ _ODD_TO_GENERIC_VOLUME = {16: 7, 17: 8, 18: 9, 23: 12, 24: 13, 25: 14, 28: 16, 2
 
 def warm_up(seeder: HoughSeeder, n_particles: int = 20) -> None:
     """Run the seeder once on a small toy event (helices through the ODD-like layers)."""
-    from .. import toy
+    from acts_hough.detectors import toy
 
     rng = np.random.default_rng(0)
     ev = toy.make_event(toy.particle_gun(n_particles, rng, eta_range=(-2.5, 2.5)), rng)
@@ -200,7 +200,7 @@ def _with_model(config: HoughConfig, model) -> HoughConfig:
     model's name), checked to exist; unchanged for None; "none" switches it off."""
     if model is None:
         return config
-    from ..classifier import NO_MODEL, resolve_model
+    from acts_hough.hough.classifier import NO_MODEL, resolve_model
 
     if str(model).strip().lower() in NO_MODEL:
         return replace(config, classifier=replace(config.classifier, model=None))

@@ -25,10 +25,10 @@ from acts.examples.simulation import (
     addGenParticleSelection,
 )
 
-from .. import HoughConfig
-from ..atomic import write_text
-from . import digitization, generation
-from .algorithm import HoughSeedingAlgorithm
+from acts_hough import HoughConfig
+from acts_hough.acts import digitization, generation
+from acts_hough.acts.algorithm import HoughSeedingAlgorithm
+from acts_hough.atomic import write_text
 
 log = logging.getLogger(__name__)
 u = acts.UnitConstants
@@ -129,7 +129,7 @@ def getDetector(name: str = "generic") -> DetectorSetup:
 
     ``generic``: ACTS's Generic detector (ODD layout, volumes 7-9/12-14/16-18).
     ``odd-dd4hep``: the real ODD through DD4hep, where the installed acts has it.
-    ``odd``: the ODD tracker built in Python without DD4hep (:mod:`acts_hough.odd`),
+    ``odd``: the ODD tracker built in Python without DD4hep (:mod:`acts_hough.detectors.odd`),
     the ODD's volume and layer ids.
     """
     field = acts.ConstantBField(acts.Vector3(0.0, 0.0, BFIELD_T * u.T))
@@ -141,13 +141,13 @@ def getDetector(name: str = "generic") -> DetectorSetup:
             "ACTS Generic detector (ODD-like layer layout)",
         )
     if name == "odd":
-        from ..odd import build_odd
+        from acts_hough.detectors.odd import build_odd
 
         odd = build_odd(bfield_tesla=BFIELD_T)
         return DetectorSetup(
             "odd", name, odd.detector, odd.trackingGeometry, [], odd.field,
             "odd", digitization.VOLUMES["odd"],
-            "Open Data Detector tracker built in Python without DD4hep (acts_hough.odd)",
+            "Open Data Detector tracker built in Python without DD4hep (acts_hough.detectors.odd)",
         )
     if name == "odd-dd4hep":
         try:
@@ -574,7 +574,7 @@ def houghVolumes(setup: DetectorSetup, stereo: bool = False):
     """
     v = setup.volumes
     if stereo and setup.profile == "odd":
-        from ..odd.digitization import strip_layers
+        from acts_hough.detectors.odd.digitization import strip_layers
 
         return tuple(v["pixel"]) + tuple(v["short_strip"]), strip_layers()
     return tuple(v["pixel"]) + tuple(v["short_strip"]) + tuple(v["long_strip"]), ()

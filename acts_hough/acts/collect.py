@@ -3,7 +3,7 @@
 ``EventCollector`` runs after the Hough seeder in the same event. It reads the
 simulated particles, builds a numpy particle table (ColliderML column names), takes
 the Hough algorithm's record of the event (space points with truth, peaks), computes
-the peak metrics with ``acts_hough.metrics`` (the one place that call happens), and
+the peak metrics with ``acts_hough.hough.metrics`` (the one place that call happens), and
 keeps the dataset rows; the bulky peaks are dropped once evaluated.
 """
 
@@ -17,8 +17,8 @@ import acts
 import acts.examples
 import numpy as np
 
-from .. import SpacePoints
-from .convert import barcode_id, measurement_particles
+from acts_hough import SpacePoints
+from acts_hough.acts.convert import barcode_id, measurement_particles
 
 PARTICLE_COLUMNS = (
     "particle_id", "pdg_id", "charge", "mass", "energy", "px", "py", "pz",
@@ -111,7 +111,7 @@ class EventCollector(acts.examples.IAlgorithm):
         )
         self._mp.initialize(inputMeasurementParticlesMap)
         if houghAlgorithm is None and inputSpacePoints:
-            from .convert import SpacePointConverter
+            from acts_hough.acts.convert import SpacePointConverter
 
             self._conv = SpacePointConverter()
             self._sp = acts.examples.ReadDataHandle(self, acts.SpacePointContainer, "InputSpacePoints")
@@ -189,7 +189,7 @@ class EventCollector(acts.examples.IAlgorithm):
         return acts.examples.ProcessCode.SUCCESS
 
     def _evaluate(self, rec, table):
-        from .. import metrics
+        from acts_hough.hough import metrics
 
         result = _ResultView(rec.peaks)
         return metrics.evaluate_peaks(result, rec.points, table, self.hough.seeder.profile)
@@ -197,7 +197,7 @@ class EventCollector(acts.examples.IAlgorithm):
 
 @dataclass
 class _ResultView:
-    """The part of an EventResult that ``acts_hough.metrics.evaluate_peaks`` reads."""
+    """The part of an EventResult that ``acts_hough.hough.metrics.evaluate_peaks`` reads."""
 
     peaks: object
 

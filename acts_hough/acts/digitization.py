@@ -18,7 +18,7 @@ import json
 import math
 from pathlib import Path
 
-from ..atomic import write_text
+from acts_hough.atomic import write_text
 
 UM = 1e-3  # mm
 

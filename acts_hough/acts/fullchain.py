@@ -14,8 +14,8 @@ import sys
 import time
 from pathlib import Path
 
-from ..argtypes import non_negative_float as _non_negative_float
-from ..argtypes import positive_int as _positive_int
+from acts_hough.argtypes import non_negative_float as _non_negative_float
+from acts_hough.argtypes import positive_int as _positive_int
 
 log = logging.getLogger("full_chain_odd")
 
@@ -94,7 +94,7 @@ def parse_args(argv=None, prog: str = "full_chain_odd.py") -> argparse.Namespace
         p.error(f"--gun-eta-range: need MIN < MAX, got {lo:g} {hi:g}")
     if max(abs(lo), abs(hi)) > 4.0:
         p.error(f"--gun-eta-range: |eta| beyond 4 is outside the tracker, got {lo:g} {hi:g}")
-    from .generation import gun_species
+    from acts_hough.acts.generation import gun_species
 
     try:
         args.gun_pdg = list(gun_species(args.gun_pdg))
@@ -106,7 +106,7 @@ def parse_args(argv=None, prog: str = "full_chain_odd.py") -> argparse.Namespace
         p.error(f"--jobs: use a positive number of threads or -1 for all cores, got {args.jobs}")
     if args.cnn_threshold is not None and not 0.0 <= args.cnn_threshold <= 1.0:
         p.error(f"--cnn-threshold must lie in [0, 1], got {args.cnn_threshold:g}")
-    from ..classifier import MODEL_NAMES, NO_MODEL, resolve_model
+    from acts_hough.hough.classifier import MODEL_NAMES, NO_MODEL, resolve_model
 
     explicit = args.model is not None
     if explicit and str(args.model).strip().lower() in NO_MODEL:
@@ -123,7 +123,7 @@ def parse_args(argv=None, prog: str = "full_chain_odd.py") -> argparse.Namespace
         if not args.model.is_file():
             p.error(f"--model: no such file: {args.model}; a shipped model is one of "
                     f"default, {', '.join(MODEL_NAMES)}, or give the path of an .onnx file")
-        from ..classifier import OnnxPeakClassifier
+        from acts_hough.hough.classifier import OnnxPeakClassifier
 
         try:  # a truncated file or a broken card fails here, before any event is generated
             OnnxPeakClassifier(args.model, args.cnn_threshold)
@@ -132,19 +132,19 @@ def parse_args(argv=None, prog: str = "full_chain_odd.py") -> argparse.Namespace
     if args.seed < 0:
         p.error(f"--seed must be >= 0, got {args.seed}")
     if args.settings:
-        from .. import HoughConfig
-        from ..dataset.settings import apply_settings
+        from acts_hough import HoughConfig
+        from acts_hough.dataset.settings import apply_settings
 
         try:
             apply_settings(HoughConfig(), args.settings)
         except ValueError as exc:
             p.error(str(exc))
-    from ..atomic import output_folder_problem
+    from acts_hough.atomic import output_folder_problem
 
     if (problem := output_folder_problem(args.output)) is not None:
         p.error(f"--output: {problem}")
     if args.detector == "odd-dd4hep":
-        from .chain import OptionError, getDetector
+        from acts_hough.acts.chain import OptionError, getDetector
 
         try:
             args._setup = getDetector("odd-dd4hep")
@@ -158,9 +158,9 @@ def run(args) -> dict:
     import acts
     import acts.examples
 
-    from .. import ClassifierConfig, HoughConfig
-    from . import chain, digitization, outputs
-    from .collect import EventCollector
+    from acts_hough import ClassifierConfig, HoughConfig
+    from acts_hough.acts import chain, digitization, outputs
+    from acts_hough.acts.collect import EventCollector
 
     out = Path(args.output)
     out.mkdir(parents=True, exist_ok=True)
@@ -202,7 +202,7 @@ def run(args) -> dict:
             sp = hough_sp
             cnn = ClassifierConfig(model=None if args.model is None else str(args.model),
                                    threshold=args.cnn_threshold, n_threads=args.cnn_threads)
-            from ..dataset.settings import apply_settings
+            from acts_hough.dataset.settings import apply_settings
 
             hcfg = apply_settings(HoughConfig(detector=setup.profile, classifier=cnn, classify=args.classify),
                                   args.settings).with_field(chain.BFIELD_T)
@@ -313,7 +313,7 @@ def run(args) -> dict:
 
     peaks_perf = None
     if hough_alg is not None and collector.peak_performance:
-        from ..metrics import PeakPerformance
+        from acts_hough.hough.metrics import PeakPerformance
 
         peaks_perf = {
             stage: PeakPerformance.concatenate(v[stage] for _, v in sorted(collector.peak_performance.items()))
@@ -375,7 +375,7 @@ def format_duration(seconds) -> str:
 def main(argv=None, prog: str = "full_chain_odd.py") -> int:
     """0 when the chain ran; 1 when it stopped on an event the seeder refused; 2 (from
     argparse) for bad options."""
-    from .algorithm import SeedingError
+    from acts_hough.acts.algorithm import SeedingError
 
     logging.basicConfig(level=logging.INFO, format="%(asctime)s %(name)s %(levelname)s %(message)s")
     args = parse_args(argv, prog)

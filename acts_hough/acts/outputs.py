@@ -13,7 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..atomic import atomic_output, write_json
+from acts_hough.atomic import atomic_output, write_json
 
 __all__ = [
     "label_timing_branches", "nth_time", "peak_summary", "read_timing", "root_histograms", "write_dataset", "write_json",
@@ -43,7 +43,7 @@ def read_timing(path) -> list[tuple[str, float]]:
 
 def label_timing_branches(path) -> None:
     """Add a ``branch`` column (common, hough, triplet) to the Sequencer's timing.csv."""
-    from ..report.runs import branch_labels
+    from acts_hough.report.runs import branch_labels
 
     path = Path(path)
     if not path.is_file():
@@ -82,7 +82,7 @@ def writer_figures(stats: dict) -> dict:
 
 def peak_summary(perf_by_event: dict) -> dict:
     """The paper's peak metrics over all events, per stage."""
-    from ..metrics import PeakPerformance
+    from acts_hough.hough.metrics import PeakPerformance
 
     if not perf_by_event:
         return {}

@@ -20,8 +20,8 @@ ColliderML event-display JSON files (``event_display.py``) are shards too.
 Long strips: see ``strips.py``.
 """
 
-from .reader import EventData, Shard, ShardError, discover_shards, read_shard
-from .strips import LongStripMode, apply_long_strips
+from acts_hough.io.parquet import EventData, Shard, ShardError, discover_shards, read_shard
+from acts_hough.io.strips import LongStripMode, apply_long_strips
 
 __all__ = [
     "EventData",

@@ -11,7 +11,7 @@ files. Per shard, in ``OUT/shards/``:
 * ``NAME.peaks.parquet``: event_id, peak_slice, peak_qpt, peak_phi, peak_n_layers,
   peak_score, peak_kept, peak_hits, and peak_particle (the truth particle holding
   > 50% of the bin's hits, 0 for fakes) when truth is present;
-* ``NAME.perf.npz``: the PeakPerformance arrays of acts_hough.metrics (finding
+* ``NAME.perf.npz``: the PeakPerformance arrays of acts_hough.hough.metrics (finding
   and filtering) when truth is present, so the run summary is computed exactly;
 * ``NAME.done.json``: counts, timings, failed events, input fingerprint; written
   last, it is what marks a shard done (resume).
@@ -36,16 +36,21 @@ from pathlib import Path
 
 import numpy as np
 
-from ..argtypes import positive_float, positive_int
-from ..atomic import atomic_output, output_folder_problem
-from ..metrics import PeakPerformance, associate, evaluate_peaks
-from ..pipeline import HoughConfig, HoughSeeder
-from .events import event_space_points
-from .reader import Shard, ShardError, discover_shards, read_shard
-from .resume import FolderLock, output_record, remove_stale_temporaries, verify_outputs
-from .settings import build_config
-from .strips import LongStripMode
-from .writer import EventTableWriter, write_json
+from acts_hough.argtypes import positive_float, positive_int
+from acts_hough.atomic import atomic_output, output_folder_problem
+from acts_hough.dataset.resume import (
+    FolderLock,
+    output_record,
+    remove_stale_temporaries,
+    verify_outputs,
+)
+from acts_hough.dataset.settings import build_config
+from acts_hough.hough.metrics import PeakPerformance, associate, evaluate_peaks
+from acts_hough.hough.seeder import HoughConfig, HoughSeeder
+from acts_hough.io.events import event_space_points
+from acts_hough.io.parquet import Shard, ShardError, discover_shards, read_shard
+from acts_hough.io.strips import LongStripMode
+from acts_hough.io.writer import EventTableWriter, write_json
 
 FORMAT_VERSION = 1
 STAGES = ("finding", "filtering")
@@ -72,7 +77,7 @@ def engine_fingerprint(config: HoughConfig) -> str:
     redoes its shards after either changes, not only after an option does."""
     h = hashlib.sha1(_engine_code_hash().encode())
     if config.classifier.model is not None:
-        from ..classifier import resolve_model
+        from acts_hough.hough.classifier import resolve_model
 
         model = resolve_model(config.classifier.model)
         if model.is_file():
@@ -84,7 +89,8 @@ def engine_fingerprint(config: HoughConfig) -> str:
 def _engine_code_hash() -> str:
     """The engine's modules, read once per process (the code does not change under it)."""
     h = hashlib.sha1()
-    for module in sorted(Path(__file__).resolve().parent.parent.glob("*.py")):
+    package = Path(__file__).resolve().parents[1]
+    for module in sorted([package / "edm.py", *(package / "hough").glob("*.py")]):
         h.update(module.name.encode())
         h.update(module.read_bytes())
     return h.hexdigest()
@@ -399,7 +405,7 @@ def _drain(q, bar, empty):
 
 
 def _run_dask(address, shards, out_dir, options, finished, event_bar) -> int:
-    from ..extras import require
+    from acts_hough.extras import require
 
     distributed = require("distributed", "acts-hough process --scheduler")
     Client, as_completed = distributed.Client, distributed.as_completed

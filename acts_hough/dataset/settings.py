@@ -6,7 +6,7 @@ from __future__ import annotations
 import json
 from dataclasses import fields, is_dataclass, replace
 
-from ..pipeline import HoughConfig
+from acts_hough.hough.seeder import HoughConfig
 
 
 def build_config(preset="colliderml", bfield=None, detector=None, threads=1, settings=()):

@@ -3,7 +3,7 @@
 ``acts-hough report RUN_DIR... -o REPORT_DIR [--compare LABEL=RUN_DIR ...]``
 """
 
-from .build import Inputs, Report, build_report, select_inputs
-from .runs import Run, RunError, timing_by_branch
+from acts_hough.report.build import Inputs, Report, build_report, select_inputs
+from acts_hough.report.runs import Run, RunError, timing_by_branch
 
 __all__ = ["Inputs", "Report", "Run", "RunError", "build_report", "select_inputs", "timing_by_branch"]

@@ -9,15 +9,15 @@ from pathlib import Path
 
 import numpy as np
 
-from ..classifier import DEFAULT_MODEL
-from ..slicing import PAPER_SLICE_CENTRES
-from . import figures as F
-from . import paper, stats
-from .document import Doc
-from .document import fmt as _fmt
-from .inside import add_inside_section
-from .resolved import add_resolved_section
-from .runs import Run, RunError, timing_by_branch
+from acts_hough.hough.classifier import DEFAULT_MODEL
+from acts_hough.hough.slicing import PAPER_SLICE_CENTRES
+from acts_hough.report import figures as F
+from acts_hough.report import paper, stats
+from acts_hough.report.document import Doc
+from acts_hough.report.document import fmt as _fmt
+from acts_hough.report.inside import add_inside_section
+from acts_hough.report.resolved import add_resolved_section
+from acts_hough.report.runs import Run, RunError, timing_by_branch
 
 log = logging.getLogger("acts_hough.report")
 
@@ -865,7 +865,7 @@ def _git_commit() -> str | None:
 
 def _slice_fake_hist(run, stage):
     """Fake peaks / peaks per eta slice (13 slices of width 0.4615 over [-3, 3]) from summary.json."""
-    from .runs import Hist
+    from acts_hough.report.runs import Hist
 
     st = run.peaks.get(stage) or {}
     tot, true = st.get("peaks_per_event_by_slice"), st.get("true_peaks_per_event_by_slice")

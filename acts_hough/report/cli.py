@@ -33,15 +33,15 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 
 def main(args) -> int:
-    from .build import build_report
-    from .runs import RunError
+    from acts_hough.report.build import build_report
+    from acts_hough.report.runs import RunError
 
     extra = [p for p in (args.ttbar, args.muons) if p is not None]
     for p in list(args.runs) + extra + [p for _, p in (args.compare or [])]:
         if not Path(p).is_dir():
             print(f"acts-hough report: no such folder: {p}", file=sys.stderr)
             return 2
-    from ..atomic import output_folder_problem
+    from acts_hough.atomic import output_folder_problem
 
     if (problem := output_folder_problem(args.output)) is not None:
         print(f"acts-hough report: --output: {problem}", file=sys.stderr)

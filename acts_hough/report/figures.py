@@ -7,7 +7,7 @@ from pathlib import Path
 
 import numpy as np
 
-from . import stats
+from acts_hough.report import stats
 
 FINDING = {"color": "#1f4e9c", "marker": "o"}  # blue circles
 FILTERING = {"color": "#c0282d", "marker": "s", "open": True}  # red (open) squares
@@ -203,7 +203,7 @@ def save(fig, path, pdf: bool = True) -> Path:
     """``path``.png (and .pdf), each written atomically; the figure is closed."""
     import matplotlib.pyplot as plt
 
-    from ..atomic import atomic_output
+    from acts_hough.atomic import atomic_output
 
     path = Path(path)
     for suffix in (".png", ".pdf") if pdf else (".png",):

@@ -11,8 +11,8 @@ def add_inside_section(report, run) -> None:
         d.note("skipped: the run has no dataset (the chain ran with --no-dataset).")
         report.missing.append("inside the seeder: no run with a dataset")
         return
-    from ..show.cli import make_pictures
-    from ..show.source import SourceError
+    from acts_hough.show.cli import make_pictures
+    from acts_hough.show.source import SourceError
 
     try:
         rec = make_pictures(run.path, report.fig("inside"), per_group=6)

@@ -51,7 +51,7 @@ CLAIMS = {
     "ckf_eff_low_pt": 0.96,  # "at low pT, technical efficiency reaching 96%"
 }
 
-#: the paper's reconstructable-particle selection (also the one of acts_hough.metrics)
+#: the paper's reconstructable-particle selection (also the one of acts_hough.hough.metrics)
 SELECTION = (
     "|v_z| <= 150 mm, pT >= 1 GeV, |eta| <= 3, >= 7 hits, >= 3 pixel hits, "
     ">= 1 hit on the first pixel layer"

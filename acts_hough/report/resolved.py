@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from .document import fmt as _fmt
+from acts_hough.report.document import fmt as _fmt
 
 
 def add_resolved_section(report, run) -> None:

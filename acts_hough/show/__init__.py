@@ -11,7 +11,7 @@ The pipeline of the pictures, one module each:
 * ``cli``: the command.
 """
 
-from .scene import EventScene, build_scene
-from .source import EventInput, open_event
+from acts_hough.show.scene import EventScene, build_scene
+from acts_hough.show.source import EventInput, open_event
 
 __all__ = ["EventInput", "EventScene", "build_scene", "open_event"]

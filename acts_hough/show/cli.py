@@ -7,7 +7,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..argtypes import non_negative_int
+from acts_hough.argtypes import non_negative_int
 
 
 def add_arguments(ap):
@@ -38,10 +38,10 @@ def add_arguments(ap):
 def make_pictures(source, out, event=None, slice_index=None, peaks=None, phi_range=None, qpt_range=None,
                   model=None, per_group=8, preset="colliderml", bfield=None, settings=()) -> dict:
     """Draw the pictures of one event; returns what was drawn (counts and files)."""
-    from ..atomic import write_json
-    from . import draw
-    from .scene import build_scene, missed_particle_rows, peak_detail
-    from .source import open_event
+    from acts_hough.atomic import write_json
+    from acts_hough.show import draw
+    from acts_hough.show.scene import build_scene, missed_particle_rows, peak_detail
+    from acts_hough.show.source import open_event
 
     inp = open_event(source, event, preset=preset, settings=settings, bfield=bfield, model=model)
     scene = build_scene(inp, slice_index)
@@ -122,7 +122,7 @@ def _purity(particle) -> float | None:
 
 
 def main(args) -> int:
-    from .source import SourceError
+    from acts_hough.show.source import SourceError
 
     try:
         rec = make_pictures(args.source, args.output, args.event, args.slice, args.peak, args.phi_range,

@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..report import figures as F
-from .scene import DUPLICATE, FAKE, TRUE, EventScene, PeakDetail
+from acts_hough.report import figures as F
+from acts_hough.show.scene import DUPLICATE, FAKE, TRUE, EventScene, PeakDetail
 
 #: marker of each peak label; filled when the classifier kept the peak, open when it rejected it
 PEAK_STYLE = {TRUE: ("o", "#2a8a3a", "true"), DUPLICATE: ("s", "#d48a00", "duplicate"),
@@ -112,7 +112,7 @@ def particle_figure(scene: EventScene, particle_id, rows, path):
     F.style()
     import matplotlib.pyplot as plt
 
-    from .scene import slice_eta_of_points
+    from acts_hough.show.scene import slice_eta_of_points
 
     pts = scene.input.points
     fig, (az, axy) = plt.subplots(1, 2, figsize=(12, 5.2))

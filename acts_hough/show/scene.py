@@ -1,6 +1,6 @@
 """What the pictures show, computed with the engine itself on the event's points.
 
-Peak labels follow the paper's metrics (acts_hough.metrics): a peak is fake when no
+Peak labels follow the paper's metrics (acts_hough.hough.metrics): a peak is fake when no
 particle holds more than half of its bin's points. Of the peaks a particle holds in
 one slice, the one with the most layers is its true peak and the others are its
 duplicates, so that true plus duplicate peaks are the metrics' "true peaks" of the
@@ -13,10 +13,10 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from ..metrics import associate, reconstructable
-from ..pipeline import EventResult, HoughSeeder
-from ..seeds import peak_outliers
-from ..slicing import point_eta_range
+from acts_hough.hough.metrics import associate, reconstructable
+from acts_hough.hough.seeder import EventResult, HoughSeeder
+from acts_hough.hough.seeds import peak_outliers
+from acts_hough.hough.slicing import point_eta_range
 
 TRUE, DUPLICATE, FAKE = 0, 1, 2
 CATEGORY_NAMES = ("true", "duplicate", "fake")

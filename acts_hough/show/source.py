@@ -14,9 +14,9 @@ import json
 from dataclasses import dataclass, replace
 from pathlib import Path
 
-from ..classifier import ClassifierConfig
-from ..pipeline import HoughConfig
-from ..spacepoints import SpacePoints
+from acts_hough.edm import SpacePoints
+from acts_hough.hough.classifier import ClassifierConfig
+from acts_hough.hough.seeder import HoughConfig
 
 
 class SourceError(ValueError):
@@ -41,7 +41,7 @@ def open_event(path, event: int | None = None, *, preset: str = "colliderml", se
     ``acts-hough process`` would); a run folder brings its own. ``model`` overrides
     the classifier ("none" turns it off).
     """
-    from ..dataset.settings import build_config
+    from acts_hough.dataset.settings import build_config
 
     path = Path(path)
     if not path.exists():
@@ -63,7 +63,7 @@ def open_event(path, event: int | None = None, *, preset: str = "colliderml", se
     if model is not None:
         config = replace(config, classifier=ClassifierConfig(model=None if model == "none" else model))
     ev = _read_event(shard, event)
-    from ..dataset.events import event_space_points
+    from acts_hough.io.events import event_space_points
 
     points, _, _ = event_space_points(ev, config.profile, long_strips)
     label = f"{Path(shard.hits).name} event {ev.event_id} ({kind})"
@@ -81,8 +81,8 @@ def _summary(folder: Path) -> dict:
 
 
 def _chain_run(folder: Path, summary: dict):
-    from ..dataset.reader import discover_shards
-    from ..dataset.settings import apply_settings
+    from acts_hough.dataset.settings import apply_settings
+    from acts_hough.io.parquet import discover_shards
 
     hits = folder / "dataset" / "tracker_hits.parquet"
     if not hits.is_file():
@@ -100,8 +100,8 @@ def _chain_run(folder: Path, summary: dict):
 
 
 def _process_run(folder: Path, summary: dict):
-    from ..dataset.reader import discover_shards
-    from ..dataset.settings import build_config
+    from acts_hough.dataset.settings import build_config
+    from acts_hough.io.parquet import discover_shards
 
     opts = summary["options"]
     config = build_config(opts.get("preset", "colliderml"), opts.get("bfield_tesla"), opts.get("detector"), 1,
@@ -117,7 +117,7 @@ def _process_run(folder: Path, summary: dict):
 
 
 def _shard_of_file(path: Path):
-    from ..dataset.reader import discover_shards
+    from acts_hough.io.parquet import discover_shards
 
     shards = discover_shards([path])
     if not shards:
@@ -127,7 +127,7 @@ def _shard_of_file(path: Path):
 
 def _event_ids(shard) -> list[int]:
     if shard.kind == "display":
-        from ..dataset.event_display import read_event_display
+        from acts_hough.io.event_display import read_event_display
 
         return [read_event_display(shard.hits).event_id]
     import pyarrow.parquet as pq
@@ -145,7 +145,7 @@ def _shard_with(shards, event):
 
 
 def _read_event(shard, event):
-    from ..dataset.reader import ShardError, read_shard
+    from acts_hough.io.parquet import ShardError, read_shard
 
     try:
         for ev in read_shard(shard):

@@ -28,14 +28,14 @@ def _kv(s: str):
 
 def _config(detector: str):
     """The engine alone (no classifier: the models under study are passed in)."""
-    from ..classifier import ClassifierConfig
-    from ..pipeline import HoughConfig
+    from acts_hough.hough.classifier import ClassifierConfig
+    from acts_hough.hough.seeder import HoughConfig
 
     return HoughConfig(detector=detector, classifier=ClassifierConfig(model=None))
 
 
 def cmd_windows(args) -> int:
-    from .data import build_windows
+    from acts_hough.training.data import build_windows
 
     t0 = time.perf_counter()
     ws = build_windows(dict(args.datasets), _config(args.detector), args.max_events,
@@ -50,7 +50,7 @@ def cmd_windows(args) -> int:
 
 
 def _train_config(args):
-    from .train import TrainConfig
+    from acts_hough.training.train import TrainConfig
 
     return TrainConfig(
         arch=args.arch, epochs=args.epochs, batch_size=args.batch_size, lr=args.lr,
@@ -78,7 +78,7 @@ def _built_from(windows_files) -> dict:
 
 def load_windows(files):
     """One WindowSet from one or more .npz files of 'windows'."""
-    from .data import WindowSet
+    from acts_hough.training.data import WindowSet
 
     files = [files] if isinstance(files, (str, Path)) else list(files)
     sets = [WindowSet.load(f) for f in files]
@@ -88,8 +88,8 @@ def load_windows(files):
 def _test_entries(card: dict, clf, test, threshold: float, plot_path: Path, name: str):
     """The card's test AUC, confusion matrix at ``threshold`` and ROC / confusion plot,
     from the classifier's scores of the test windows (returned)."""
-    from ..windows import WindowBatch
-    from .metrics import confusion, plot_roc_and_confusion, roc_auc
+    from acts_hough.edm import WindowBatch
+    from acts_hough.training.metrics import confusion, plot_roc_and_confusion, roc_auc
 
     p = clf(WindowBatch(test.images.astype(np.float32), test.qpt, features=test.features))
     card["test_auc"] = roc_auc(test.label, p)
@@ -106,12 +106,12 @@ def finish_model(model, info, cfg, ws, test, models_dir: Path, workdir: Path, na
     import onnxruntime as ort
     import torch
 
-    from ..classifier import OnnxPeakClassifier
-    from ..windows import WindowBatch
-    from ..provenance import engine_signature
-    from .export import export_onnx, torch_probability, write_card
-    from .models import describe, input_window
-    from .train import normalize
+    from acts_hough.edm import WindowBatch
+    from acts_hough.hough.classifier import OnnxPeakClassifier
+    from acts_hough.hough.provenance import engine_signature
+    from acts_hough.training.export import export_onnx, torch_probability, write_card
+    from acts_hough.training.models import describe, input_window
+    from acts_hough.training.train import normalize
 
     path = export_onnx(model, models_dir / f"peak_cnn_{name}.onnx")
     card = {
@@ -124,7 +124,7 @@ def finish_model(model, info, cfg, ws, test, models_dir: Path, workdir: Path, na
                   "bin_or_seed": "true: the paper's 50% rule, or a first seed at least "
                                  f"{cfg.seed_purity:g} from one particle"}[cfg.label],
         # the engine that made the training windows: a seeder whose peak finder or
-        # cleaning differs gets a warning (acts_hough.classifier.check_engine)
+        # cleaning differs gets a warning (acts_hough.hough.classifier.check_engine)
         "engine": engine_signature(),
         # the peaks it was trained on and is meant for: "all", or "seeded" (the cascade:
         # the peaks that give a seed after the cot(theta) cleaning); classify="auto" follows it
@@ -169,8 +169,8 @@ def finish_model(model, info, cfg, ws, test, models_dir: Path, workdir: Path, na
 
 
 def cmd_train(args) -> int:
-    from .data import WindowSet
-    from .train import train
+    from acts_hough.training.data import WindowSet
+    from acts_hough.training.train import train
 
     ws = load_windows(args.windows)
     test = WindowSet.load(args.test_windows) if args.test_windows else None
@@ -187,8 +187,8 @@ def _threshold_scan(result, points, particles, profile, thresholds, second_chanc
     """{threshold: (PeakPerformance, pure-seed counts)} of the peaks the selection keeps
     at each threshold (the filtering stage at that working point, with the seeder's
     second chance; peaks the cascade left without a window score 0)."""
-    from ..metrics import evaluate_peak_selections, pure_seed_counts
-    from ..selection import SecondChanceConfig, select_peaks
+    from acts_hough.hough.metrics import evaluate_peak_selections, pure_seed_counts
+    from acts_hough.hough.selection import SecondChanceConfig, select_peaks
 
     second_chance = second_chance or SecondChanceConfig()
     score = result.peaks.score
@@ -213,7 +213,7 @@ class _Stage:
         self.total += counts[1]
 
     def summary(self) -> dict:
-        from ..metrics import PeakPerformance
+        from acts_hough.hough.metrics import PeakPerformance
 
         out = _peak_metrics(PeakPerformance.concatenate(self.perf).summary())
         out["pure_seed_efficiency"] = self.found / self.total if self.total else float("nan")
@@ -230,10 +230,10 @@ def cmd_evaluate(args) -> int:
     """Peak metrics at finding and after filtering on a dataset, and the inference cost."""
     from tqdm import tqdm
 
-    from ..classifier import OnnxPeakClassifier, resolve_model
-    from ..metrics import evaluate_peak_selections, evaluate_peaks, pure_seed_counts
-    from ..pipeline import HoughSeeder
-    from .data import read_events
+    from acts_hough.hough.classifier import OnnxPeakClassifier, resolve_model
+    from acts_hough.hough.metrics import evaluate_peak_selections, evaluate_peaks, pure_seed_counts
+    from acts_hough.hough.seeder import HoughSeeder
+    from acts_hough.training.data import read_events
 
     config = _config(args.detector)
     events = list(read_events(args.dataset, args.max_events))
@@ -296,10 +296,10 @@ def scan_working_points(model, dataset, thresholds, max_events=None, detector="o
     peaks with a seed) and after the selection at each threshold, on a dataset."""
     from tqdm import tqdm
 
-    from ..classifier import OnnxPeakClassifier
-    from ..metrics import evaluate_peak_selections, pure_seed_counts
-    from ..pipeline import HoughSeeder
-    from .data import read_events
+    from acts_hough.hough.classifier import OnnxPeakClassifier
+    from acts_hough.hough.metrics import evaluate_peak_selections, pure_seed_counts
+    from acts_hough.hough.seeder import HoughSeeder
+    from acts_hough.training.data import read_events
 
     config = _config(detector)
     seeder = HoughSeeder(config, classifier=OnnxPeakClassifier(model, threshold=0.0))
@@ -355,8 +355,8 @@ def choose_working_point(scan: dict, finding_efficiency: float, max_loss: float,
 
 def cmd_working_point(args) -> int:
     """Pick the card's threshold on a validation dataset (not the test sample)."""
-    from ..atomic import write_json
-    from ..classifier import read_card, resolve_model
+    from acts_hough.atomic import write_json
+    from acts_hough.hough.classifier import read_card, resolve_model
 
     path = resolve_model(args.model)
     thresholds = np.round(np.arange(args.step, 1.0, args.step), 6)
@@ -367,7 +367,7 @@ def cmd_working_point(args) -> int:
     t = choose_working_point(res["scan"], eff, args.max_loss, seed_eff, args.max_seed_loss,
                              args.max_fake_rate)
     chosen = res["scan"][t]
-    from ..selection import SecondChanceConfig
+    from acts_hough.hough.selection import SecondChanceConfig
 
     if args.max_fake_rate is not None and chosen["fake_rate"] <= args.max_fake_rate:
         rule = (f"lowest threshold (step {args.step:g}) with a fake rate after filtering <= "
@@ -391,8 +391,8 @@ def cmd_working_point(args) -> int:
         card["threshold"] = t
         card["working_point"] = wp
         if args.test_windows is not None:  # the card's confusion matrix and plot at the new cut
-            from ..classifier import OnnxPeakClassifier
-            from .data import WindowSet
+            from acts_hough.hough.classifier import OnnxPeakClassifier
+            from acts_hough.training.data import WindowSet
 
             name = card.get("name", path.stem)
             _test_entries(card, OnnxPeakClassifier(path), WindowSet.load(args.test_windows), t,
@@ -403,8 +403,7 @@ def cmd_working_point(args) -> int:
 
 
 def cmd_search(args) -> int:
-    from .data import WindowSet
-    from .search import search
+    from acts_hough.training.search import search
 
     ws = load_windows(args.windows)
     best = search(ws, _train_config(args), n_trials=args.trials, workdir=Path(args.workdir),
@@ -512,7 +511,7 @@ TORCH_COMMANDS = ("train", "search")
 
 
 def main(argv=None) -> int:
-    from ..extras import MissingExtra, require
+    from acts_hough.extras import MissingExtra, require
 
     args = build_parser().parse_args(argv)
     try:

@@ -4,7 +4,7 @@ A dataset folder (``OUT/dataset`` of ``scripts/full_chain_odd.py``) holds
 ``tracker_hits.parquet`` (the Hough seeder's space points with their truth
 particle, one row per event) and ``particles.parquet``. The engine is re-run on
 each event with ``keep_windows=True``; a peak is *true* when the paper's 50% rule
-associates its points with a particle (``acts_hough.metrics.associate``).
+associates its points with a particle (``acts_hough.hough.metrics.associate``).
 """
 
 from __future__ import annotations
@@ -15,11 +15,11 @@ from types import SimpleNamespace
 
 import numpy as np
 
-from ..metrics import associate
-from ..peakfeatures import N_FEATURES
-from ..pipeline import HoughConfig, HoughSeeder
-from ..selection import first_seeds
-from ..spacepoints import SpacePoints
+from acts_hough.edm import SpacePoints
+from acts_hough.hough.features import N_FEATURES
+from acts_hough.hough.metrics import associate
+from acts_hough.hough.seeder import HoughConfig, HoughSeeder
+from acts_hough.hough.selection import first_seeds
 
 HIT_COLUMNS = ("x", "y", "z", "volume_id", "layer_id", "particle_id")
 PARTICLE_COLUMNS = ("particle_id", "pt", "eta", "phi", "vz", "charge")
@@ -41,7 +41,7 @@ class WindowSet:
     #: the peaks the windows are of (one of PEAK_SETS)
     peak_set: str = "all"
     #: (N, F) float32: the peaks' seed features as the seeder computes them
-    #: (acts_hough.peakfeatures, scaled); zeros for window sets made before them
+    #: (acts_hough.hough.features, scaled); zeros for window sets made before them
     features: np.ndarray | None = None
     #: (N,) float32: the fraction of the points of the peak's first seed that come
     #: from its most frequent particle (0 without a seed): the seed's purity
@@ -195,7 +195,7 @@ def build_windows(datasets: dict, config: HoughConfig | None = None, max_events:
     config = config or HoughConfig(detector="generic")
     from dataclasses import replace
 
-    from ..classifier import ClassifierConfig
+    from acts_hough.hough.classifier import ClassifierConfig
 
     # the windows of the engine's peaks, before any classifier
     seeder = HoughSeeder(replace(config, keep_windows=True, classifier=ClassifierConfig(model=None)))

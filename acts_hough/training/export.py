@@ -30,7 +30,7 @@ def input_names(model: nn.Module) -> tuple:
 def export_onnx(model: nn.Module, path, window: int | None = None, opset: int = 17) -> Path:
     """Write ``path`` (.onnx): inputs image (N,1,S,S), qpt (N,1) and, for a model with
     features, features (N,F); output (N,2) softmax."""
-    from .models import input_window
+    from acts_hough.training.models import input_window
 
     window = window or input_window(model)
     path = Path(path)

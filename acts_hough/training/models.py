@@ -2,7 +2,7 @@
 
 Every model takes ``image`` (N, 1, 32, 32), already normalized, ``qpt`` (N, 1) and,
 when built with ``n_features`` > 0, ``features`` (N, n_features): the peak's seed
-features (acts_hough.peakfeatures), joined with q/pT after the convolutions. It
+features (acts_hough.hough.features), joined with q/pT after the convolutions. It
 returns two logits (fake, true); the exported ONNX graph appends the softmax.
 
 - ``nominal``: the paper's network. Two Conv-Conv-MaxPool blocks of 3x3 kernels

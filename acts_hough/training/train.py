@@ -19,11 +19,10 @@ import numpy as np
 import torch
 from torch import nn
 
-from ..peakfeatures import FEATURE_NAMES, N_FEATURES, SCALES
-from .data import WindowSet, qpt_flat_weights
-from .metrics import roc_auc
-from .models import build_model, multiply_adds, n_parameters
-
+from acts_hough.hough.features import FEATURE_NAMES, N_FEATURES, SCALES
+from acts_hough.training.data import WindowSet, qpt_flat_weights
+from acts_hough.training.metrics import roc_auc
+from acts_hough.training.models import build_model, multiply_adds, n_parameters
 
 LABELS = ("bin", "bin_or_seed")
 
@@ -51,7 +50,7 @@ class TrainConfig:
     max_minutes: float | None = None
     progress: bool = True
     arch_kwargs: dict | None = None
-    #: the peaks' seed features as a third input (acts_hough.peakfeatures)
+    #: the peaks' seed features as a third input (acts_hough.hough.features)
     features: bool = True
     #: what "true" means: "bin" (the paper's 50% rule on the peak's points) or
     #: "bin_or_seed" (also a peak whose first seed is at least ``seed_purity`` one
@@ -77,7 +76,7 @@ class TrainConfig:
         if self.features:
             features = {"features": {
                 "name": "features", "shape": ["N", N_FEATURES], "dtype": "float32",
-                "content": "the peak's seed features, scaled by the seeder (acts_hough.peakfeatures)",
+                "content": "the peak's seed features, scaled by the seeder (acts_hough.hough.features)",
                 "names": list(FEATURE_NAMES), "scales": [float(x) for x in SCALES]}}
         return features | {
             "image": {"name": "image", "shape": ["N", 1, 32, 32], "dtype": "float32",

@@ -6,7 +6,7 @@ more (tracks, calorimeter, jets) that is not read. There is no layer id and no
 particle table, so:
 
 * the layer is the nearest ODD layer of the hit's volume, by r in the barrels and
-  by z in the end-caps (positions of ``acts_hough.toy.ODD_BARRELS`` / ``ODD_DISKS``,
+  by z in the end-caps (positions of ``acts_hough.detectors.toy.ODD_BARRELS`` / ``ODD_DISKS``,
   the layer table of odd_tracker_geometry.json; layers are >= 60 mm apart, the
   sensors within 26 mm of their layer);
 * particles are rebuilt from their hits: pT as given, vz the event vertex, eta
@@ -21,9 +21,10 @@ from pathlib import Path
 
 import numpy as np
 
-from ..accumulator import C_GEV_PER_T_MM
-from ..toy import ODD_BARRELS, ODD_DISKS
-from .reader import EventData, Particles, ShardError
+from acts_hough.detectors.toy import ODD_BARRELS, ODD_DISKS
+from acts_hough.edm import Particles
+from acts_hough.hough.fill import C_GEV_PER_T_MM
+from acts_hough.io.parquet import EventData, ShardError
 
 BFIELD_TESLA = 3.0
 _CHARGE = {11: -1, 13: -1, 15: -1, 211: 1, 321: 1, 2212: 1, 3222: 1, 3112: -1, 3312: -1, 3334: -1}
@@ -88,7 +89,7 @@ def _particles(x, y, z, pid, pt_of_hit, pdg_of_hit, vz) -> Particles:
         eta[k] = np.arcsinh(np.sum(s * (z[m] - vz)) / ss) if ss > 0 else 0.0
         inner = m[np.argmin(r[m])]
         phi[k] = np.arctan2(y[inner], x[inner])
-    return Particles(ids, pt, eta, phi, np.full(n, float(vz)), q)
+    return Particles(ids, q, pt, eta, phi, np.full(n, float(vz)))
 
 
 def convert_event_display(json_paths, out_dir, name="event_display") -> tuple[Path, Path]:
@@ -96,7 +97,7 @@ def convert_event_display(json_paths, out_dir, name="event_display") -> tuple[Pa
 
     Particles get px, py, pz from the rebuilt pT, eta, phi (vx = vy = 0).
     """
-    from .writer import write_table
+    from acts_hough.io.writer import write_table
 
     events = [read_event_display(p) for p in json_paths]
     out_dir = Path(out_dir)

@@ -14,8 +14,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .accumulator import C_GEV_PER_T_MM
-from .spacepoints import SpacePoints
+from acts_hough.edm import Particles, SpacePoints
+from acts_hough.hough.fill import C_GEV_PER_T_MM
 
 # (volume, layer, r or None, z or None, half-length / (rmin, rmax), subdetector)
 # barrel: (vol, layer, r, half_z); disks: (vol, layer, z, rmin, rmax)
@@ -59,21 +59,6 @@ ODD_DISKS = tuple(_disks())
 #: 43 um x 1.2 mm (the ODD smearing configuration); long strips 72 um across and,
 #: for space points built from stereo pairs, a few mm along the strip.
 DEFAULT_RESOLUTION = ((0.015, 0.015), (0.043, 1.2), (0.072, 3.0))
-
-
-@dataclass
-class Particles:
-    """Truth particles: ids start at 1 (0 means no particle)."""
-
-    particle_id: np.ndarray
-    charge: np.ndarray
-    pt: np.ndarray
-    eta: np.ndarray
-    phi: np.ndarray
-    vz: np.ndarray
-
-    def __len__(self):
-        return len(self.particle_id)
 
 
 @dataclass

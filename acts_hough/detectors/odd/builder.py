@@ -1,4 +1,4 @@
-"""Build the ODD tracker of :mod:`acts_hough.odd.layout` as an ACTS (Gen3) tracking geometry.
+"""Build the ODD tracker of :mod:`acts_hough.detectors.odd.layout` as an ACTS (Gen3) tracking geometry.
 
 No DD4hep: the sensitive modules are ACTS JSON detector elements (planes with a
 thickness, which the digitization needs, and homogeneous material), placed with the
@@ -24,7 +24,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from . import layout as L
+from acts_hough.detectors.odd import layout as L
 
 #: disc modules are tilted by this angle about their radial axis: ACTS's surface
 #: array refuses flat modules that sit exactly on a disc layer's outer z planes

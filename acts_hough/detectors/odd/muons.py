@@ -13,7 +13,7 @@ def muon_gun_sequence(odd, output_dir, *, events=1, muons=1, pt_gev=(10.0, 10.0)
                       eta=(0.0, 1e-6), phi=(0.0, 2 * math.pi), randomize_charge=True,
                       vertex_sigma_mm=None, interactions=True, seed=1, threads=1,
                       write_particles=False):
-    """A Sequencer: muon gun -> Fatras on ``odd`` (an ``acts_hough.odd.build_odd``
+    """A Sequencer: muon gun -> Fatras on ``odd`` (an ``acts_hough.detectors.odd.build_odd``
     result) -> ``event*-hits.csv`` (and ``-particles.csv``) in ``output_dir``.
 
     ``eta`` is drawn uniformly, ``phi`` in radians; ``vertex_sigma_mm`` = (sigma_xy,

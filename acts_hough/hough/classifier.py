@@ -5,7 +5,7 @@ The model (``models/*.onnx``, exported by ``acts_hough.training``) takes
 - ``image``: (N, 1, S, S) float32, the window's layer counts times ``image.scale``;
 - ``qpt``: (N, 1) float32, the peak's q/pT times ``qpt.scale``;
 - ``features`` (models that have it): (N, F) float32, the peak's seed features
-  (acts_hough.peakfeatures, scaled by the seeder; the card lists their names);
+  (acts_hough.hough.features, scaled by the seeder; the card lists their names);
 
 and returns (N, 2) softmax probabilities (fake, true). The normalization and the
 working point come from the JSON card beside the model (same name, ``.json``).
@@ -29,8 +29,8 @@ from pathlib import Path
 
 import numpy as np
 
-from .selection import SecondChanceConfig
-from .windows import WindowBatch
+from acts_hough.edm import WindowBatch
+from acts_hough.hough.selection import SecondChanceConfig
 
 #: the shipped models (repository ``models/``); ``$ACTS_HOUGH_MODELS`` overrides
 MODEL_NAMES = ("nominal", "medium", "small", "fast")
@@ -47,7 +47,7 @@ def models_dir() -> Path:
     env = os.environ.get("ACTS_HOUGH_MODELS")
     if env:
         return Path(env)
-    beside = Path(__file__).resolve().parent.parent / "models"
+    beside = Path(__file__).resolve().parents[2] / "models"
     if beside.is_dir():
         return beside
     return Path(sys.prefix) / "share" / "acts-hough" / "models"
@@ -91,7 +91,7 @@ class ClassifierConfig:
     #: +3.9 GB at 16384) and is no slower (smaller activations stay in cache)
     chunk: int = 1024
     #: peaks below the working point whose points no kept seed claims are kept
-    #: (acts_hough.selection)
+    #: (acts_hough.hough.selection)
     second_chance: SecondChanceConfig = SecondChanceConfig()
 
     def __post_init__(self):
@@ -235,7 +235,7 @@ class OnnxPeakClassifier:
             self._check_feature_names(card_file)
 
     def _check_feature_names(self, card_file):
-        from .peakfeatures import FEATURE_NAMES
+        from acts_hough.hough.features import FEATURE_NAMES
 
         names = self.card.get("inputs", {}).get("features", {}).get("names")
         if names is None:

@@ -27,7 +27,7 @@ from dataclasses import dataclass
 import numba
 import numpy as np
 
-from .peaks import is_local_max
+from acts_hough.hough.plateaux import is_local_max
 
 #: Speed of light in the units used here: A = C_MM_GEV * B[T] / 2.
 C_GEV_PER_T_MM = 0.299792458e-3

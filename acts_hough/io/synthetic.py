@@ -1,4 +1,4 @@
-"""Toy events (acts_hough.toy) written as a ColliderML-schema shard, for tests and benchmarks."""
+"""Toy events (acts_hough.detectors.toy) written as a ColliderML-schema shard, for tests and benchmarks."""
 
 from __future__ import annotations
 
@@ -6,8 +6,9 @@ from pathlib import Path
 
 import numpy as np
 
-from ..toy import Particles, make_event, particle_gun, pileup_like
-from .writer import write_table
+from acts_hough.detectors.toy import make_event, particle_gun, pileup_like
+from acts_hough.edm import Particles
+from acts_hough.io.writer import write_table
 
 #: ColliderML's ``detector`` code of each ODD tracker volume.
 DETECTOR_CODE = {16: 0, 17: 1, 18: 2, 23: 3, 24: 4, 25: 5, 28: 6, 29: 7, 30: 8}

@@ -17,26 +17,30 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from .accumulator import (
+from acts_hough.detectors.profile import DetectorProfile, get_profile
+from acts_hough.edm import Peaks, Seeds, SpacePoints, WindowBatch, concat_offsets, csr_take
+from acts_hough.hough.classifier import ClassifierConfig
+from acts_hough.hough.features import peak_features
+from acts_hough.hough.fill import (
     AccumulatorConfig,
     fill_and_find_maxima,
     phi_bin_centres,
     qpt_bin_centres,
     qpt_bin_edges,
 )
-from .classifier import ClassifierConfig
-from .csr import csr_take
-from .provenance import engine_differences
-from .detector import DetectorProfile, get_profile
-from .peakfeatures import peak_features
-from .peaks import PeakFinderConfig, cluster_plateaux
-from .ridges import RidgeMergeConfig, merge_ridges
-from .rzcheck import RzCheckConfig, rz_consistent
-from .seeds import SeedConfig, Seeds, build_seeds
-from .selection import select_peaks
-from .slicing import EtaSliceConfig, eta_slice_mask, hough_layer_selection, slice_members
-from .spacepoints import SpacePoints
-from .windows import WindowBatch, WindowConfig, extract_windows
+from acts_hough.hough.plateaux import PeakFinderConfig, cluster_plateaux
+from acts_hough.hough.provenance import engine_differences
+from acts_hough.hough.ridges import RidgeMergeConfig, merge_ridges
+from acts_hough.hough.rzcheck import RzCheckConfig, rz_consistent
+from acts_hough.hough.seeds import SeedConfig, build_seeds
+from acts_hough.hough.selection import select_peaks
+from acts_hough.hough.slicing import (
+    EtaSliceConfig,
+    eta_slice_mask,
+    hough_layer_selection,
+    slice_members,
+)
+from acts_hough.hough.windows import WindowConfig, extract_windows
 
 #: Timed stages. "fill" is one pass that fills the plane, finds its local maxima
 #: and collects their points; "peaks" is the plateau clustering; "ridges" merges
@@ -84,36 +88,9 @@ class HoughConfig:
     @classmethod
     def colliderml(cls, **kwargs) -> HoughConfig:
         """The preset for ColliderML data: ODD ids, 3 T; the barrel long strips (29)
-        carry z only to their module centre, 54 mm (acts_hough.dataset.strips)."""
+        carry z only to their module centre, 54 mm (acts_hough.io.strips)."""
         kwargs.setdefault("seeds", SeedConfig(coarse_z_volumes=(29,), coarse_z_mm=54.0))
         return cls(detector="odd", **kwargs).with_field(3.0)
-
-
-@dataclass
-class Peaks:
-    """All peaks of an event, slice by slice, with the event rows of their points.
-
-    ``score`` is the classifier's output (1 when none ran) and ``kept`` whether the
-    peak passed it; the points of peak k are ``rows[offsets[k]:offsets[k+1]]``.
-    """
-
-    slice: np.ndarray
-    qpt_bin: np.ndarray
-    phi_bin: np.ndarray
-    qpt: np.ndarray
-    phi: np.ndarray
-    n_layers: np.ndarray
-    plateau_size: np.ndarray
-    offsets: np.ndarray
-    rows: np.ndarray
-    score: np.ndarray
-    kept: np.ndarray
-
-    def __len__(self) -> int:
-        return len(self.slice)
-
-    def points_of(self, k: int) -> np.ndarray:
-        return self.rows[self.offsets[k] : self.offsets[k + 1]]
 
 
 @dataclass
@@ -152,7 +129,7 @@ class HoughSeeder:
 
     ``classifier`` is any callable taking a WindowBatch and returning one score in
     [0, 1] per window, with a ``threshold`` attribute (and optionally ``peaks``,
-    the peak set it was trained on; see acts_hough.classifier). Without one, the
+    the peak set it was trained on; see acts_hough.hough.classifier). Without one, the
     config's ``classifier`` builds it; with neither every peak is kept, score 1.
     """
 
@@ -368,13 +345,13 @@ class HoughSeeder:
             phi=self.phi_centres[pj],
             n_layers=np.concatenate([o.n_layers for o in outputs]).astype(np.uint8),
             plateau_size=np.concatenate([o.plateau_size for o in outputs]).astype(np.int32),
-            offsets=_concat_offsets([o.offsets for o in outputs]),
+            offsets=concat_offsets([o.offsets for o in outputs]),
             rows=np.concatenate([o.rows for o in outputs]).astype(np.int64),
             score=np.ones(n, dtype=np.float32),
             kept=np.ones(n, dtype=bool),
         )
         seeds = Seeds(
-            offsets=_concat_offsets([o.seeds.offsets for o in outputs]),
+            offsets=concat_offsets([o.seeds.offsets for o in outputs]),
             rows=np.concatenate([o.seeds.rows for o in outputs]).astype(np.int64),
             peak=np.concatenate([o.seeds.peak + f for o, f in zip(outputs, first_peak, strict=True)]).astype(np.int64),
             fallback=np.concatenate([o.seeds.fallback for o in outputs]).astype(bool),
@@ -404,9 +381,3 @@ class HoughSeeder:
         offsets, rows = csr_take(seeds.offsets, seeds.rows, keep)
         return Seeds(offsets, rows, seeds.peak[keep], np.sort(fallback))
 
-
-def _concat_offsets(parts):
-    sizes = np.concatenate([np.diff(o) for o in parts]).astype(np.int64)
-    offsets = np.zeros(len(sizes) + 1, dtype=np.int64)
-    np.cumsum(sizes, out=offsets[1:])
-    return offsets

@@ -4,9 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..detector import layer_key
-from ..spacepoints import SpacePoints
-from .strips import apply_long_strips
+from acts_hough.edm import SpacePoints, layer_key
+from acts_hough.io.strips import apply_long_strips
 
 
 def event_space_points(ev, profile, long_strips: str):

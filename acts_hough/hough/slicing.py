@@ -14,7 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .detector import DetectorProfile, SubDetector
+from acts_hough.detectors.profile import DetectorProfile, SubDetector
 
 #: Slice centres and half-width of the paper's table (printed there rounded to
 #: -2.77 ... +2.77 and 0.23): 13 intervals that tile |eta| <= 3 exactly.

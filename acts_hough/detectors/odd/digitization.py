@@ -1,6 +1,6 @@
 """Smearing digitization of the ODD replica, and the strip space-point selection.
 
-Resolutions from :mod:`acts_hough.odd.layout` (the ODD's ``odd-digi-smearing-config``):
+Resolutions from :mod:`acts_hough.detectors.odd.layout` (the ODD's ``odd-digi-smearing-config``):
 pixels 15 x 15 um (and 25 mm/c in time), short strips 43 um x 1.2 mm (2D "macro
 pixels"), long strips 72 um across the strip, 1D. The long-strip modules are
 double-sided (one axial and one stereo sensor: 0.04 rad in the barrel, +-0.02 rad in
@@ -15,8 +15,8 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from ..atomic import write_text
-from . import layout as L
+from acts_hough.atomic import write_text
+from acts_hough.detectors.odd import layout as L
 
 _TIME_INDEX = 5  # ACTS bound parameter index of time
 

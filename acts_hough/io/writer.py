@@ -7,7 +7,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..atomic import atomic_output, json_safe, temp_path, write_json
+from acts_hough.atomic import atomic_output, json_safe, temp_path, write_json
 
 __all__ = ["EventTableWriter", "json_safe", "list_array", "temp_path", "write_json", "write_table"]
 

@@ -22,37 +22,6 @@ class WindowConfig:
             raise ValueError("window size must be at least 2")
 
 
-@dataclass
-class WindowBatch:
-    """Classifier input: images (N, size, size) float32 of layer counts, and q/pT (N,).
-
-    ``peak`` is the index of each window's peak in the event's Peaks (None when
-    the batch is not tied to an event); ``features`` (N, F) are the peaks' seed
-    features (acts_hough.peakfeatures; None when not computed).
-    """
-
-    images: np.ndarray
-    qpt: np.ndarray
-    peak: np.ndarray | None = None
-    features: np.ndarray | None = None
-
-    def __len__(self) -> int:
-        return len(self.qpt)
-
-    @staticmethod
-    def concatenate(batches, size: int = 32) -> WindowBatch:
-        batches = list(batches)
-        if not batches:
-            return WindowBatch(np.zeros((0, size, size), np.float32), np.zeros(0, np.float32))
-        with_features = all(b.features is not None for b in batches)
-        return WindowBatch(
-            np.concatenate([b.images for b in batches]).astype(np.float32, copy=False),
-            np.concatenate([b.qpt for b in batches]).astype(np.float32, copy=False),
-            features=np.concatenate([b.features for b in batches]).astype(np.float32, copy=False)
-            if with_features else None,
-        )
-
-
 @numba.njit(nogil=True, cache=True)
 def _crop_kernel(plane, qi, pj, size, out):
     n_qpt, n_phi = plane.shape

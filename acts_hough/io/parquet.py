@@ -14,6 +14,8 @@ from pathlib import Path
 
 import numpy as np
 
+from acts_hough.edm import Particles
+
 HITS_REQUIRED = ("x", "y", "z", "volume_id", "layer_id")
 HITS_OPTIONAL = ("particle_id", "true_x", "true_y", "true_z", "space_point_index")
 PARTICLES_REQUIRED = ("particle_id", "px", "py", "pz", "vz")
@@ -32,21 +34,6 @@ class ShardError(Exception):
         self.path = str(path)
         self.reason = reason
         super().__init__(f"{self.path}: {reason}")
-
-
-@dataclass
-class Particles:
-    """Truth particles of one event (the attributes acts_hough.metrics reads)."""
-
-    particle_id: np.ndarray
-    pt: np.ndarray
-    eta: np.ndarray
-    phi: np.ndarray
-    vz: np.ndarray
-    charge: np.ndarray
-
-    def __len__(self):
-        return len(self.particle_id)
 
 
 @dataclass
@@ -254,7 +241,7 @@ def _particle_ids(values) -> np.ndarray:
 def read_shard(shard: Shard, batch_events: int = 16):
     """Iterate the EventData of a shard; ShardError when the shard is unusable."""
     if shard.kind == "display":
-        from .event_display import read_event_display
+        from acts_hough.io.event_display import read_event_display
 
         yield read_event_display(shard.hits)
         return

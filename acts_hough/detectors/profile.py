@@ -13,6 +13,8 @@ from enum import IntEnum
 
 import numpy as np
 
+from acts_hough.edm import layer_key
+
 
 class SubDetector(IntEnum):
     PIXEL = 0
@@ -94,28 +96,6 @@ class DetectorProfile:
 
 
 #: volume and layer ids share one int64 key, 16 bits each (ACTS uses 8 and 12)
-MAX_ID = 0xFFFF
-
-
-def check_id_range(name: str, values) -> None:
-    """ValueError when an id cannot be keyed without aliasing another layer."""
-    values = np.asarray(values)
-    if values.size == 0 or values.dtype.kind == "b":
-        return
-    bad = (values < 0) | (values > MAX_ID)
-    if np.any(bad):
-        flat = np.flatnonzero(np.ravel(bad))
-        raise ValueError(f"{name} out of range [0, {MAX_ID}]: {np.ravel(values)[flat[0]]} "
-                         f"({len(flat)} value(s), first at row {flat[0]})")
-
-
-def layer_key(volume_id, layer_id):
-    """One integer per (volume, layer): volume in the high bits."""
-    check_id_range("volume_id", volume_id)
-    check_id_range("layer_id", layer_id)
-    return (np.asarray(volume_id, dtype=np.int64) << 16) | np.asarray(layer_id, dtype=np.int64)
-
-
 def _volume_layers(volume_id, layer_ids, subdetector, barrel):
     return tuple(LayerSpec(volume_id, lid, subdetector, barrel) for lid in layer_ids)
 

@@ -44,7 +44,8 @@ from dataclasses import dataclass
 import numba
 import numpy as np
 
-from .accumulator import _curve_offset
+from acts_hough.edm import Seeds
+from acts_hough.hough.fill import _curve_offset
 
 #: bin width of the pseudo-angle histogram that finds the majority direction
 #: (pseudo-angles span [-1, 1]; a width w is 0.5 w to w rad)
@@ -83,35 +84,6 @@ class SeedConfig:
             raise ValueError(f"need 3 <= min_points <= max_points <= {MAX_SEED_POINTS}")
         if self.max_peak_points < self.min_points:
             raise ValueError(f"max_peak_points must be >= min_points, got {self.max_peak_points}")
-
-
-@dataclass
-class Seeds:
-    """Seeds as CSR: the points of seed k are ``rows[offsets[k]:offsets[k+1]]``.
-
-    ``rows`` index the event's SpacePoints (innermost first); ``peak`` is the index
-    of the peak each seed came from. ``fallback`` marks the seeds of maxima merged
-    into that peak's ridge (acts_hough.ridges): they follow its own seed, for the CKF
-    to try when that one fails (None: none is).
-    """
-
-    offsets: np.ndarray
-    rows: np.ndarray
-    peak: np.ndarray
-    fallback: np.ndarray | None = None
-
-    def __len__(self) -> int:
-        return len(self.peak)
-
-    def points_of(self, k: int) -> np.ndarray:
-        return self.rows[self.offsets[k] : self.offsets[k + 1]]
-
-    def sizes(self) -> np.ndarray:
-        return np.diff(self.offsets)
-
-    @staticmethod
-    def empty() -> Seeds:
-        return Seeds(np.zeros(1, np.int64), np.zeros(0, np.int64), np.zeros(0, np.int64))
 
 
 @numba.njit(inline="always")

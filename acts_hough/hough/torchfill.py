@@ -21,13 +21,13 @@ import math
 
 import numpy as np
 
-from .accumulator import AccumulatorConfig, _qpt_samples, _with_wrap_copies
+from acts_hough.hough.fill import AccumulatorConfig, _qpt_samples, _with_wrap_copies
 
 
 def _torch():
-    from .extras import require
+    from acts_hough.extras import require
 
-    return require("torch", "acts_hough.gpu (the torch accumulator)")
+    return require("torch", "acts_hough.hough.torchfill (the torch accumulator)")
 
 
 def default_device() -> str:

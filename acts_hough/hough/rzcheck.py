@@ -26,7 +26,7 @@ from dataclasses import dataclass
 import numba
 import numpy as np
 
-from .csr import csr_take
+from acts_hough.edm import csr_take
 
 
 @dataclass(frozen=True)

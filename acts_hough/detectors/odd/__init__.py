@@ -2,7 +2,7 @@
 
 ``build_odd()`` is the one call a chain needs::
 
-    from acts_hough.odd import build_odd
+    from acts_hough.detectors.odd import build_odd
     odd = build_odd(bfield_tesla=2.0, digiConfigPath="digi.json")
     odd.trackingGeometry, odd.field, odd.digiConfig   # keep ``odd`` alive while in use
 
@@ -15,7 +15,7 @@ from __future__ import annotations
 
 from collections import namedtuple
 
-from .layout import BFIELD_COLLIDERML_T, BFIELD_DEFAULT_T, VOLUMES  # noqa: F401
+from acts_hough.detectors.odd.layout import BFIELD_COLLIDERML_T, BFIELD_DEFAULT_T, VOLUMES  # noqa: F401
 
 OddSetup = namedtuple("OddSetup", ["detector", "trackingGeometry", "field", "digiConfig"])
 
@@ -31,7 +31,7 @@ def build_odd(bfield_tesla: float = BFIELD_DEFAULT_T, logLevel=None, digiConfigP
     """
     import acts
 
-    from . import builder, digitization
+    from acts_hough.detectors.odd import builder, digitization
 
     geo = builder.build_odd_geometry(logLevel=logLevel)
     field = acts.ConstantBField(acts.Vector3(0.0, 0.0, bfield_tesla * acts.UnitConstants.T))

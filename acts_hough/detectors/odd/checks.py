@@ -1,6 +1,6 @@
 """Numpy checks of the ODD replica: points against its modules, material along rays.
 
-These use the module placements of :mod:`acts_hough.odd.builder` (the very numbers
+These use the module placements of :mod:`acts_hough.detectors.odd.builder` (the very numbers
 handed to ACTS) and need no acts.
 """
 
@@ -10,8 +10,8 @@ import math
 
 import numpy as np
 
-from . import builder
-from . import layout as L
+from acts_hough.detectors.odd import builder
+from acts_hough.detectors.odd import layout as L
 
 
 class LayerModules:

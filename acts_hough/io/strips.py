@@ -43,7 +43,7 @@ from enum import StrEnum
 
 import numpy as np
 
-from ..detector import DetectorProfile, SubDetector
+from acts_hough.detectors.profile import DetectorProfile, SubDetector
 
 #: ODD long-strip end-cap modules: stereo half-angle, sensor separation in z and
 #: radial half-length (odd_tracker_geometry.json, rings of volumes 28 and 30).
@@ -128,7 +128,7 @@ def pair_endcap_strips(x, y, z, volume_id, layer_id, rows):
 
 def apply_long_strips(hits: dict, profile: DetectorProfile, mode: LongStripMode, layout: str):
     """New (x, y) of the hits and the number of end-cap long-strip hits paired / left."""
-    from .reader import LAYOUT_SPACE_POINTS
+    from acts_hough.io.parquet import LAYOUT_SPACE_POINTS
 
     x = np.asarray(hits["x"], np.float64)
     y = np.asarray(hits["y"], np.float64)

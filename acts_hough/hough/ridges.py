@@ -22,8 +22,8 @@ from dataclasses import dataclass
 import numba
 import numpy as np
 
-from .peaks import wrap_phi_bin
-from .rzcheck import popcount
+from acts_hough.hough.plateaux import wrap_phi_bin
+from acts_hough.hough.rzcheck import popcount
 
 
 @dataclass(frozen=True)

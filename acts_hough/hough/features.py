@@ -2,7 +2,7 @@
 
 The window shows the layer counts around a peak; it cannot show whether the
 bin's points lie on one r-z line, come from the beam spot, or sit on the curve
-within the bin. The seed built from the peak (acts_hough.seeds) knows, and costs
+within the bin. The seed built from the peak (acts_hough.hough.seeds) knows, and costs
 nothing more: its points are in hand before the classifier runs. Per peak, from
 the first of its seeds (the peak's own maximum's, else its ridge's first
 fallback), a row of ``FEATURE_NAMES``:
@@ -30,8 +30,8 @@ import math
 import numba
 import numpy as np
 
-from .accumulator import _curve_offset
-from .selection import first_seeds
+from acts_hough.hough.fill import _curve_offset
+from acts_hough.hough.selection import first_seeds
 
 FEATURE_NAMES = (
     "n_layers", "peak_points", "points_per_layer", "plateau_size",
@@ -90,7 +90,7 @@ def _features_kernel(want, first, peak_offsets, n_layers, plateau_size, peak_qpt
         out[i, 4] = m
         out[i, 5] = m / nl
         # straight r-z line through the seed (least squares) on its points of known z
-        # (strips kept at their centre would pull it: acts_hough.seeds.SeedConfig)
+        # (strips kept at their centre would pull it: acts_hough.hough.seeds.SeedConfig)
         n_fit = 0
         for j in range(a, b):
             if not coarse[seed_rows[j]]:
