@@ -1,0 +1,99 @@
+"""The package's shape (issue 16): small modules and functions, no import cycle, and an
+engine (``acts_hough.hough``) that knows no detector, no dataset and no acts."""
+
+import ast
+from pathlib import Path
+
+import pytest
+
+PACKAGE = Path(__file__).resolve().parents[1] / "acts_hough"
+MAX_MODULE_LINES = 400
+MAX_FUNCTION_LINES = 80
+
+
+def _modules():
+    return sorted(p for p in PACKAGE.rglob("*.py") if "__pycache__" not in p.parts)
+
+
+def _name(path: Path) -> str:
+    parts = list(path.relative_to(PACKAGE.parent).with_suffix("").parts)
+    return ".".join(parts[:-1] if parts[-1] == "__init__" else parts)
+
+
+def _imports(path: Path) -> set[str]:
+    """The acts_hough modules ``path`` imports, at any depth (lazy imports included)."""
+    out = set()
+    for node in ast.walk(ast.parse(path.read_text())):
+        if isinstance(node, ast.Import):
+            out |= {a.name for a in node.names if a.name.startswith("acts_hough")}
+        elif isinstance(node, ast.ImportFrom) and node.module and node.module.startswith("acts_hough"):
+            out.add(node.module)
+            out |= {f"{node.module}.{a.name}" for a in node.names}
+    return out
+
+
+def _top_level_imports(path: Path) -> set[str]:
+    """The acts_hough modules ``path`` imports when it is imported (not inside functions)."""
+    out = set()
+    for node in ast.parse(path.read_text()).body:
+        if isinstance(node, ast.ImportFrom) and node.module and node.module.startswith("acts_hough"):
+            out.add(node.module)
+            out |= {f"{node.module}.{a.name}" for a in node.names}
+        elif isinstance(node, ast.Import):
+            out |= {a.name for a in node.names if a.name.startswith("acts_hough")}
+    return out
+
+
+def test_modules_are_small():
+    long = {_name(p): n for p in _modules() if (n := len(p.read_text().splitlines())) > MAX_MODULE_LINES}
+    assert not long, f"modules over {MAX_MODULE_LINES} lines: {long}"
+
+
+def test_functions_are_small():
+    long = {}
+    for p in _modules():
+        for node in ast.walk(ast.parse(p.read_text())):
+            if isinstance(node, ast.FunctionDef | ast.AsyncFunctionDef):
+                n = node.end_lineno - node.lineno + 1
+                if n > MAX_FUNCTION_LINES:
+                    long[f"{_name(p)}.{node.name}"] = n
+    assert not long, f"functions over {MAX_FUNCTION_LINES} lines: {long}"
+
+
+def test_no_import_cycle():
+    """Among the imports made at import time (a lazy import inside a function may go
+    anywhere); a cycle would make the import order matter."""
+    known = {_name(p): p for p in _modules()}
+    graph = {m: {i for i in _top_level_imports(p) if i in known and i != m} for m, p in known.items()}
+    # importing a submodule imports its packages first
+    for m in list(graph):
+        graph[m] |= {".".join(i.split(".")[:k]) for i in graph[m] for k in range(1, i.count(".") + 1)} & set(known)
+        graph[m].discard(m)
+    state, stack = {}, []
+
+    def visit(m):
+        state[m] = 1
+        stack.append(m)
+        for n in sorted(graph[m]):
+            if state.get(n) == 1 and not m.startswith(n + "."):  # a package importing its own module is fine
+                cycle = stack[stack.index(n):] + [n]
+                pytest.fail("import cycle: " + " -> ".join(cycle))
+            if n not in state:
+                visit(n)
+        stack.pop()
+        state[m] = 2
+
+    for m in sorted(graph):
+        if m not in state:
+            visit(m)
+
+
+@pytest.mark.parametrize("forbidden", ["acts_hough.detectors", "acts_hough.io", "acts_hough.dataset",
+                                       "acts_hough.acts", "acts_hough.training", "acts_hough.report"])
+def test_engine_knows_no_detector_dataset_or_acts(forbidden):
+    for p in sorted((PACKAGE / "hough").glob("*.py")):
+        bad = {i for i in _imports(p) if i == forbidden or i.startswith(forbidden + ".")}
+        assert not bad, f"{_name(p)} imports {sorted(bad)}"
+        tree = ast.parse(p.read_text())
+        assert not any(isinstance(n, ast.Import) and any(a.name == "acts" or a.name.startswith("acts.")
+                                                         for a in n.names) for n in ast.walk(tree)), p
