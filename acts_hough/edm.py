@@ -18,7 +18,10 @@ class SpacePoints:
     x, y, z are global positions in mm; (volume_id, layer_id) is the ACTS layer key;
     ``source_index`` is the index of each point in the container it came from (so seeds
     can point back into it; defaults to 0..n-1); ``particle_id`` is the optional truth
-    particle of each point (0 = no particle, noise).
+    particle of each point (0 = no particle, noise). ``coarse_z`` (optional, bool) marks
+    the points whose z is known only to a strip's length (1D strip hits kept at their
+    strip centre): the seed cleaning lets them neither set a seed's direction nor spoil
+    it (SeedConfig.coarse_z_mm).
     """
 
     x: np.ndarray
@@ -28,6 +31,7 @@ class SpacePoints:
     layer_id: np.ndarray
     source_index: np.ndarray | None = None
     particle_id: np.ndarray | None = None
+    coarse_z: np.ndarray | None = None
     r: np.ndarray = field(init=False, repr=False)
     phi: np.ndarray = field(init=False, repr=False)
 
@@ -44,9 +48,11 @@ class SpacePoints:
             self.source_index = _int_column("source_index", self.source_index, np.int64)
         if self.particle_id is not None:
             self.particle_id = _int_column("particle_id", self.particle_id, np.uint64)
+        if self.coarse_z is not None:
+            self.coarse_z = _int_column("coarse_z", self.coarse_z, bool)
         lengths = {
             name: len(getattr(self, name))
-            for name in ("x", "y", "z", "volume_id", "layer_id", "source_index", "particle_id")
+            for name in ("x", "y", "z", "volume_id", "layer_id", "source_index", "particle_id", "coarse_z")
             if getattr(self, name) is not None
         }
         if len(set(lengths.values())) > 1:
@@ -81,6 +87,7 @@ class SpacePoints:
             self.layer_id[rows],
             self.source_index[rows],
             None if self.particle_id is None else self.particle_id[rows],
+            None if self.coarse_z is None else self.coarse_z[rows],
         )
 
 

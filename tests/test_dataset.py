@@ -13,6 +13,7 @@ from acts_hough import HoughSeeder, SpacePoints
 from acts_hough.dataset import discover_shards, read_shard
 from acts_hough.dataset.process import ProcessOptions, build_config, process_shard, run, shard_paths
 from acts_hough.hough.metrics import PeakPerformance, evaluate_peaks
+from acts_hough.io.colliderml import coarse_z_layers
 from acts_hough.io.strips import STEREO_HALF_ANGLE, strip_crossing
 from acts_hough.io.synthetic import write_toy_shard
 
@@ -47,7 +48,10 @@ def test_round_trip_matches_the_engine(tmp_path):
     for ev, srow, prow in zip(read_shard(shard), seeds, peaks, strict=True):
         assert srow["event_id"] == prow["event_id"] == ev.event_id
         h = ev.hits
-        sp = SpacePoints(h["x"], h["y"], h["z"], h["volume_id"], h["layer_id"], particle_id=h["particle_id"])
+        # ColliderML's barrel long strips are coarse in z (the process preset)
+        coarse = np.isin(h["volume_id"], [v for v, _ in coarse_z_layers(seeder.profile)])
+        sp = SpacePoints(h["x"], h["y"], h["z"], h["volume_id"], h["layer_id"], particle_id=h["particle_id"],
+                         coarse_z=coarse)
         res = seeder.run(sp)
         assert len(srow["seed_hits"]) == len(res.seeds) > 0
         for k, hits_k in enumerate(srow["seed_hits"]):
@@ -247,7 +251,7 @@ def test_real_colliderml_events_through_the_shipped_cnn(tmp_path):
     found = {"finding": 0, "seeded": 0, "kept": 0}
     for f in files:
         ev = read_event_display(f)
-        points, _, _ = event_space_points(ev, seeder.profile, "auto")
+        points, _, _ = event_space_points(ev, seeder.profile, "auto", coarse_z=True)
         r = seeder.run(points)
         seeded = np.zeros(len(r.peaks), bool)
         seeded[r.candidate_seeds.peak] = True

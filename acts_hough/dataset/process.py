@@ -44,9 +44,10 @@ from acts_hough.dataset.resume import (
     remove_stale_temporaries,
     verify_outputs,
 )
-from acts_hough.dataset.settings import build_config
+from acts_hough.dataset.settings import build_config, preset_coarse_z
 from acts_hough.hough.metrics import PeakPerformance, associate, evaluate_peaks
 from acts_hough.hough.seeder import HoughConfig, HoughSeeder
+from acts_hough.io.colliderml import colliderml_config
 from acts_hough.io.events import event_space_points
 from acts_hough.io.parquet import Shard, ShardError, discover_shards, read_shard
 from acts_hough.io.strips import LongStripMode
@@ -58,16 +59,18 @@ STAGES = ("finding", "filtering")
 
 @dataclass(frozen=True)
 class ProcessOptions:
-    config: HoughConfig = HoughConfig.colliderml()
+    config: HoughConfig = colliderml_config()
     long_strips: str = LongStripMode.AUTO.value
     batch_events: int = 16
     #: how ``config`` was built (build_config), recorded in the summary so that a
-    #: run's seeder can be rebuilt (acts-hough show); not part of the fingerprint
+    #: run's seeder can be rebuilt (acts-hough show); it also says whether the data's
+    #: barrel long strips are coarse in z (settings.preset_coarse_z)
     preset: str = "colliderml"
     settings: tuple = ()
 
     def fingerprint(self) -> str:
         text = repr((FORMAT_VERSION, self.config, str(LongStripMode(self.long_strips).value),
+                     preset_coarse_z(self.preset),
                      engine_fingerprint(self.config)))
         return hashlib.sha1(text.encode()).hexdigest()[:16]
 
@@ -228,7 +231,8 @@ def _abort(writers):
 
 def _process_event(ev, seeder: HoughSeeder, options: ProcessOptions):
     profile = seeder.profile
-    points, n_pair, n_single = event_space_points(ev, profile, options.long_strips)
+    points, n_pair, n_single = event_space_points(ev, profile, options.long_strips,
+                                                 preset_coarse_z(options.preset))
     rows = points.source_index
     t0 = time.perf_counter()
     res = seeder.run(points)

@@ -7,12 +7,13 @@ import json
 from dataclasses import fields, is_dataclass, replace
 
 from acts_hough.hough.seeder import HoughConfig
+from acts_hough.io.colliderml import colliderml_config
 
 
 def build_config(preset="colliderml", bfield=None, detector=None, threads=1, settings=()):
     """HoughConfig from a preset and overrides; ``settings``: 'section.field=value'."""
     if preset == "colliderml":
-        cfg = HoughConfig.colliderml()
+        cfg = colliderml_config()
     elif preset in (None, "none", "default"):
         cfg = HoughConfig()
     else:
@@ -24,6 +25,11 @@ def build_config(preset="colliderml", bfield=None, detector=None, threads=1, set
         cfg = cfg.with_field(float(bfield))
     cfg = replace(cfg, n_threads=int(threads))
     return apply_settings(cfg, settings)
+
+
+def preset_coarse_z(preset) -> bool:
+    """Whether a preset's data mark the barrel long-strip points as coarse in z."""
+    return preset == "colliderml"
 
 
 def apply_settings(cfg, settings):

@@ -12,7 +12,7 @@ import json
 from dataclasses import asdict
 
 #: settings that do not change which peaks and windows the classifier sees
-_NOT_ENGINE = {"accumulator": ("bfield_tesla",), "seeds": ("coarse_z_volumes", "coarse_z_mm")}
+_NOT_ENGINE = {"accumulator": ("bfield_tesla",), "seeds": ("coarse_z_mm",)}
 
 
 def engine_signature(config=None) -> dict:

@@ -85,13 +85,6 @@ class HoughConfig:
     def with_field(self, bfield_tesla: float) -> HoughConfig:
         return replace(self, accumulator=replace(self.accumulator, bfield_tesla=bfield_tesla))
 
-    @classmethod
-    def colliderml(cls, **kwargs) -> HoughConfig:
-        """The preset for ColliderML data: ODD ids, 3 T; the barrel long strips (29)
-        carry z only to their module centre, 54 mm (acts_hough.io.strips)."""
-        kwargs.setdefault("seeds", SeedConfig(coarse_z_volumes=(29,), coarse_z_mm=54.0))
-        return cls(detector="odd", **kwargs).with_field(3.0)
-
 
 @dataclass
 class EventResult:
@@ -185,7 +178,7 @@ class HoughSeeder:
         else:
             windows_for = "none"
 
-        coarse = self.coarse_z(points)
+        coarse = points.coarse_z
 
         def work(s):
             return self._run_slice(points, layer, members[s], s, windows_for, coarse)
@@ -248,11 +241,6 @@ class HoughSeeder:
         mask = eta_slice_mask(points.r[used_rows], points.z[used_rows], self.config.slices)
         members = [used_rows[slice_members(mask, s)] for s in range(self.config.slices.n_slices)]
         return layer, used_rows, members
-
-    def coarse_z(self, points: SpacePoints):
-        """Per point: its z is known only to the strip length (SeedConfig.coarse_z_volumes), or None."""
-        volumes = self.config.seeds.coarse_z_volumes
-        return np.isin(points.volume_id, volumes) if volumes else None
 
     def slice_plane(self, points: SpacePoints, s: int) -> np.ndarray:
         """The layer-count plane (q/pT bins x phi bins) of slice ``s``, as ``run`` fills it

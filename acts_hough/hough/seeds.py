@@ -67,9 +67,8 @@ class SeedConfig:
     theta_tolerance: float = 0.0015
     #: multiple scattering: the angular budget grows by this many rad per e/GeV of |q/pT|
     scattering_tolerance: float = 0.0
-    #: volumes whose points carry z only to +-coarse_z_mm (strips at their centre, as
-    #: ColliderML's barrel long strips): they do not set the direction and agree loosely
-    coarse_z_volumes: tuple = ()
+    #: how far off the z of a point marked ``SpacePoints.coarse_z`` may be (a strip
+    #: kept at its centre): such points do not set the direction and agree loosely
     coarse_z_mm: float = 50.0
     position_uncertainty_mm: float = 2.0
     min_points: int = 4

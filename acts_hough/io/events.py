@@ -5,24 +5,30 @@ from __future__ import annotations
 import numpy as np
 
 from acts_hough.edm import SpacePoints, layer_key
+from acts_hough.io.colliderml import coarse_z_layers
 from acts_hough.io.strips import apply_long_strips
 
 
-def event_space_points(ev, profile, long_strips: str):
+def event_space_points(ev, profile, long_strips: str, coarse_z: bool = False):
     """(SpacePoints, strip hits paired, strip hits left single) of an EventData.
 
     Long-strip hits become stereo crossings (or strip centres, per ``long_strips``);
     hits on layers the profile does not have are dropped (``source_index`` keeps each
-    point's row in the event's hit lists).
+    point's row in the event's hit lists). With ``coarse_z`` the barrel long-strip
+    points are marked as having a coarse z (ColliderML, acts_hough.io.colliderml).
     """
     h = ev.hits
     x, y, n_pair, n_single = apply_long_strips(h, profile, long_strips, ev.layout)
     rows = np.flatnonzero(known_layers(profile, h["volume_id"], h["layer_id"]))
     pid = h.get("particle_id")
+    volume_id, layer_id = np.asarray(h["volume_id"])[rows], np.asarray(h["layer_id"])[rows]
+    coarse = None
+    if coarse_z:
+        keys = [layer_key(v, ly) for v, ly in coarse_z_layers(profile)]
+        coarse = np.isin(layer_key(volume_id, layer_id), keys)
     points = SpacePoints(
-        x[rows], y[rows], np.asarray(h["z"], np.float64)[rows],
-        np.asarray(h["volume_id"])[rows], np.asarray(h["layer_id"])[rows],
-        source_index=rows, particle_id=None if pid is None else pid[rows],
+        x[rows], y[rows], np.asarray(h["z"], np.float64)[rows], volume_id, layer_id,
+        source_index=rows, particle_id=None if pid is None else pid[rows], coarse_z=coarse,
     )
     return points, n_pair, n_single
 

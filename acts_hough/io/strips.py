@@ -8,7 +8,7 @@ the other sits at the centre of the strip. What that does to the seeder:
   uses (r, phi) only; z enters the eta-slice membership, where 54 mm is inside
   the slices' +-150 mm z0 allowance (a slice takes a point for any vertex in
   +-150 mm, neighbouring slices overlap), and the cot(theta) cleaning, which
-  takes their z as coarse (``HoughConfig.colliderml()``: ``coarse_z_volumes``):
+  takes their z as coarse (``SpacePoints.coarse_z``, acts_hough.io.colliderml):
   they do not vote for the track's direction and agree with it within 54 mm.
   (Taken as precise, four of them on a track with four short-strip points drew
   the direction off the track: 3 of the 52 particles found in the three real

@@ -141,7 +141,7 @@ def peak_detail(scene: EventScene, k: int) -> PeakDetail:
     layer = seeder.profile.layer_index(pts.volume_id, pts.layer_id)
     rows, removed = peak_outliers(res.peaks.points_of(k), layer, pts.r, pts.z, res.peaks.qpt[k],
                                   cfg.accumulator.curvature_constant, cfg.accumulator.exact, cfg.seeds,
-                                  seeder.coarse_z(pts))
+                                  pts.coarse_z)
     own = np.flatnonzero(res.seeds.peak == k)
     if res.seeds.fallback is not None and len(own):
         own = own[np.argsort(res.seeds.fallback[own], kind="stable")]  # its own seed before fallbacks

@@ -41,7 +41,7 @@ def open_event(path, event: int | None = None, *, preset: str = "colliderml", se
     ``acts-hough process`` would); a run folder brings its own. ``model`` overrides
     the classifier ("none" turns it off).
     """
-    from acts_hough.dataset.settings import build_config
+    from acts_hough.dataset.settings import build_config, preset_coarse_z
 
     path = Path(path)
     if not path.exists():
@@ -50,8 +50,10 @@ def open_event(path, event: int | None = None, *, preset: str = "colliderml", se
         summary = _summary(path)
         if "seeders" in summary:
             shard, config, long_strips, kind = _chain_run(path, summary)
+            coarse_z = False
         elif "shards" in summary and "options" in summary:
             shards, config, long_strips = _process_run(path, summary)
+            coarse_z = preset_coarse_z(summary["options"].get("preset", "colliderml"))
             shard = _shard_with(shards, event)
             kind = "process run"
         else:
@@ -59,13 +61,13 @@ def open_event(path, event: int | None = None, *, preset: str = "colliderml", se
     else:
         shard = _shard_of_file(path)
         config = build_config(preset, bfield, None, 1, settings)
-        long_strips, kind = "auto", "shard"
+        long_strips, kind, coarse_z = "auto", "shard", preset_coarse_z(preset)
     if model is not None:
         config = replace(config, classifier=ClassifierConfig(model=None if model == "none" else model))
     ev = _read_event(shard, event)
     from acts_hough.io.events import event_space_points
 
-    points, _, _ = event_space_points(ev, config.profile, long_strips)
+    points, _, _ = event_space_points(ev, config.profile, long_strips, coarse_z)
     label = f"{Path(shard.hits).name} event {ev.event_id} ({kind})"
     return EventInput(points, ev.particles, config, ev.event_id, label, path)
 
