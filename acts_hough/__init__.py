@@ -4,10 +4,11 @@ The engine works on numpy arrays and never imports acts; ``acts_hough.acts`` is
 the thin adapter to the ACTS examples framework.
 """
 
-from acts_hough.detectors.profile import GENERIC, ODD, DetectorProfile, get_profile
+from acts_hough.detectors import GENERIC, ODD
 from acts_hough.edm import Peaks, Seeds, SpacePoints, WindowBatch
 from acts_hough.hough.classifier import ClassifierConfig
 from acts_hough.hough.fill import AccumulatorConfig, fill_layer_count_plane, qpt_bin_edges
+from acts_hough.hough.layers import DetectorProfile, get_profile
 from acts_hough.hough.plateaux import PeakFinderConfig, find_peaks
 from acts_hough.hough.seeder import EventResult, HoughConfig, HoughSeeder
 from acts_hough.hough.seeds import SeedConfig, build_seeds, cot_theta_outliers

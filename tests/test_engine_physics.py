@@ -7,7 +7,8 @@ import numpy as np
 import pytest
 
 from acts_hough import HoughConfig, HoughSeeder
-from acts_hough.detectors.toy import ODD_BARRELS, ODD_DISKS, make_event, particle_gun, pileup_like
+from acts_hough.detectors.odd import ODD_BARRELS, ODD_DISKS
+from acts_hough.detectors.toy import make_event, particle_gun, pileup_like
 from acts_hough.edm import Particles
 from acts_hough.hough.metrics import associate, evaluate_peaks
 from acts_hough.hough.slicing import PAPER_SLICE_CENTRES, PAPER_SLICE_HALF_WIDTH

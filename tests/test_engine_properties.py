@@ -20,8 +20,8 @@ from hypothesis import HealthCheck, given, settings  # noqa: E402
 from hypothesis import strategies as st  # noqa: E402
 
 from acts_hough.detectors import toy  # noqa: E402
-from acts_hough.detectors.profile import get_profile  # noqa: E402
 from acts_hough.edm import Particles, SpacePoints  # noqa: E402
+from acts_hough.hough.layers import get_profile  # noqa: E402
 from acts_hough.hough.seeder import HoughConfig, HoughSeeder  # noqa: E402
 
 PROFILE = get_profile("odd")

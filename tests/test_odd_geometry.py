@@ -13,9 +13,9 @@ import math
 import numpy as np
 import pytest
 
+from acts_hough.detectors import ODD
 from acts_hough.detectors.odd import builder, checks
 from acts_hough.detectors.odd import layout as L
-from acts_hough.detectors.profile import ODD
 
 from .conftest import EVENT_DISPLAY, GEOMETRY_JSON
 

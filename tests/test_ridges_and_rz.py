@@ -6,7 +6,8 @@ import numpy as np
 import pytest
 
 from acts_hough import HoughConfig, HoughSeeder
-from acts_hough.detectors.profile import GENERIC, ODD, ODD_SLICE_THRESHOLDS
+from acts_hough.detectors import GENERIC, ODD
+from acts_hough.detectors.odd.profile import ODD_SLICE_THRESHOLDS
 from acts_hough.detectors.toy import make_event
 from acts_hough.edm import Particles
 from acts_hough.hough.fill import qpt_bin_edges

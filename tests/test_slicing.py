@@ -2,13 +2,8 @@ import numpy as np
 import pytest
 
 from acts_hough import GENERIC, ODD, EtaSliceConfig, eta_slice_mask
-from acts_hough.detectors.profile import SubDetector
-from acts_hough.hough.slicing import (
-    PAPER_SLICE_CENTRES,
-    hough_layer_selection,
-    point_eta_range,
-    slice_members,
-)
+from acts_hough.hough.layers import SubDetector, hough_layer_selection
+from acts_hough.hough.slicing import PAPER_SLICE_CENTRES, point_eta_range, slice_members
 
 
 def test_paper_slice_table():
@@ -56,12 +51,12 @@ def test_no_vertex_spread_gives_one_slice_inside():
 
 def test_layer_selection_drops_three_inner_pixel_barrel_layers():
     for profile, pixel_barrel_volume in ((ODD, 17), (GENERIC, 8)):
-        used = hough_layer_selection(profile, EtaSliceConfig())
+        used = hough_layer_selection(profile, EtaSliceConfig().excluded_pixel_barrel_layers)
         dropped = [(s.volume_id, s.layer_id) for s, u in zip(profile.layers, used, strict=True) if not u]
         assert dropped == [(pixel_barrel_volume, 2), (pixel_barrel_volume, 4), (pixel_barrel_volume, 6)]
         strips = [u for s, u in zip(profile.layers, used, strict=True) if s.subdetector != SubDetector.PIXEL]
         assert all(strips) and len(strips) == 2 * 6 + 4 + 2 * 6 + 2
-    used = hough_layer_selection(ODD, EtaSliceConfig(excluded_pixel_barrel_layers=0))
+    used = hough_layer_selection(ODD, EtaSliceConfig(excluded_pixel_barrel_layers=0).excluded_pixel_barrel_layers)
     assert used.all()
 
 

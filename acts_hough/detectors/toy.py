@@ -3,7 +3,7 @@
 For tests and benchmarks of the engine without ACTS: particles from a vertex on
 the beam line follow exact helices in a uniform solenoid field and leave one hit
 on every ODD layer they cross (ideal cylinders and disks at the layer positions
-of ``odd_tracker_geometry.json``), smeared by the sub-detector resolution.
+of the ODD layout, acts_hough.detectors.odd), smeared by the sub-detector resolution.
 No material, no module gaps: what is tested is the seeder, not the detector.
 """
 
@@ -14,45 +14,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from acts_hough.detectors.odd import ODD_BARRELS, ODD_DISKS
 from acts_hough.edm import Particles, SpacePoints
 from acts_hough.hough.fill import C_GEV_PER_T_MM
-
-# (volume, layer, r or None, z or None, half-length / (rmin, rmax), subdetector)
-# barrel: (vol, layer, r, half_z); disks: (vol, layer, z, rmin, rmax)
-_BARRELS = [
-    (17, 2, 34.0, 507.25, 0),
-    (17, 4, 70.0, 507.25, 0),
-    (17, 6, 116.0, 507.25, 0),
-    (17, 8, 172.0, 507.25, 0),
-    (24, 2, 260.0, 1139.0, 1),
-    (24, 4, 360.0, 1139.0, 1),
-    (24, 6, 500.0, 1139.0, 1),
-    (24, 8, 660.0, 1139.0, 1),
-    (29, 2, 820.0, 1139.0, 2),
-    (29, 4, 1020.0, 1139.0, 2),
-]
-_PIXEL_DISK_Z = [620.0, 720.0, 840.0, 980.0, 1120.0, 1320.0, 1520.0]
-_SS_DISK_Z = [1300.0, 1550.0, 1850.0, 2200.0, 2550.0, 2950.0]
-_LS_DISK_Z = [1300.0, 1600.0, 1900.0, 2250.0, 2600.0, 3000.0]
-
-
-def _disks():
-    disks = []
-    for zs, (vneg, vpos), (rmin, rmax), sub, neg_first in (
-        (_PIXEL_DISK_Z, (16, 18), (42.0, 178.0), 0, 4),
-        (_SS_DISK_Z, (23, 25), (240.0, 700.0), 1, 2),
-        (_LS_DISK_Z, (28, 30), (742.0, 1068.0), 2, 2),
-    ):
-        # ACTS numbers end-cap layers by increasing z on both sides
-        for k, z in enumerate(sorted(-z for z in zs)):
-            disks.append((vneg, neg_first + 2 * k, z, rmin, rmax, sub))
-        for k, z in enumerate(sorted(zs)):
-            disks.append((vpos, 2 + 2 * k, z, rmin, rmax, sub))
-    return disks
-
-
-ODD_BARRELS = tuple(_BARRELS)
-ODD_DISKS = tuple(_disks())
 
 #: Gaussian resolution per sub-detector: (r-phi, other coordinate) in mm; the other
 #: coordinate is z in the barrel and r in the disks. Pixels 15 um, short strips

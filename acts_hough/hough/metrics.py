@@ -19,7 +19,7 @@ from dataclasses import dataclass
 import numba
 import numpy as np
 
-from acts_hough.detectors.profile import DetectorProfile, SubDetector
+from acts_hough.hough.layers import DetectorProfile, SubDetector
 
 
 @dataclass(frozen=True)

@@ -17,7 +17,6 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from acts_hough.detectors.profile import DetectorProfile, get_profile
 from acts_hough.edm import Peaks, Seeds, SpacePoints, WindowBatch, concat_offsets, csr_take
 from acts_hough.hough.classifier import ClassifierConfig
 from acts_hough.hough.features import peak_features
@@ -28,18 +27,14 @@ from acts_hough.hough.fill import (
     qpt_bin_centres,
     qpt_bin_edges,
 )
+from acts_hough.hough.layers import DetectorProfile, get_profile, hough_layer_selection
 from acts_hough.hough.plateaux import PeakFinderConfig, cluster_plateaux
 from acts_hough.hough.provenance import engine_differences
 from acts_hough.hough.ridges import RidgeMergeConfig, merge_ridges
 from acts_hough.hough.rzcheck import RzCheckConfig, rz_consistent
 from acts_hough.hough.seeds import SeedConfig, build_seeds
 from acts_hough.hough.selection import select_peaks
-from acts_hough.hough.slicing import (
-    EtaSliceConfig,
-    eta_slice_mask,
-    hough_layer_selection,
-    slice_members,
-)
+from acts_hough.hough.slicing import EtaSliceConfig, eta_slice_mask, slice_members
 from acts_hough.hough.windows import WindowConfig, extract_windows
 
 #: Timed stages. "fill" is one pass that fills the plane, finds its local maxima
@@ -136,7 +131,7 @@ class HoughSeeder:
         self.qpt_edges = qpt_bin_edges(config.accumulator)
         self.qpt_centres = qpt_bin_centres(self.qpt_edges)
         self.phi_centres = phi_bin_centres(config.accumulator.n_phi)
-        self.layer_used = hough_layer_selection(self.profile, config.slices)
+        self.layer_used = hough_layer_selection(self.profile, config.slices.excluded_pixel_barrel_layers)
         self.thresholds = config.peaks.thresholds(config.slices.n_slices, self.profile.slice_thresholds)
         self._scratch = threading.local()
         self._warn_engine_mismatch()

@@ -14,8 +14,6 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from acts_hough.detectors.profile import DetectorProfile, SubDetector
-
 #: Slice centres and half-width of the paper's table (printed there rounded to
 #: -2.77 ... +2.77 and 0.23): 13 intervals that tile |eta| <= 3 exactly.
 PAPER_SLICE_CENTRES = tuple(round(-2.769 + 0.4615 * i, 4) for i in range(13))
@@ -68,15 +66,3 @@ def eta_slice_mask(r, z, config: EtaSliceConfig = EtaSliceConfig()) -> np.ndarra
 def slice_members(mask: np.ndarray, s: int) -> np.ndarray:
     """Row indices of the points whose mask has bit s."""
     return np.flatnonzero((mask >> np.uint64(s)) & np.uint64(1))
-
-
-def hough_layer_selection(profile: DetectorProfile, config: EtaSliceConfig) -> np.ndarray:
-    """Per layer of the profile: is it used by the Hough transform?
-
-    Every strip layer, every pixel end-cap disk and the pixel barrel layers beyond
-    the ``excluded_pixel_barrel_layers`` innermost ones.
-    """
-    sub = profile.subdetector_codes()
-    rank = profile.pixel_barrel_rank()
-    pixel_barrel = (sub == SubDetector.PIXEL) & profile.barrel_flags()
-    return ~pixel_barrel | (rank >= config.excluded_pixel_barrel_layers)

@@ -10,7 +10,7 @@ has the true r and phi but a z known only to its module centre, up to 54 mm off
 from __future__ import annotations
 
 from acts_hough.detectors.odd.layout import BFIELD_COLLIDERML_T
-from acts_hough.detectors.profile import DetectorProfile, SubDetector
+from acts_hough.hough.layers import DetectorProfile, SubDetector
 from acts_hough.hough.seeder import HoughConfig
 from acts_hough.hough.seeds import SeedConfig
 

@@ -21,7 +21,7 @@ from pathlib import Path
 
 import numpy as np
 
-from acts_hough.detectors.toy import ODD_BARRELS, ODD_DISKS
+from acts_hough.detectors.odd import ODD_BARRELS, ODD_DISKS
 from acts_hough.edm import Particles
 from acts_hough.hough.fill import C_GEV_PER_T_MM
 from acts_hough.io.parquet import EventData, ShardError

@@ -43,7 +43,7 @@ from enum import StrEnum
 
 import numpy as np
 
-from acts_hough.detectors.profile import DetectorProfile, SubDetector
+from acts_hough.hough.layers import DetectorProfile, SubDetector
 
 #: ODD long-strip end-cap modules: stereo half-angle, sensor separation in z and
 #: radial half-length (odd_tracker_geometry.json, rings of volumes 28 and 30).

@@ -16,6 +16,7 @@ from __future__ import annotations
 from collections import namedtuple
 
 from acts_hough.detectors.odd.layout import BFIELD_COLLIDERML_T, BFIELD_DEFAULT_T, VOLUMES  # noqa: F401
+from acts_hough.detectors.odd.profile import ODD, ODD_BARRELS, ODD_DISKS  # noqa: F401
 
 OddSetup = namedtuple("OddSetup", ["detector", "trackingGeometry", "field", "digiConfig"])
 

@@ -1,9 +1,10 @@
-"""Detector profiles: which (volume, layer) keys exist and what each one is.
+"""The layers the engine counts: a detector profile, as the engine sees it.
 
 The engine counts *distinct detector layers* per Hough bin and selects layers per
 slice by their role (pixel barrel, pixel end-cap, strips). Both need a table of
-the detector's sensitive layers, keyed by the ACTS geometry ids (volume, layer).
-A profile is that table; it is pure data, so the engine never imports acts.
+the detector's sensitive layers, keyed by opaque (volume, layer) ids. A profile is
+that table, pure data; the profiles of real detectors live in ``acts_hough.detectors``,
+which registers them by name (``HoughConfig(detector="odd")``).
 """
 
 from __future__ import annotations
@@ -96,67 +97,27 @@ class DetectorProfile:
 
 
 #: volume and layer ids share one int64 key, 16 bits each (ACTS uses 8 and 12)
-def _volume_layers(volume_id, layer_ids, subdetector, barrel):
-    return tuple(LayerSpec(volume_id, lid, subdetector, barrel) for lid in layer_ids)
 
 
-def _profile(name, volumes, slice_thresholds=None):
-    layers = ()
-    for volume_id, layer_ids, subdetector, barrel in volumes:
-        layers += _volume_layers(volume_id, layer_ids, subdetector, barrel)
-    return DetectorProfile(name, layers, slice_thresholds)
+def hough_layer_selection(profile: DetectorProfile, excluded_pixel_barrel_layers: int) -> np.ndarray:
+    """Per layer of the profile: is it used by the Hough transform?
+
+    Every strip layer, every pixel end-cap disk and the pixel barrel layers beyond
+    the ``excluded_pixel_barrel_layers`` innermost ones.
+    """
+    sub = profile.subdetector_codes()
+    rank = profile.pixel_barrel_rank()
+    pixel_barrel = (sub == SubDetector.PIXEL) & profile.barrel_flags()
+    return ~pixel_barrel | (rank >= excluded_pixel_barrel_layers)
 
 
-#: Thresholds of the paper's 13 slices for the ODD's layout (the Generic detector has
-#: the same): a track crosses 7 Hough layers in the barrel (|eta| < 0.7: the fourth
-#: pixel layer, four short-strip and two long-strip layers) and 7-10 in the end-caps
-#: (|eta| > 1.6), but only 5-6 where barrel and end-caps meet (the slices centred at
-#: |eta| = 0.92 and 1.38). A muon scan (300 events x 10 muons, pT 1-100 GeV, PU0)
-#: gives the best peak heights per slice: 7 in 83% of the barrel muons, 5-7 at
-#: |eta| ~ 1.4, 8-10 at |eta| ~ 2.8. 6 is asked where tracks cross 7 or more,
-#: 5 in the transition (NOTES.md: peaks per event and efficiency with and without).
-ODD_SLICE_THRESHOLDS = (6, 6, 6, 5, 5, 6, 6, 6, 5, 5, 6, 6, 6)
+#: the profiles known by name (acts_hough.detectors registers the real detectors)
+PROFILES: dict[str, DetectorProfile] = {}
 
 
-_P, _S, _L = SubDetector.PIXEL, SubDetector.SHORT_STRIP, SubDetector.LONG_STRIP
-
-#: The Open Data Detector tracker with the ids of ACTS's Gen1 DD4hep build (the ids of
-#: ColliderML and of ``../shared/data/odd_tracker_geometry.json``). Layer 2 of volume 16
-#: and layer 16 of volume 18 are the passive pixel end-plates, not listed.
-ODD = _profile(
-    "odd",
-    [
-        (16, range(4, 17, 2), _P, False),
-        (17, range(2, 9, 2), _P, True),
-        (18, range(2, 15, 2), _P, False),
-        (23, range(2, 13, 2), _S, False),
-        (24, range(2, 9, 2), _S, True),
-        (25, range(2, 13, 2), _S, False),
-        (28, range(2, 13, 2), _L, False),
-        (29, range(2, 5, 2), _L, True),
-        (30, range(2, 13, 2), _L, False),
-    ],
-    ODD_SLICE_THRESHOLDS,
-)
-
-#: The ACTS Generic detector (same layer layout as the ODD, other volume ids).
-GENERIC = _profile(
-    "generic",
-    [
-        (7, range(2, 15, 2), _P, False),
-        (8, range(2, 9, 2), _P, True),
-        (9, range(2, 15, 2), _P, False),
-        (12, range(2, 13, 2), _S, False),
-        (13, range(2, 9, 2), _S, True),
-        (14, range(2, 13, 2), _S, False),
-        (16, range(2, 13, 2), _L, False),
-        (17, range(2, 5, 2), _L, True),
-        (18, range(2, 13, 2), _L, False),
-    ],
-    ODD_SLICE_THRESHOLDS,
-)
-
-PROFILES = {"odd": ODD, "generic": GENERIC}
+def register_profile(profile: DetectorProfile) -> DetectorProfile:
+    PROFILES[profile.name] = profile
+    return profile
 
 
 def get_profile(profile: str | DetectorProfile) -> DetectorProfile:
