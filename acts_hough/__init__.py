@@ -1,19 +1,25 @@
 """acts-hough: Hough-transform + CNN track seeding for ACTS.
 
-The engine works on numpy arrays and never imports acts; ``acts_hough.acts`` is
-the thin adapter to the ACTS examples framework.
+``acts_hough.hough`` is the engine (numpy and numba, no detector, no acts),
+``acts_hough.edm`` its input and output, ``acts_hough.detectors`` the detectors it
+knows, ``acts_hough.io`` the datasets it reads, ``acts_hough.acts`` the thin adapter
+to the ACTS examples framework. Each stage's function lives in its module under
+``acts_hough.hough``; this package exports the seeder, its configs and the data model.
 """
 
 from acts_hough.detectors import GENERIC, ODD
-from acts_hough.edm import Peaks, Seeds, SpacePoints, WindowBatch
+from acts_hough.edm import Particles, Peaks, Seeds, SpacePoints, WindowBatch
 from acts_hough.hough.classifier import ClassifierConfig
-from acts_hough.hough.fill import AccumulatorConfig, fill_layer_count_plane, qpt_bin_edges
+from acts_hough.hough.config import HoughConfig
 from acts_hough.hough.layers import DetectorProfile, get_profile
-from acts_hough.hough.plateaux import PeakFinderConfig, find_peaks
-from acts_hough.hough.seeder import EventResult, HoughConfig, HoughSeeder
-from acts_hough.hough.seeds import SeedConfig, build_seeds, cot_theta_outliers
-from acts_hough.hough.slicing import EtaSliceConfig, eta_slice_mask
-from acts_hough.hough.windows import WindowConfig, extract_windows
+from acts_hough.hough.plane import AccumulatorConfig
+from acts_hough.hough.plateaux import PeakFinderConfig
+from acts_hough.hough.ridges import RidgeMergeConfig
+from acts_hough.hough.rzcheck import RzCheckConfig
+from acts_hough.hough.seeder import EventResult, HoughSeeder
+from acts_hough.hough.seeds import SeedConfig
+from acts_hough.hough.slicing import EtaSliceConfig
+from acts_hough.hough.windows import WindowConfig
 
 __version__ = "0.1.0"
 
@@ -27,19 +33,15 @@ __all__ = [
     "HoughConfig",
     "HoughSeeder",
     "ODD",
+    "Particles",
     "PeakFinderConfig",
     "Peaks",
+    "RidgeMergeConfig",
+    "RzCheckConfig",
     "SeedConfig",
     "Seeds",
     "SpacePoints",
     "WindowBatch",
     "WindowConfig",
-    "build_seeds",
-    "cot_theta_outliers",
-    "eta_slice_mask",
-    "extract_windows",
-    "fill_layer_count_plane",
-    "find_peaks",
     "get_profile",
-    "qpt_bin_edges",
 ]

@@ -30,8 +30,9 @@ def _demo(args) -> int:
     import numpy as np
     from tqdm import tqdm
 
+    from acts_hough.hough.config import HoughConfig
     from acts_hough.hough.metrics import PeakPerformance, evaluate_peaks
-    from acts_hough.hough.seeder import HoughConfig, HoughSeeder
+    from acts_hough.hough.seeder import HoughSeeder
 
     rng = np.random.default_rng(args.seed)
     config = HoughConfig(n_threads=args.threads).with_field(args.bfield)

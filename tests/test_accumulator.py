@@ -1,9 +1,10 @@
 import numpy as np
 import pytest
 
-from acts_hough import ODD, AccumulatorConfig, fill_layer_count_plane, qpt_bin_edges
+from acts_hough import ODD, AccumulatorConfig
 from acts_hough.detectors.toy import helix_hits
-from acts_hough.hough.fill import collect_bin_points, curve_phi, phi_bin_centres, qpt_bin_centres
+from acts_hough.hough.plane import curve_phi, phi_bin_centres, qpt_bin_centres, qpt_bin_edges
+from acts_hough.hough.reference import collect_bin_points, fill_layer_count_plane
 
 from .conftest import layered_points
 
@@ -121,7 +122,8 @@ def test_bad_accumulator_config():
 @pytest.mark.parametrize("cfg", [CFG, AccumulatorConfig(phi_extension=1, exact=False)])
 def test_one_pass_maxima_and_points_match_the_separate_stages(rng, cfg):
     from acts_hough.hough.fill import fill_and_find_maxima
-    from acts_hough.hough.plateaux import PeakFinderConfig, _local_maxima
+    from acts_hough.hough.plateaux import PeakFinderConfig
+    from acts_hough.hough.reference import _local_maxima
 
     r, phi, layer = layered_points(rng, 5000, 10, 80.0, 20.0, n_at_pi=80)
     edges = qpt_bin_edges(cfg)

@@ -18,7 +18,8 @@ import pytest
 from acts_hough.detectors import toy
 from acts_hough.edm import SpacePoints, WindowBatch
 from acts_hough.hough.classifier import ClassifierConfig, OnnxPeakClassifier, default_model_path
-from acts_hough.hough.seeder import HoughConfig, HoughSeeder
+from acts_hough.hough.config import HoughConfig
+from acts_hough.hough.seeder import HoughSeeder
 
 from .conftest import DATA, NEEDS_TRAIN
 

@@ -8,7 +8,8 @@ import pytest
 from acts_hough.detectors import toy
 from acts_hough.edm import Particles, WindowBatch
 from acts_hough.hough.classifier import ClassifierConfig
-from acts_hough.hough.seeder import HoughConfig, HoughSeeder
+from acts_hough.hough.config import HoughConfig
+from acts_hough.hough.seeder import HoughSeeder
 from acts_hough.hough.selection import SecondChanceConfig
 from acts_hough.training.data import qpt_flat_weights
 

@@ -21,8 +21,9 @@ from hypothesis import strategies as st  # noqa: E402
 
 from acts_hough.detectors import toy  # noqa: E402
 from acts_hough.edm import Particles, SpacePoints  # noqa: E402
+from acts_hough.hough.config import HoughConfig  # noqa: E402
 from acts_hough.hough.layers import get_profile  # noqa: E402
-from acts_hough.hough.seeder import HoughConfig, HoughSeeder  # noqa: E402
+from acts_hough.hough.seeder import HoughSeeder  # noqa: E402
 
 PROFILE = get_profile("odd")
 LAYER_KEYS = np.array([(s.volume_id, s.layer_id) for s in PROFILE.layers])

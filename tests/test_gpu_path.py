@@ -3,8 +3,9 @@
 import numpy as np
 import pytest
 
-from acts_hough import AccumulatorConfig, qpt_bin_edges
+from acts_hough import AccumulatorConfig
 from acts_hough.hough.fill import fill_and_find_maxima
+from acts_hough.hough.plane import qpt_bin_edges
 
 from .conftest import NEEDS_TRAIN, layered_points
 

@@ -13,9 +13,10 @@ import pytest
 
 from acts_hough.edm import Peaks, Seeds
 from acts_hough.hough.classifier import ClassifierConfig, default_model_path
+from acts_hough.hough.config import HoughConfig
 from acts_hough.hough.features import FEATURE_NAMES, SCALES, peak_features
 from acts_hough.hough.provenance import engine_signature
-from acts_hough.hough.seeder import HoughConfig, HoughSeeder
+from acts_hough.hough.seeder import HoughSeeder
 from acts_hough.hough.selection import SecondChanceConfig, first_seeds, select_peaks
 
 F = {name: i for i, name in enumerate(FEATURE_NAMES)}

@@ -1,7 +1,8 @@
 import numpy as np
 import pytest
 
-from acts_hough import PeakFinderConfig, find_peaks
+from acts_hough import PeakFinderConfig
+from acts_hough.hough.reference import find_peaks
 
 
 def _plane():

@@ -10,8 +10,8 @@ from acts_hough.detectors import GENERIC, ODD
 from acts_hough.detectors.odd.profile import ODD_SLICE_THRESHOLDS
 from acts_hough.detectors.toy import make_event
 from acts_hough.edm import Particles
-from acts_hough.hough.fill import qpt_bin_edges
 from acts_hough.hough.metrics import associate
+from acts_hough.hough.plane import qpt_bin_edges
 from acts_hough.hough.plateaux import PeakFinderConfig
 from acts_hough.hough.ridges import RidgeMergeConfig, merge_ridges
 from acts_hough.hough.rzcheck import RzCheckConfig, rz_consistent, rz_layers

@@ -1,8 +1,8 @@
 import numpy as np
 import pytest
 
-from acts_hough import SeedConfig, build_seeds, cot_theta_outliers
-from acts_hough.hough.seeds import MAX_SEED_POINTS
+from acts_hough import SeedConfig
+from acts_hough.hough.seeds import MAX_SEED_POINTS, build_seeds, cot_theta_outliers
 
 
 def _line(eta=0.8, z0=12.0, radii=(172, 260, 360, 500, 660, 820, 1020)):
@@ -80,7 +80,7 @@ def test_low_pt_helix_keeps_every_point_in_the_arc_length_frame():
     r-z line by up to 0.02 rad over the tracker, ten times the cleaning's angular
     tolerance; at the peak's q/pT the cleaning must keep it whole."""
     from acts_hough.detectors import toy
-    from acts_hough.hough.fill import AccumulatorConfig
+    from acts_hough.hough.plane import AccumulatorConfig
 
     acc = AccumulatorConfig(bfield_tesla=2.0)
     precise = SeedConfig(position_uncertainty_mm=0.5)  # exact points: the angles decide

@@ -1,9 +1,14 @@
 import numpy as np
 import pytest
 
-from acts_hough import GENERIC, ODD, EtaSliceConfig, eta_slice_mask
+from acts_hough import GENERIC, ODD, EtaSliceConfig
 from acts_hough.hough.layers import SubDetector, hough_layer_selection
-from acts_hough.hough.slicing import PAPER_SLICE_CENTRES, point_eta_range, slice_members
+from acts_hough.hough.slicing import (
+    PAPER_SLICE_CENTRES,
+    eta_slice_mask,
+    point_eta_range,
+    slice_members,
+)
 
 
 def test_paper_slice_table():

@@ -1,6 +1,7 @@
 import numpy as np
 
-from acts_hough import WindowBatch, WindowConfig, extract_windows
+from acts_hough import WindowBatch, WindowConfig
+from acts_hough.hough.windows import extract_windows
 
 
 def test_shape_centring_padding_and_wrap():

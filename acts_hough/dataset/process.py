@@ -45,8 +45,9 @@ from acts_hough.dataset.resume import (
     verify_outputs,
 )
 from acts_hough.dataset.settings import build_config, preset_coarse_z
+from acts_hough.hough.config import HoughConfig
 from acts_hough.hough.metrics import PeakPerformance, associate, evaluate_peaks
-from acts_hough.hough.seeder import HoughConfig, HoughSeeder
+from acts_hough.hough.seeder import HoughSeeder
 from acts_hough.io.colliderml import colliderml_config
 from acts_hough.io.events import event_space_points
 from acts_hough.io.parquet import Shard, ShardError, discover_shards, read_shard

@@ -6,7 +6,7 @@ from __future__ import annotations
 import json
 from dataclasses import fields, is_dataclass, replace
 
-from acts_hough.hough.seeder import HoughConfig
+from acts_hough.hough.config import HoughConfig
 from acts_hough.io.colliderml import colliderml_config
 
 

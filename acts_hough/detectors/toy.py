@@ -16,7 +16,7 @@ import numpy as np
 
 from acts_hough.detectors.odd import ODD_BARRELS, ODD_DISKS
 from acts_hough.edm import Particles, SpacePoints
-from acts_hough.hough.fill import C_GEV_PER_T_MM
+from acts_hough.hough.plane import C_GEV_PER_T_MM
 
 #: Gaussian resolution per sub-detector: (r-phi, other coordinate) in mm; the other
 #: coordinate is z in the barrel and r in the disks. Pixels 15 um, short strips

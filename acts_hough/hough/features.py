@@ -30,7 +30,7 @@ import math
 import numba
 import numpy as np
 
-from acts_hough.hough.fill import _curve_offset
+from acts_hough.hough.plane import _curve_offset
 from acts_hough.hough.selection import first_seeds
 
 FEATURE_NAMES = (

@@ -1,9 +1,5 @@
-"""The Hough accumulator: a (q/pT, phi) plane per slice that counts detector layers.
-
-A space point at (r_s, phi_s) maps to the curve of tracks through it,
-phi(q/pT) = phi_s + asin(r_s * A * q/pT) (exact, d0 = 0), or its small-curvature
-form phi_s + r_s * A * q/pT (the paper's equation). A = 0.299792458 * B / 2 per
-mm per (GeV/e), so A = 3.0e-4 at 2 T.
+"""The fill: one pass over a slice's points that fills its plane, counting distinct
+layers per bin, and collects the points of the plane's local maxima.
 
 Rasterization: in every q/pT column the point fills *all* phi bins between the
 curve's values at the column's lower and upper q/pT edges (plus an optional
@@ -13,140 +9,20 @@ is incremented only when its stamp (the last layer that counted in it) differs
 from the current point's layer.
 
 The plane does not store per-bin lists of points, which would cost
-N_points x 256 entries. The engine's pass (``fill_and_find_maxima``) collects
-the points of each local maximum from the spans it has just filled;
-``collect_bin_points`` recovers the points of any given bins exactly, by a
-search per layer (the reference the tests compare the one-pass result with).
+N_points x 256 entries: the pass collects the points of each local maximum from
+the spans it has just filled (acts_hough.hough.reference recovers the points of
+any bins by a search per layer, the reference the tests compare this with).
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 
 import numba
 import numpy as np
 
+from acts_hough.hough.plane import AccumulatorConfig, _curve_position, _qpt_samples
 from acts_hough.hough.plateaux import is_local_max
-
-#: Speed of light in the units used here: A = C_MM_GEV * B[T] / 2.
-C_GEV_PER_T_MM = 0.299792458e-3
-
-
-@dataclass(frozen=True)
-class AccumulatorConfig:
-    n_phi: int = 7000
-    n_qpt: int = 256
-    #: |q/pT| range in e/GeV; 1/0.9 as in the authors' prototype (pT >= 0.9 GeV).
-    qpt_max: float = 1.0 / 0.9
-    #: Bins finer below this |q/pT| (0.05 e/GeV = pT > 20 GeV, as in the paper).
-    qpt_fine_max: float = 0.05
-    #: Number of the n_qpt bins that cover |q/pT| < qpt_fine_max.
-    n_qpt_fine: int = 64
-    bfield_tesla: float = 2.0
-    #: Use phi_s + asin(r A q/pT) (True) or the linear phi_s + r A q/pT (False).
-    exact: bool = True
-    #: Extra phi bins filled on each side of a point's curve in every column.
-    phi_extension: int = 0
-    #: "span": a point fills every phi bin its curve crosses within the column;
-    #: "centre": only the bin of the curve at the column's centre q/pT.
-    line_mode: str = "span"
-
-    def __post_init__(self):
-        if self.n_phi < 32 or self.n_qpt < 4:
-            raise ValueError("the plane needs at least 4 q/pT and 32 phi bins")
-        if not 0 < self.qpt_fine_max < self.qpt_max:
-            raise ValueError("need 0 < qpt_fine_max < qpt_max")
-        coarse = self.n_qpt - self.n_qpt_fine
-        if self.n_qpt_fine < 0 or self.n_qpt_fine % 2 or coarse <= 0 or coarse % 2:
-            raise ValueError("n_qpt_fine and n_qpt - n_qpt_fine must be even and positive")
-        if not (isinstance(self.bfield_tesla, (int, float)) and math.isfinite(self.bfield_tesla)
-                and self.bfield_tesla > 0):
-            raise ValueError(f"bfield_tesla must be a finite number > 0, got {self.bfield_tesla!r}")
-        if self.phi_extension < 0:
-            raise ValueError("phi_extension must be >= 0")
-        if self.line_mode not in ("span", "centre"):
-            raise ValueError("line_mode must be 'span' or 'centre'")
-
-    @property
-    def curvature_constant(self) -> float:
-        """A in phi = phi_s + r A q/pT, per mm per (GeV/e)."""
-        return C_GEV_PER_T_MM * self.bfield_tesla / 2.0
-
-    @property
-    def phi_bin_width(self) -> float:
-        return 2.0 * math.pi / self.n_phi
-
-
-def qpt_bin_edges(config: AccumulatorConfig = AccumulatorConfig()) -> np.ndarray:
-    """Non-uniform q/pT edges, symmetric about 0.
-
-    ``n_qpt_fine`` equal bins cover [-qpt_fine_max, qpt_fine_max] and the remaining
-    bins split the two outer ranges equally. With the defaults: 64 bins of
-    0.0016 e/GeV for pT > 20 GeV (7x finer than the rest) and 2 x 96 bins of
-    0.0111 e/GeV down to pT = 0.9 GeV. High-pT tracks are squeezed near q/pT = 0;
-    the finer bins keep close stiff tracks apart while the low-pT region, where
-    tracks spread out anyway, keeps a bin width close to the uniform 0.0087.
-    """
-    half_coarse = (config.n_qpt - config.n_qpt_fine) // 2
-    outer = np.linspace(config.qpt_fine_max, config.qpt_max, half_coarse + 1)
-    inner = np.linspace(-config.qpt_fine_max, config.qpt_fine_max, config.n_qpt_fine + 1)
-    return np.concatenate([-outer[::-1], inner[1:-1], outer])
-
-
-def qpt_bin_centres(edges: np.ndarray) -> np.ndarray:
-    return 0.5 * (edges[1:] + edges[:-1])
-
-
-def _qpt_samples(edges, config):
-    """Where the kernels evaluate the curves: column edges (span) or centres."""
-    edges = np.asarray(edges, dtype=np.float64)
-    return np.ascontiguousarray(qpt_bin_centres(edges) if config.line_mode == "centre" else edges)
-
-
-def phi_bin_centres(n_phi: int) -> np.ndarray:
-    return -math.pi + (np.arange(n_phi) + 0.5) * (2.0 * math.pi / n_phi)
-
-
-def curve_phi(phi_s, r, qpt, config: AccumulatorConfig):
-    """phi of the track with q/pT ``qpt`` through (r, phi_s) (numpy, for checks)."""
-    x = np.asarray(r) * config.curvature_constant * np.asarray(qpt)
-    return np.asarray(phi_s) + (np.arcsin(x) if config.exact else x)
-
-
-@numba.njit(inline="always")
-def _curve_offset(x, exact):
-    """asin(x) (exact) or x; NaN-free: returns 2.0 (impossible) when |x| >= 1."""
-    if not exact:
-        return x
-    ax = abs(x)
-    if ax < 0.6:
-        # Taylor series of asin to x^11: error < 3e-6 rad at |x| = 0.6, far below
-        # a phi bin (9e-4 rad), and several times cheaper than asin itself.
-        x2 = x * x
-        return x * (
-            1.0
-            + x2
-            * (
-                1.0 / 6.0
-                + x2 * (3.0 / 40.0 + x2 * (5.0 / 112.0 + x2 * (35.0 / 1152.0 + x2 * (63.0 / 2816.0))))
-            )
-        )
-    if ax < 1.0:
-        return math.asin(x)
-    return 2.0 * math.pi * 10.0
-
-
-@numba.njit(inline="always")
-def _curve_position(phi_s, r_a, qpt, exact, inv_dphi, pad):
-    """Phi-bin coordinate of the curve at ``qpt`` in a plane padded by ``pad`` bins.
-
-    Returns -1e9 where the curve cannot reach ``qpt`` (|r A q/pT| >= 1).
-    """
-    off = _curve_offset(r_a * qpt, exact)
-    if off > 2.0 * math.pi:
-        return -1.0e9
-    return (phi_s + math.pi + off) * inv_dphi + pad
 
 
 @numba.njit(nogil=True, cache=True)
@@ -439,139 +315,3 @@ def fill_and_find_maxima(phi, r, layer, qpt_edges, config: AccumulatorConfig, th
     if threshold < 1:
         raise ValueError("threshold must be >= 1")
     return _run_fill(phi, r, layer, qpt_edges, config, threshold, neighbourhood)
-
-
-def fill_layer_count_plane(
-    phi: np.ndarray,
-    r: np.ndarray,
-    layer: np.ndarray,
-    qpt_edges: np.ndarray,
-    config: AccumulatorConfig = AccumulatorConfig(),
-) -> np.ndarray:
-    """The (n_qpt, n_phi) uint8 plane of distinct-layer counts for these points.
-
-    ``layer`` is a dense layer index (< 255). Points need not be sorted: they are
-    ordered by layer here, which the distinct-layer stamp relies on.
-    """
-    return _run_fill(phi, r, layer, qpt_edges, config)[0]
-
-
-@numba.njit(nogil=True, cache=True)
-def _collect_kernel(
-    phi, r, original, group_start, group_rmin, group_rmax,
-    qpt_samples, curvature, exact, ext, centre, pad, width, qi, pj,
-):
-    """Points of each peak bin, found by binary search in (layer, phi)-sorted points.
-
-    For the bin's column and each layer, the curve offsets asin(r A q/pT) are
-    bounded by the layer's r range and the column's q/pT range, which bounds the
-    phi_s of any point that can reach the bin; candidates in that phi_s window
-    are then checked with exactly the fill's arithmetic (same positions, same
-    span), so the points found are exactly those the fill counted. Cost is per
-    peak, not per point and column.
-    """
-    n_qpt = len(qpt_samples) - (0 if centre else 1)
-    n_groups = len(group_start) - 1
-    inv_dphi = (width - 2 * pad) / (2.0 * math.pi)
-    dphi = 1.0 / inv_dphi
-    r_a = r * curvature
-    # per column and layer: the range of curve offsets any of its points can have
-    off_min = np.empty((n_qpt, n_groups))
-    off_max = np.empty((n_qpt, n_groups))
-    for i in range(n_qpt):
-        q_lo = qpt_samples[i]
-        q_hi = qpt_samples[i] if centre else qpt_samples[i + 1]
-        for g in range(n_groups):
-            a = _curve_offset(group_rmin[g] * curvature * q_lo, exact)
-            b = _curve_offset(group_rmin[g] * curvature * q_hi, exact)
-            c = _curve_offset(group_rmax[g] * curvature * q_lo, exact)
-            d = _curve_offset(group_rmax[g] * curvature * q_hi, exact)
-            off_min[i, g] = min(min(a, b), min(c, d))
-            off_max[i, g] = max(max(a, b), max(c, d))
-    n_peaks = len(qi)
-    offsets = np.zeros(n_peaks + 1, dtype=np.int64)
-    cap = max(1024, 16 * n_peaks)
-    rows = np.empty(cap, dtype=np.int64)
-    n = 0
-    eps = 1.0e-9
-    for k in range(n_peaks):
-        i = qi[k]
-        jc = pj[k] + pad
-        q_lo = qpt_samples[i]
-        q_hi = qpt_samples[i] if centre else qpt_samples[i + 1]
-        # the curve must pass through bins [jc - ext, jc + ext] of the padded plane
-        phi_a = (jc - ext - pad) * dphi - math.pi
-        phi_b = (jc + ext + 1 - pad) * dphi - math.pi
-        for g in range(n_groups):
-            g0 = group_start[g]
-            g1 = group_start[g + 1]
-            if off_max[i, g] > 2.0 * math.pi:  # some point may be unreachable
-                lo = g0
-                hi = g1
-            else:
-                seg = phi[g0:g1]
-                lo = g0 + np.searchsorted(seg, phi_a - off_max[i, g] - eps)
-                hi = g0 + np.searchsorted(seg, phi_b - off_min[i, g] + eps)
-            for p in range(lo, hi):
-                a = _curve_position(phi[p], r_a[p], q_lo, exact, inv_dphi, pad)
-                b = _curve_position(phi[p], r_a[p], q_hi, exact, inv_dphi, pad)
-                jlo, jhi = _span(a, b, ext, width)
-                if jlo <= jc <= jhi:
-                    if n == cap:
-                        cap *= 2
-                        grown = np.empty(cap, dtype=np.int64)
-                        grown[:n] = rows[:n]
-                        rows = grown
-                    rows[n] = original[p]
-                    n += 1
-        offsets[k + 1] = n
-    return offsets, rows[:n].copy()
-
-
-def collect_bin_points(
-    phi: np.ndarray,
-    r: np.ndarray,
-    layer: np.ndarray,
-    qpt_edges: np.ndarray,
-    qpt_bin: np.ndarray,
-    phi_bin: np.ndarray,
-    config: AccumulatorConfig = AccumulatorConfig(),
-):
-    """The points whose curves fill each of the given bins, as CSR (offsets, rows).
-
-    Exactly the points that ``fill_layer_count_plane`` counted in those bins (all
-    of them, several per layer where a layer has several). ``rows`` index into
-    ``phi``/``r``/``layer``; within a bin they are grouped by layer.
-    """
-    phi = np.asarray(phi, dtype=np.float64)
-    r = np.asarray(r, dtype=np.float64)
-    layer = np.asarray(layer, dtype=np.int64)
-    qpt_bin = np.asarray(qpt_bin, dtype=np.int64)
-    phi_bin = np.asarray(phi_bin, dtype=np.int64)
-    if len(phi) == 0 or len(qpt_bin) == 0:
-        return np.zeros(len(qpt_bin) + 1, np.int64), np.zeros(0, np.int64)
-    phi, r, layer, source, pad = _with_wrap_copies(phi, r, layer, config)
-    order = np.lexsort((phi, layer))
-    phi, r, layer, source = phi[order], r[order], layer[order], source[order]
-    # contiguous runs of one layer, and the r range of each
-    starts = np.flatnonzero(np.diff(layer, prepend=-1))
-    group_start = np.append(starts, len(layer))
-    group_rmin = np.minimum.reduceat(r, starts)
-    group_rmax = np.maximum.reduceat(r, starts)
-    return _collect_kernel(
-        np.ascontiguousarray(phi),
-        np.ascontiguousarray(r),
-        np.ascontiguousarray(source),
-        group_start,
-        group_rmin,
-        group_rmax,
-        _qpt_samples(qpt_edges, config),
-        config.curvature_constant,
-        config.exact,
-        config.phi_extension,
-        config.line_mode == "centre",
-        pad,
-        config.n_phi + 2 * pad,
-        qpt_bin,
-        phi_bin,
-    )

@@ -86,30 +86,6 @@ def is_local_max(plane, i, j, w, col0, n_cols):
     return True
 
 
-@numba.njit(nogil=True, cache=True)
-def _local_maxima(plane, threshold, w):
-    n_qpt, n_phi = plane.shape
-    n = 0
-    cap = 4096
-    qi = np.empty(cap, dtype=np.int32)
-    pj = np.empty(cap, dtype=np.int32)
-    for i in range(n_qpt):
-        row = plane[i]
-        for j in range(n_phi):
-            if row[j] < threshold or not is_local_max(plane, i, j, w, 0, n_phi):
-                continue
-            if n == cap:
-                cap *= 2
-                qi2 = np.empty(cap, dtype=np.int32)
-                pj2 = np.empty(cap, dtype=np.int32)
-                qi2[:n] = qi[:n]
-                pj2[:n] = pj[:n]
-                qi = qi2
-                pj = pj2
-            qi[n] = i
-            pj[n] = j
-            n += 1
-    return qi[:n].copy(), pj[:n].copy()
 
 
 @numba.njit(inline="always")
@@ -219,13 +195,3 @@ def cluster_plateaux(plane, qi, pj, config: PeakFinderConfig = PeakFinderConfig(
     return _cluster_plateaux(plane, qi, pj, cand_map, config.neighbourhood)
 
 
-def find_peaks(plane: np.ndarray, config: PeakFinderConfig = PeakFinderConfig(), cand_map=None):
-    """Peaks of a layer-count plane.
-
-    Returns (qpt_bin, phi_bin, n_layers, plateau_size) arrays in scan order
-    (q/pT bin, then phi bin).
-    """
-    qi, pj = _local_maxima(plane, config.threshold, config.neighbourhood)
-    rep, size = cluster_plateaux(plane, qi, pj, config, cand_map)
-    qi, pj = qi[rep], pj[rep]
-    return qi, pj, plane[qi, pj].astype(np.uint8), size

@@ -20,7 +20,7 @@ def engine_signature(config=None) -> dict:
     cleaning, windows), as JSON values: written into a model's card at training and
     compared with the seeder's when it loads the model."""
     if config is None:
-        from acts_hough.hough.seeder import HoughConfig
+        from acts_hough.hough.config import HoughConfig
 
         config = HoughConfig()
     out = {}

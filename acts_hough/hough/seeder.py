@@ -13,29 +13,22 @@ import threading
 import time
 import warnings
 from concurrent.futures import ThreadPoolExecutor
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 
 import numpy as np
 
 from acts_hough.edm import Peaks, Seeds, SpacePoints, WindowBatch, concat_offsets, csr_take
-from acts_hough.hough.classifier import ClassifierConfig
+from acts_hough.hough.config import DerivedConfig, HoughConfig
 from acts_hough.hough.features import peak_features
-from acts_hough.hough.fill import (
-    AccumulatorConfig,
-    fill_and_find_maxima,
-    phi_bin_centres,
-    qpt_bin_centres,
-    qpt_bin_edges,
-)
-from acts_hough.hough.layers import DetectorProfile, get_profile, hough_layer_selection
-from acts_hough.hough.plateaux import PeakFinderConfig, cluster_plateaux
+from acts_hough.hough.fill import fill_and_find_maxima
+from acts_hough.hough.plateaux import cluster_plateaux
 from acts_hough.hough.provenance import engine_differences
-from acts_hough.hough.ridges import RidgeMergeConfig, merge_ridges
-from acts_hough.hough.rzcheck import RzCheckConfig, rz_consistent
-from acts_hough.hough.seeds import SeedConfig, build_seeds
+from acts_hough.hough.ridges import merge_ridges
+from acts_hough.hough.rzcheck import rz_consistent
+from acts_hough.hough.seeds import build_seeds
 from acts_hough.hough.selection import select_peaks
-from acts_hough.hough.slicing import EtaSliceConfig, eta_slice_mask, slice_members
-from acts_hough.hough.windows import WindowConfig, extract_windows
+from acts_hough.hough.slicing import eta_slice_mask, slice_members
+from acts_hough.hough.windows import extract_windows
 
 #: Timed stages. "fill" is one pass that fills the plane, finds its local maxima
 #: and collects their points; "peaks" is the plateau clustering; "ridges" merges
@@ -46,39 +39,6 @@ MIN_RADIUS_MM = 1.0
 STAGES = ("slicing", "fill", "peaks", "rz", "ridges", "windows", "classifier", "seeds")
 
 
-@dataclass(frozen=True)
-class HoughConfig:
-    detector: str | DetectorProfile = "odd"
-    slices: EtaSliceConfig = EtaSliceConfig()
-    accumulator: AccumulatorConfig = AccumulatorConfig()
-    peaks: PeakFinderConfig = PeakFinderConfig()
-    rz: RzCheckConfig = RzCheckConfig()
-    ridges: RidgeMergeConfig = RidgeMergeConfig()
-    windows: WindowConfig = WindowConfig()
-    seeds: SeedConfig = SeedConfig()
-    #: Keep the windows of all peaks in the result (for training data).
-    keep_windows: bool = False
-    #: The CNN filter: model, working point, threads (no model: peak finding only).
-    classifier: ClassifierConfig = ClassifierConfig()
-    #: Which peaks the classifier sees: "all" (every peak, as in the paper), "seeded"
-    #: (only those that gave a seed after cleaning, the cascade: the other peaks
-    #: count as rejected) or "auto": what the model was trained on (its card).
-    classify: str = "auto"
-    n_threads: int = 1
-
-    def __post_init__(self):
-        if self.classify not in ("auto", "seeded", "all"):
-            raise ValueError(f"classify must be 'auto', 'seeded' or 'all', got {self.classify!r}")
-        if self.n_threads < 1:
-            raise ValueError("n_threads must be >= 1")
-        self.peaks.thresholds(self.slices.n_slices)  # one per slice, or a clear error
-
-    @property
-    def profile(self) -> DetectorProfile:
-        return get_profile(self.detector)
-
-    def with_field(self, bfield_tesla: float) -> HoughConfig:
-        return replace(self, accumulator=replace(self.accumulator, bfield_tesla=bfield_tesla))
 
 
 @dataclass
@@ -94,8 +54,6 @@ class EventResult:
     n_points_used: int = 0
     n_slice_entries: int = 0
 
-    def seed_source_indices(self, points: SpacePoints) -> list[np.ndarray]:
-        return [points.source_index[self.seeds.points_of(k)] for k in range(len(self.seeds))]
 
 
 @dataclass
@@ -127,12 +85,13 @@ class HoughSeeder:
         self.classify = config.classify
         if self.classify == "auto":
             self.classify = getattr(self.classifier, "peaks", "all")
-        self.profile = config.profile
-        self.qpt_edges = qpt_bin_edges(config.accumulator)
-        self.qpt_centres = qpt_bin_centres(self.qpt_edges)
-        self.phi_centres = phi_bin_centres(config.accumulator.n_phi)
-        self.layer_used = hough_layer_selection(self.profile, config.slices.excluded_pixel_barrel_layers)
-        self.thresholds = config.peaks.thresholds(config.slices.n_slices, self.profile.slice_thresholds)
+        self.derived = derived = DerivedConfig.of(config)
+        self.profile = derived.profile
+        self.qpt_edges = derived.binning.qpt_edges
+        self.qpt_centres = derived.binning.qpt_centres
+        self.phi_centres = derived.binning.phi_centres
+        self.layer_used = derived.layer_used
+        self.thresholds = derived.thresholds
         self._scratch = threading.local()
         self._warn_engine_mismatch()
 

@@ -45,7 +45,7 @@ import numba
 import numpy as np
 
 from acts_hough.edm import Seeds
-from acts_hough.hough.fill import _curve_offset
+from acts_hough.hough.plane import _curve_offset
 
 #: bin width of the pseudo-angle histogram that finds the majority direction
 #: (pseudo-angles span [-1, 1]; a width w is 0.5 w to w rad)

@@ -1,6 +1,6 @@
 """The accumulator and the local maxima in torch, for GPUs (and the CPU as fallback).
 
-The same arithmetic as the numba kernels of ``accumulator.py`` (float64 curve
+The same arithmetic as the numba kernels of ``acts_hough.hough.fill`` (float64 curve
 positions, the same series for asin, the same spans), written as tensor
 operations so that a CUDA device runs them without any per-point loop:
 
@@ -21,7 +21,8 @@ import math
 
 import numpy as np
 
-from acts_hough.hough.fill import AccumulatorConfig, _qpt_samples, _with_wrap_copies
+from acts_hough.hough.fill import _with_wrap_copies
+from acts_hough.hough.plane import AccumulatorConfig, _qpt_samples
 
 
 def _torch():
@@ -92,7 +93,7 @@ class TorchAccumulator:
                 pad, width, rows)
 
     def run(self, phi, r, layer, qpt_edges, threshold: int, neighbourhood: int = 1):
-        """(plane, qpt_bin, phi_bin, offsets, rows) as accumulator.fill_and_find_maxima."""
+        """(plane, qpt_bin, phi_bin, offsets, rows) as acts_hough.hough.fill.fill_and_find_maxima."""
         torch = _torch()
         cfg = self.config
         self._edges = np.asarray(qpt_edges, np.float64)

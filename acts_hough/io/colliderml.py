@@ -10,8 +10,8 @@ has the true r and phi but a z known only to its module centre, up to 54 mm off
 from __future__ import annotations
 
 from acts_hough.detectors.odd.layout import BFIELD_COLLIDERML_T
+from acts_hough.hough.config import HoughConfig
 from acts_hough.hough.layers import DetectorProfile, SubDetector
-from acts_hough.hough.seeder import HoughConfig
 from acts_hough.hough.seeds import SeedConfig
 
 #: half the length of a barrel long-strip module: how far a strip centre's z may be off

@@ -23,7 +23,7 @@ import numpy as np
 
 from acts_hough.detectors.odd import ODD_BARRELS, ODD_DISKS
 from acts_hough.edm import Particles
-from acts_hough.hough.fill import C_GEV_PER_T_MM
+from acts_hough.hough.plane import C_GEV_PER_T_MM
 from acts_hough.io.parquet import EventData, ShardError
 
 BFIELD_TESLA = 3.0

@@ -16,7 +16,7 @@ from pathlib import Path
 
 from acts_hough.edm import SpacePoints
 from acts_hough.hough.classifier import ClassifierConfig
-from acts_hough.hough.seeder import HoughConfig
+from acts_hough.hough.config import HoughConfig
 
 
 class SourceError(ValueError):

@@ -29,7 +29,7 @@ def _kv(s: str):
 def _config(detector: str):
     """The engine alone (no classifier: the models under study are passed in)."""
     from acts_hough.hough.classifier import ClassifierConfig
-    from acts_hough.hough.seeder import HoughConfig
+    from acts_hough.hough.config import HoughConfig
 
     return HoughConfig(detector=detector, classifier=ClassifierConfig(model=None))
 

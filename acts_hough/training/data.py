@@ -16,9 +16,10 @@ from types import SimpleNamespace
 import numpy as np
 
 from acts_hough.edm import SpacePoints
+from acts_hough.hough.config import HoughConfig
 from acts_hough.hough.features import N_FEATURES
 from acts_hough.hough.metrics import associate
-from acts_hough.hough.seeder import HoughConfig, HoughSeeder
+from acts_hough.hough.seeder import HoughSeeder
 from acts_hough.hough.selection import first_seeds
 
 HIT_COLUMNS = ("x", "y", "z", "volume_id", "layer_id", "particle_id")
