@@ -163,6 +163,61 @@ def concat_offsets(parts):
     return offsets
 
 
+# ---------------------------------------------------------------- between the stages
+
+
+@dataclass
+class PointColumns:
+    """The columns of an event's points that the stages after the fill read: r, z and
+    phi, the dense layer index (the detector profile's) and the coarse-z flags."""
+
+    r: np.ndarray
+    z: np.ndarray
+    phi: np.ndarray
+    layer: np.ndarray
+    coarse: np.ndarray
+
+    def __post_init__(self):
+        self.r = np.ascontiguousarray(self.r, np.float64)
+        self.z = np.ascontiguousarray(self.z, np.float64)
+        self.phi = np.ascontiguousarray(self.phi, np.float64)
+        self.layer = np.ascontiguousarray(self.layer, np.int64)
+        n = len(self.r)
+        self.coarse = np.zeros(n, np.uint8) if self.coarse is None else np.ascontiguousarray(self.coarse, np.uint8)
+        if not len(self.z) == len(self.phi) == len(self.layer) == n:
+            raise ValueError("point columns have different lengths")
+        if len(self.coarse) != n:
+            raise ValueError(f"coarse_z has {len(self.coarse)} entries for {n} points")
+
+    @classmethod
+    def of(cls, points: SpacePoints, layer) -> PointColumns:
+        return cls(points.r, points.z, points.phi, layer, points.coarse_z)
+
+    def as_tuple(self):
+        """(layer, r, z, phi, coarse): the form the numba kernels take."""
+        return self.layer, self.r, self.z, self.phi, self.coarse
+
+
+@dataclass
+class PeakPoints:
+    """Candidate peaks of one slice: the event rows of each one's points (CSR) and
+    its (q/pT, phi) at the bin centre."""
+
+    offsets: np.ndarray
+    rows: np.ndarray
+    qpt: np.ndarray
+    phi: np.ndarray
+
+    def __post_init__(self):
+        self.offsets = np.ascontiguousarray(self.offsets, np.int64)
+        self.rows = np.ascontiguousarray(self.rows, np.int64)
+        self.qpt = np.ascontiguousarray(self.qpt, np.float64)
+        self.phi = np.ascontiguousarray(self.phi, np.float64)
+
+    def __len__(self) -> int:
+        return len(self.offsets) - 1
+
+
 # ---------------------------------------------------------------- engine output
 
 @dataclass

@@ -2,7 +2,12 @@ import numpy as np
 import pytest
 
 from acts_hough import SeedConfig
+from acts_hough.edm import PeakPoints, PointColumns
+from acts_hough.hough.plane import AccumulatorConfig, PlaneBinning
 from acts_hough.hough.seeds import MAX_SEED_POINTS, build_seeds, cot_theta_outliers
+
+#: the plane of a 2 T field (only the curvature matters to the seeds here)
+BINNING = PlaneBinning.of(AccumulatorConfig())
 
 
 def _line(eta=0.8, z0=12.0, radii=(172, 260, 360, 500, 660, 820, 1020)):
@@ -44,7 +49,8 @@ def _build(rows_per_peak, layer, r, z, phi, config=None):
     offsets = np.cumsum([0] + [len(x) for x in rows_per_peak])
     rows = np.concatenate(rows_per_peak)
     n = len(rows_per_peak)
-    return build_seeds(offsets, rows, layer, r, z, phi, np.zeros(n), np.zeros(n), 3e-4, True, config or SeedConfig())
+    return build_seeds(PeakPoints(offsets, rows, np.zeros(n), np.zeros(n)), PointColumns(r, z, phi, layer, None),
+                       BINNING, config or SeedConfig())
 
 
 def test_one_point_per_layer_innermost_first():
@@ -92,8 +98,8 @@ def test_low_pt_helix_keeps_every_point_in_the_arc_length_frame():
         qpt = np.array([charge / 1.0])
         # r alone does not describe it: the plain r-z cleaning drops outer points
         assert cot_theta_outliers(r, z, precise).any()
-        seeds = build_seeds(np.array([0, len(r)]), layer, layer, r, z, phi, qpt, np.array([0.3]),
-                            acc.curvature_constant, True, precise)
+        seeds = build_seeds(PeakPoints(np.array([0, len(r)]), layer, qpt, np.array([0.3])),
+                            PointColumns(r, z, phi, layer, None), PlaneBinning.of(acc), precise)
         assert len(seeds) == 1 and len(seeds.points_of(0)) == len(r), eta
 
 
@@ -121,8 +127,8 @@ def test_coarse_z_points_neither_set_the_direction_nor_spoil_the_seed():
     one = np.array([0, len(r)])
 
     def seed(config, flags):
-        return build_seeds(one, np.arange(len(r)), layer, r, z, phi, np.zeros(1), np.zeros(1),
-                           3e-4, True, config, flags)
+        return build_seeds(PeakPoints(one, np.arange(len(r)), np.zeros(1), np.zeros(1)),
+                           PointColumns(r, z, phi, layer, flags), BINNING, config)
 
     assert len(seed(SeedConfig(), None)) == 0
     flagged = seed(SeedConfig(coarse_z_mm=54.0), coarse)

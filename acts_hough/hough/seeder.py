@@ -17,7 +17,16 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from acts_hough.edm import Peaks, Seeds, SpacePoints, WindowBatch, concat_offsets, csr_take
+from acts_hough.edm import (
+    PeakPoints,
+    Peaks,
+    PointColumns,
+    Seeds,
+    SpacePoints,
+    WindowBatch,
+    concat_offsets,
+    csr_take,
+)
 from acts_hough.hough.config import DerivedConfig, HoughConfig
 from acts_hough.hough.features import peak_features
 from acts_hough.hough.fill import fill_and_find_maxima
@@ -133,9 +142,10 @@ class HoughSeeder:
             windows_for = "none"
 
         coarse = points.coarse_z
+        columns = PointColumns.of(points, layer)
 
         def work(s):
-            return self._run_slice(points, layer, members[s], s, windows_for, coarse)
+            return self._run_slice(points, columns, members[s], s, windows_for)
 
         if cfg.n_threads > 1:
             with ThreadPoolExecutor(cfg.n_threads) as pool:
@@ -210,7 +220,8 @@ class HoughSeeder:
                                     self.config.accumulator, int(self.thresholds[s]),
                                     self.config.peaks.neighbourhood)
 
-    def _run_slice(self, points, layer, rows, s, windows_for, coarse=None) -> _SliceOutput:
+    def _run_slice(self, points, columns, rows, s, windows_for) -> _SliceOutput:
+        layer, coarse = columns.layer, points.coarse_z
         cfg = self.config
         acc = cfg.accumulator
         t0 = time.perf_counter()
@@ -235,11 +246,8 @@ class HoughSeeder:
                             layer[rows] if cfg.ridges.overlap == "line" else None)
         t2 = time.perf_counter()
         # every maximum gives a seed; those merged into a ridge are its fallbacks
-        seeds = build_seeds(
-            offsets, rows[local], layer, points.r, points.z, points.phi,
-            self.qpt_centres[qi], self.phi_centres[pj],
-            acc.curvature_constant, acc.exact, cfg.seeds, coarse,
-        )
+        seeds = build_seeds(PeakPoints(offsets, rows[local], self.qpt_centres[qi], self.phi_centres[pj]),
+                            columns, self.derived.binning, cfg.seeds)
         keep = into < 0
         if not keep.all():
             owner = np.where(keep, np.arange(len(keep)), into)

@@ -13,6 +13,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
+from acts_hough.edm import PointColumns
 from acts_hough.hough.metrics import associate, reconstructable
 from acts_hough.hough.seeder import EventResult, HoughSeeder
 from acts_hough.hough.seeds import peak_outliers
@@ -138,10 +139,9 @@ def peak_detail(scene: EventScene, k: int) -> PeakDetail:
     if not 0 <= k < len(res.peaks):
         raise ValueError(f"--peak must be in 0..{len(res.peaks) - 1}, got {k}")
     cfg = seeder.config
-    layer = seeder.profile.layer_index(pts.volume_id, pts.layer_id)
-    rows, removed = peak_outliers(res.peaks.points_of(k), layer, pts.r, pts.z, res.peaks.qpt[k],
-                                  cfg.accumulator.curvature_constant, cfg.accumulator.exact, cfg.seeds,
-                                  pts.coarse_z)
+    columns = PointColumns.of(pts, seeder.profile.layer_index(pts.volume_id, pts.layer_id))
+    rows, removed = peak_outliers(res.peaks.points_of(k), res.peaks.qpt[k], columns, seeder.derived.binning,
+                                  cfg.seeds)
     own = np.flatnonzero(res.seeds.peak == k)
     if res.seeds.fallback is not None and len(own):
         own = own[np.argsort(res.seeds.fallback[own], kind="stable")]  # its own seed before fallbacks
