@@ -11,10 +11,11 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from acts_hough.edm import Peaks, Seeds
+from acts_hough.edm import Peaks, PointColumns, Seeds
 from acts_hough.hough.classifier import ClassifierConfig, default_model_path
 from acts_hough.hough.config import HoughConfig
 from acts_hough.hough.features import FEATURE_NAMES, SCALES, peak_features
+from acts_hough.hough.plane import PlaneBinning
 from acts_hough.hough.provenance import engine_signature
 from acts_hough.hough.seeder import HoughSeeder
 from acts_hough.hough.selection import SecondChanceConfig, first_seeds, select_peaks
@@ -38,6 +39,15 @@ def _seeds(groups, peak, fallback=None):
                  None if fallback is None else np.asarray(fallback, bool))
 
 
+def _columns(r, z, phi, coarse=None):
+    return PointColumns(r, z, phi, np.arange(len(r)), coarse)
+
+
+def _binning(curvature, phi_bin_width):
+    """A plane of that curvature and phi bin width, exact curves (no bins are used here)."""
+    return PlaneBinning(np.zeros(2), np.zeros(1), np.zeros(1), curvature, True, phi_bin_width)
+
+
 def test_peak_features_by_hand():
     # peak 0: a straight r-z line z = 20 + 0.5 r through 5 points on a curve of q/pT 0.5;
     # peak 1: three of those points and one off the line by +-3 mm (a longer seed holds them)
@@ -49,7 +59,7 @@ def test_peak_features_by_hand():
     phi = phi0 - np.arcsin(r * curvature * qpt)
     peaks = _peaks([0, 7, 12], n_layers=[5, 4], qpt=[qpt, qpt], phi=[phi0, phi0])
     seeds = _seeds([[0, 1, 2, 3, 4], [2, 3, 4, 5], [0, 1, 2, 3]], peak=[0, 1, 0], fallback=[0, 0, 1])
-    raw = peak_features([0, 1], peaks, seeds, r, z, phi, curvature, True, 2 * math.pi / 7000, scaled=False)
+    raw = peak_features([0, 1], peaks, seeds, _columns(r, z, phi), _binning(curvature, 2 * math.pi / 7000), scaled=False)
     a, b = raw
     assert a[F["n_layers"]] == 5 and a[F["peak_points"]] == 7 and a[F["points_per_layer"]] == pytest.approx(1.4)
     assert a[F["seed_points"]] == 5 and a[F["seed_fraction"]] == 1.0
@@ -65,11 +75,11 @@ def test_peak_features_by_hand():
     assert a[F["shared_fraction"]] == pytest.approx(3 / 5) and a[F["in_larger_fraction"]] == 0.0
     # peak 1's points 2-4 lie on peak 0's longer seed
     assert b[F["shared_fraction"]] == pytest.approx(3 / 4) and b[F["in_larger_fraction"]] == pytest.approx(3 / 4)
-    scaled = peak_features([0, 1], peaks, seeds, r, z, phi, curvature, True, 2 * math.pi / 7000)
+    scaled = peak_features([0, 1], peaks, seeds, _columns(r, z, phi), _binning(curvature, 2 * math.pi / 7000))
     np.testing.assert_allclose(scaled, raw / SCALES, rtol=1e-6)
     # a peak without a seed: only the bin's entries
-    none = peak_features([0], peaks, _seeds([[2, 3, 4, 5]], peak=[1]), r, z, phi, curvature, True, 1e-3,
-                         scaled=False)[0]
+    none = peak_features([0], peaks, _seeds([[2, 3, 4, 5]], peak=[1]), _columns(r, z, phi),
+                         _binning(curvature, 1e-3), scaled=False)[0]
     assert none[F["n_layers"]] == 5 and none[F["seed_points"]] == 0 and none[F["z0_mm"]] == 0
 
 
@@ -136,9 +146,10 @@ def test_strips_at_their_centre_stay_out_of_the_rz_line():
     peaks = _peaks([0, 5], n_layers=[5], qpt=[0.0], phi=[0.0])
     seeds = _seeds([[0, 1, 2, 3, 4]], peak=[0])
     phi = np.zeros(5)
-    args = ([0], peaks, seeds, r, z, phi, 0.0003, True, 1e-3)
-    loose = peak_features(*args, scaled=False)[0]
-    exact = peak_features(*args, scaled=False, coarse_z=np.array([0, 0, 0, 0, 1], bool))[0]
+    binning = _binning(0.0003, 1e-3)
+    loose = peak_features([0], peaks, seeds, _columns(r, z, phi), binning, scaled=False)[0]
+    exact = peak_features([0], peaks, seeds, _columns(r, z, phi, np.array([0, 0, 0, 0, 1], bool)), binning,
+                          scaled=False)[0]
     assert loose[F["z_residual_mm"]] > 2
     assert exact[F["z_residual_mm"]] == pytest.approx(0.0, abs=1e-4)
     assert exact[F["z0_mm"]] == pytest.approx(20.0, abs=1e-4)

@@ -87,7 +87,7 @@ def _with_wrap_copies(phi, r, layer, config):
     """Points plus their copies across +-pi; ``source`` maps each back to its row.
 
     Only points whose own curve reaches the boundary are copied (the reach grows
-    with r), about 4% of them instead of 11% with the largest reach for all.
+    with r), far fewer than with the largest reach for all.
     """
     r_max = float(r.max()) if len(r) else 0.0
     pad, _ = _wrap_padding(config, r_max)
@@ -172,33 +172,46 @@ def _fill_kernel(phi, r, layer, source, qpt_samples, curvature, exact, ext, cent
         if threshold <= 0 or c < 0:
             continue
         first = n_cand
-        row = plane[c]
-        # room for the row's maxima (at most one in two bins) before the scan: no
-        # reallocation inside it (see _collect_row)
-        if n_cand + n_phi // 2 + 1 > len(cand_q):
-            cand_q = _grown(cand_q, n_cand, n_cand + n_phi // 2 + 1)
-            cand_p = _grown(cand_p, n_cand, n_cand + n_phi // 2 + 1)
-        for j in range(pad, pad + n_phi):
-            if row[j] < threshold or not is_local_max(plane, c, j, w, pad, n_phi):
-                continue
-            cand_q[n_cand] = c
-            cand_p[n_cand] = j - pad
-            cand_id[j] = n_cand
-            n_cand += 1
+        cand_q, cand_p, n_cand = _row_maxima(plane, c, threshold, w, pad, cand_q, cand_p, n_cand, cand_id)
         if n_cand == first:
             continue
-        row_lo = span_lo[c % ring]
-        row_hi = span_hi[c % ring]
         for k in range(first, n_cand):
             j = cand_p[k] + pad
             bits[j >> 6] |= np.uint64(1) << np.uint64(j & 63)
         pair_c, pair_p, n_pairs = _collect_row(
-            row_lo, row_hi, bits, cand_id, pad, n_phi, source, pair_c, pair_p, n_pairs
+            span_lo[c % ring], span_hi[c % ring], bits, cand_id, pad, n_phi, source, pair_c, pair_p, n_pairs
         )
         for k in range(first, n_cand):
             j = cand_p[k] + pad
             cand_id[j] = -1
             bits[j >> 6] = np.uint64(0)
+    offsets, rows = _group_pairs(pair_c, pair_p, n_pairs, n_cand)
+    return cand_q[:n_cand].copy(), cand_p[:n_cand].copy(), offsets, rows
+
+
+@numba.njit(inline="always")
+def _row_maxima(plane, c, threshold, w, pad, cand_q, cand_p, n_cand, cand_id):
+    """Append row c's local maxima to the candidates (cand_id: their index per bin)."""
+    n_phi = plane.shape[1] - 2 * pad
+    row = plane[c]
+    # room for the row's maxima (at most one in two bins) before the scan: no
+    # reallocation inside it (see _collect_row)
+    if n_cand + n_phi // 2 + 1 > len(cand_q):
+        cand_q = _grown(cand_q, n_cand, n_cand + n_phi // 2 + 1)
+        cand_p = _grown(cand_p, n_cand, n_cand + n_phi // 2 + 1)
+    for j in range(pad, pad + n_phi):
+        if row[j] < threshold or not is_local_max(plane, c, j, w, pad, n_phi):
+            continue
+        cand_q[n_cand] = c
+        cand_p[n_cand] = j - pad
+        cand_id[j] = n_cand
+        n_cand += 1
+    return cand_q, cand_p, n_cand
+
+
+@numba.njit(inline="always")
+def _group_pairs(pair_c, pair_p, n_pairs, n_cand):
+    """The (candidate, point) pairs as CSR per candidate."""
     # pairs come candidate-ordered within a row and rows in order: already grouped
     offsets = np.zeros(n_cand + 1, dtype=np.int64)
     for k in range(n_pairs):
@@ -210,7 +223,7 @@ def _fill_kernel(phi, r, layer, source, qpt_samples, curvature, exact, ext, cent
     for k in range(n_pairs):
         rows[fill[pair_c[k]]] = pair_p[k]
         fill[pair_c[k]] += 1
-    return cand_q[:n_cand].copy(), cand_p[:n_cand].copy(), offsets, rows
+    return offsets, rows
 
 
 @numba.njit(nogil=True, cache=True)
@@ -219,7 +232,7 @@ def _collect_row(row_lo, row_hi, bits, cand_id, pad, n_phi, source, pair_c, pair
 
     The pair buffers grow before the loop, to the row's total span: an array that
     may be reallocated inside the loop costs numba reference counting on every
-    append (2-3x slower on ttbar PU200).
+    append.
     """
     need = n_pairs
     for p in range(len(row_lo)):

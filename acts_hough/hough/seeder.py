@@ -141,7 +141,6 @@ class HoughSeeder:
         else:
             windows_for = "none"
 
-        coarse = points.coarse_z
         columns = PointColumns.of(points, layer)
 
         def work(s):
@@ -159,10 +158,7 @@ class HoughSeeder:
         peaks, seeds, windows = self._merge(outputs, windows_for)
         if windows is not None:
             t0 = time.perf_counter()
-            acc = cfg.accumulator
-            windows.features = peak_features(windows.peak, peaks, seeds, points.r, points.z, points.phi,
-                                             acc.curvature_constant, acc.exact, acc.phi_bin_width,
-                                             coarse_z=coarse)
+            windows.features = peak_features(windows.peak, peaks, seeds, columns, self.derived.binning)
             timings["windows"] += time.perf_counter() - t0
 
         t0 = time.perf_counter()

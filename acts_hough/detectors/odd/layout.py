@@ -366,14 +366,6 @@ MATERIAL_REFERENCE_ETA0 = {
     "long_strip": 0.0599,  # r 720-1140 mm
 }
 
-#: volume envelopes of the sub-detectors (r min, r max, half z)
-ENVELOPES = {
-    "pixel": (25.0, 200.0, 2400.0),
-    "short_strip": (204.0, 720.0, 3150.0),
-    "long_strip": (720.0, 1140.0, 3150.0),
-}
-BARREL_HALF_Z = {"pixel": 580.0, "short_strip": 1200.0, "long_strip": 1200.0}
-
 
 def layers(volume_id=None, kind=None):
     """Sensitive layers, optionally of one volume and/or kind ('barrel', 'endcap')."""
