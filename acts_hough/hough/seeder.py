@@ -1,4 +1,9 @@
-"""The seeder: eta slicing -> accumulator -> peaks -> seeds -> windows and features -> classifier.
+"""The seeder: the stages in the order they run.
+
+Per eta slice: slicing -> fill (the plane, its local maxima and their points, in
+one pass) -> plateaux -> r-z test -> ridges -> seeds (cot(theta) cleaning, one
+point per layer) -> windows. Per event: features -> classifier -> selection ->
+the seeds of the kept peaks, in the CKF's order.
 
 Each stage is a pure function in its own module; this one wires them per event
 and times them. Slices are independent (the paper's first level of parallelism):
