@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 
 from acts_hough import AccumulatorConfig
+from acts_hough.edm import PeakPoints, PointColumns
 from acts_hough.hough.fill import fill_and_find_maxima
 from acts_hough.hough.plane import qpt_bin_edges
 
@@ -56,7 +57,8 @@ def test_the_finder_after_the_torch_accumulator_is_the_cpu_finder(rng):
         offsets, rows = csr_take(offsets, rows, rep)
         # rows of one bin in a canonical order (the two paths group them differently)
         rows = np.concatenate([np.sort(rows[offsets[k]:offsets[k + 1]]) for k in range(len(qi))])
-        ok, on_line = rz_consistent(offsets, rows, layer, r, z, centres[qi], (-0.23, 0.23), 150.0,
+        ok, on_line = rz_consistent(PeakPoints(offsets, rows, centres[qi], np.zeros(len(qi))),
+                                    PointColumns(r, z, np.zeros(len(r)), layer, None), (-0.23, 0.23), 150.0,
                                     cfg.curvature_constant, 4)
         into = merge_ridges(qi, pj, on_line.astype(np.int64) * 256 + plane[qi, pj], offsets, rows,
                             edges, cfg.n_phi)

@@ -9,7 +9,7 @@ from acts_hough import HoughConfig, HoughSeeder
 from acts_hough.detectors import GENERIC, ODD
 from acts_hough.detectors.odd.profile import ODD_SLICE_THRESHOLDS
 from acts_hough.detectors.toy import make_event
-from acts_hough.edm import Particles
+from acts_hough.edm import Particles, PeakPoints, PointColumns
 from acts_hough.hough.metrics import associate
 from acts_hough.hough.plane import qpt_bin_edges
 from acts_hough.hough.plateaux import PeakFinderConfig
@@ -31,8 +31,16 @@ def _line(z0, cot):
 def _rz(z, qpt=1e-9, eta_range=(-0.23, 0.23), threshold=6, **cfg):
     offsets = np.array([0, len(z)])
     rows = np.arange(len(z))
-    return rz_layers(offsets, rows, LAYER[: len(z)], R[: len(z)], z, np.array([qpt]), eta_range, 150.0,
+    return rz_layers(_peak(offsets, rows, qpt), _columns(R[: len(z)], z, LAYER[: len(z)]), eta_range, 150.0,
                      3.0e-4, threshold, RzCheckConfig(**cfg))[0]
+
+
+def _peak(offsets, rows, qpt):
+    return PeakPoints(offsets, rows, np.full(len(offsets) - 1, qpt), np.zeros(len(offsets) - 1))
+
+
+def _columns(r, z, layer, coarse=None):
+    return PointColumns(r, z, np.zeros(len(r)), layer, coarse)
 
 
 @pytest.mark.parametrize("z0", [-149.0, -37.0, 0.0, 12.5, 149.0])
@@ -71,7 +79,7 @@ def test_rz_consistent_passes_at_min_layers_and_disabled_passes_all():
     z = _line(0.0, 0.0)
     z[[1, 3]] += 100.0
     offsets, rows = np.array([0, 6]), np.arange(6)
-    args = (offsets, rows, LAYER, R, z, np.array([1e-9]), (-0.23, 0.23), 150.0, 3.0e-4, 5)
+    args = (_peak(offsets, rows, 1e-9), _columns(R, z, LAYER), (-0.23, 0.23), 150.0, 3.0e-4, 5)
     ok, n = rz_consistent(*args, RzCheckConfig(min_layers=4))
     assert ok[0] and n[0] == 4
     ok, _ = rz_consistent(*args, RzCheckConfig(min_layers=5))
@@ -85,10 +93,10 @@ def test_coarse_points_get_their_tolerance():
     z[5] += 100.0
     offsets, rows = np.array([0, 6]), np.arange(6)
     coarse = np.zeros(6, bool)
-    base = (offsets, rows, LAYER, R, z, np.array([1e-9]), (-0.23, 0.23), 150.0, 3.0e-4, 6)
-    assert rz_layers(*base, RzCheckConfig())[0] == 5
+    rest = ((-0.23, 0.23), 150.0, 3.0e-4, 6, RzCheckConfig())
+    assert rz_layers(_peak(offsets, rows, 1e-9), _columns(R, z, LAYER), *rest)[0] == 5
     coarse[5] = True
-    assert rz_layers(*base, RzCheckConfig(), coarse_z=coarse)[0] == 6
+    assert rz_layers(_peak(offsets, rows, 1e-9), _columns(R, z, LAYER, coarse), *rest)[0] == 6
 
 
 # ------------------------------------------------------------- ridge merging

@@ -26,7 +26,7 @@ from dataclasses import dataclass
 import numba
 import numpy as np
 
-from acts_hough.edm import csr_take
+from acts_hough.edm import PeakPoints, PointColumns, csr_take
 
 
 @dataclass(frozen=True)
@@ -142,24 +142,17 @@ def _rz_kernel(offsets, layer, r, z, coarse, qpt, curvature, z0_max, n_z0, cot_l
     return best
 
 
-def rz_layers(offsets, rows, layer, r, z, qpt, eta_range: tuple[float, float], z0_max_mm: float,
-              curvature: float, threshold: int, config: RzCheckConfig = RzCheckConfig(),
-              coarse_z=None) -> np.ndarray:
-    """The most distinct layers of each peak (CSR ``offsets``/``rows`` of event rows) on
-    one r-z line from a vertex within +-``z0_max_mm`` pointing into the slice's
-    ``eta_range`` (0 for peaks with fewer than ``threshold`` layers in all).
-
-    ``layer`` is the dense layer index (distinct layers are told apart modulo 64).
+def rz_layers(peaks: PeakPoints, points: PointColumns, eta_range: tuple[float, float], z0_max_mm: float,
+              curvature: float, threshold: int, config: RzCheckConfig = RzCheckConfig()) -> np.ndarray:
+    """The most distinct layers of each peak on one r-z line from a vertex within
+    +-``z0_max_mm`` pointing into the slice's ``eta_range`` (0 for peaks with fewer than
+    ``threshold`` layers in all). Distinct layers are told apart modulo 64.
     """
-    offsets = np.asarray(offsets, np.int64)
-    rows = np.asarray(rows, np.int64)
+    offsets, rows, qpt = peaks.offsets, peaks.rows, peaks.qpt
     lo, hi = eta_range[0] - config.eta_margin, eta_range[1] + config.eta_margin
     # the points' columns gathered once in CSR order: the kernel then streams them
     # instead of jumping through the event's arrays
-    columns = [np.asarray(layer, np.int64)[rows], np.asarray(r, np.float64)[rows],
-               np.asarray(z, np.float64)[rows],
-               np.zeros(len(rows), np.bool_) if coarse_z is None else np.asarray(coarse_z, np.bool_)[rows]]
-    qpt = np.asarray(qpt, np.float64)
+    columns = [points.layer[rows], points.r[rows], points.z[rows], points.coarse.astype(np.bool_)[rows]]
 
     # cells of every pass share one origin, so that each coarse cell holds whole
     # finer ones and its count bounds theirs
@@ -189,15 +182,14 @@ def rz_layers(offsets, rows, layer, r, z, qpt, eta_range: tuple[float, float], z
     return best
 
 
-def rz_consistent(offsets, rows, layer, r, z, qpt, eta_range, z0_max_mm, curvature, threshold,
-                  config: RzCheckConfig = RzCheckConfig(), coarse_z=None):
+def rz_consistent(peaks: PeakPoints, points: PointColumns, eta_range, z0_max_mm, curvature, threshold,
+                  config: RzCheckConfig = RzCheckConfig()):
     """(passed, layers on the line) of each peak: passed when ``config.min_layers`` (or
     ``threshold``) of its layers line up; without the check every peak passes, with
     its layer count unknown (0)."""
-    n = len(offsets) - 1
+    n = len(peaks)
     if not config.enabled or n == 0:
         return np.ones(n, dtype=bool), np.zeros(n, dtype=np.uint8)
     need = int(threshold if config.min_layers is None else config.min_layers)
-    best = rz_layers(offsets, rows, layer, r, z, qpt, eta_range, z0_max_mm, curvature, need,
-                     config, coarse_z)
+    best = rz_layers(peaks, points, eta_range, z0_max_mm, curvature, need, config)
     return best >= need, best

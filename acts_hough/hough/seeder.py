@@ -222,7 +222,7 @@ class HoughSeeder:
                                     self.config.peaks.neighbourhood)
 
     def _run_slice(self, points, columns, rows, s, windows_for) -> _SliceOutput:
-        layer, coarse = columns.layer, points.coarse_z
+        layer = columns.layer
         cfg = self.config
         acc = cfg.accumulator
         t0 = time.perf_counter()
@@ -233,9 +233,9 @@ class HoughSeeder:
         qi, pj = cand_q[rep], cand_p[rep]
         offsets, local = csr_take(cand_offsets, cand_rows, rep)
         t_plateaux = time.perf_counter()
-        ok, on_line = rz_consistent(offsets, rows[local], layer, points.r, points.z, self.qpt_centres[qi],
-                           cfg.slices.eta_range(s), cfg.slices.z0_max_mm, acc.curvature_constant,
-                           self.thresholds[s], cfg.rz, coarse)
+        maxima = PeakPoints(offsets, rows[local], self.qpt_centres[qi], self.phi_centres[pj])
+        ok, on_line = rz_consistent(maxima, columns, cfg.slices.eta_range(s), cfg.slices.z0_max_mm,
+                                    acc.curvature_constant, self.thresholds[s], cfg.rz)
         if not ok.all():
             rep, size, qi, pj, on_line = rep[ok], size[ok], qi[ok], pj[ok], on_line[ok]
             offsets, local = csr_take(offsets, local, np.flatnonzero(ok))
