@@ -97,3 +97,18 @@ def test_engine_knows_no_detector_dataset_or_acts(forbidden):
         tree = ast.parse(p.read_text())
         assert not any(isinstance(n, ast.Import) and any(a.name == "acts" or a.name.startswith("acts.")
                                                          for a in n.names) for n in ast.walk(tree)), p
+
+
+def test_readme_engine_table_names_every_engine_module():
+    """The README's engine table and acts_hough/hough/ list the same modules."""
+    import re
+
+    readme = (PACKAGE.parent / "README.md").read_text()
+    table = readme.split("## The engine", 1)[1].split("\n\n", 3)[2]
+    named = set()
+    for row in table.splitlines()[2:]:
+        named |= set(re.findall(r"`([\w./]+\.py)`", row.split("|")[2]))
+    engine = {p.name for p in (PACKAGE / "hough").glob("*.py") if p.name != "__init__.py"}
+    assert engine <= named, f"engine modules missing from the README's table: {sorted(engine - named)}"
+    for name in named:
+        assert (PACKAGE / "hough" / name).resolve().is_file(), f"README's engine table names {name}, not in the code"
