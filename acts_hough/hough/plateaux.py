@@ -30,8 +30,8 @@ class PeakFinderConfig:
     #: Threshold per eta slice (one entry per slice), replacing ``threshold``;
     #: "detector": the detector profile's table where it has one for this number of
     #: slices; None: ``threshold`` everywhere. The ODD table (6 where tracks cross 7
-    #: layers or more) cuts the maxima by a third but costs 0.3 points of CKF
-    #: efficiency on ttbar PU200, so it is not the default (NOTES.md).
+    #: layers or more) cuts the maxima but costs CKF efficiency where a track's only
+    #: peaks hold 5 layers, so it is not the default (NOTES.md).
     slice_thresholds: tuple[int, ...] | str | None = None
 
     def __post_init__(self):

@@ -1,8 +1,8 @@
 """A cheap r-z test on each maximum: do enough of its layers line up from the beam line?
 
 The (q/pT, phi) plane knows nothing of z, so at pile-up 200 most of its maxima are
-points of different tracks that happen to share a curve (95-97% fakes at 5 layers
-on ttbar PU200). A track's points also share one straight line in (s, z), s the
+points of different tracks that happen to share a curve (NOTES.md has the fake
+fractions). A track's points also share one straight line in (s, z), s the
 transverse arc length at the peak's curvature, through a vertex z0 on the beam
 line within the luminous region. This stage is a small Hough transform per
 maximum in (z0, cot theta): the luminous region is cut into ``z0_bins`` ranges;
