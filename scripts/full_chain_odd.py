@@ -4,7 +4,8 @@
 Examples:
     python scripts/full_chain_odd.py --ttbar -n 5 --seeding both -o out/ttbar_pu200
     python scripts/full_chain_odd.py --gun-particles 4 -n 10 --seeding hough
-See ``--help`` for all options; outputs are described in acts_hough/acts/fullchain.py.
+See ``--help`` for all options. The chain is acts_hough/acts/chain.py (its stages in
+acts_hough/acts/), the CLI and outputs acts_hough/acts/fullchain.py and summary.py.
 """
 
 import sys

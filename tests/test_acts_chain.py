@@ -229,7 +229,7 @@ def test_the_cnn_is_on_by_default_and_model_none_turns_it_off(tmp_path):
 
 
 def test_odd_is_the_python_built_odd():
-    from acts_hough.acts.chain import getDetector, houghVolumes
+    from acts_hough.acts.detector import getDetector, houghVolumes
 
     setup = getDetector("odd")
     assert setup.name == "odd" and setup.profile == "odd"
@@ -259,29 +259,31 @@ class SeedRecorder(acts.examples.IAlgorithm):
 
 def _seeding_sequence(out, cache_dir, n_threads, n_events=2, gun=False):
     from acts_hough import HoughConfig
-    from acts_hough.acts import chain, digitization
+    from acts_hough.acts import digitization, simulation
+    from acts_hough.acts.detector import getDetector
 
-    setup = chain.getDetector("generic")
-    digi = digitization.write_smearing_config(out / "digi.json", "generic")
+    setup = getDetector("generic")
     # default FPE monitoring (trackFpes=True, failOnUnmaskedFpe=True)
     s = acts.examples.Sequencer(events=n_events, numThreads=n_threads, outputDir=str(out),
                                 logLevel=acts.logging.WARNING)
     rnd = acts.examples.RandomNumbers(seed=11)
-    gen = chain.GenerationConfig(ttbar=not gun, pileup=0.0 if gun else 200.0, gunParticles=10, seed=11)
-    chain.addGeneration(s, rnd, cache_dir, n_events, gen)
-    chain.addSimulation(s, setup, rnd, digi)
+    gen = simulation.GenerationConfig(ttbar=not gun, pileup=0.0 if gun else 200.0, gunParticles=10, seed=11)
+    simulation.addGeneration(s, rnd, cache_dir, n_events, gen)
+    simulation.addSimulation(s, setup, rnd)
+    digitization.addDigitization(s, setup, rnd, out)
     return s, setup, HoughConfig(detector="generic")
 
 
 def test_identical_seeds_with_one_and_two_threads(tmp_path, cache_dir):
-    from acts_hough.acts import chain
-    from acts_hough.acts.algorithm import addHoughSeeding
+    from acts_hough.acts import addHoughSeeding
+    from acts_hough.acts.detector import houghVolumes
+    from acts_hough.acts.digitization import addSpacePoints
 
     results = {}
     for n_threads in (1, 2):
         out = tmp_path / f"t{n_threads}"
         s, setup, hcfg = _seeding_sequence(out, cache_dir, n_threads)
-        sp = chain.addSpacePoints(s, setup, *chain.houghVolumes(setup)[:1], "spacepoints")
+        sp = addSpacePoints(s, setup, *houghVolumes(setup)[:1], "spacepoints")
         key = addHoughSeeding(s, spacePoints=sp, outputSeeds="seeds", config=hcfg)
         rec = SeedRecorder(key)
         s.addAlgorithm(rec)
@@ -294,25 +296,30 @@ def test_identical_seeds_with_one_and_two_threads(tmp_path, cache_dir):
 
 
 def test_add_hough_seeding_as_custom_seeder_of_add_seeding(tmp_path, cache_dir):
+    import functools
+
     from acts.examples.reconstruction import SeedingAlgorithm, addSeeding
 
-    from acts_hough.acts import chain
-    from acts_hough.acts.algorithm import addHoughSeeding, lastHoughAlgorithm
+    from acts_hough import HoughConfig
+    from acts_hough.acts import HoughRunRecord, addHoughSeeding
+    from acts_hough.acts.detector import houghVolumes
+    from acts_hough.acts.digitization import writeGeometrySelection
 
     s, setup, _ = _seeding_sequence(tmp_path, cache_dir, 1, n_events=2, gun=True)
-    selection = chain.writeGeometrySelection(tmp_path / "hough-selection.json", chain.houghVolumes(setup)[0])
+    selection = writeGeometrySelection(tmp_path / "hough-selection.json", houghVolumes(setup)[0])
+    record = HoughRunRecord()
     addSeeding(
         s, setup.trackingGeometry, setup.field,
         geoSelectionConfigFile=selection,
         seedingAlgorithm=SeedingAlgorithm.PythonCallable,
-        customSeeder=addHoughSeeding,
-        customSeederConfig={"detector": "generic", "bField": 2.0},
+        customSeeder=functools.partial(addHoughSeeding, record=record),
+        customSeederConfig=HoughConfig(detector="generic").with_field(2.0),
     )
     rec = SeedRecorder("estimatedseeds")
     s.addAlgorithm(rec)
     s.run()
-    alg = lastHoughAlgorithm("seeds")
-    assert alg is not None and len(alg.stats.events) == 2
+    alg = record.seeder
+    assert alg is not None and len(record.seeding()) == 2
     for ev in (0, 1):
         seeds = rec.seeds[ev]
         assert len(seeds) >= 10  # 10 muons, about 2 seeds each

@@ -210,7 +210,7 @@ def test_an_unknown_model_lists_the_shipped_ones():
 
 
 def test_short_times_print_in_their_unit():
-    from acts_hough.acts.fullchain import format_duration
+    from acts_hough.acts.summary import format_duration
 
     assert format_duration(2.345) == "2.35 s"
     assert format_duration(0.0123) == "12.3 ms"

@@ -6,15 +6,15 @@ points at that same container: seeds ordered by descending score, innermost poin
 first, as ``TrackParamsEstimationAlgorithm`` (FirstThree) and the CKF's seed
 deduplication expect.
 
-``addHoughSeeding`` adds it in the style of ``acts.examples.reconstruction`` and works
-as the ``customSeeder`` of ``addSeeding(seedingAlgorithm=SeedingAlgorithm.PythonCallable)``.
+``acts_hough.acts.seeding.addHoughSeeding`` adds it in the style of
+``acts.examples.reconstruction``; what it records goes to a
+:class:`~acts_hough.acts.record.HoughRunRecord`.
 """
 
 from __future__ import annotations
 
-import threading
 import time
-from dataclasses import dataclass, field, replace
+from dataclasses import replace
 from pathlib import Path
 
 import acts
@@ -23,38 +23,10 @@ import numpy as np
 
 from acts_hough import HoughConfig, HoughSeeder, SpacePoints
 from acts_hough.acts.convert import SpacePointConverter
+from acts_hough.acts.record import EngineOutput, HoughRunRecord, SeederInfo, SeedingRecord
 
 #: the most space points ACTS's SeedContainer stores per seed (uint8 counts)
 MAX_SEED_SIZE = 255
-
-
-@dataclass
-class EventRecord:
-    """What the algorithm keeps of one event for the summary and the dataset."""
-
-    n_space_points: int
-    n_seeds: int
-    n_peaks: int
-    timings: dict
-    convert_s: float
-    write_s: float
-    # with keepEvents: the engine's input and peaks, and each point's measurement index
-    # (the EventCollector attaches the truth particles, outside the seeding time)
-    measurement_index: np.ndarray | None = None
-    peaks: object = None
-    points: SpacePoints | None = None
-
-
-@dataclass
-class HoughRunStats:
-    """Per-event records, filled by the algorithm (thread safe), keyed by event number."""
-
-    events: dict = field(default_factory=dict)
-    lock: threading.Lock = field(default_factory=threading.Lock, repr=False)
-
-    def add(self, event: int, rec: EventRecord) -> None:
-        with self.lock:
-            self.events[event] = rec
 
 
 class SeedingError(ValueError):
@@ -67,12 +39,14 @@ class HoughSeedingAlgorithm(acts.examples.IAlgorithm):
     Parameters
     ----------
     inputSpacePoints, outputSeeds : whiteboard keys
-    config : acts_hough.HoughConfig (detector profile, field, ...)
+    config : acts_hough.HoughConfig (detector profile, field, ...); None: the default
+        one (the ODD)
     model : a classifier model (path or shipped name), overriding
         ``config.classifier.model``; None keeps the config's (peak finding only
-        when it has none)
-    keepEvents : keep per-event peaks, points and measurement indices (for the truth
-        metrics and the dataset, see ``acts_hough.acts.collect.EventCollector``)
+        when it has none), "none" switches it off
+    record : the :class:`~acts_hough.acts.record.HoughRunRecord` that gets every
+        event's figures (and, if it keeps them, the engine's input and result for the
+        ``EventCollector``); None: nothing is recorded
     conversion : "bisect" (fast, checked) or "loop" (per-point source links)
     """
 
@@ -83,18 +57,19 @@ class HoughSeedingAlgorithm(acts.examples.IAlgorithm):
         config: HoughConfig | None = None,
         model: str | Path | None = None,
         level: acts.logging.Level = acts.logging.INFO,
-        keepEvents: bool = False,
+        record: HoughRunRecord | None = None,
         conversion: str = "bisect",
         name: str = "HoughSeedingAlgorithm",
     ):
         super().__init__(name, level)
-        config = config if config is not None else HoughConfig(detector="generic")
-        self.config = _with_model(config, model)
+        self.config = _with_model(config if config is not None else HoughConfig(), model)
         self.seeder = HoughSeeder(self.config)
-        self.model = self.config.classifier.model
         self.converter = SpacePointConverter(conversion)
-        self.keepEvents = keepEvents
-        self.stats = HoughRunStats()
+        self.record = record
+        if record is not None:
+            record.attachSeeder(SeederInfo(self.config, self.seeder.profile,
+                                           getattr(self.seeder.classifier, "threshold", None),
+                                           self.seeder.classify))
         self.inputSpacePoints = inputSpacePoints
         self.outputSeeds = outputSeeds
         self._sp = acts.examples.ReadDataHandle(self, acts.SpacePointContainer, "InputSpacePoints")
@@ -130,19 +105,14 @@ class HoughSeedingAlgorithm(acts.examples.IAlgorithm):
         self._out(ctx, seeds)
         del seeds
         t3 = time.perf_counter()
-        rec = EventRecord(
-            n_space_points=len(points),
-            n_seeds=n_seeds,
-            n_peaks=len(res.peaks),
-            timings=dict(res.timings, engine=t2 - t1),
-            convert_s=t1 - t0,
-            write_s=t3 - t2,
-        )
-        if self.keepEvents:
-            rec.measurement_index = meas
-            rec.peaks = res.peaks
-            rec.points = points
-        self.stats.add(int(ctx.eventNumber), rec)
+        if self.record is not None:
+            self.record.addSeeding(
+                int(ctx.eventNumber),
+                SeedingRecord(n_space_points=len(points), n_seeds=n_seeds, n_peaks=len(res.peaks),
+                              timings=dict(res.timings, engine=t2 - t1), convert_s=t1 - t0,
+                              write_s=t3 - t2),
+                EngineOutput(points, meas, res),
+            )
         self.logger.debug(
             f"event {ctx.eventNumber}: {len(points)} space points, {len(res.peaks)} peaks, "
             f"{n_seeds} seeds; convert {1e3 * (t1 - t0):.1f} ms, engine "
@@ -174,10 +144,6 @@ def make_seed_container(container, offsets, rows, points: SpacePoints, scores=No
     return seeds
 
 
-#: ODD (volume, layer) -> Generic detector (volume, layer) of the same layer
-_ODD_TO_GENERIC_VOLUME = {16: 7, 17: 8, 18: 9, 23: 12, 24: 13, 25: 14, 28: 16, 29: 17, 30: 18}
-
-
 def warm_up(seeder: HoughSeeder, n_particles: int = 20) -> None:
     """Run the seeder once on a small toy event (helices through the ODD-like layers)."""
     from acts_hough.detectors import toy
@@ -187,9 +153,9 @@ def warm_up(seeder: HoughSeeder, n_particles: int = 20) -> None:
     pts = ev.points
     vol, lay = pts.volume_id.copy(), pts.layer_id.copy()
     if seeder.profile.name == "generic":
-        # the ODD's negative pixel end-cap counts its end-plate as layer 2
-        lay = np.where(vol == 16, lay - 2, lay)
-        vol = np.vectorize(_ODD_TO_GENERIC_VOLUME.get, otypes=[np.int32])(vol)
+        from acts_hough.detectors.generic.setup import from_odd_ids
+
+        vol, lay = from_odd_ids(vol, lay)
     known = {(sp.volume_id, sp.layer_id) for sp in seeder.profile.layers}
     keep = np.array([(int(v), int(l_)) in known for v, l_ in zip(vol, lay, strict=True)], dtype=bool)
     seeder.run(SpacePoints(pts.x[keep], pts.y[keep], pts.z[keep], vol[keep], lay[keep]))
@@ -209,68 +175,3 @@ def _with_model(config: HoughConfig, model) -> HoughConfig:
     if not path.is_file():
         raise FileNotFoundError(f"Hough classifier model not found: {path}")
     return replace(config, classifier=replace(config.classifier, model=str(path)))
-
-
-def addHoughSeeding(
-    s: acts.examples.Sequencer,
-    spacePoints: str = "spacepoints",
-    outputSeeds: str = "seeds",
-    config=None,
-    model=None,
-    logLevel: acts.logging.Level | None = None,
-    trackingGeometry=None,
-    keepEvents: bool = False,
-    name: str = "HoughSeedingAlgorithm",
-    **kwargs,
-) -> str:
-    """Add the Hough seeder to ``s``; returns the output seeds key.
-
-    ``config`` is a HoughConfig, or a dict (as ``customSeederConfig`` of addSeeding),
-    whose keys may be ``hough`` (a HoughConfig), ``detector`` (profile name), ``bField``
-    (T), ``model``, ``keepEvents``, ``name``;
-    unknown keys raise. ``trackingGeometry`` is accepted (addSeeding passes it) and
-    unused.
-    """
-    if kwargs:
-        raise TypeError(f"addHoughSeeding: unexpected arguments {sorted(kwargs)}")
-    level = acts.examples.defaultLogging(s, logLevel)()
-    hough = None
-    if isinstance(config, HoughConfig):
-        hough = config
-    elif isinstance(config, dict):
-        cfg = dict(config)
-        hough = cfg.pop("hough", None)
-        detector = cfg.pop("detector", None)
-        bfield = cfg.pop("bField", None)
-        model = cfg.pop("model", model)
-        keepEvents = cfg.pop("keepEvents", keepEvents)
-        name = cfg.pop("name", name)
-        if cfg:
-            raise ValueError(f"addHoughSeeding: unknown config keys {sorted(cfg)}")
-        if hough is None:
-            hough = HoughConfig(detector=detector or "generic")
-        if bfield is not None:
-            hough = hough.with_field(float(bfield))
-    elif config is not None:
-        raise TypeError(f"addHoughSeeding: config must be a HoughConfig or a dict, got {config!r}")
-    alg = HoughSeedingAlgorithm(
-        inputSpacePoints=spacePoints,
-        outputSeeds=outputSeeds,
-        config=hough,
-        model=model,
-        level=level,
-        keepEvents=keepEvents,
-        name=name,
-    )
-    s.addAlgorithm(alg)
-    _ALGORITHMS[outputSeeds] = alg
-    return outputSeeds
-
-
-#: the last algorithm added by addHoughSeeding per output key (for its statistics)
-_ALGORITHMS: dict = {}
-
-
-def lastHoughAlgorithm(outputSeeds: str = "seeds") -> HoughSeedingAlgorithm | None:
-    """The algorithm the last ``addHoughSeeding`` call made for ``outputSeeds``."""
-    return _ALGORITHMS.get(outputSeeds)

@@ -2,9 +2,10 @@
 
 ``EventCollector`` runs after the Hough seeder in the same event. It reads the
 simulated particles, builds a numpy particle table (ColliderML column names), takes
-the Hough algorithm's record of the event (space points with truth, peaks), computes
-the peak metrics with ``acts_hough.hough.metrics`` (the one place that call happens), and
-keeps the dataset rows; the bulky peaks are dropped once evaluated.
+the engine's input and result of the event from the run record
+(:class:`~acts_hough.acts.record.HoughRunRecord`), gives the points their truth
+particles, computes the peak metrics with ``acts_hough.hough.metrics`` (the one place
+that call happens) and puts them, with the dataset rows, into the same record.
 """
 
 from __future__ import annotations
@@ -19,11 +20,7 @@ import numpy as np
 
 from acts_hough import SpacePoints
 from acts_hough.acts.convert import barcode_id, measurement_particles
-
-PARTICLE_COLUMNS = (
-    "particle_id", "pdg_id", "charge", "mass", "energy", "px", "py", "pz",
-    "vx", "vy", "vz", "time", "pt", "eta", "phi", "primary", "num_hits",
-)
+from acts_hough.acts.record import CollectedEvent, HoughRunRecord
 
 
 @dataclass
@@ -85,11 +82,18 @@ def particle_table(particles) -> ParticleTable:
 
 
 class EventCollector(acts.examples.IAlgorithm):
-    """Collects the particle table, peak metrics and dataset rows of every event."""
+    """Collects the particle table, peak metrics and dataset rows of every event into
+    ``record``.
+
+    The Hough seeder's points and peaks come from ``record`` (its seeding algorithm
+    keeps them: ``HoughRunRecord(keepEngineOutput=True)``); without a Hough seeder,
+    ``inputSpacePoints`` gives the dataset's hits. ``progress`` is called once per
+    event collected.
+    """
 
     def __init__(
         self,
-        houghAlgorithm=None,
+        record: HoughRunRecord,
         inputParticles: str = "particles_simulated",
         inputSelectedParticles: str | None = "particles_selected",
         keepDataset: bool = True,
@@ -99,24 +103,22 @@ class EventCollector(acts.examples.IAlgorithm):
         name: str = "HoughEventCollector",
         progress=None,
     ):
-        """Without a Hough algorithm, ``inputSpacePoints`` gives the dataset's hits;
-        ``progress`` is called (under the lock) once per event collected."""
         super().__init__(name, level)
+        self.record = record
         self.progress = progress
-        self.hough = houghAlgorithm
+        self._progress_lock = threading.Lock()
         self.keepDataset = keepDataset
-        self._sp = None
         self._mp = acts.examples.ReadDataHandle(
             self, acts.examples.MeasurementParticlesMap, "InputMeasurementParticlesMap"
         )
         self._mp.initialize(inputMeasurementParticlesMap)
-        if houghAlgorithm is None and inputSpacePoints:
+        self._sp = None
+        if inputSpacePoints:
             from acts_hough.acts.convert import SpacePointConverter
 
             self._conv = SpacePointConverter()
             self._sp = acts.examples.ReadDataHandle(self, acts.SpacePointContainer, "InputSpacePoints")
             self._sp.initialize(inputSpacePoints)
-        self.truth_s = {}
         self._p = acts.examples.ReadDataHandle(self, acts.examples.SimParticleContainer, "InputParticles")
         self._p.initialize(inputParticles)
         self._sel = None
@@ -125,10 +127,6 @@ class EventCollector(acts.examples.IAlgorithm):
                 self, acts.examples.SimParticleContainer, "InputSelectedParticles"
             )
             self._sel.initialize(inputSelectedParticles)
-        self.lock = threading.Lock()
-        self.peak_performance = {}  # event -> {"finding": PeakPerformance, "filtering": ...}
-        self.rows = {}  # event -> (particles dict, hits dict)
-        self.n_selected = {}
 
     def execute(self, ctx):
         event = int(ctx.eventNumber)
@@ -142,64 +140,44 @@ class EventCollector(acts.examples.IAlgorithm):
             n_sel = len(sel_ids)
             selected = np.isin(table.particle_id, sel_ids)
         table.columns["selected"] = selected
-        perf = None
-        hits = None
         t0 = time.perf_counter()
         mp = measurement_particles(self._mp(ctx.eventStore))
         t_truth = time.perf_counter() - t0
-        if self.hough is not None:
-            rec = self.hough.stats.events.get(event)
-            if rec is not None and rec.points is not None:
-                rec.points = _with_truth(rec.points, rec.measurement_index, mp)
-                perf = self._evaluate(rec, table)
-                pts = rec.points
-                # float64, as the seeder saw them: a rerun on the dataset (acts-hough
-                # show, process) gives the chain's very peaks
-                hits = {
-                    "x": pts.x,
-                    "y": pts.y,
-                    "z": pts.z,
-                    "particle_id": pts.particle_id,
-                    "volume_id": pts.volume_id.astype(np.int32),
-                    "layer_id": pts.layer_id.astype(np.int32),
-                    "space_point_index": pts.source_index,
-                }
-                # the bulky per-event data are no longer needed
-                rec.peaks = None
-                rec.points = None
-                rec.measurement_index = None
-        elif self._sp is not None:
+        perf, hits = None, None
+        if self._sp is not None:
             x, y, z, vol, lay, meas = self._conv.convert(self._sp(ctx.eventStore))
-            pid = _lookup(mp, meas)
             hits = {
                 "x": x, "y": y, "z": z,
-                "particle_id": pid, "volume_id": vol, "layer_id": lay,
+                "particle_id": _lookup(mp, meas), "volume_id": vol, "layer_id": lay,
                 "space_point_index": np.arange(len(x), dtype=np.int64),
             }
-        with self.lock:
-            self.truth_s[event] = t_truth
-            if perf is not None:
-                self.peak_performance[event] = perf
-            if n_sel is not None:
-                self.n_selected[event] = n_sel
-            if self.keepDataset:
-                self.rows[event] = (table.columns, hits)
-            if self.progress is not None:
+        elif (out := self.record.takeEngineOutput(event)) is not None:
+            pts = _with_truth(out.points, out.measurement_index, mp)
+            perf = self._evaluate(out.result, pts, table)
+            # float64, as the seeder saw them: a rerun on the dataset (acts-hough
+            # show, process) gives the chain's very peaks
+            hits = {
+                "x": pts.x,
+                "y": pts.y,
+                "z": pts.z,
+                "particle_id": pts.particle_id,
+                "volume_id": pts.volume_id.astype(np.int32),
+                "layer_id": pts.layer_id.astype(np.int32),
+                "space_point_index": pts.source_index,
+            }
+        self.record.addCollected(event, CollectedEvent(
+            truth_s=t_truth, n_selected=n_sel, peak_performance=perf,
+            dataset_rows=(table.columns, hits) if self.keepDataset else None,
+        ))
+        if self.progress is not None:
+            with self._progress_lock:
                 self.progress(1)
         return acts.examples.ProcessCode.SUCCESS
 
-    def _evaluate(self, rec, table):
+    def _evaluate(self, result, points, table):
         from acts_hough.hough import metrics
 
-        result = _ResultView(rec.peaks)
-        return metrics.evaluate_peaks(result, rec.points, table, self.hough.seeder.profile)
-
-
-@dataclass
-class _ResultView:
-    """The part of an EventResult that ``acts_hough.hough.metrics.evaluate_peaks`` reads."""
-
-    peaks: object
+        return metrics.evaluate_peaks(result, points, table, self.record.seeder.profile)
 
 
 def _lookup(mp: np.ndarray, meas: np.ndarray) -> np.ndarray:

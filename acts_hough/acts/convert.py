@@ -2,8 +2,8 @@
 
 ``acts.SpacePointContainer`` exposes x, y, z as zero-copy numpy arrays, but the layer
 key (volume, layer) and the measurement index of a point are only reachable through
-each point's source links, one Python call chain per point (about 3 us, so 0.3 s per
-100k points). Two facts make this cheap:
+each point's source links, one Python call chain per point (NOTES.md: its cost on a
+ttbar event). Two facts make this cheap:
 
 * ``SpacePointMaker`` walks its geometry selection and, inside it, the measurements
   ordered by geometry id; with a selection sorted by (volume, layer) the points come
@@ -157,12 +157,10 @@ def barcode_id(b) -> int:
     return out
 
 
-def measurement_particles(mp_map, n_measurements: int | None = None) -> np.ndarray:
+def measurement_particles(mp_map) -> np.ndarray:
     """Truth particle id of each measurement (the first particle of the multimap; 0 if none)."""
     pairs = list(mp_map)
-    n = n_measurements
-    if n is None:
-        n = 1 + max((int(p[0]) for p in pairs), default=-1)
+    n = 1 + max((int(p[0]) for p in pairs), default=-1)
     out = np.zeros(n, dtype=np.uint64)
     ids = {}
     for idx, bc in reversed(pairs):  # first entry of each key wins

@@ -23,6 +23,8 @@ SEEDERS = ("hough", "triplet")
 
 
 def build_parser(prog: str = "full_chain_odd.py") -> argparse.ArgumentParser:
+    from acts_hough.acts.detector import detectorNames
+
     p = argparse.ArgumentParser(
         prog=prog,
         description=(
@@ -66,7 +68,7 @@ def build_parser(prog: str = "full_chain_odd.py") -> argparse.ArgumentParser:
                    help="onnxruntime threads of the classifier (default 1)")
     p.add_argument("--set", dest="settings", action="append", default=[], metavar="SECTION.FIELD=VALUE",
                    help="Hough seeder option, e.g. peaks.threshold=6 or ridges.enabled=false (repeatable)")
-    p.add_argument("--detector", choices=("odd", "odd-dd4hep", "generic"), default="odd",
+    p.add_argument("--detector", choices=detectorNames(), default="odd",
                    help="detector (default odd: the ODD built in Python; odd-dd4hep: the real ODD "
                         "through DD4hep; generic: ACTS's Generic detector)")
     p.add_argument("--cache-dir", type=Path, default=None,
@@ -144,7 +146,7 @@ def parse_args(argv=None, prog: str = "full_chain_odd.py") -> argparse.Namespace
     if (problem := output_folder_problem(args.output)) is not None:
         p.error(f"--output: {problem}")
     if args.detector == "odd-dd4hep":
-        from acts_hough.acts.chain import OptionError, getDetector
+        from acts_hough.acts.detector import OptionError, getDetector
 
         try:
             args._setup = getDetector("odd-dd4hep")
@@ -157,21 +159,63 @@ def run(args) -> dict:
     """Build and run the Sequencer; write the outputs; return the summary."""
     import acts
     import acts.examples
+    from tqdm import tqdm
 
-    from acts_hough import ClassifierConfig, HoughConfig
-    from acts_hough.acts import chain, digitization, outputs
-    from acts_hough.acts.collect import EventCollector
+    from acts_hough.acts import outputs, summary
+    from acts_hough.acts.chain import addFullChain
+    from acts_hough.acts.detector import getDetector
+    from acts_hough.acts.tracking import ODD_AMBIGUITY
 
     out = Path(args.output)
     out.mkdir(parents=True, exist_ok=True)
-    cache = args.cache_dir or (Path(os.environ["ACTS_HOUGH_CACHE"]) if os.environ.get("ACTS_HOUGH_CACHE") else chain.defaultCacheDir(out))
     level = getattr(acts.logging, args.loglevel)
-    setup = getattr(args, "_setup", None) or chain.getDetector(args.detector)
+    setup = getattr(args, "_setup", None) or getDetector(args.detector)
     log.info("detector: %s (%s)", setup.name, setup.note)
-    seeders = SEEDERS if args.seeding == "both" else (args.seeding,)
+    s = acts.examples.Sequencer(events=args.events, numThreads=args.jobs, outputDir=str(out), logLevel=level)
+    bar = tqdm(total=args.events, desc="events", unit="event", disable=getattr(args, "quiet", False),
+               file=sys.stderr)
+    try:
+        chain = addFullChain(
+            s, setup, args.events, _generationConfig(args), _cacheDir(args, out), out,
+            seeders=SEEDERS if args.seeding == "both" else (args.seeding,),
+            houghConfig=_houghConfig(args, setup) if args.seeding != "triplet" else None,
+            ambiguity=ODD_AMBIGUITY if getattr(args, "ambiguity", True) else None,
+            keepDataset=args.dataset, progress=bar.update, logLevel=level,
+        )
+        t0 = time.perf_counter()
+        s.run()
+        wall = time.perf_counter() - t0
+    finally:
+        bar.close()
+    del s
 
-    digi = digitization.write_smearing_config(out / "digi-smearing-config.json", setup.profile)
-    gen = chain.GenerationConfig(
+    timing = outputs.read_timing(out / "timing.csv")
+    outputs.label_timing_branches(out / "timing.csv")
+    result = summary.buildSummary(chain, timing, wall, seed=args.seed, threads=args.jobs,
+                                  settings=args.settings, model=args.model)
+    result["histograms"] = str(outputs.write_root(out / "performance.root", summary.histograms(chain)).name)
+    if args.dataset:
+        result["dataset"] = {
+            k: str(Path(v).relative_to(out))
+            for k, v in outputs.write_dataset(out / "dataset", chain.record.datasetRows()).items()
+        }
+    outputs.write_json(out / "summary.json", result)
+    log.info("wrote %s", out / "summary.json")
+    summary.logTable(result)
+    return result
+
+
+def _cacheDir(args, out: Path) -> Path:
+    """The generated HepMC3 files: --cache-dir, $ACTS_HOUGH_CACHE or OUTPUT/generated."""
+    if args.cache_dir:
+        return args.cache_dir
+    return Path(os.environ["ACTS_HOUGH_CACHE"]) if os.environ.get("ACTS_HOUGH_CACHE") else out / "generated"
+
+
+def _generationConfig(args):
+    from acts_hough.acts.simulation import GenerationConfig
+
+    return GenerationConfig(
         ttbar=args.ttbar,
         pileup=args.ttbar_pu if args.ttbar else args.gun_pu,
         gunParticles=args.gun_particles,
@@ -180,196 +224,18 @@ def run(args) -> dict:
         seed=args.seed,
         gunSpecies=tuple(getattr(args, "gun_pdg", ["mu"])),
     )
-    s = acts.examples.Sequencer(
-        events=args.events,
-        numThreads=args.jobs,
-        outputDir=str(out),
-        logLevel=level,
-    )
-    rnd = acts.examples.RandomNumbers(seed=args.seed)
-    t0 = time.perf_counter()
-    label, files = chain.addGeneration(s, rnd, cache, args.events, gen, logLevel=level)
-    t_gen = time.perf_counter() - t0
-    chain.addSimulation(s, setup, rnd, digi, logLevel=level)
-
-    single, stereo = chain.houghVolumes(setup)
-    hough_sp = chain.addSpacePoints(
-        s, setup, single, "hough_spacepoints", stripVolumes=stereo, logLevel=level
-    )
-    branches = {}
-    for name in seeders:
-        if name == "hough":
-            sp = hough_sp
-            cnn = ClassifierConfig(model=None if args.model is None else str(args.model),
-                                   threshold=args.cnn_threshold, n_threads=args.cnn_threads)
-            from acts_hough.dataset.settings import apply_settings
-
-            hcfg = apply_settings(HoughConfig(detector=setup.profile, classifier=cnn, classify=args.classify),
-                                  args.settings).with_field(chain.BFIELD_T)
-        else:
-            sp = chain.addSpacePoints(s, setup, chain.tripletVolumes(setup), "triplet_spacepoints", logLevel=level)
-            hcfg = None
-        branches[name] = chain.addSeedingBranch(
-            s, setup, name, sp, houghConfig=hcfg, logLevel=level,  # the model is in hcfg
-            ambiguity=chain.ODD_AMBIGUITY if getattr(args, "ambiguity", True) else None,
-            particleHypothesis=chain.particleHypothesis(gen.gunSpecies) if not gen.ttbar else None,
-        )
-    hough_alg = branches.get("hough", {}).get("algorithm")
-    from tqdm import tqdm
-
-    bar = tqdm(total=args.events, desc="events", unit="event", disable=getattr(args, "quiet", False),
-               file=sys.stderr)
-    collector = EventCollector(
-        houghAlgorithm=hough_alg,
-        keepDataset=args.dataset,
-        inputSpacePoints=None if hough_alg is not None else hough_sp,
-        level=level,
-        progress=bar.update,
-    )
-    s.addAlgorithm(collector)
-
-    t0 = time.perf_counter()
-    try:
-        s.run()
-    finally:
-        bar.close()
-    wall = time.perf_counter() - t0
-    del s
-
-    timing = outputs.read_timing(out / "timing.csv")
-    outputs.label_timing_branches(out / "timing.csv")
-    n = args.events
-    summary = {
-        "detector": setup.name,
-        "detector_requested": setup.requested,
-        "detector_note": setup.note,
-        "events": n,
-        "sample": label,
-        "gun_species": None if args.ttbar else list(gen.gunSpecies),
-        "particle_hypothesis": "muon" if args.ttbar else chain.particleHypothesisName(gen.gunSpecies),
-        "ambiguity_resolution": dict(chain.ODD_AMBIGUITY._asdict()) if getattr(args, "ambiguity", True) else None,
-        "seed": args.seed,
-        "threads": args.jobs,
-        "field_T": chain.BFIELD_T,
-        "digitization": digitization.describe(setup.profile),
-        "hough_settings": list(args.settings),
-        "generated_files": {k: Path(v).name for k, v in files.items()},
-        "generation_s": t_gen,
-        "wall_time_s": wall,
-        "selected_particles_per_event": (
-            sum(collector.n_selected.values()) / max(len(collector.n_selected), 1)
-        ),
-        "seeders": {},
-    }
-    writers = {}
-    for i, name in enumerate(seeders):
-        b = branches[name]
-        seed_stats = b["seedWriter"].stats()
-        track_stats = b["trackWriter"].stats()
-        seed_alg = "Algorithm:HoughSeedingAlgorithm" if name == "hough" else "Algorithm:GridTripletSeedingAlgorithm"
-        seeding = outputs.writer_figures(seed_stats)
-        seeding["seeds_per_event"] = seed_stats.get("nTotalTracks", 0) / n
-        # seeds matched to no particle (ACTS's seed matching: all points one particle's)
-        seeding["fake_seeds_per_event"] = seed_stats.get("nTotalTracks", 0) * (seeding["fake_ratio"] or 0.0) / n
-        seeding["time_per_event_s"] = outputs.nth_time(timing, seed_alg, 0)
-        seeding["param_estimation_time_per_event_s"] = outputs.nth_time(
-            timing, "Algorithm:TrackParamsEstimationAlgorithm", i
-        )
-        tracking = outputs.writer_figures(track_stats)
-        tracking["tracks_per_event"] = track_stats.get("nTotalTracks", 0) / n
-        tracking["time_per_event_s"] = outputs.nth_time(timing, "Algorithm:TrackFindingAlgorithm", i)
-        entry = {"seeding": seeding, "tracking": tracking}
-        if "resolvedWriter" in b:
-            resolved_stats = b["resolvedWriter"].stats()
-            resolved = outputs.writer_figures(resolved_stats)
-            resolved["tracks_per_event"] = resolved_stats.get("nTotalTracks", 0) / n
-            resolved["time_per_event_s"] = outputs.nth_time(
-                timing, "Algorithm:GreedyAmbiguityResolutionAlgorithm", i)
-            resolved["config"] = dict(chain.ODD_AMBIGUITY._asdict())
-            entry["resolved"] = resolved
-        if name == "hough":
-            recs = list(hough_alg.stats.events.values())
-            entry["seeding"]["seeds_written_per_event"] = sum(r.n_seeds for r in recs) / n
-            entry["engine"] = {
-                "space_points_per_event": sum(r.n_space_points for r in recs) / n,
-                "conversion_s_per_event": sum(r.convert_s for r in recs) / n,
-                "truth_association_s_per_event": sum(collector.truth_s.values()) / n,
-                "container_write_s_per_event": sum(r.write_s for r in recs) / n,
-                "stage_s_per_event": {
-                    k: sum(r.timings.get(k, 0.0) for r in recs) / n for k in recs[0].timings
-                } if recs else {},
-                "classifier": str(args.model) if args.model else None,
-                "classifier_threshold": getattr(hough_alg.seeder.classifier, "threshold", None),
-                "classify": hough_alg.seeder.classify if args.model else None,
-            }
-            peak_stages = outputs.peak_summary(collector.peak_performance)
-            entry["peaks"] = peak_stages
-        entry["acts_writer_stats"] = {"seeding": seed_stats, "tracking": track_stats}
-        summary["seeders"][name] = entry
-        writers[name] = {"seed": b["seedWriter"], "track": b["trackWriter"]}
-        if "resolvedWriter" in b:
-            entry["acts_writer_stats"]["resolved"] = resolved_stats
-            writers[name]["resolved"] = b["resolvedWriter"]
-
-    peaks_perf = None
-    if hough_alg is not None and collector.peak_performance:
-        from acts_hough.hough.metrics import PeakPerformance
-
-        peaks_perf = {
-            stage: PeakPerformance.concatenate(v[stage] for _, v in sorted(collector.peak_performance.items()))
-            for stage in ("finding", "filtering")
-        }
-    hists = outputs.root_histograms(writers, peaks_perf)
-    summary["histograms"] = str(outputs.write_root(out / "performance.root", hists).name)
-    if args.dataset:
-        summary["dataset"] = {
-            k: str(Path(v).relative_to(out))
-            for k, v in outputs.write_dataset(out / "dataset", collector.rows).items()
-        }
-    outputs.write_json(out / "summary.json", summary)
-    log.info("wrote %s", out / "summary.json")
-    _log_table(summary)
-    return summary
 
 
-def _log_table(summary):
-    rows = []
-    for name, e in summary["seeders"].items():
-        sd, tr = e["seeding"], e["tracking"]
-        label = name
-        if name == "hough":
-            model = e.get("engine", {}).get("classifier")
-            label = f"hough (CNN {Path(model).stem}, threshold {e['engine']['classifier_threshold']:.3g})" \
-                if model else "hough (no CNN)"
-        elif name == "triplet":
-            label = "triplet (GridTriplet)"
-        rows.append(
-            f"{label}: seeds/ev {sd['seeds_per_event']:.1f}  seed eff {_f(sd['efficiency'])}  "
-            f"seed t/ev {format_duration(sd['time_per_event_s'])} | track eff {_f(tr['efficiency'])}  "
-            f"fake {_f(tr['fake_ratio'])}  dup {_f(tr['duplicate_ratio'])}  "
-            f"CKF t/ev {format_duration(tr['time_per_event_s'])}"
-        )
-        if "resolved" in e:
-            rs = e["resolved"]
-            rows[-1] += (f" | resolved eff {_f(rs['efficiency'])}  fake {_f(rs['fake_ratio'])}  "
-                         f"dup {_f(rs['duplicate_ratio'])}  tracks/ev {rs['tracks_per_event']:.1f}")
-    for r in rows:
-        log.info(r)
+def _houghConfig(args, setup):
+    """The Hough seeder of the options: the detector's profile and field, the classifier,
+    then the --set settings."""
+    from acts_hough import ClassifierConfig, HoughConfig
+    from acts_hough.dataset.settings import apply_settings
 
-
-def _f(x):
-    return "n/a" if x is None else f"{x:.3f}"
-
-
-def format_duration(seconds) -> str:
-    """A time in the unit that shows it: 1.23 s, 45.6 ms, 789 us (never 0.000 s)."""
-    if seconds is None or seconds != seconds:
-        return "n/a"
-    if seconds >= 1.0:
-        return f"{seconds:.2f} s"
-    if seconds >= 1e-3:
-        return f"{seconds * 1e3:.1f} ms"
-    return f"{seconds * 1e6:.0f} us"
+    cnn = ClassifierConfig(model=None if args.model is None else str(args.model),
+                           threshold=args.cnn_threshold, n_threads=args.cnn_threads)
+    config = HoughConfig(detector=setup.profile, classifier=cnn, classify=args.classify)
+    return apply_settings(config, args.settings).with_field(setup.bfieldT)
 
 
 def main(argv=None, prog: str = "full_chain_odd.py") -> int:

@@ -256,79 +256,95 @@ def build_odd_geometry(logLevel=None, envelope=1.0) -> OddGeometry:
 
     level = logLevel if logLevel is not None else acts.logging.WARNING
     t0 = time.perf_counter()
-    elements, passives, modules = [], [], {}
+    made = _Made([], [], {})
     cfg = acts.Blueprint.Config()
     cfg.envelope = acts.ExtentEnvelope(r=[0, 10], z=[10, 10])
     root = acts.Blueprint(cfg)
     det = root.addCylinderContainer("Detector", acts.AxisDirection.AxisR)
-    env = acts.ExtentEnvelope(r=[envelope, envelope], z=[envelope, envelope])
-    disc_env = acts.ExtentEnvelope(r=[envelope, envelope], z=[envelope, envelope])
+    envelopes = (acts.ExtentEnvelope(r=[envelope, envelope], z=[envelope, envelope]),
+                 acts.ExtentEnvelope(r=[envelope, envelope], z=[envelope, envelope]))
 
     with tempfile.TemporaryDirectory(prefix="acts_hough_odd_") as tmp:
         # beam line: a volume around the origin (Fatras needs a start volume) with the pipe
         bp = det.addCylinderContainer("BeamLine", acts.AxisDirection.AxisR)
         pipe = _read_passive(acts_json, tmp, "beampipe", _cylinder_json(L.BEAM_PIPE))
-        passives += pipe
+        made.passives.extend(pipe)
         inner = bp.addStaticVolume(
             acts.Transform3.Identity(), acts.CylinderVolumeBounds(0.0, 22.0, L.BEAM_PIPE.half_length), "BeamLineInner"
         )
         del inner
-        lyr = bp.addLayer("BeamPipe")
-        lyr.surfaces = pipe
-        lyr.layerType = acts.LayerBlueprintNode.LayerType.Cylinder
-        lyr.envelope = acts.ExtentEnvelope(r=[0.5, 0.5], z=[0, 0])
-        lyr.navigationPolicyFactory = _navigation(acts, None)
+        _add_passive_layer(acts, bp, "BeamPipe", pipe)
 
-        for key, name, (vneg, vbar, vpos) in _SUBDETECTORS:
+        for key, name, vids in _SUBDETECTORS:
             sub = det.addCylinderContainer(name, acts.AxisDirection.AxisZ)
-            for vid, side in ((vneg, "NegativeEndcap"), (vbar, "Barrel"), (vpos, "PositiveEndcap")):
-                g = sub.withGeometryIdentifier()
-                g.setAllVolumeIdsTo(vid)
-                barrel = side == "Barrel"
-                cont = g.addCylinderContainer(
-                    f"{name}{side}", acts.AxisDirection.AxisR if barrel else acts.AxisDirection.AxisZ
-                )
-                lays = sorted(L.layers(vid), key=lambda l_: l_.layer_id)
-                entries_by_layer = []
-                for lay in lays:
-                    mods = layer_modules(lay)
-                    els = _read_elements(
-                        acts_json, tmp, f"v{vid}_l{lay.layer_id}", [_module_json(m) for m in mods],
-                        lay.sensor_thickness,
-                    )
-                    elements += els
-                    modules[(vid, lay.layer_id)] = mods
-                    entries_by_layer.append((lay.layer_id, lay, [e.surface() for e in els]))
-                for pd in L.PIXEL_ENDPLATES:
-                    if pd.volume_id == vid:
-                        srf = _read_passive(acts_json, tmp, pd.name, _disc_json(pd))
-                        passives += srf
-                        entries_by_layer.append((pd.layer_id, pd, srf))
-                entries_by_layer.sort(key=lambda t: t[0])
-                for lid, lay, surfs in entries_by_layer:
-                    gl = cont.withGeometryIdentifier()
-                    gl.setLayerIdTo(lid)
-                    layer = gl.addLayer(f"{name}{side}_L{lid}")
-                    layer.surfaces = surfs
-                    if barrel:
-                        layer.layerType = acts.LayerBlueprintNode.LayerType.Cylinder
-                        layer.envelope = env
-                        layer.navigationPolicyFactory = _navigation(acts, _barrel_policy(acts, lay))
-                    else:
-                        layer.layerType = acts.LayerBlueprintNode.LayerType.Disc
-                        layer.envelope = disc_env
-                        policy = _disc_policy(acts, lay) if isinstance(lay, L.EndcapLayer) else None
-                        layer.navigationPolicyFactory = _navigation(acts, policy)
+            for vid, side in zip(vids, ("NegativeEndcap", "Barrel", "PositiveEndcap"), strict=True):
+                _add_volume(acts, acts_json, tmp, sub, name, vid, side, envelopes, made)
             if key == "pixel":
                 # pixel support tube: its own thin volume between the pixels and the strips
                 pst = _read_passive(acts_json, tmp, "pst", _cylinder_json(L.PST))
-                passives += pst
-                lyr = det.addLayer("PST")
-                lyr.surfaces = pst
-                lyr.layerType = acts.LayerBlueprintNode.LayerType.Cylinder
-                lyr.envelope = acts.ExtentEnvelope(r=[0.5, 0.5], z=[0, 0])
-                lyr.navigationPolicyFactory = _navigation(acts, None)
+                made.passives.extend(pst)
+                _add_passive_layer(acts, det, "PST", pst)
 
         gctx = acts.GeometryContext.dangerouslyDefaultConstruct()
         tg = root.construct(options=acts.BlueprintOptions(), gctx=gctx, level=level)
-    return OddGeometry(tg, elements, passives, modules, time.perf_counter() - t0, blueprint=root)
+    return OddGeometry(tg, made.elements, made.passives, made.modules, time.perf_counter() - t0, blueprint=root)
+
+
+@dataclass
+class _Made:
+    """What the build collects: detector elements, passive surfaces, modules by layer."""
+
+    elements: list
+    passives: list
+    modules: dict
+
+
+def _add_passive_layer(acts, container, name, surfaces):
+    """A cylinder layer of passive surfaces (beam pipe, support tube)."""
+    lyr = container.addLayer(name)
+    lyr.surfaces = surfaces
+    lyr.layerType = acts.LayerBlueprintNode.LayerType.Cylinder
+    lyr.envelope = acts.ExtentEnvelope(r=[0.5, 0.5], z=[0, 0])
+    lyr.navigationPolicyFactory = _navigation(acts, None)
+
+
+def _add_volume(acts, acts_json, tmp, sub, name, vid, side, envelopes, made: _Made):
+    """Volume ``vid`` (a barrel or an end-cap of a sub-detector) with its sensitive
+    layers and passive end-plates, ordered by layer id."""
+    g = sub.withGeometryIdentifier()
+    g.setAllVolumeIdsTo(vid)
+    barrel = side == "Barrel"
+    cont = g.addCylinderContainer(
+        f"{name}{side}", acts.AxisDirection.AxisR if barrel else acts.AxisDirection.AxisZ
+    )
+    entries_by_layer = []
+    for lay in sorted(L.layers(vid), key=lambda l_: l_.layer_id):
+        mods = layer_modules(lay)
+        els = _read_elements(
+            acts_json, tmp, f"v{vid}_l{lay.layer_id}", [_module_json(m) for m in mods],
+            lay.sensor_thickness,
+        )
+        made.elements.extend(els)
+        made.modules[(vid, lay.layer_id)] = mods
+        entries_by_layer.append((lay.layer_id, lay, [e.surface() for e in els]))
+    for pd in L.PIXEL_ENDPLATES:
+        if pd.volume_id == vid:
+            srf = _read_passive(acts_json, tmp, pd.name, _disc_json(pd))
+            made.passives.extend(srf)
+            entries_by_layer.append((pd.layer_id, pd, srf))
+    entries_by_layer.sort(key=lambda t: t[0])
+    env, disc_env = envelopes
+    for lid, lay, surfs in entries_by_layer:
+        gl = cont.withGeometryIdentifier()
+        gl.setLayerIdTo(lid)
+        layer = gl.addLayer(f"{name}{side}_L{lid}")
+        layer.surfaces = surfs
+        if barrel:
+            layer.layerType = acts.LayerBlueprintNode.LayerType.Cylinder
+            layer.envelope = env
+            layer.navigationPolicyFactory = _navigation(acts, _barrel_policy(acts, lay))
+        else:
+            layer.layerType = acts.LayerBlueprintNode.LayerType.Disc
+            layer.envelope = disc_env
+            policy = _disc_policy(acts, lay) if isinstance(lay, L.EndcapLayer) else None
+            layer.navigationPolicyFactory = _navigation(acts, policy)

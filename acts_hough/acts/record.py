@@ -1,0 +1,119 @@
+"""The run record: what the chain's Python algorithms hand on to each other and to the summary.
+
+One :class:`HoughRunRecord`, created by the caller, is given to the
+``HoughSeedingAlgorithm`` and to the ``EventCollector``:
+
+- the seeding algorithm attaches its seeder (:meth:`attachSeeder`) and adds, per
+  event, its figures and, with ``keepEngineOutput``, the engine's input and result
+  (:meth:`addSeeding`);
+- the collector takes that output (:meth:`takeEngineOutput`, once: the bulky peaks
+  go when evaluated) and adds what it computed from it and from the truth
+  (:meth:`addCollected`);
+- the summary reads the records once the Sequencer has run.
+
+All methods are thread safe (the Sequencer runs events on several threads).
+"""
+
+from __future__ import annotations
+
+import threading
+from dataclasses import dataclass
+
+import numpy as np
+
+from acts_hough.edm import SpacePoints
+
+
+@dataclass(frozen=True)
+class SeederInfo:
+    """The Hough seeder of the run, as it runs (its model resolved)."""
+
+    config: object  # acts_hough.HoughConfig
+    profile: object  # acts_hough.detectors.profile.DetectorProfile
+    classifierThreshold: float | None
+    classify: str
+
+
+@dataclass
+class SeedingRecord:
+    """One event's figures of the Hough seeding algorithm."""
+
+    n_space_points: int
+    n_seeds: int
+    n_peaks: int
+    timings: dict  # the engine's stages and "engine", its whole run (s)
+    convert_s: float
+    write_s: float
+
+
+@dataclass
+class EngineOutput:
+    """One event's engine input and result, and each point's measurement index."""
+
+    points: SpacePoints
+    measurement_index: np.ndarray
+    result: object  # acts_hough.hough.seeder.EventResult
+
+
+@dataclass
+class CollectedEvent:
+    """What the EventCollector computed for one event."""
+
+    truth_s: float  # the measurement -> particle association
+    n_selected: int | None  # selected (reconstructable) particles
+    peak_performance: dict | None  # {"finding": PeakPerformance, "filtering": ...}
+    dataset_rows: tuple | None  # (particle columns, hit columns or None)
+
+
+class HoughRunRecord:
+    """Per-event records of the run, keyed by event number (thread safe)."""
+
+    def __init__(self, keepEngineOutput: bool = False):
+        """``keepEngineOutput``: the seeding algorithm hands on every event's engine
+        input and result, until :meth:`takeEngineOutput` takes them (the collector)."""
+        self.keepEngineOutput = keepEngineOutput
+        self.seeder: SeederInfo | None = None
+        self._lock = threading.Lock()
+        self._seeding: dict[int, SeedingRecord] = {}
+        self._engine: dict[int, EngineOutput] = {}
+        self._collected: dict[int, CollectedEvent] = {}
+
+    def attachSeeder(self, info: SeederInfo) -> None:
+        with self._lock:
+            if self.seeder is not None:
+                raise ValueError("this HoughRunRecord already records a Hough seeder: one record per seeder")
+            self.seeder = info
+
+    def addSeeding(self, event: int, record: SeedingRecord, output: EngineOutput | None = None) -> None:
+        with self._lock:
+            self._seeding[event] = record
+            if output is not None and self.keepEngineOutput:
+                self._engine[event] = output
+
+    def takeEngineOutput(self, event: int) -> EngineOutput | None:
+        with self._lock:
+            return self._engine.pop(event, None)
+
+    def addCollected(self, event: int, collected: CollectedEvent) -> None:
+        with self._lock:
+            self._collected[event] = collected
+
+    # ------------------------------------------------------------- after the run
+
+    def seeding(self) -> list[SeedingRecord]:
+        """The seeding records, by event number."""
+        with self._lock:
+            return [self._seeding[e] for e in sorted(self._seeding)]
+
+    def collected(self) -> dict[int, CollectedEvent]:
+        """The collected events, by event number."""
+        with self._lock:
+            return {e: self._collected[e] for e in sorted(self._collected)}
+
+    def peakPerformance(self) -> dict:
+        """{event: {"finding": PeakPerformance, "filtering": ...}} of the events with peaks."""
+        return {e: c.peak_performance for e, c in self.collected().items() if c.peak_performance is not None}
+
+    def datasetRows(self) -> dict:
+        """{event: (particle columns, hit columns or None)} of the events kept for the dataset."""
+        return {e: c.dataset_rows for e, c in self.collected().items() if c.dataset_rows is not None}

@@ -1,0 +1,69 @@
+"""The ODD in the ACTS chains (:func:`acts_hough.acts.detector.getDetector`).
+
+``odd``: the ODD tracker built in Python without DD4hep (:mod:`.builder`), with the
+ODD's volume and layer ids. ``odd-dd4hep``: the real ODD through DD4hep, where the
+installed acts has it (the pyacts wheel has not). Both in the constant field of
+``layout.BFIELD_DEFAULT_T``.
+"""
+
+from __future__ import annotations
+
+from acts_hough.detectors.odd import digitization
+from acts_hough.detectors.odd import layout as L
+
+NAMES = ("odd", "odd-dd4hep")
+
+#: the usual pixel selection of the triplet seeder (ACTS's ODD seeding config): the
+#: barrel and the four innermost disks of each pixel end-cap
+TRIPLET_SELECTION = (
+    tuple((17, l_) for l_ in (2, 4, 6, 8))
+    + tuple((18, l_) for l_ in (2, 4, 6, 8))
+    + tuple((16, l_) for l_ in (10, 12, 14, 16))
+)
+
+NOTES = {
+    "odd": "Open Data Detector tracker built in Python without DD4hep (acts_hough.detectors.odd)",
+    "odd-dd4hep": "Open Data Detector (DD4hep)",
+}
+
+
+def getDetector(name: str = "odd"):
+    """The ODD (``name``: one of :data:`NAMES`) as an ``acts_hough.acts.detector.DetectorSetup``."""
+    import acts
+
+    from acts_hough.acts.detector import DetectorSetup
+
+    if name == "odd":
+        from acts_hough.detectors.odd import build_odd
+
+        odd = build_odd(bfield_tesla=L.BFIELD_DEFAULT_T)
+        detector, geometry, decorators, field = odd.detector, odd.trackingGeometry, [], odd.field
+    elif name == "odd-dd4hep":
+        detector = _dd4hep_odd()
+        geometry, decorators = detector.trackingGeometry(), detector.contextDecorators()
+        field = acts.ConstantBField(acts.Vector3(0.0, 0.0, L.BFIELD_DEFAULT_T * acts.UnitConstants.T))
+    else:
+        raise ValueError(f"not an ODD: {name!r}; use one of {NAMES}")
+    return DetectorSetup(
+        name=name, requested=name, detector=detector, trackingGeometry=geometry,
+        decorators=decorators, field=field, bfieldT=L.BFIELD_DEFAULT_T, profile="odd", volumes=L.VOLUMES,
+        tripletSelection=TRIPLET_SELECTION, stereoLayers=digitization.strip_layers(),
+        digiConfig=digitization.smearing_config(L.VOLUMES), digitization=digitization.describe(),
+        note=NOTES[name],
+    )
+
+
+def _dd4hep_odd():
+    from acts_hough.acts.detector import OptionError
+
+    try:
+        import importlib
+
+        importlib.import_module("acts.examples.dd4hep")
+        return importlib.import_module("acts.examples.odd").getOpenDataDetector()
+    except Exception as exc:  # stubs in the pyacts wheel raise on use
+        raise OptionError(
+            "--detector odd-dd4hep needs an acts build with DD4hep and the ODD "
+            f"(the installed acts has none: {type(exc).__name__}: {exc}); "
+            "use --detector odd or generic"
+        ) from exc
