@@ -153,7 +153,7 @@ def warm_up(seeder: HoughSeeder, n_particles: int = 20) -> None:
     pts = ev.points
     vol, lay = pts.volume_id.copy(), pts.layer_id.copy()
     if seeder.profile.name == "generic":
-        from acts_hough.detectors.generic.setup import from_odd_ids
+        from acts_hough.detectors.generic import from_odd_ids
 
         vol, lay = from_odd_ids(vol, lay)
     known = {(sp.volume_id, sp.layer_id) for sp in seeder.profile.layers}

@@ -7,6 +7,8 @@ end-plate, layer 2) number 4-16.
 
 from __future__ import annotations
 
+import numpy as np
+
 from acts_hough.detectors.odd.profile import ODD
 from acts_hough.hough.layers import DetectorProfile, LayerSpec
 
@@ -16,9 +18,17 @@ VOLUME_OF_ODD = {16: 7, 17: 8, 18: 9, 23: 12, 24: 13, 25: 14, 28: 16, 29: 17, 30
 _ODD_PIXEL_ENDCAP_NEG = 16
 
 
+def from_odd_ids(volume_id, layer_id):
+    """(volume, layer) ids of the Generic detector for the ODD ids of the same layers."""
+    volume_id, layer_id = np.asarray(volume_id), np.asarray(layer_id)
+    layer_id = np.where(volume_id == _ODD_PIXEL_ENDCAP_NEG, layer_id - 2, layer_id)
+    volume_id = np.vectorize(VOLUME_OF_ODD.get, otypes=[np.int32])(volume_id)
+    return volume_id, layer_id
+
+
 def _generic_layer(spec: LayerSpec) -> LayerSpec:
-    layer_id = spec.layer_id - 2 if spec.volume_id == _ODD_PIXEL_ENDCAP_NEG else spec.layer_id
-    return LayerSpec(VOLUME_OF_ODD[spec.volume_id], layer_id, spec.subdetector, spec.barrel)
+    volume_id, layer_id = from_odd_ids(spec.volume_id, spec.layer_id)
+    return LayerSpec(int(volume_id), int(layer_id), spec.subdetector, spec.barrel)
 
 
 GENERIC = DetectorProfile("generic", tuple(_generic_layer(s) for s in ODD.layers), ODD.slice_thresholds)

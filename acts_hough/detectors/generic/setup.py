@@ -7,35 +7,22 @@ there are no stereo pairs.
 
 from __future__ import annotations
 
-import numpy as np
-
+from acts_hough.detectors.generic import VOLUME_OF_ODD, from_odd_ids
 from acts_hough.detectors.odd import digitization
+from acts_hough.detectors.odd import layout as odd_layout
+from acts_hough.detectors.odd import setup as odd_setup
 
 NAMES = ("generic",)
 
 #: the field of the chains on the Generic detector
 BFIELD_T = 2.0
 
-VOLUMES = {"pixel": (7, 8, 9), "short_strip": (12, 13, 14), "long_strip": (16, 17, 18)}
+#: the ODD's sub-detector volumes, renumbered
+VOLUMES = {kind: tuple(VOLUME_OF_ODD[v] for v in vols) for kind, vols in odd_layout.VOLUMES.items()}
 
-#: the usual pixel selection of the triplet seeder (ACTS's generic seeding config): the
-#: barrel and the four innermost disks of each pixel end-cap
-TRIPLET_SELECTION = (
-    tuple((8, l_) for l_ in (2, 4, 6, 8))
-    + tuple((9, l_) for l_ in (2, 4, 6, 8))
-    + tuple((7, l_) for l_ in (8, 10, 12, 14))
-)
-
-#: ODD volume -> Generic detector volume of the same layers
-ODD_TO_GENERIC_VOLUME = {16: 7, 17: 8, 18: 9, 23: 12, 24: 13, 25: 14, 28: 16, 29: 17, 30: 18}
-
-
-def from_odd_ids(volume_id: np.ndarray, layer_id: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """(volume, layer) ids of the Generic detector for ODD ids of the same layers (the
-    ODD's negative pixel end-cap counts its end-plate as layer 2)."""
-    layer_id = np.where(volume_id == 16, layer_id - 2, layer_id)
-    volume_id = np.vectorize(ODD_TO_GENERIC_VOLUME.get, otypes=[np.int32])(volume_id)
-    return volume_id, layer_id
+#: the usual pixel selection of the triplet seeder (ACTS's generic seeding config, the
+#: ODD's renumbered): the barrel and the four innermost disks of each pixel end-cap
+TRIPLET_SELECTION = tuple((int(v), int(ly)) for v, ly in (from_odd_ids(*s) for s in odd_setup.TRIPLET_SELECTION))
 
 
 def getDetector(name: str = "generic"):

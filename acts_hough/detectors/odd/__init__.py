@@ -3,11 +3,12 @@
 ``build_odd()`` is the one call a chain needs::
 
     from acts_hough.detectors.odd import build_odd
-    odd = build_odd(bfield_tesla=2.0, digiConfigPath="digi.json")
-    odd.trackingGeometry, odd.field, odd.digiConfig   # keep ``odd`` alive while in use
+    odd = build_odd(bfield_tesla=2.0)
+    odd.trackingGeometry, odd.field   # keep ``odd`` alive while in use
 
 :mod:`.layout` is the description (numbers of the ODD, pure data), :mod:`.builder`
-the ACTS geometry, :mod:`.digitization` the smearing configuration, :mod:`.checks`
+the ACTS geometry, :mod:`.digitization` the smearing configuration, :mod:`.setup` what the
+ACTS chains build of it, :mod:`.profile` what the seeder needs, :mod:`.checks`
 numpy helpers of the validation (hits on surfaces, material along rays).
 """
 
@@ -18,26 +19,21 @@ from collections import namedtuple
 from acts_hough.detectors.odd.layout import BFIELD_COLLIDERML_T, BFIELD_DEFAULT_T, VOLUMES  # noqa: F401
 from acts_hough.detectors.odd.profile import ODD, ODD_BARRELS, ODD_DISKS  # noqa: F401
 
-OddSetup = namedtuple("OddSetup", ["detector", "trackingGeometry", "field", "digiConfig"])
+OddSetup = namedtuple("OddSetup", ["detector", "trackingGeometry", "field"])
 
 
-def build_odd(bfield_tesla: float = BFIELD_DEFAULT_T, logLevel=None, digiConfigPath=None) -> OddSetup:
-    """The ODD replica: (detector handle, tracking geometry, constant field, digitization).
+def build_odd(bfield_tesla: float = BFIELD_DEFAULT_T, logLevel=None) -> OddSetup:
+    """The ODD replica: (detector handle, tracking geometry, constant field).
 
     ``detector`` owns the detector elements the sensitive surfaces point at: keep the
     returned tuple (or ``detector``) alive as long as the geometry is used.
-    ``digiConfig`` is the path written when ``digiConfigPath`` is given, else the
-    configuration as a dict. ``bfield_tesla``: 2 T (ODD up to v5, the paper) by
-    default, 3 T for ColliderML.
+    ``bfield_tesla``: 2 T (ODD up to v5, the paper) by default, 3 T for ColliderML.
+    The chains' whole ACTS setup (digitization, selections) is :mod:`.setup`'s.
     """
     import acts
 
-    from acts_hough.detectors.odd import builder, digitization
+    from acts_hough.detectors.odd import builder
 
     geo = builder.build_odd_geometry(logLevel=logLevel)
     field = acts.ConstantBField(acts.Vector3(0.0, 0.0, bfield_tesla * acts.UnitConstants.T))
-    if digiConfigPath is not None:
-        digi = digitization.write_smearing_config(digiConfigPath)
-    else:
-        digi = digitization.smearing_config()
-    return OddSetup(geo, geo.trackingGeometry, field, digi)
+    return OddSetup(geo, geo.trackingGeometry, field)

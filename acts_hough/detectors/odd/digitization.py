@@ -19,11 +19,8 @@ modules are single-sided. ``long_strips_2d=False`` is the stereo route (with
 
 from __future__ import annotations
 
-import json
 import math
-from pathlib import Path
 
-from acts_hough.atomic import write_text
 from acts_hough.detectors.odd import layout as L
 
 UM = 1e-3  # mm
@@ -71,11 +68,6 @@ def smearing_config(volumes=L.VOLUMES, **kwargs) -> dict:
             for v, smearers in smearing_entries(volumes, **kwargs)
         ],
     }
-
-
-def write_smearing_config(path, volumes=L.VOLUMES, **kwargs) -> Path:
-    """Write the configuration (atomically) and return its path."""
-    return write_text(path, json.dumps(smearing_config(volumes, **kwargs), indent=1))
 
 
 def describe(long_strips_2d: bool = True) -> dict:
