@@ -13,6 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
+from acts_hough import histograms as H
 from acts_hough.atomic import atomic_output, write_json
 
 __all__ = [
@@ -20,8 +21,7 @@ __all__ = [
     "write_root", "writer_figures",
 ]
 
-#: efficiency / fake / duplicate histograms exported from ACTS's writers (1D)
-HIST_VARIABLES = ("eta", "pT", "phi", "LogPt")
+#: the bins of the peak histograms (their variables: histograms.PEAK_VARIABLES)
 PEAK_BINS = {
     "eta": np.linspace(-3.0, 3.0, 31),
     "pt": np.array([0.5, 1, 1.5, 2, 3, 4, 5, 7, 10, 15, 20, 30, 50, 100, 200.0]),
@@ -178,11 +178,11 @@ def _ratio_family(out, base, num, den, edges, what, x_title, sumsq=None):
         np.divide(np.asarray(sumsq, np.float64) - den * mean**2, den * (den - 1), out=var, where=den > 1)
         errors = np.sqrt(np.clip(var, 0.0, None))
     out[base] = RootHist(_ratio(num, den), edges, title, x_title, quantity, errors)
-    out[f"{base}_passed"] = RootHist(num, edges, f"{title} (numerator)", x_title, "entries")
-    out[f"{base}_total"] = RootHist(den, edges, f"{title} (denominator)", x_title, "entries")
+    out[H.part(base, H.PASSED)] = RootHist(num, edges, f"{title} (numerator)", x_title, "entries")
+    out[H.part(base, H.TOTAL)] = RootHist(den, edges, f"{title} (denominator)", x_title, "entries")
     if sumsq is not None:
-        out[f"{base}_sumsq"] = RootHist(np.asarray(sumsq, np.float64), edges,
-                                        f"{title} (sum of squares)", x_title, "entries")
+        out[H.part(base, H.SUMSQ)] = RootHist(np.asarray(sumsq, np.float64), edges,
+                                              f"{title} (sum of squares)", x_title, "entries")
 
 
 def root_histograms(writers: dict, peaks: dict | None = None) -> dict:
@@ -198,22 +198,23 @@ def root_histograms(writers: dict, peaks: dict | None = None) -> dict:
             for name, h in hists.items():
                 if not hasattr(h, "accepted"):
                     continue
-                var = next((v for v in HIST_VARIABLES if name.endswith(f"_vs_{v}")), None)
+                var = next((v for v in H.WRITER_VARIABLES if name.endswith(f"_vs_{v}")), None)
                 if var is None:
                     continue
                 acc, tot = h.accepted, h.total
                 if acc.rank != 1:
                     continue
-                _ratio_family(out, f"{branch}/{label}/{name}", acc.values(), tot.values(),
+                _ratio_family(out, H.writer_histogram(branch, label, name), acc.values(), tot.values(),
                               _axis_edges(acc), f"{branch} {label}s", AXIS_TITLES[var])
     for stage, perf in (peaks or {}).items():
         what = f"hough peaks ({stage})"
         for var, edges in PEAK_BINS.items():
             x_title = AXIS_TITLES[var]
-            for kind, fn in (("eff", perf.efficiency_vs), ("duplicate", perf.duplicate_vs)):
-                num, den = fn(var, edges)
-                _ratio_family(out, f"hough/peaks_{stage}/peak{kind}_vs_{var}", num, den, edges, what, x_title)
-            if var in ("eta", "pt"):
+            for quantity, fn in ((H.PEAK_EFFICIENCY, perf.efficiency_vs), (H.PEAK_DUPLICATE, perf.duplicate_vs)):
+                if var in H.PEAK_VARIABLES[quantity]:
+                    num, den = fn(var, edges)
+                    _ratio_family(out, H.peak_histogram(stage, quantity, var), num, den, edges, what, x_title)
+            if var in H.PEAK_VARIABLES[H.PEAKS_PER_PARTICLE]:
                 # average peaks per particle (particles with >= 1 peak): value = mean,
                 # _passed = sum of peaks, _total = particles, _sumsq = sum of squares
                 num, den = perf.peaks_per_particle_vs(var, edges)
@@ -221,11 +222,11 @@ def root_histograms(writers: dict, peaks: dict | None = None) -> dict:
                 npk = np.asarray(perf.particle_n_peaks[found], np.float64)
                 x = np.asarray(getattr(perf, f"particle_{var}")[found], np.float64)
                 sumsq = np.histogram(x, bins=np.asarray(edges, float), weights=npk**2)[0]
-                _ratio_family(out, f"hough/peaks_{stage}/peaksperparticle_vs_{var}", num, den, edges,
+                _ratio_family(out, H.peak_histogram(stage, H.PEAKS_PER_PARTICLE, var), num, den, edges,
                               what, x_title, sumsq=sumsq)
-            if var in ("pt", "phi"):
+            if var in H.PEAK_VARIABLES[H.PEAK_FAKE]:
                 num, den = perf.fake_vs(var, edges)
-                _ratio_family(out, f"hough/peaks_{stage}/peakfake_vs_{var}", num, den, edges, what, x_title)
+                _ratio_family(out, H.peak_histogram(stage, H.PEAK_FAKE, var), num, den, edges, what, x_title)
     return out
 
 
