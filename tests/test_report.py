@@ -268,8 +268,8 @@ def test_report_cli_and_missing_inputs(chain_runs, tmp_path):
 
 
 def test_hist_rebin_and_coarse():
-    from acts_hough.report.build import _coarse
-    from acts_hough.report.runs import Hist
+    from acts_hough.report.binned import Hist
+    from acts_hough.report.binned import coarse as _coarse
 
     edges = np.linspace(-3, 3, 31)
     h = Hist(edges, np.arange(30.0), np.full(30, 6.0), np.ones(30))

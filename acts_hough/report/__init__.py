@@ -3,7 +3,8 @@
 ``acts-hough report RUN_DIR... -o REPORT_DIR [--compare LABEL=RUN_DIR ...]``
 """
 
-from acts_hough.report.build import Inputs, Report, build_report, select_inputs
+from acts_hough.report.build import Report, build_report
+from acts_hough.report.inputs import Inputs, select_inputs
 from acts_hough.report.runs import Run, RunError, timing_by_branch
 
 __all__ = ["Inputs", "Report", "Run", "RunError", "build_report", "select_inputs", "timing_by_branch"]

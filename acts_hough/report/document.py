@@ -3,18 +3,10 @@
 from __future__ import annotations
 
 import html
-import math
 import os
 import re
 from dataclasses import dataclass, field
 from pathlib import Path
-
-
-def fmt(x, digits=3) -> str:
-    """A number for a table: n/a for None, NaN or inf."""
-    if x is None or (isinstance(x, float) and not math.isfinite(x)):
-        return "n/a"
-    return f"{x:.{digits}f}"
 
 
 @dataclass

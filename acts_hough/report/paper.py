@@ -25,6 +25,9 @@ TABLE3 = {
 TABLE3_TOTAL = ((73676.1, 38.4), (3786.2, 8.7), (10129.9, 14.2), (3364.6, 8.2))
 TABLE3_EVENTS = 50
 
+#: the pile-up of the paper's ttbar sample (its single muons have none)
+TTBAR_PILEUP = 200
+
 #: figure references of the paper (labels of its LaTeX source)
 FIG_MUON = "Fig. singleMuonPerformance"
 FIG_MUON_PPP = "Fig. singleMuonAverageDuplication"
@@ -34,7 +37,8 @@ FIG_MODELS = "Fig. neuralNetworkSizeImpact"
 FIG_TRACKS = "Fig. ttBarTrackPerformance"
 TAB_PEAKS = "Table peak_numbers_ttBar (Table 3)"
 
-#: the paper's statements, as numbers where the text gives one
+#: the paper's statements, as numbers where the text gives one; the report's sections
+#: read every number they compare with from here
 CLAIMS = {
     "muon_finding_eff": 1.0,  # "fully consistent with unity across the entire kinematic range"
     "muon_filtering_eff": 1.0,
@@ -42,11 +46,14 @@ CLAIMS = {
     "muon_peaks_per_particle": 2.0,  # "two peaks ... increasing to four at high eta"
     "muon_peaks_per_particle_high_eta": 4.0,
     "ttbar_finding_eff_min": 0.98,  # "marginal loss (< 2%)"
+    "ttbar_finding_loss_abs_eta": (1.0, 2.0),  # where the loss is: "1 < |eta| < 2" (and very low pT)
     "ttbar_finding_fake_rate": 0.95,  # "approximately 95%"
     "ttbar_filtering_fake_rate": 0.10,  # "approximately 10%"
     "ttbar_filtering_fake_rate_pt10": 0.0,  # "compatible with zero" above 10 GeV
+    "ttbar_filtering_fake_pt_min_gev": 10.0,
     "ttbar_peaks_per_particle": 3.0,  # "three peaks for every truth particle"
     "model_fake_increase": 0.20,  # "~20% increase in the fake rate" (medium, small)
+    "model_eff_change": 0.0,  # the efficiency is kept
     "ckf_eff_min": 0.90,  # "above 90% throughout the entire phase space"
     "ckf_eff_low_pt": 0.96,  # "at low pT, technical efficiency reaching 96%"
 }

@@ -10,36 +10,12 @@ from pathlib import Path
 
 import numpy as np
 
+from acts_hough import histograms as H
+from acts_hough.report.binned import Hist
+
 
 class RunError(ValueError):
     """A folder that is not a usable chain output."""
-
-
-@dataclass
-class Hist:
-    """A binned ratio: numerator and denominator per bin (or sum/sumsq/count for means)."""
-
-    edges: np.ndarray
-    passed: np.ndarray
-    total: np.ndarray
-    sumsq: np.ndarray | None = None
-
-    def rebin(self, factor: int) -> Hist:
-        """Neighbouring bins merged by ``factor`` (which must divide the number of bins)."""
-        if factor == 1:
-            return self
-        n = len(self.total)
-        if n % factor:
-            raise ValueError(f"cannot merge {n} bins by {factor}")
-
-        def merge(a):
-            return None if a is None else np.asarray(a).reshape(-1, factor).sum(axis=1)
-
-        return Hist(self.edges[::factor], merge(self.passed), merge(self.total), merge(self.sumsq))
-
-    @property
-    def centres(self):
-        return 0.5 * (self.edges[1:] + self.edges[:-1])
 
 
 @dataclass(eq=False)  # compared by identity (histograms are arrays)
@@ -70,7 +46,7 @@ class Run:
     def hists(self) -> dict:
         if self._hists is None:
             self._hists = {}
-            root = self.path / (self.summary.get("histograms") or "performance.root")
+            root = self.path / (self.summary.get("histograms") or H.FILE_NAME)
             if root.is_file():
                 import uproot
 
@@ -84,12 +60,16 @@ class Run:
                             )
         return self._hists
 
+    def peak_hist(self, stage: str, quantity: str, variable: str) -> Hist | None:
+        """The Hough seeder's peak ``quantity`` at ``stage`` vs ``variable``, or None."""
+        return self.hist(H.peak_histogram(stage, quantity, variable))
+
     def hist(self, name: str) -> Hist | None:
         """The ``name`` ratio with its ``_passed``/``_total`` (and ``_sumsq``) parts, or None."""
-        p, t = self.hists.get(f"{name}_passed"), self.hists.get(f"{name}_total")
+        p, t = self.hists.get(H.part(name, H.PASSED)), self.hists.get(H.part(name, H.TOTAL))
         if p is None or t is None:
             return None
-        sq = self.hists.get(f"{name}_sumsq")
+        sq = self.hists.get(H.part(name, H.SUMSQ))
         return Hist(edges=p[1], passed=p[0], total=t[0], sumsq=None if sq is None else sq[0])
 
     # --------------------------------------------------------------- properties

@@ -4,8 +4,9 @@ the run it reports on (acts_hough.show), each with a sentence of reading."""
 from __future__ import annotations
 
 
-def add_inside_section(report, run) -> None:
+def add_inside_section(report) -> None:
     d = report.doc
+    run = report.inputs.main
     d.h(2, "Inside the seeder: the plane, a peak and the windows")
     if run is None or not (run.path / "dataset" / "tracker_hits.parquet").is_file():
         d.note("skipped: the run has no dataset (the chain ran with --no-dataset).")
