@@ -31,7 +31,7 @@ class Report:
         self.out = Path(out)
         self.figdir = self.out / "figures"
         self.doc = Doc(self.out)
-        self.side = []  # side-by-side rows: quantity, paper ref, paper, ours, difference
+        self.side_by_side = []  # rows: quantity, the paper's figure, the paper's value, ours, difference
         self.missing = []
         self.written = {"figures": [], "tables": []}
 
@@ -58,9 +58,9 @@ class Report:
         self.written["figures"].append(png)
         return png
 
-    def add_side(self, quantity, ref, paper_value, ours, diff=""):
-        """A row of the side-by-side table (paper against ours)."""
-        self.side.append((quantity, ref, paper_value, ours, diff))
+    def compare_with_paper(self, quantity, ref, paper_value, ours, diff=""):
+        """A row of the side-by-side table: ``ref`` is the paper's figure or table."""
+        self.side_by_side.append((quantity, ref, paper_value, ours, diff))
 
     # ---------------------------------------------------------------- build
     def build(self) -> dict:
@@ -86,7 +86,7 @@ class Report:
         md.write_text(d.markdown())
         html = self.out / "report.html"
         html.write_text(d.html("Hough + CNN seeding: performance report"))
-        return {"markdown": md, "html": html, "side_by_side": self.side, **self.written}
+        return {"markdown": md, "html": html, "side_by_side": self.side_by_side, **self.written}
 
 
 def build_report(run_dirs, out, compare=None, ttbar=None, muons=None) -> dict:

@@ -45,8 +45,7 @@ def select_inputs(runs, compare=None) -> Inputs:
 
     ttbars = sorted((r for r in runs if r.kind == "ttbar"), key=rank, reverse=True)
     muons.sort(key=lambda r: (r.events, r.has_filter, r.model_label == DEFAULT_MODEL), reverse=True)
-    if inp.ttbar is None and ttbars:
-        inp.ttbar = ttbars[0]
+    inp.ttbar = ttbars[0] if ttbars else None
     if muons and inp.ttbar is not None and inp.ttbar.has_filter:
         # the single-muon run with the same classifier as the ttbar run, when there is one
         same = [r for r in muons if r.classifier and Path(r.classifier).name == Path(inp.ttbar.classifier).name]

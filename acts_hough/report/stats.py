@@ -138,7 +138,7 @@ def mean_and_error(total, sumsq, n):
 def poisson_per_event(count, n_events):
     """Average per event of a Poisson count summed over n_events: (mean, sqrt(count)/n_events).
 
-    This is the convention of the paper's Table 3 (e.g. 1408.8 +- 5.3 over 50 events).
+    This is the convention of the paper's Table 3 (acts_hough.report.paper.TABLE3).
     """
     count = np.asarray(count, dtype=np.float64)
     return count / n_events, np.sqrt(count) / n_events

@@ -112,9 +112,10 @@ def _table_and_sides(report, comp, ref) -> None:
         if lab == base or fake_rate.get(lab) is None or not fake_rate.get(base):
             continue
         rel = fake_rate[lab] / fake_rate[base] - 1
-        report.add_side(f"models: fake rate {lab} vs {base}", paper.FIG_MODELS, f"≈ {increase:+.0%}", f"{rel:+.1%}",
-                        f"{(rel - increase) * 100:+.1f} points")
+        report.compare_with_paper(f"models: fake rate {lab} vs {base}", paper.FIG_MODELS, f"≈ {increase:+.0%}",
+                                  f"{rel:+.1%}", f"{(rel - increase) * 100:+.1f} points")
         if eff.get(lab) is not None and eff.get(base):
             change = eff[lab] - eff[base]
-            report.add_side(f"models: technical efficiency {lab} vs {base}", paper.FIG_MODELS,
-                            f"unchanged (≈ {paper.CLAIMS['model_eff_change']:g})", f"{change:+.4f}", f"{change:+.4f}")
+            report.compare_with_paper(f"models: technical efficiency {lab} vs {base}", paper.FIG_MODELS,
+                                      f"unchanged (≈ {paper.CLAIMS['model_eff_change']:g})", f"{change:+.4f}",
+                                      f"{change:+.4f}")

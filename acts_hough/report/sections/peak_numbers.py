@@ -80,14 +80,14 @@ def _muon_reading(report, run, n, cf, cl, worst, ref) -> list[str]:
                    + (" (the paper: none)." if cf.fakes else ", as in the paper (no fake peak)."))
     reading.append("The duplicate rate reflects the overlap of neighbouring η slices (a muon "
                    "crossing two slices gives a peak in each).")
-    report.add_side("μ ⟨μ⟩=0: peak-finding technical efficiency", ref, eff_claim, cf.efficiency,
-                    N.difference(_fraction(cf.found, n), C["muon_finding_eff"]))
-    report.add_side("μ ⟨μ⟩=0: peak-filtering technical efficiency", ref,
-                    f"consistent with {C['muon_filtering_eff']:g}", cl.efficiency + no_cnn_suffix(run),
-                    N.difference(_fraction(cl.found, n), C["muon_filtering_eff"]))
-    report.add_side("μ ⟨μ⟩=0: fake rate (finding)", ref, f"{C['muon_fake_rate']:g} (no fake peak)",
-                    N.efficiency(cf.fakes, cf.peaks, 4),
-                    f"{cf.fakes} fake peak{'' if cf.fakes == 1 else 's'} of {cf.peaks}")
+    report.compare_with_paper("μ ⟨μ⟩=0: peak-finding technical efficiency", ref, eff_claim, cf.efficiency,
+                              N.difference(_fraction(cf.found, n), C["muon_finding_eff"]))
+    report.compare_with_paper("μ ⟨μ⟩=0: peak-filtering technical efficiency", ref,
+                              f"consistent with {C['muon_filtering_eff']:g}", cl.efficiency + no_cnn_suffix(run),
+                              N.difference(_fraction(cl.found, n), C["muon_filtering_eff"]))
+    report.compare_with_paper("μ ⟨μ⟩=0: fake rate (finding)", ref, f"{C['muon_fake_rate']:g} (no fake peak)",
+                              N.efficiency(cf.fakes, cf.peaks, 4),
+                              f"{cf.fakes} fake peak{'' if cf.fakes == 1 else 's'} of {cf.peaks}")
     return reading
 
 
@@ -115,36 +115,38 @@ def _ttbar_reading(report, run, n, cf, cl, worst, ref) -> list[str]:
 def _ttbar_efficiency_sides(report, run, n, cf, cl, worst, ref) -> None:
     eff_min = C["ttbar_finding_eff_min"]
     vs = f"vs {eff_min:.2f}"
-    report.add_side("ttbar: peak-finding technical efficiency", ref, f"> {eff_min:.2f}", cf.efficiency,
-                    N.difference(_fraction(cf.found, n), eff_min, vs))
+    report.compare_with_paper("ttbar: peak-finding technical efficiency", ref, f"> {eff_min:.2f}", cf.efficiency,
+                              N.difference(_fraction(cf.found, n), eff_min, vs))
     loss = f"≥ {eff_min:.2f} (loss < {1 - eff_min:.0%}"
     if w := worst.get("eta"):
-        report.add_side("ttbar: lowest finding efficiency bin vs η", ref, f"{loss})",
+        report.compare_with_paper("ttbar: lowest finding efficiency bin vs η", ref, f"{loss})",
                         f"{N.bin_value(w)} at η ∈ {N.bin_range(w)}", N.difference(w[0], eff_min, vs))
     if w := worst.get("pt"):
-        report.add_side("ttbar: lowest finding efficiency bin vs p_T", ref, f"{loss}, low p_T)",
+        report.compare_with_paper("ttbar: lowest finding efficiency bin vs p_T", ref, f"{loss}, low p_T)",
                         f"{N.bin_value(w)} at p_T ∈ {N.bin_range(w)} GeV", N.difference(w[0], eff_min, vs))
-    report.add_side("ttbar: peak-filtering technical efficiency", ref, "nearly preserved (≈ finding)",
-                    cl.efficiency + no_cnn_suffix(run),
-                    N.difference(_fraction(cl.found, n), _fraction(cf.found, n), "vs finding"))
+    report.compare_with_paper("ttbar: peak-filtering technical efficiency", ref, "nearly preserved (≈ finding)",
+                              cl.efficiency + no_cnn_suffix(run),
+                              N.difference(_fraction(cl.found, n), _fraction(cf.found, n), "vs finding"))
 
 
 def _ttbar_fake_sides(report, run, n, cf, cl, ref) -> None:
     at_finding, after_filtering = C["ttbar_finding_fake_rate"], C["ttbar_filtering_fake_rate"]
-    report.add_side("ttbar: fake rate at peak finding", ref, f"≈ {at_finding:.2f}", N.efficiency(cf.fakes, cf.peaks, 4),
-                    N.difference(_fraction(cf.fakes, cf.peaks), at_finding))
-    report.add_side("ttbar: fake rate after filtering", ref, f"≈ {after_filtering:.2f}",
-                    N.efficiency(cl.fakes, cl.peaks, 4) + no_cnn_suffix(run),
-                    N.difference(_fraction(cl.fakes, cl.peaks), after_filtering) if run.has_filter else NO_CNN)
+    report.compare_with_paper("ttbar: fake rate at peak finding", ref, f"≈ {at_finding:.2f}",
+                              N.efficiency(cf.fakes, cf.peaks, 4),
+                              N.difference(_fraction(cf.fakes, cf.peaks), at_finding))
+    report.compare_with_paper("ttbar: fake rate after filtering", ref, f"≈ {after_filtering:.2f}",
+                              N.efficiency(cl.fakes, cl.peaks, 4) + no_cnn_suffix(run),
+                              N.difference(_fraction(cl.fakes, cl.peaks), after_filtering)
+                              if run.has_filter else NO_CNN)
     h = run.peak_hist(H.FILTERING, H.PEAK_FAKE, "pt")
     if h is not None:
         pt_min, high_pt = C["ttbar_filtering_fake_pt_min_gev"], C["ttbar_filtering_fake_rate_pt10"]
         k, m = sum_bins(h, h.edges[:-1] >= pt_min)
-        report.add_side(f"ttbar: fake rate after filtering, peak p_T > {pt_min:g} GeV", ref,
-                        f"compatible with {high_pt:g}", N.efficiency(k, m, 4) + no_cnn_suffix(run),
-                        N.difference(_fraction(k, m), high_pt) if run.has_filter else NO_CNN)
-    report.add_side("ttbar: duplicate rate at peak finding", ref, "not quoted (enhanced at slice overlaps)",
-                    N.efficiency(cf.duplicates, n, 4), "")
+        report.compare_with_paper(f"ttbar: fake rate after filtering, peak p_T > {pt_min:g} GeV", ref,
+                                  f"compatible with {high_pt:g}", N.efficiency(k, m, 4) + no_cnn_suffix(run),
+                                  N.difference(_fraction(k, m), high_pt) if run.has_filter else NO_CNN)
+    report.compare_with_paper("ttbar: duplicate rate at peak finding", ref, "not quoted (enhanced at slice overlaps)",
+                              N.efficiency(cf.duplicates, n, 4), "")
 
 
 def add_peaks_per_particle_numbers(report, run, which: str, ref: str) -> None:
@@ -162,16 +164,16 @@ def add_peaks_per_particle_numbers(report, run, which: str, ref: str) -> None:
     if which == "muon":
         low_eta, high_eta = C["muon_peaks_per_particle"], C["muon_peaks_per_particle_high_eta"]
         text += f" (paper: about {low_eta:g}, rising to {high_eta:g} at high |η|)."
-        report.add_side("μ ⟨μ⟩=0: peaks per particle (finding)", ref, f"≈ {low_eta:g}", N.fmt(ppp_fi, 2),
-                        N.difference(ppp_fi, low_eta))
-        report.add_side(f"μ ⟨μ⟩=0: peaks per particle at |η| > {HIGH_ABS_ETA:g} (finding)", ref,
-                        f"≈ {high_eta:g}", N.fmt(high, 2), N.difference(high, high_eta))
+        report.compare_with_paper("μ ⟨μ⟩=0: peaks per particle (finding)", ref, f"≈ {low_eta:g}",
+                                  N.fmt(ppp_fi, 2), N.difference(ppp_fi, low_eta))
+        report.compare_with_paper(f"μ ⟨μ⟩=0: peaks per particle at |η| > {HIGH_ABS_ETA:g} (finding)", ref,
+                                  f"≈ {high_eta:g}", N.fmt(high, 2), N.difference(high, high_eta))
     else:
         claim = C["ttbar_peaks_per_particle"]
         text += f" (paper: about {claim:g})."
-        report.add_side("ttbar: peaks per particle (finding)", ref, f"≈ {claim:g}", N.fmt(ppp_fi, 2),
-                        N.difference(ppp_fi, claim))
-        report.add_side("ttbar: peaks per particle (filtering)", ref, f"≈ {claim:g}",
-                        N.fmt(ppp_fl, 2) + no_cnn_suffix(run),
-                        N.difference(ppp_fl, claim) if run.has_filter else NO_CNN)
+        report.compare_with_paper("ttbar: peaks per particle (finding)", ref, f"≈ {claim:g}", N.fmt(ppp_fi, 2),
+                                  N.difference(ppp_fi, claim))
+        report.compare_with_paper("ttbar: peaks per particle (filtering)", ref, f"≈ {claim:g}",
+                                  N.fmt(ppp_fl, 2) + no_cnn_suffix(run),
+                                  N.difference(ppp_fl, claim) if run.has_filter else NO_CNN)
     report.doc.p(text)

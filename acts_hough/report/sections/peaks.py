@@ -38,7 +38,8 @@ def add_peaks_section(report, which: str) -> None:
     d.h(2, title)
     ref, ref_ppp = PAPER_FIGURES[which]
     if run is None or not run.peaks:
-        what, example = ("single-muon ⟨μ⟩ = 0", "--gun-particles 10 -n 20") if which == "muon" else ("ttbar", "--ttbar -n 20")
+        what, example = (("single-muon ⟨μ⟩ = 0", "--gun-particles 10 -n 20") if which == "muon"
+                         else ("ttbar", "--ttbar -n 20"))
         d.note(f"skipped: no {what} run with the Hough seeder among the inputs "
                f"(e.g. `full_chain_odd.py {example} --seeding both`).")
         report.missing.append(f"{title}: no input run")

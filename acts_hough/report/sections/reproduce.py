@@ -19,7 +19,8 @@ def add_reproduce_section(report) -> None:
     cmds = [f"`{reproduce_command(r)}`" for r in runs]
     paths = " ".join(shown_path(r.path) for r in [inp.muon, inp.ttbar] if r is not None)
     comp = " ".join(f"{lab}={shown_path(r.path)}" for lab, r in inp.compare)
-    cmds.append(f"`acts-hough report {paths} -o {shown_path(report.out)}" + (f" --compare {comp}" if comp else "") + "`")
+    cmds.append(f"`acts-hough report {paths} -o {shown_path(report.out)}"
+                + (f" --compare {comp}" if comp else "") + "`")
     d.bullets(cmds)
     commit = _git_commit()
     if commit:

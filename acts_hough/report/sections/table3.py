@@ -121,15 +121,15 @@ def _reading(report, run, rows) -> None:
         f"The busiest slices are {busiest[0]} and {busiest[1]} ({fin[busiest[0]]:.0f} and "
         f"{fin[busiest[1]]:.0f} peaks per event; the paper: {theirs[0]} and {theirs[1]} with "
         f"{theirs_total[0] / 1e3:.1f}k and {theirs_total[1] / 1e3:.1f}k, at "
-        f"|η| ≈ {abs(PAPER_SLICE_CENTRES[theirs[0]]):.2f} where the strip barrel meets the end caps). True peaks are "
-        f"{tot[1][0] / tot[0][0]:.1%} of the peaks at finding (paper: {paper_true / paper_total:.1%}).")
+        f"|η| ≈ {abs(PAPER_SLICE_CENTRES[theirs[0]]):.2f} where the strip barrel meets the end caps). "
+        f"True peaks are {tot[1][0] / tot[0][0]:.1%} of the peaks at finding (paper: {paper_true / paper_total:.1%}).")
     for j, (name, pv) in enumerate(zip(TOTAL_NAMES, paper.TABLE3_TOTAL, strict=True)):
         m, e, _ = tot[j]
         extra = "" if run.has_filter or j < 2 else " (no CNN)"
-        report.add_side(f"ttbar: {name} per event", paper.TAB_PEAKS, f"{pv[0]:.1f} ± {pv[1]:.1f}",
-                        f"{m:.1f} ± {e:.1f}{extra}",
-                        f"{m - pv[0]:+.1f} ({m / pv[0]:.2f}×)" if not extra else NO_CNN)
-    report.add_side("ttbar: two busiest slices (finding)", paper.TAB_PEAKS,
-                    f"{theirs[0]} and {theirs[1]} ({theirs_total[0]:.1f}, {theirs_total[1]:.1f})",
-                    f"{busiest[0]} and {busiest[1]} ({fin[busiest[0]]:.1f}, {fin[busiest[1]]:.1f})",
-                    "same slices" if set(busiest.tolist()) == set(theirs) else "different slices")
+        report.compare_with_paper(f"ttbar: {name} per event", paper.TAB_PEAKS, f"{pv[0]:.1f} ± {pv[1]:.1f}",
+                                  f"{m:.1f} ± {e:.1f}{extra}",
+                                  f"{m - pv[0]:+.1f} ({m / pv[0]:.2f}×)" if not extra else NO_CNN)
+    report.compare_with_paper("ttbar: two busiest slices (finding)", paper.TAB_PEAKS,
+                              f"{theirs[0]} and {theirs[1]} ({theirs_total[0]:.1f}, {theirs_total[1]:.1f})",
+                              f"{busiest[0]} and {busiest[1]} ({fin[busiest[0]]:.1f}, {fin[busiest[1]]:.1f})",
+                              "same slices" if set(busiest.tolist()) == set(theirs) else "different slices")

@@ -82,7 +82,8 @@ def _chains(report, rows, info, figs) -> list:
             f"points, seeding, parameter estimation, CKF): Hough {rh:.2f} s/event, triplet "
             f"{rt:.2f} s/event")
     if rh > 0 and rt > 0:
-        text += f" ({rt / rh:.1f}× faster with Hough seeds)" if rt > rh else f" ({rh / rt:.1f}× slower with Hough seeds)"
+        text += (f" ({rt / rh:.1f}× faster with Hough seeds)" if rt > rh
+                 else f" ({rh / rt:.1f}× slower with Hough seeds)")
     d.p(text + ". The paper gives no CPU times (its CNN ran outside the tracking job).")
     return []
 

@@ -91,8 +91,8 @@ def _reading(report, run) -> None:
         at = f"{N.bin_value(w)} at η ∈ {N.bin_range(w)}"
         text.append(f"Lowest η bin with Hough seeds (≥ {MIN_PARTICLES_PER_BIN} particles): {at} "
                     f"(paper: above {eff_min:.2f} everywhere).")
-        report.add_side("full chain: lowest CKF efficiency bin vs η (Hough seeds)", paper.FIG_TRACKS,
-                        f"> {eff_min:.2f}", at, N.difference(w[0], eff_min, f"vs {eff_min:.2f}"))
+        report.compare_with_paper("full chain: lowest CKF efficiency bin vs η (Hough seeds)", paper.FIG_TRACKS,
+                                  f"> {eff_min:.2f}", at, N.difference(w[0], eff_min, f"vs {eff_min:.2f}"))
     hp = run.hist(H.writer_efficiency(H.HOUGH, H.TRACK, "LogPt")) or run.hist(
         H.writer_efficiency(H.HOUGH, H.TRACK, "pT"))
     if hp is not None and (ok := hp.total > 0).any():
@@ -100,14 +100,16 @@ def _reading(report, run) -> None:
         e, lo, hi = stats.efficiency(hp.passed[i], hp.total[i])
         text.append(f"Lowest p_T bin [{hp.edges[i]:.2g}, {hp.edges[i + 1]:.2g}] GeV: {float(e):.3f} "
                     f"(paper: about {low_pt:.2f} at low p_T).")
-        report.add_side("full chain: CKF efficiency, lowest p_T bin (Hough seeds)", paper.FIG_TRACKS,
-                        f"≈ {low_pt:.2f}", f"{float(e):.3f} (+{float(hi):.3f}/−{float(lo):.3f}) in "
-                        f"[{hp.edges[i]:.2g}, {hp.edges[i + 1]:.2g}] GeV", N.difference(float(e), low_pt))
-    report.add_side("full chain: CKF technical efficiency, Hough seeds", paper.FIG_TRACKS,
-                    f"> {eff_min:.2f} everywhere", N.fmt(heff, 4), N.difference(heff, eff_min, f"vs {eff_min:.2f}"))
-    report.add_side("full chain: CKF technical efficiency, triplet seeds", paper.FIG_TRACKS,
-                    "not quoted (shown, ≈ Hough)", N.fmt(teff, 4),
-                    N.difference(heff, teff, "Hough − triplet") if heff is not None and teff is not None else "")
+        report.compare_with_paper("full chain: CKF efficiency, lowest p_T bin (Hough seeds)", paper.FIG_TRACKS,
+                                  f"≈ {low_pt:.2f}", f"{float(e):.3f} (+{float(hi):.3f}/−{float(lo):.3f}) in "
+                                  f"[{hp.edges[i]:.2g}, {hp.edges[i + 1]:.2g}] GeV", N.difference(float(e), low_pt))
+    report.compare_with_paper("full chain: CKF technical efficiency, Hough seeds", paper.FIG_TRACKS,
+                              f"> {eff_min:.2f} everywhere", N.fmt(heff, 4),
+                              N.difference(heff, eff_min, f"vs {eff_min:.2f}"))
+    report.compare_with_paper("full chain: CKF technical efficiency, triplet seeds", paper.FIG_TRACKS,
+                              "not quoted (shown, ≈ Hough)", N.fmt(teff, 4),
+                              N.difference(heff, teff, "Hough − triplet")
+                              if heff is not None and teff is not None else "")
     report.doc.p(" ".join(text) + " The ACTS performance writer selects particles with its own cuts "
                  "(`particles_selected`), not the paper's reconstructable selection; the paper's CKF was not tuned "
                  "for Hough seeds either.")
