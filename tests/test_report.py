@@ -18,7 +18,7 @@ import numpy as np
 import pytest
 
 from acts_hough.report import stats
-from acts_hough.report.runs import timing_by_branch
+from acts_hough.timing import timing_by_branch
 
 ALPHA = 1.0 - stats.CL_1SIGMA  # two-sided tail of the 68.27% interval
 

@@ -19,6 +19,7 @@ import acts.examples
 from acts.examples.reconstruction import AmbiguityResolutionConfig, CkfConfig, TrackSelectorConfig
 
 from acts_hough import HoughConfig
+from acts_hough import histograms as H
 from acts_hough.acts import digitization, performance, seeding, simulation, tracking
 from acts_hough.acts.collect import EventCollector
 from acts_hough.acts.detector import DetectorSetup, OptionError, houghVolumes
@@ -71,13 +72,13 @@ def addSeedingBranch(
         seeds = seeding.addTripletSeeding(s, setup, spacePoints, prefix, logLevel=logLevel)
     params, _ = seeding.addParamsEstimation(s, setup, seeds, prefix, particleHypothesis=particleHypothesis,
                                             logLevel=logLevel)
-    writers = {"seed": performance.addSeedPerformance(s, setup, prefix, logLevel=logLevel)}
+    writers = {H.SEED: performance.addSeedPerformance(s, setup, prefix, logLevel=logLevel)}
     tracks = tracking.addCkf(s, setup, prefix, ckf, selection, logLevel=logLevel)
-    writers["track"] = performance.addTrackPerformance(s, tracks, f"{prefix}ckf", "track", logLevel)
+    writers[H.TRACK] = performance.addTrackPerformance(s, tracks, f"{prefix}ckf", H.TRACK, logLevel)
     resolved = None
     if ambiguity is not None:
         resolved = tracking.addAmbiguityResolution(s, prefix, ambiguity, logLevel=logLevel)
-        writers["resolved"] = performance.addTrackPerformance(s, resolved, f"{prefix}ambi", "resolved",
+        writers[H.RESOLVED] = performance.addTrackPerformance(s, resolved, f"{prefix}ambi", H.RESOLVED,
                                                               logLevel)
     return Branch(seeder, spacePoints, seeds, params, tracks, resolved, writers)
 

@@ -161,10 +161,13 @@ def run(args) -> dict:
     import acts.examples
     from tqdm import tqdm
 
+    from acts_hough import histograms
     from acts_hough.acts import outputs, summary
     from acts_hough.acts.chain import addFullChain
     from acts_hough.acts.detector import getDetector
     from acts_hough.acts.tracking import ODD_AMBIGUITY
+    from acts_hough.timing import FILE_NAME as TIMING_FILE
+    from acts_hough.timing import read_timing
 
     out = Path(args.output)
     out.mkdir(parents=True, exist_ok=True)
@@ -189,11 +192,11 @@ def run(args) -> dict:
         bar.close()
     del s
 
-    timing = outputs.read_timing(out / "timing.csv")
-    outputs.label_timing_branches(out / "timing.csv")
+    timing = read_timing(out / TIMING_FILE)
+    outputs.label_timing_branches(out / TIMING_FILE)
     result = summary.buildSummary(chain, timing, wall, seed=args.seed, threads=args.jobs,
                                   settings=args.settings, model=args.model)
-    result["histograms"] = str(outputs.write_root(out / "performance.root", summary.histograms(chain)).name)
+    result["histograms"] = str(outputs.write_root(out / histograms.FILE_NAME, summary.histograms(chain)).name)
     if args.dataset:
         result["dataset"] = {
             k: str(Path(v).relative_to(out))

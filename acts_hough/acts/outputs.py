@@ -15,9 +15,10 @@ import numpy as np
 
 from acts_hough import histograms as H
 from acts_hough.atomic import atomic_output, write_json
+from acts_hough.timing import branch_labels
 
 __all__ = [
-    "label_timing_branches", "nth_time", "peak_summary", "read_timing", "root_histograms", "write_dataset", "write_json",
+    "label_timing_branches", "nth_time", "peak_summary", "root_histograms", "write_dataset", "write_json",
     "write_root", "writer_figures",
 ]
 
@@ -32,19 +33,8 @@ PEAK_BINS = {
 # ------------------------------------------------------------------------ timing
 
 
-def read_timing(path) -> list[tuple[str, float]]:
-    """(identifier, seconds per event) rows of the Sequencer's timing.csv, in order."""
-    path = Path(path)
-    if not path.is_file():
-        return []
-    with path.open() as f:
-        return [(r["identifier"], float(r["time_perevent_s"])) for r in csv.DictReader(f)]
-
-
 def label_timing_branches(path) -> None:
     """Add a ``branch`` column (common, hough, triplet) to the Sequencer's timing.csv."""
-    from acts_hough.report.runs import branch_labels
-
     path = Path(path)
     if not path.is_file():
         return

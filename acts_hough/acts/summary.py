@@ -17,7 +17,7 @@ log = logging.getLogger("full_chain_odd")
 
 def buildSummary(run, timing, wall_s: float, seed: int, threads: int, settings=(), model=None) -> dict:
     """summary.json of ``run`` (an ``acts_hough.acts.chain.ChainRun``); ``timing``: the
-    rows of :func:`acts_hough.acts.outputs.read_timing`; ``model``: the Hough seeder's
+    rows of :func:`acts_hough.timing.read_timing`; ``model``: the Hough seeder's
     classifier (None: none)."""
     setup, gen, n = run.setup, run.generation, run.events
     collected = run.record.collected().values()

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import csv
 import json
 import re
 from dataclasses import dataclass, field
@@ -12,6 +11,8 @@ import numpy as np
 
 from acts_hough import histograms as H
 from acts_hough.report.binned import Hist
+from acts_hough.timing import FILE_NAME as TIMING_FILE
+from acts_hough.timing import read_timing
 
 
 class RunError(ValueError):
@@ -124,55 +125,9 @@ class Run:
 
     def timing(self) -> list[tuple[str, float]]:
         """(identifier, seconds per event) of the Sequencer's timing.csv, in order."""
-        path = self.path / "timing.csv"
-        if not path.is_file():
-            return []
-        with path.open() as f:
-            return [(r["identifier"], float(r["time_perevent_s"])) for r in csv.DictReader(f)]
+        return read_timing(self.path / TIMING_FILE)
 
     def describe(self) -> str:
         model = f", classifier {self.model_label}" if self.has_filter else ", no classifier"
         seeders = "+".join(self.seeders)
         return f"{self.path.name}: {self.sample}, {self.events} events, {seeders}{model}"
-
-
-def branch_labels(identifiers) -> list[str]:
-    """The branch ('common', 'hough' or 'triplet') of each of the Sequencer's algorithms.
-
-    The chain adds generation/simulation first, then each seeding branch (its space
-    points, seeder, parameter estimation, seed and track performance, CKF); the space
-    point maker right before a seeder belongs to it; the Hough event collector (truth
-    and peak metrics) to the Hough branch.
-    """
-    labels = []
-    branch = "common"
-    pending = []  # space point makers waiting for the seeder that follows them
-    for k, ident in enumerate(identifiers):
-        if "HoughSeedingAlgorithm" in ident or "HoughEventCollector" in ident:
-            new = "hough"
-        elif "TripletSeeding" in ident or "SeedingAlgorithm" in ident:
-            new = "triplet"
-        else:
-            new = None
-        labels.append(branch)
-        if ident.endswith("SpacePointMaker"):
-            pending.append(k)
-            continue
-        owner = new or branch
-        for j in pending:
-            labels[j] = owner
-        pending = []
-        labels[k] = owner
-        if new is not None and "HoughEventCollector" not in ident:
-            branch = new
-    for j in pending:
-        labels[j] = branch
-    return labels
-
-
-def timing_by_branch(rows):
-    """The Sequencer's (identifier, seconds) rows split into 'common', 'hough' and 'triplet'."""
-    out = {"common": [], "hough": [], "triplet": []}
-    for row, branch in zip(rows, branch_labels([ident for ident, _ in rows]), strict=True):
-        out[branch].append(row)
-    return out

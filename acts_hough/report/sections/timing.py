@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from acts_hough.report.runs import timing_by_branch
+from acts_hough.timing import timing_by_branch
 
 #: the reconstruction proper among a branch's algorithms (not its writers or truth evaluation)
 RECONSTRUCTION = ("SpacePointMaker", "SeedingAlgorithm", "TrackParamsEstimation", "TrackFinding")
