@@ -54,16 +54,15 @@ def bin_pass_floor(n_slices, n_qpt, n_phi, repeat=3) -> float:
 
 def load_chain_event(path, row):
     """SpacePoints of one event of a chain dataset (tracker_hits.parquet)."""
-    import pyarrow.parquet as pq
+    from itertools import islice
 
-    from acts_hough import SpacePoints
+    from acts_hough.io.shards import discover_shards, read_shard
 
-    table = pq.read_table(path).slice(row, 1).to_pylist()
-    if not table:
+    (shard,) = discover_shards([path])
+    ev = next(islice(read_shard(shard), row, None), None)
+    if ev is None:
         raise SystemExit(f"{path} has no row {row}")
-    ev = table[0]
-    return SpacePoints(ev["x"], ev["y"], ev["z"], ev["volume_id"], ev["layer_id"],
-                       particle_id=np.asarray(ev["particle_id"], np.uint64))
+    return ev.space_points()
 
 
 def main(argv=None):

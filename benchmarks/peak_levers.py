@@ -19,7 +19,7 @@ import time
 import numpy as np
 
 from acts_hough import HoughSeeder
-from acts_hough.dataset.process import build_config
+from acts_hough.dataset.settings import build_config
 from acts_hough.hough.metrics import (
     PeakPerformance,
     associate,

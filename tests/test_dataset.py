@@ -1,4 +1,4 @@
-"""acts_hough.dataset: ColliderML-layout shards in, seeds / peaks / metrics out."""
+"""acts_hough.dataset: ColliderML-layout shards (acts_hough.io) in, seeds / peaks / metrics out."""
 
 import json
 import math
@@ -10,10 +10,14 @@ import pyarrow.parquet as pq
 import pytest
 
 from acts_hough import HoughSeeder, SpacePoints
-from acts_hough.dataset import discover_shards, read_shard
-from acts_hough.dataset.process import ProcessOptions, build_config, process_shard, run, shard_paths
+from acts_hough.dataset.options import ProcessOptions
+from acts_hough.dataset.outputs import shard_paths
+from acts_hough.dataset.process import run
+from acts_hough.dataset.settings import build_config
+from acts_hough.dataset.worker import process_shard
 from acts_hough.hough.metrics import PeakPerformance, evaluate_peaks
 from acts_hough.io.colliderml import coarse_z_layers
+from acts_hough.io.shards import discover_shards, read_shard
 from acts_hough.io.strips import STEREO_HALF_ANGLE, strip_crossing
 from acts_hough.io.synthetic import write_toy_shard
 
@@ -124,7 +128,7 @@ def test_resume_after_an_interrupted_run(tmp_path):
 
 
 def test_resume_redoes_shards_after_an_engine_or_model_change(tmp_path, monkeypatch):
-    import acts_hough.dataset.process as proc
+    import acts_hough.dataset.options as proc
 
     _shards(tmp_path / "in", n=1, events=1)
     out = tmp_path / "out"

@@ -22,9 +22,10 @@ import pyarrow.parquet as pq
 import pytest
 
 from acts_hough.cli import main
-from acts_hough.dataset import discover_shards
-from acts_hough.dataset.process import run, shard_paths
+from acts_hough.dataset.outputs import shard_paths
+from acts_hough.dataset.process import run
 from acts_hough.dataset.resume import LOCK_NAME, FolderLock
+from acts_hough.io.shards import discover_shards
 
 from .conftest import DATA, EVENT_DISPLAY
 from .test_dataset import OPTIONS, _shards, _tables

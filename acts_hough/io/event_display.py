@@ -6,7 +6,7 @@ more (tracks, calorimeter, jets) that is not read. There is no layer id and no
 particle table, so:
 
 * the layer is the nearest ODD layer of the hit's volume, by r in the barrels and
-  by z in the end-caps (positions of ``acts_hough.detectors.toy.ODD_BARRELS`` / ``ODD_DISKS``,
+  by z in the end-caps (positions of ``acts_hough.detectors.odd.ODD_BARRELS`` / ``ODD_DISKS``,
   the layer table of odd_tracker_geometry.json; layers are >= 60 mm apart, the
   sensors within 26 mm of their layer);
 * particles are rebuilt from their hits: pT as given, vz the event vertex, eta
@@ -24,7 +24,7 @@ import numpy as np
 from acts_hough.detectors.odd import ODD_BARRELS, ODD_DISKS
 from acts_hough.edm import Particles
 from acts_hough.hough.fill import C_GEV_PER_T_MM
-from acts_hough.io.parquet import EventData, ShardError
+from acts_hough.io.schema import EventData, ShardError
 
 BFIELD_TESLA = 3.0
 _CHARGE = {11: -1, 13: -1, 15: -1, 211: 1, 321: 1, 2212: 1, 3222: 1, 3112: -1, 3312: -1, 3334: -1}
@@ -90,33 +90,3 @@ def _particles(x, y, z, pid, pt_of_hit, pdg_of_hit, vz) -> Particles:
         inner = m[np.argmin(r[m])]
         phi[k] = np.arctan2(y[inner], x[inner])
     return Particles(ids, q, pt, eta, phi, np.full(n, float(vz)))
-
-
-def convert_event_display(json_paths, out_dir, name="event_display") -> tuple[Path, Path]:
-    """Write events as a ColliderML-layout shard: ``tracker_hits/`` and ``particles/`` files.
-
-    Particles get px, py, pz from the rebuilt pT, eta, phi (vx = vy = 0).
-    """
-    from acts_hough.io.writer import write_table
-
-    events = [read_event_display(p) for p in json_paths]
-    out_dir = Path(out_dir)
-    hits_cols = ("x", "y", "z", "particle_id", "volume_id", "layer_id")
-    hits = {"event_id": [e.event_id for e in events]}
-    for c in hits_cols:
-        hits[c] = [e.hits[c] for e in events]
-    parts = {"event_id": hits["event_id"]}
-    for c, f in (
-        ("particle_id", lambda p: p.particle_id),
-        ("charge", lambda p: p.charge),
-        ("vx", lambda p: np.zeros(len(p))),
-        ("vy", lambda p: np.zeros(len(p))),
-        ("vz", lambda p: p.vz),
-        ("px", lambda p: p.pt * np.cos(p.phi)),
-        ("py", lambda p: p.pt * np.sin(p.phi)),
-        ("pz", lambda p: p.pt * np.sinh(p.eta)),
-    ):
-        parts[c] = [f(e.particles) for e in events]
-    h = write_table(out_dir / "tracker_hits" / f"{name}.tracker_hits.parquet", hits)
-    p = write_table(out_dir / "particles" / f"{name}.particles.parquet", parts)
-    return h, p

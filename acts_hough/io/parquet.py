@@ -1,130 +1,32 @@
-"""Readers of ColliderML-layout Parquet shards (and of the chain's datasets).
+"""The Parquet reader of the event tables (acts_hough.io.schema).
 
-See the package docstring for the layout. Shards are read in batches of events
-(never a whole 1000-event PU200 file at once); the particles file is read by row
-group, only the row groups holding the events of the current batch.
+Shards are read in batches of events (never a whole 1000-event PU200 file at once);
+the particles file is read by row group, only the row groups holding the events of
+the current batch.
 """
 
 from __future__ import annotations
 
-import hashlib
-import os
-from dataclasses import dataclass, field
-from pathlib import Path
-
 import numpy as np
 
 from acts_hough.edm import Particles
+from acts_hough.io.schema import (
+    LAYOUT_MEASUREMENTS,
+    LAYOUT_SPACE_POINTS,
+    PARTICLES,
+    TRACKER_HITS,
+    EventData,
+    ShardError,
+    optional,
+    particle_ids,
+    particles_from_columns,
+    required,
+)
 
-HITS_REQUIRED = ("x", "y", "z", "volume_id", "layer_id")
-HITS_OPTIONAL = ("particle_id", "true_x", "true_y", "true_z", "space_point_index")
-PARTICLES_REQUIRED = ("particle_id", "px", "py", "pz", "vz")
-PARTICLES_OPTIONAL = ("charge", "pdg_id", "vx", "vy", "primary")
-
-#: The chain writes space points (``space_point_index``); ColliderML writes
-#: measurements, whose long-strip hits are 1D (see strips.py).
-LAYOUT_MEASUREMENTS = "measurements"
-LAYOUT_SPACE_POINTS = "space_points"
-
-
-class ShardError(Exception):
-    """A shard that cannot be read: ``str()`` is 'file: reason'."""
-
-    def __init__(self, path, reason: str):
-        self.path = str(path)
-        self.reason = reason
-        super().__init__(f"{self.path}: {reason}")
-
-
-@dataclass
-class EventData:
-    """Hit columns of one event (numpy), its truth particles if any."""
-
-    event_id: int
-    hits: dict
-    particles: Particles | None = None
-    layout: str = LAYOUT_MEASUREMENTS
-
-    @property
-    def n_hits(self) -> int:
-        return len(self.hits["x"])
-
-
-@dataclass(frozen=True)
-class Shard:
-    """One unit of work: a hits file, its particles file (or None), its kind."""
-
-    hits: str
-    particles: str | None = None
-    kind: str = "parquet"  # or "display" (event-display JSON)
-    name: str = field(default="", compare=False)
-
-    def fingerprint(self) -> dict:
-        """Size and modification time of the input files (for resume)."""
-        out = {}
-        for role in ("hits", "particles"):
-            p = getattr(self, role)
-            if p is None:
-                continue
-            try:
-                st = os.stat(p)
-                out[role] = [str(p), st.st_size, st.st_mtime_ns]
-            except OSError:
-                out[role] = [str(p), None, None]
-        return out
-
-
-def shard_name(path) -> str:
-    """Output name of a shard: the file's stem and a hash of its absolute path."""
-    p = Path(path).resolve()
-    stem = p.name
-    for suffix in (".parquet", ".json"):
-        if stem.endswith(suffix):
-            stem = stem[: -len(suffix)]
-    digest = hashlib.sha1(str(p).encode()).hexdigest()[:8]
-    return f"{stem}.{digest}"
-
-
-def _partner(path: Path) -> Path:
-    parts = [q.replace("tracker_hits", "particles") for q in path.parts]
-    return Path(*parts)
-
-
-def discover_shards(inputs) -> list[Shard]:
-    """Shards of the given files and folders (folders are searched recursively).
-
-    A Parquet file whose path names ``particles`` and not ``tracker_hits`` is a
-    particles file, used as the partner of a hits file; every other Parquet file
-    is a hits shard (so a malformed one is reported, not silently skipped);
-    ``*.json`` files are ColliderML event-display events.
-    """
-    files = []
-    for item in inputs:
-        p = Path(item)
-        if p.is_dir():
-            files += sorted(q for q in p.rglob("*") if q.suffix in (".parquet", ".json") and q.is_file())
-        else:
-            files.append(p)
-    seen = set()
-    shards = []
-    for f in files:
-        key = str(f.resolve()) if f.exists() else str(f)
-        if key in seen:
-            continue
-        seen.add(key)
-        if f.suffix == ".json":
-            shards.append(Shard(str(f), None, "display", shard_name(f)))
-            continue
-        name = f.name
-        if "particles" in name and "tracker_hits" not in name:
-            continue
-        partner = _partner(f)
-        particles = str(partner) if partner != f and partner.is_file() else None
-        shards.append(Shard(str(f), particles, "parquet", shard_name(f)))
-    return shards
-
-
-# ---------------------------------------------------------------------- Parquet
+HITS_REQUIRED = required(TRACKER_HITS)
+HITS_OPTIONAL = optional(TRACKER_HITS)
+PARTICLES_REQUIRED = required(PARTICLES)
+PARTICLES_OPTIONAL = optional(PARTICLES)
 
 
 def _open(path, required, what):
@@ -213,60 +115,38 @@ def _check_unique_events(ids, path, what):
                                "one row per event is expected")
 
 
-def particles_from_columns(cols: dict) -> Particles:
-    px = np.asarray(cols["px"], np.float64)
-    py = np.asarray(cols["py"], np.float64)
-    pz = np.asarray(cols["pz"], np.float64)
-    pt = np.hypot(px, py)
-    safe = np.where(pt > 0, pt, 1.0)
-    eta = np.where(pt > 0, np.arcsinh(pz / safe), np.copysign(50.0, pz))
-    charge = cols.get("charge")
-    return Particles(
-        particle_id=_particle_ids(cols["particle_id"]),
-        pt=pt,
-        eta=eta,
-        phi=np.arctan2(py, px),
-        vz=np.asarray(cols["vz"], np.float64),
-        charge=np.zeros(len(pt)) if charge is None else np.asarray(charge, np.float64),
-    )
-
-
-def _particle_ids(values) -> np.ndarray:
-    v = np.asarray(values)
-    if v.dtype.kind == "i":
-        v = np.where(v < 0, 0, v)  # negative ids (noise in some writers) -> 0
-    return v.astype(np.uint64)
-
-
-def read_shard(shard: Shard, batch_events: int = 16):
-    """Iterate the EventData of a shard; ShardError when the shard is unusable."""
-    if shard.kind == "display":
-        from acts_hough.io.event_display import read_event_display
-
-        yield read_event_display(shard.hits)
-        return
-    pf = _open(shard.hits, HITS_REQUIRED, "tracker_hits")
+def read_parquet(hits_path, particles_path=None, batch_events: int = 16):
+    """Iterate the EventData of a tracker_hits file (its particles from ``particles_path``,
+    matched by event_id); ShardError when the files are unusable."""
+    pf = _open(hits_path, HITS_REQUIRED, "tracker_hits")
     columns = list(HITS_REQUIRED) + _present(pf, HITS_OPTIONAL)
     layout = LAYOUT_SPACE_POINTS if "space_point_index" in columns else LAYOUT_MEASUREMENTS
-    particles = _ParticleSource(shard.particles) if shard.particles else None
+    particles = _ParticleSource(particles_path) if particles_path else None
     truth = "particle_id" in columns and particles is not None
     import pyarrow as pa
 
     try:
-        _check_unique_events(pf.read(columns=["event_id"]).column("event_id").to_numpy(), shard.hits,
+        _check_unique_events(pf.read(columns=["event_id"]).column("event_id").to_numpy(), hits_path,
                              "tracker_hits")
         batches = pf.iter_batches(batch_size=batch_events, columns=["event_id", *columns])
         for batch in batches:
             table = pa.Table.from_batches([batch])
             ids = table.column("event_id").to_numpy()
-            cols = _list_columns(table, columns, shard.hits, "tracker_hits")
+            cols = _list_columns(table, columns, hits_path, "tracker_hits")
             for k, event_id in enumerate(ids):
                 hits = {n: v[off[k] : off[k + 1]] for n, (off, v) in cols.items()}
                 if "particle_id" in hits:
-                    hits["particle_id"] = _particle_ids(hits["particle_id"])
+                    hits["particle_id"] = particle_ids(hits["particle_id"])
                 parts = particles.get(event_id) if truth else None
                 yield EventData(int(event_id), hits, parts, layout)
     except ShardError:
         raise
     except (pa.ArrowException, OSError) as e:
-        raise ShardError(shard.hits, f"unreadable ({e})") from None
+        raise ShardError(hits_path, f"unreadable ({e})") from None
+
+
+def event_ids(path) -> list[int]:
+    """The event_id column of a Parquet event table."""
+    import pyarrow.parquet as pq
+
+    return [int(e) for e in pq.read_table(path, columns=["event_id"]).column("event_id").to_pylist()]

@@ -9,11 +9,9 @@ the other sits at the centre of the strip. What that does to the seeder:
   the slices' +-150 mm z0 allowance (a slice takes a point for any vertex in
   +-150 mm, neighbouring slices overlap), and the cot(theta) cleaning, which
   takes their z as coarse (``SpacePoints.coarse_z``, acts_hough.io.colliderml):
-  they do not vote for the track's direction and agree with it within 54 mm.
-  (Taken as precise, four of them on a track with four short-strip points drew
-  the direction off the track: 3 of the 52 particles found in the three real
-  events lost their seed; with the coarse z, 1.)
-  **Barrel hits are kept at the strip centre.**
+  they do not vote for the track's direction and agree with it within 54 mm
+  (taken as precise, they draw the direction off tracks with few short-strip
+  points). **Barrel hits are kept at the strip centre.**
   Stereo points would not be better here: the two sides are 6.6 mm apart along
   a normal tilted by 0.15 rad, so a 1 GeV track crossing at 0.37 rad shifts by
   2.6 mm between them, which the 0.04 rad stereo angle turns into 65 mm in z.
@@ -26,12 +24,10 @@ the other sits at the centre of the strip. What that does to the seeder:
   the interaction region (no change of phi between the two sides): the two
   sensors of a module are 5 mm apart in z, their strips at -0.02 rad (the side
   at smaller |z|) and +0.02 rad (larger |z|) from the module's axis, the axes at
-  phi = k 2 pi / 48 (48 modules per ring, phi0 = 0). The signs were fixed on the
-  three real ColliderML events: there the crossings of tracks above 3 GeV lie
-  within 0.6 mrad of the tracks' inner hits (strip centres: up to 3.8 mrad), and
-  their radii within a few mm of the inner hits' extrapolation, on both end-caps.
-  Each hit keeps its own z and its row, so seeds still index the input hits one
-  to one. A hit without a partner stays at its strip centre.
+  phi = k 2 pi / 48 (48 modules per ring, phi0 = 0); the signs were fixed on the
+  real ColliderML events (NOTES.md). Each hit keeps its own z and its row, so
+  seeds still index the input hits one to one. A hit without a partner stays at
+  its strip centre.
 
 Space points written by the chain (``space_point_index``) are left alone.
 """
@@ -44,6 +40,7 @@ from enum import StrEnum
 import numpy as np
 
 from acts_hough.hough.layers import DetectorProfile, SubDetector
+from acts_hough.io.schema import LAYOUT_SPACE_POINTS
 
 #: ODD long-strip end-cap modules: stereo half-angle, sensor separation in z and
 #: radial half-length (odd_tracker_geometry.json, rings of volumes 28 and 30).
@@ -128,8 +125,6 @@ def pair_endcap_strips(x, y, z, volume_id, layer_id, rows):
 
 def apply_long_strips(hits: dict, profile: DetectorProfile, mode: LongStripMode, layout: str):
     """New (x, y) of the hits and the number of end-cap long-strip hits paired / left."""
-    from acts_hough.io.parquet import LAYOUT_SPACE_POINTS
-
     x = np.asarray(hits["x"], np.float64)
     y = np.asarray(hits["y"], np.float64)
     mode = LongStripMode(mode)

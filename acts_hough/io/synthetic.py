@@ -8,7 +8,8 @@ import numpy as np
 
 from acts_hough.detectors.toy import make_event, particle_gun, pileup_like
 from acts_hough.edm import Particles
-from acts_hough.io.writer import write_table
+from acts_hough.io.schema import PARTICLES, TRACKER_HITS, dtypes
+from acts_hough.io.writer import write_event_table
 
 #: ColliderML's ``detector`` code of each ODD tracker volume.
 DETECTOR_CODE = {16: 0, 17: 1, 18: 2, 23: 3, 24: 4, 25: 5, 28: 6, 29: 7, 30: 8}
@@ -30,36 +31,41 @@ def toy_events(n_events, seed=0, n_muons=5, n_pileup=0, bfield_tesla=3.0):
 
 
 def write_toy_shard(folder, name="toy", n_events=4, seed=0, first_event=0, **kw) -> tuple[Path, Path]:
-    """``folder/tracker_hits/NAME.tracker_hits.parquet`` and ``folder/particles/NAME.particles.parquet``."""
+    """``folder/tracker_hits/NAME.tracker_hits.parquet`` and ``folder/particles/NAME.particles.parquet``,
+    every ColliderML column, in its order and dtype."""
     folder = Path(folder)
-    hits = {k: [] for k in ("event_id", "x", "y", "z", "true_x", "true_y", "true_z", "time",
-                            "particle_id", "detector", "volume_id", "layer_id", "surface_id")}
-    parts = {k: [] for k in ("event_id", "particle_id", "pdg_id", "mass", "energy", "charge", "vx",
-                             "vy", "vz", "time", "px", "py", "pz", "perigee_d0", "perigee_z0",
-                             "vertex_primary", "parent_id", "primary")}
+    hits, parts = [], []
     for event_id, ev in toy_events(n_events, seed, **kw):
-        sp, p = ev.points, ev.particles
-        n = len(sp)
-        hits["event_id"].append(first_event + event_id)
-        for k, v in (("x", sp.x), ("y", sp.y), ("z", sp.z), ("true_x", sp.x), ("true_y", sp.y),
-                     ("true_z", sp.z), ("time", np.zeros(n)), ("particle_id", sp.particle_id),
-                     ("detector", np.array([DETECTOR_CODE[int(v)] for v in sp.volume_id], np.uint8)),
-                     ("volume_id", sp.volume_id.astype(np.uint8)),
-                     ("layer_id", sp.layer_id.astype(np.uint16)),
-                     ("surface_id", np.zeros(n, np.uint32))):
-            hits[k].append(np.asarray(v))
-        m = len(p)
-        px, py, pz = p.pt * np.cos(p.phi), p.pt * np.sin(p.phi), p.pt * np.sinh(p.eta)
-        parts["event_id"].append(first_event + event_id)
-        for k, v in (("particle_id", p.particle_id), ("pdg_id", np.where(p.charge > 0, -13, 13)),
-                     ("mass", np.full(m, MUON_MASS)),
-                     ("energy", np.sqrt(px**2 + py**2 + pz**2 + MUON_MASS**2)),
-                     ("charge", p.charge.astype(np.float32)), ("vx", np.zeros(m)), ("vy", np.zeros(m)),
-                     ("vz", p.vz), ("time", np.zeros(m)), ("px", px), ("py", py), ("pz", pz),
-                     ("perigee_d0", np.zeros(m)), ("perigee_z0", p.vz),
-                     ("vertex_primary", np.ones(m, np.uint16)), ("parent_id", np.zeros(m, np.int64)),
-                     ("primary", np.ones(m, bool))):
-            parts[k].append(np.asarray(v))
-    h = write_table(folder / "tracker_hits" / f"{name}.tracker_hits.parquet", hits)
-    q = write_table(folder / "particles" / f"{name}.particles.parquet", parts)
+        hits.append(_hit_row(first_event + event_id, ev.points))
+        parts.append(_particle_row(first_event + event_id, ev.particles))
+    h = write_event_table(folder / "tracker_hits" / f"{name}.tracker_hits.parquet", hits)
+    q = write_event_table(folder / "particles" / f"{name}.particles.parquet", parts)
     return h, q
+
+
+def _hit_row(event_id, sp) -> dict:
+    n = len(sp)
+    cols = {"x": sp.x, "y": sp.y, "z": sp.z, "true_x": sp.x, "true_y": sp.y, "true_z": sp.z,
+            "time": np.zeros(n), "particle_id": sp.particle_id,
+            "detector": [DETECTOR_CODE[int(v)] for v in sp.volume_id], "volume_id": sp.volume_id,
+            "layer_id": sp.layer_id, "surface_id": np.zeros(n)}
+    return _row(event_id, cols, TRACKER_HITS)
+
+
+def _particle_row(event_id, p) -> dict:
+    m = len(p)
+    px, py, pz = p.pt * np.cos(p.phi), p.pt * np.sin(p.phi), p.pt * np.sinh(p.eta)
+    cols = {"particle_id": p.particle_id, "pdg_id": np.where(p.charge > 0, -13, 13),
+            "mass": np.full(m, MUON_MASS), "energy": np.sqrt(px**2 + py**2 + pz**2 + MUON_MASS**2),
+            "charge": p.charge, "vx": np.zeros(m), "vy": np.zeros(m), "vz": p.vz, "time": np.zeros(m),
+            "px": px, "py": py, "pz": pz, "perigee_d0": np.zeros(m), "perigee_z0": p.vz,
+            "vertex_primary": np.ones(m), "parent_id": np.zeros(m), "primary": np.ones(m)}
+    return _row(event_id, cols, PARTICLES)
+
+
+def _row(event_id, cols, table) -> dict:
+    row = {"event_id": event_id}
+    for name, dt in dtypes(table).items():
+        if name in cols:
+            row[name] = np.asarray(cols[name]).astype(dt)
+    return row

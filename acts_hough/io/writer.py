@@ -1,4 +1,7 @@
-"""Atomic Parquet and JSON outputs (a temporary file in the same folder, then os.replace)."""
+"""The Parquet writer of one-row-per-event tables: the event tables (acts_hough.io.schema)
+and the outputs of ``acts-hough process``; atomic (a temporary file in the same folder,
+then os.replace).
+"""
 
 from __future__ import annotations
 
@@ -7,27 +10,23 @@ from pathlib import Path
 
 import numpy as np
 
-from acts_hough.atomic import atomic_output, json_safe, temp_path, write_json
-
-__all__ = ["EventTableWriter", "json_safe", "list_array", "temp_path", "write_json", "write_table"]
+from acts_hough.atomic import temp_path
 
 
-def write_table(path, columns: dict) -> Path:
-    """One row per event: ``event_id`` and list columns given as lists of arrays."""
-    import pyarrow as pa
-    import pyarrow.parquet as pq
-
-    path = Path(path)
-    arrays = {"event_id": pa.array(np.asarray(columns["event_id"], np.int64))}
-    for k, v in columns.items():
-        if k != "event_id":
-            arrays[k] = pa.array([np.asarray(a) for a in v])
-    with atomic_output(path) as tmp:
-        pq.write_table(pa.table(arrays), tmp)
-    return path
+def write_event_table(path, rows) -> Path:
+    """All events at once, one row group: ``rows`` as EventTableWriter.add takes them."""
+    writer = EventTableWriter(path)
+    try:
+        for row in rows:
+            writer.add(row)
+        writer.commit()
+    except BaseException:
+        writer.abort()
+        raise
+    return Path(path)
 
 
-def list_array(offsets, values):
+def _list_array(offsets, values):
     import pyarrow as pa
 
     return pa.ListArray.from_arrays(pa.array(np.asarray(offsets, np.int32)), pa.array(values))
@@ -44,7 +43,8 @@ class EventTableWriter:
         self._rows = []
 
     def add(self, row: dict):
-        """row: event_id, flat columns (1D arrays) and nested ones ((offsets, values))."""
+        """row: event_id, flat columns (1D arrays, one list per event) and nested ones
+        ((offsets, values): a list of lists per event); every row has the same columns."""
         self._rows.append(row)
 
     def flush(self):
@@ -60,7 +60,7 @@ class EventTableWriter:
             if n == "event_id":
                 arrays[n] = pa.array(np.asarray(vals, np.int64))
             elif isinstance(vals[0], tuple):  # nested: per event (offsets, values)
-                inner = [list_array(off, v) for off, v in vals]
+                inner = [_list_array(off, v) for off, v in vals]
                 outer = np.zeros(len(inner) + 1, np.int32)
                 np.cumsum([len(a) for a in inner], out=outer[1:])
                 flat = pa.concat_arrays(inner) if inner else pa.array([], pa.list_(pa.int64()))

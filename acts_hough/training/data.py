@@ -1,8 +1,8 @@
 """Training data: windows and truth labels of every peak, from the chain's Parquet datasets.
 
-A dataset folder (``OUT/dataset`` of ``scripts/full_chain_odd.py``) holds
-``tracker_hits.parquet`` (the Hough seeder's space points with their truth
-particle, one row per event) and ``particles.parquet``. The engine is re-run on
+A dataset folder (``OUT/dataset`` of ``scripts/full_chain_odd.py``, read by
+acts_hough.io.dataset) holds the Hough seeder's space points with their truth
+particle and the particles, one row per event. The engine is re-run on
 each event with ``keep_windows=True``; a peak is *true* when the paper's 50% rule
 associates its points with a particle (``acts_hough.hough.metrics.associate``).
 """
@@ -11,7 +11,6 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from pathlib import Path
-from types import SimpleNamespace
 
 import numpy as np
 
@@ -20,9 +19,7 @@ from acts_hough.hough.features import N_FEATURES
 from acts_hough.hough.metrics import associate
 from acts_hough.hough.seeder import HoughConfig, HoughSeeder
 from acts_hough.hough.selection import first_seeds
-
-HIT_COLUMNS = ("x", "y", "z", "volume_id", "layer_id", "particle_id")
-PARTICLE_COLUMNS = ("particle_id", "pt", "eta", "phi", "vz", "charge")
+from acts_hough.io.dataset import read_dataset
 
 
 @dataclass
@@ -119,28 +116,9 @@ class WindowSet:
 
 
 def read_events(dataset, max_events: int | None = None):
-    """Yield (event_id, SpacePoints with truth, particles namespace) of a dataset folder."""
-    import pyarrow.parquet as pq
-
-    folder = Path(dataset)
-    if (folder / "dataset").is_dir():
-        folder = folder / "dataset"
-    hits = pq.read_table(folder / "tracker_hits.parquet", columns=["event_id", *HIT_COLUMNS])
-    parts = pq.read_table(folder / "particles.parquet", columns=["event_id", *PARTICLE_COLUMNS])
-    part_rows = {int(e): i for i, e in enumerate(parts.column("event_id").to_pylist())}
-    n = hits.num_rows if max_events is None else min(max_events, hits.num_rows)
-    for i in range(n):
-        event_id = int(hits.column("event_id")[i].as_py())
-        col = {c: np.asarray(hits.column(c)[i].values) for c in HIT_COLUMNS}
-        points = SpacePoints(col["x"], col["y"], col["z"], col["volume_id"].astype(np.int32),
-                             col["layer_id"].astype(np.int32),
-                             particle_id=col["particle_id"].astype(np.uint64))
-        j = part_rows[event_id]
-        particles = SimpleNamespace(
-            **{c: np.asarray(parts.column(c)[j].values) for c in PARTICLE_COLUMNS}
-        )
-        particles.particle_id = particles.particle_id.astype(np.uint64)
-        yield event_id, points, particles
+    """Yield (event_id, SpacePoints with truth, Particles) of a dataset folder."""
+    for ev in read_dataset(dataset, max_events):
+        yield ev.event_id, ev.space_points(), ev.particles
 
 
 #: which peaks give training windows: every peak (the paper's filter) or only

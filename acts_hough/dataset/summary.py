@@ -1,0 +1,102 @@
+"""``OUT/summary.json`` of a run: every shard of the inputs (also those done by earlier
+runs) with the paper's metrics, the failed shards and events, the throughput; and its
+lines on the terminal."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from acts_hough.dataset.options import FORMAT_VERSION
+from acts_hough.dataset.outputs import STAGES, new_stats, read_perf, shard_paths
+from acts_hough.hough.metrics import PeakPerformance
+
+
+def summarize(shards, reports, out_dir, options, wall, n_workers, scheduler) -> dict:
+    """The summary of the shards' reports ({name: report}; a shard without one failed)."""
+    totals = new_stats()
+    perfs = {s: [] for s in STAGES}
+    new_events = 0
+    worker_s = 0.0
+    failed, failed_events = [], []
+    status = {"done": 0, "skipped": 0, "failed": 0}
+    for sh in shards:
+        rep = reports.get(sh.name, {"status": "failed", "name": sh.name, "file": sh.hits,
+                                    "reason": "no report"})
+        status[rep["status"]] += 1
+        if rep["status"] == "failed":
+            failed.append({"file": rep["file"], "reason": rep["reason"]})
+            continue
+        for k in totals:
+            totals[k] += rep["stats"][k]
+        failed_events += [{"file": rep["file"], **fe} for fe in rep.get("failed_events", [])]
+        if rep["status"] == "done":
+            new_events += rep["stats"]["events"]
+            worker_s += rep["wall_s"]
+        if rep["stats"]["truth_events"]:
+            # is_done checked it against its checksum; it may only have gone since
+            p = read_perf(shard_paths(out_dir, sh.name)["perf"])
+            for s in STAGES:
+                perfs[s].append(p[s])
+    n_slices = options.config.slices.n_slices
+    metrics = {}
+    if perfs["finding"]:
+        for s in STAGES:
+            metrics[s] = PeakPerformance.concatenate(perfs[s]).summary(n_slices)
+    ev = max(totals["events"], 1)
+    throughput = {
+        "workers": n_workers,
+        "scheduler": scheduler or "local process pool",
+        "wall_s": wall,
+        "events_processed_now": new_events,
+        "events_per_s": new_events / wall if wall > 0 else None,
+        "events_per_s_per_worker": new_events / (wall * n_workers) if wall > 0 and n_workers else None,
+        "events_per_worker_busy_s": new_events / worker_s if worker_s > 0 else None,
+        "seeding_s_per_event": totals["seed_s"] / ev,
+    }
+    return {
+        "format_version": FORMAT_VERSION,
+        "options": {"fingerprint": options.fingerprint(), "long_strips": options.long_strips,
+                    "bfield_tesla": options.config.accumulator.bfield_tesla,
+                    "detector": options.config.profile.name, "preset": options.preset,
+                    "settings": list(options.settings), "config": repr(options.config)},
+        "shards": {"total": len(shards), **status},
+        "failed_shards": failed,
+        "failed_events": failed_events,
+        "totals": totals,
+        "per_event": {k: totals[k] / ev for k in ("hits", "hits_used", "seeds", "peaks")},
+        "metrics": metrics,
+        "throughput": throughput,
+    }
+
+
+def format_summary(s, path) -> str:
+    """The summary's lines for the terminal (``path``: where it was written)."""
+    sh, t, tp = s["shards"], s["totals"], s["throughput"]
+    lines = [
+        f"shards: {sh['done']} processed, {sh['skipped']} already done, {sh['failed']} failed "
+        f"(of {sh['total']}); events: {t['events']}, seeds/event {s['per_event']['seeds']:.1f}, "
+        f"peaks/event {s['per_event']['peaks']:.1f}",
+    ]
+    for f in s["failed_shards"]:
+        lines.append(f"  failed: {f['file']}: {f['reason']}")
+    for stage, m in s["metrics"].items():
+        if not m["reconstructable_particles"]:
+            lines.append(f"{stage}: no reconstructable particle in the input (no particles table, or "
+                         f"none passes the cuts), so no efficiency, duplicate or fake rate")
+            continue
+        lines.append(
+            f"{stage}: technical efficiency {_fmt(m['technical_efficiency'])}, duplicate rate "
+            f"{_fmt(m['duplicate_rate'])}, fake rate {_fmt(m['fake_rate'])}, peaks/particle "
+            f"{_fmt(m['peaks_per_particle'])} ({m['reconstructable_particles']} reconstructable particles)"
+        )
+    eps = tp["events_per_s_per_worker"]
+    lines.append(
+        f"throughput: {tp['events_processed_now']} events in {tp['wall_s']:.1f} s on {tp['workers']} "
+        f"worker(s) = {_fmt(eps, 2)} events/s/worker (seeding {1e3 * tp['seeding_s_per_event']:.1f} ms/event)"
+    )
+    lines.append(f"summary: {path}")
+    return "\n".join(lines)
+
+
+def _fmt(x, digits=4):
+    return "n/a" if x is None or (isinstance(x, float) and not np.isfinite(x)) else f"{x:.{digits}f}"
