@@ -33,6 +33,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
 from acts_hough.detectors.odd import checks  # noqa: E402
 from acts_hough.detectors.odd import layout as L  # noqa: E402
+from acts_hough.io.event_display import read_event_display  # noqa: E402
 
 #: the repository's copy of the ColliderML events and the ODD table (tests/data/README.md)
 DATA = Path(__file__).resolve().parent.parent / "tests" / "data"
@@ -40,24 +41,20 @@ ETA_BINS = (0.0, 0.5, 1.0, 1.5, 2.0, 2.5, 3.0)
 CUTS_MM = (0.005, 0.02, 0.05, 0.2, 1.0)
 
 
-def load_real_hits(folder):
-    hits = []
-    for f in sorted(glob.glob(str(Path(folder) / "event_*.json"))):
-        ev = json.loads(Path(f).read_text())
-        for h in ev["all_tracker_hits"]:
-            hits.append((int(Path(f).stem.split("_")[1]), h["x"], h["y"], h["z"], h["volume_id"],
-                         h["particle_id"], h["pT"]))
-    return np.array(hits, dtype=float)
+def load_real_events(folder):
+    """The ColliderML events of ``folder`` (acts_hough.io.event_display)."""
+    return [read_event_display(f) for f in sorted(Path(folder).glob("event_*.json"))]
 
 
-def hits_on_surfaces(H):
+def hits_on_surfaces(events):
+    H = np.concatenate([np.column_stack([ev.hits[k] for k in ("x", "y", "z", "volume_id")]) for ev in events])
     out = {}
     dist = np.full(len(H), np.inf)
-    for v in np.unique(H[:, 4]).astype(int):
-        s = H[:, 4] == v
-        dist[s], _ = checks.hit_distances(v, H[s, 1], H[s, 2], H[s, 3])
+    for v in np.unique(H[:, 3]).astype(int):
+        s = H[:, 3] == v
+        dist[s], _ = checks.hit_distances(v, H[s, 0], H[s, 1], H[s, 2])
     for name, vols in L.VOLUMES.items():
-        s = np.isin(H[:, 4], vols)
+        s = np.isin(H[:, 3], vols)
         d = dist[s]
         out[name] = {
             "hits": int(s.sum()),
@@ -66,15 +63,6 @@ def hits_on_surfaces(H):
             "max_mm": float(d.max()),
         }
     return out
-
-
-def particle_eta(x, y, z):
-    """|eta| of a particle from its hits: least-squares line z = z0 + r cot(theta)."""
-    r = np.hypot(x, y)
-    if len(r) < 2 or np.ptp(r) < 1.0:
-        return np.nan
-    cot = np.polyfit(r, z, 1)[0]
-    return abs(math.asinh(cot))
 
 
 def hits_per_particle(eta, n):
@@ -91,16 +79,15 @@ def hits_per_particle(eta, n):
     return rows
 
 
-def real_hits_per_particle(H, pt_min=1.0):
+def real_hits_per_particle(events, pt_min=1.0):
+    """Hits per real particle above ``pt_min`` in bins of |eta| (the particles' eta of
+    acts_hough.io.event_display, the one ``acts-hough process`` uses)."""
     eta, n = [], []
-    for ev in np.unique(H[:, 0]):
-        E = H[H[:, 0] == ev]
-        for pid in np.unique(E[:, 5]):
-            P = E[E[:, 5] == pid]
-            if P[0, 6] < pt_min:
-                continue
-            eta.append(particle_eta(P[:, 1], P[:, 2], P[:, 3]))
-            n.append(len(P))
+    for ev in events:
+        p = ev.particles
+        for k in np.flatnonzero(p.pt >= pt_min):
+            eta.append(abs(p.eta[k]))
+            n.append(int(np.sum(ev.hits["particle_id"] == p.particle_id[k])))
     return hits_per_particle(eta, n)
 
 
@@ -240,9 +227,9 @@ def main(argv=None):
     a = p.parse_args(argv)
 
     res = {}
-    H = load_real_hits(a.data)
-    res["hits_on_surfaces"] = hits_on_surfaces(H)
-    print(f"real hits: {len(H)} in {len(np.unique(H[:, 0]))} events")
+    events = load_real_events(a.data)
+    res["hits_on_surfaces"] = hits_on_surfaces(events)
+    print(f"real hits: {sum(ev.n_hits for ev in events)} in {len(events)} events")
     print("fraction within d of a module of the same volume and layer:")
     print("  " + "sub-detector".ljust(12) + "hits " + " ".join(f"<{c}mm".rjust(8) for c in CUTS_MM) + "   max")
     for k, v in res["hits_on_surfaces"].items():
@@ -269,7 +256,7 @@ def main(argv=None):
         eta, n, info = simulate_muons(a.events, a.muons, a.bfield)
         res["simulation"] = info
         sim = hits_per_particle(eta, n)
-        real = real_hits_per_particle(H)
+        real = real_hits_per_particle(events)
         res["hits_per_particle"] = {"muons_replica": sim, "real_particles_above_1GeV": real}
         print(f"Fatras on the replica ({a.bfield:g} T): build {info['build_s']:.2f} s, "
               f"run {info['run_s']:.1f} s, {info['particles']} muons, layers with hits {info['layers_with_hits']}")

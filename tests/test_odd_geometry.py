@@ -82,10 +82,10 @@ def test_layout_equals_the_table_but_the_documented_ring():
 
 
 def test_real_colliderml_hits_land_on_modules():
-    hits = []
-    for f in sorted(EVENT_DISPLAY.glob("event_*.json")):
-        hits += [(h["x"], h["y"], h["z"], h["volume_id"]) for h in json.loads(f.read_text())["all_tracker_hits"]]
-    H = np.array(hits)
+    from acts_hough.io.event_display import read_event_display
+
+    events = [read_event_display(f) for f in sorted(EVENT_DISPLAY.glob("event_*.json"))]
+    H = np.concatenate([np.column_stack([ev.hits[k] for k in ("x", "y", "z", "volume_id")]) for ev in events])
     for name, vols in L.VOLUMES.items():
         sel = np.isin(H[:, 3], vols)
         d = np.concatenate([checks.hit_distances(v, *H[H[:, 3] == v, :3].T)[0] for v in vols])
