@@ -9,7 +9,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from acts_hough.dataset.settings import preset_coarse_z
-from acts_hough.hough.seeder import HoughConfig
+from acts_hough.hough.config import HoughConfig
 from acts_hough.io.colliderml import colliderml_config
 from acts_hough.io.strips import LongStripMode
 

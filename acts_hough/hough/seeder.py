@@ -1,4 +1,9 @@
-"""The seeder: eta slicing -> accumulator -> peaks -> seeds -> windows and features -> classifier.
+"""The seeder: the stages in the order they run.
+
+Per eta slice: slicing -> fill (the plane, its local maxima and their points, in
+one pass) -> plateaux -> r-z test -> ridges -> seeds (cot(theta) cleaning, one
+point per layer) -> windows. Per event: features -> classifier -> selection ->
+the seeds of the kept peaks, in the CKF's order.
 
 Each stage is a pure function in its own module; this one wires them per event
 and times them. Slices are independent (the paper's first level of parallelism):
@@ -13,29 +18,31 @@ import threading
 import time
 import warnings
 from concurrent.futures import ThreadPoolExecutor
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 
 import numpy as np
 
-from acts_hough.edm import Peaks, Seeds, SpacePoints, WindowBatch, concat_offsets, csr_take
-from acts_hough.hough.classifier import ClassifierConfig
-from acts_hough.hough.features import peak_features
-from acts_hough.hough.fill import (
-    AccumulatorConfig,
-    fill_and_find_maxima,
-    phi_bin_centres,
-    qpt_bin_centres,
-    qpt_bin_edges,
+from acts_hough.edm import (
+    PeakPoints,
+    Peaks,
+    PointColumns,
+    Seeds,
+    SpacePoints,
+    WindowBatch,
+    concat_offsets,
+    csr_take,
 )
-from acts_hough.hough.layers import DetectorProfile, get_profile, hough_layer_selection
-from acts_hough.hough.plateaux import PeakFinderConfig, cluster_plateaux
+from acts_hough.hough.config import DerivedConfig, HoughConfig
+from acts_hough.hough.features import peak_features
+from acts_hough.hough.fill import fill_and_find_maxima
+from acts_hough.hough.plateaux import cluster_plateaux
 from acts_hough.hough.provenance import engine_differences
-from acts_hough.hough.ridges import RidgeMergeConfig, merge_ridges
-from acts_hough.hough.rzcheck import RzCheckConfig, rz_consistent
-from acts_hough.hough.seeds import SeedConfig, build_seeds
+from acts_hough.hough.ridges import merge_ridges
+from acts_hough.hough.rzcheck import rz_consistent
+from acts_hough.hough.seeds import build_seeds
 from acts_hough.hough.selection import select_peaks
-from acts_hough.hough.slicing import EtaSliceConfig, eta_slice_mask, slice_members
-from acts_hough.hough.windows import WindowConfig, extract_windows
+from acts_hough.hough.slicing import eta_slice_mask, slice_members
+from acts_hough.hough.windows import extract_windows
 
 #: Timed stages. "fill" is one pass that fills the plane, finds its local maxima
 #: and collects their points; "peaks" is the plateau clustering; "ridges" merges
@@ -46,39 +53,6 @@ MIN_RADIUS_MM = 1.0
 STAGES = ("slicing", "fill", "peaks", "rz", "ridges", "windows", "classifier", "seeds")
 
 
-@dataclass(frozen=True)
-class HoughConfig:
-    detector: str | DetectorProfile = "odd"
-    slices: EtaSliceConfig = EtaSliceConfig()
-    accumulator: AccumulatorConfig = AccumulatorConfig()
-    peaks: PeakFinderConfig = PeakFinderConfig()
-    rz: RzCheckConfig = RzCheckConfig()
-    ridges: RidgeMergeConfig = RidgeMergeConfig()
-    windows: WindowConfig = WindowConfig()
-    seeds: SeedConfig = SeedConfig()
-    #: Keep the windows of all peaks in the result (for training data).
-    keep_windows: bool = False
-    #: The CNN filter: model, working point, threads (no model: peak finding only).
-    classifier: ClassifierConfig = ClassifierConfig()
-    #: Which peaks the classifier sees: "all" (every peak, as in the paper), "seeded"
-    #: (only those that gave a seed after cleaning, the cascade: the other peaks
-    #: count as rejected) or "auto": what the model was trained on (its card).
-    classify: str = "auto"
-    n_threads: int = 1
-
-    def __post_init__(self):
-        if self.classify not in ("auto", "seeded", "all"):
-            raise ValueError(f"classify must be 'auto', 'seeded' or 'all', got {self.classify!r}")
-        if self.n_threads < 1:
-            raise ValueError("n_threads must be >= 1")
-        self.peaks.thresholds(self.slices.n_slices)  # one per slice, or a clear error
-
-    @property
-    def profile(self) -> DetectorProfile:
-        return get_profile(self.detector)
-
-    def with_field(self, bfield_tesla: float) -> HoughConfig:
-        return replace(self, accumulator=replace(self.accumulator, bfield_tesla=bfield_tesla))
 
 
 @dataclass
@@ -94,8 +68,6 @@ class EventResult:
     n_points_used: int = 0
     n_slice_entries: int = 0
 
-    def seed_source_indices(self, points: SpacePoints) -> list[np.ndarray]:
-        return [points.source_index[self.seeds.points_of(k)] for k in range(len(self.seeds))]
 
 
 @dataclass
@@ -127,12 +99,13 @@ class HoughSeeder:
         self.classify = config.classify
         if self.classify == "auto":
             self.classify = getattr(self.classifier, "peaks", "all")
-        self.profile = config.profile
-        self.qpt_edges = qpt_bin_edges(config.accumulator)
-        self.qpt_centres = qpt_bin_centres(self.qpt_edges)
-        self.phi_centres = phi_bin_centres(config.accumulator.n_phi)
-        self.layer_used = hough_layer_selection(self.profile, config.slices.excluded_pixel_barrel_layers)
-        self.thresholds = config.peaks.thresholds(config.slices.n_slices, self.profile.slice_thresholds)
+        self.derived = derived = DerivedConfig.of(config)
+        self.profile = derived.profile
+        self.qpt_edges = derived.binning.qpt_edges
+        self.qpt_centres = derived.binning.qpt_centres
+        self.phi_centres = derived.binning.phi_centres
+        self.layer_used = derived.layer_used
+        self.thresholds = derived.thresholds
         self._scratch = threading.local()
         self._warn_engine_mismatch()
 
@@ -173,10 +146,10 @@ class HoughSeeder:
         else:
             windows_for = "none"
 
-        coarse = points.coarse_z
+        columns = PointColumns.of(points, layer)
 
         def work(s):
-            return self._run_slice(points, layer, members[s], s, windows_for, coarse)
+            return self._run_slice(points, columns, members[s], s, windows_for)
 
         if cfg.n_threads > 1:
             with ThreadPoolExecutor(cfg.n_threads) as pool:
@@ -190,10 +163,7 @@ class HoughSeeder:
         peaks, seeds, windows = self._merge(outputs, windows_for)
         if windows is not None:
             t0 = time.perf_counter()
-            acc = cfg.accumulator
-            windows.features = peak_features(windows.peak, peaks, seeds, points.r, points.z, points.phi,
-                                             acc.curvature_constant, acc.exact, acc.phi_bin_width,
-                                             coarse_z=coarse)
+            windows.features = peak_features(windows.peak, peaks, seeds, columns, self.derived.binning)
             timings["windows"] += time.perf_counter() - t0
 
         t0 = time.perf_counter()
@@ -251,7 +221,8 @@ class HoughSeeder:
                                     self.config.accumulator, int(self.thresholds[s]),
                                     self.config.peaks.neighbourhood)
 
-    def _run_slice(self, points, layer, rows, s, windows_for, coarse=None) -> _SliceOutput:
+    def _run_slice(self, points, columns, rows, s, windows_for) -> _SliceOutput:
+        layer = columns.layer
         cfg = self.config
         acc = cfg.accumulator
         t0 = time.perf_counter()
@@ -262,9 +233,9 @@ class HoughSeeder:
         qi, pj = cand_q[rep], cand_p[rep]
         offsets, local = csr_take(cand_offsets, cand_rows, rep)
         t_plateaux = time.perf_counter()
-        ok, on_line = rz_consistent(offsets, rows[local], layer, points.r, points.z, self.qpt_centres[qi],
-                           cfg.slices.eta_range(s), cfg.slices.z0_max_mm, acc.curvature_constant,
-                           self.thresholds[s], cfg.rz, coarse)
+        maxima = PeakPoints(offsets, rows[local], self.qpt_centres[qi], self.phi_centres[pj])
+        ok, on_line = rz_consistent(maxima, columns, cfg.slices.eta_range(s), cfg.slices.z0_max_mm,
+                                    acc.curvature_constant, self.thresholds[s], cfg.rz)
         if not ok.all():
             rep, size, qi, pj, on_line = rep[ok], size[ok], qi[ok], pj[ok], on_line[ok]
             offsets, local = csr_take(offsets, local, np.flatnonzero(ok))
@@ -276,11 +247,8 @@ class HoughSeeder:
                             layer[rows] if cfg.ridges.overlap == "line" else None)
         t2 = time.perf_counter()
         # every maximum gives a seed; those merged into a ridge are its fallbacks
-        seeds = build_seeds(
-            offsets, rows[local], layer, points.r, points.z, points.phi,
-            self.qpt_centres[qi], self.phi_centres[pj],
-            acc.curvature_constant, acc.exact, cfg.seeds, coarse,
-        )
+        seeds = build_seeds(PeakPoints(offsets, rows[local], self.qpt_centres[qi], self.phi_centres[pj]),
+                            columns, self.derived.binning, cfg.seeds)
         keep = into < 0
         if not keep.all():
             owner = np.where(keep, np.arange(len(keep)), into)
