@@ -21,12 +21,11 @@ from pathlib import Path
 
 import numpy as np
 
-from acts_hough.detectors.odd import ODD_BARRELS, ODD_DISKS
+from acts_hough.detectors.odd import BFIELD_COLLIDERML_T, ODD_BARRELS, ODD_DISKS
 from acts_hough.edm import Particles
 from acts_hough.hough.plane import C_GEV_PER_T_MM
 from acts_hough.io.schema import EventData, ShardError
 
-BFIELD_TESLA = 3.0
 _CHARGE = {11: -1, 13: -1, 15: -1, 211: 1, 321: 1, 2212: 1, 3222: 1, 3112: -1, 3312: -1, 3334: -1}
 
 
@@ -83,7 +82,7 @@ def _particles(x, y, z, pid, pt_of_hit, pdg_of_hit, vz) -> Particles:
         m = np.flatnonzero(pid == i)
         pt[k] = float(pt_of_hit[m[0]])
         q[k] = _charge(int(pdg_of_hit[m[0]]))
-        radius = pt[k] / (C_GEV_PER_T_MM * BFIELD_TESLA)
+        radius = pt[k] / (C_GEV_PER_T_MM * BFIELD_COLLIDERML_T)
         s = 2.0 * radius * np.arcsin(np.clip(r[m] / (2.0 * radius), 0.0, 1.0))
         ss = float(np.sum(s * s))
         eta[k] = np.arcsinh(np.sum(s * (z[m] - vz)) / ss) if ss > 0 else 0.0
