@@ -12,7 +12,6 @@ from __future__ import annotations
 
 import threading
 import time
-from dataclasses import dataclass
 
 import acts
 import acts.examples
@@ -21,26 +20,12 @@ import numpy as np
 from acts_hough import SpacePoints
 from acts_hough.acts.convert import barcode_id, measurement_particles
 from acts_hough.acts.record import CollectedEvent, HoughRunRecord
+from acts_hough.io.schema import particles_from_columns
 
 
-@dataclass
-class ParticleTable:
-    """Columns of one event's particles (numpy arrays, one entry per particle)."""
-
-    columns: dict
-
-    def __getattr__(self, name):
-        try:
-            return self.__dict__["columns"][name]
-        except KeyError:
-            raise AttributeError(name) from None
-
-    def __len__(self):
-        return len(self.columns["particle_id"])
-
-
-def particle_table(particles) -> ParticleTable:
-    """ColliderML-style columns of a ``SimParticleContainer`` (initial state)."""
+def particle_columns(particles) -> dict:
+    """ColliderML-style columns (acts_hough.io.schema.PARTICLES) of a
+    ``SimParticleContainer`` (initial state), pT, eta and phi included."""
     rows = []
     for p in particles:
         pos = p.fourPosition
@@ -71,14 +56,11 @@ def particle_table(particles) -> ParticleTable:
         "num_hits": a[:, 12].astype(np.int64),
         "primary": a[:, 13].astype(bool),
     }
-    px, py, pz = cols["px"], cols["py"], cols["pz"]
-    pt = np.hypot(px, py)
-    cols["pt"] = pt
-    cols["phi"] = np.arctan2(py, px)
-    # no division by zero (the Sequencer traps floating-point exceptions)
-    safe_pt = np.where(pt > 0, pt, 1.0)
-    cols["eta"] = np.where(pt > 0, np.arcsinh(pz / safe_pt), np.copysign(50.0, pz))
-    return ParticleTable(cols)
+    # one formula for the momentum's pT, eta, phi (no division by zero: the Sequencer
+    # traps floating-point exceptions)
+    kinematics = particles_from_columns(cols)
+    cols["pt"], cols["phi"], cols["eta"] = kinematics.pt, kinematics.phi, kinematics.eta
+    return cols
 
 
 class EventCollector(acts.examples.IAlgorithm):
@@ -130,16 +112,17 @@ class EventCollector(acts.examples.IAlgorithm):
 
     def execute(self, ctx):
         event = int(ctx.eventNumber)
-        table = particle_table(self._p(ctx.eventStore))
+        columns = particle_columns(self._p(ctx.eventStore))
+        particles = particles_from_columns(columns)
         n_sel = None
-        selected = np.zeros(len(table), dtype=bool)
+        selected = np.zeros(len(particles), dtype=bool)
         if self._sel is not None:
             sel_ids = np.array(
                 [barcode_id(p.particleId) for p in self._sel(ctx.eventStore)], dtype=np.uint64
             )
             n_sel = len(sel_ids)
-            selected = np.isin(table.particle_id, sel_ids)
-        table.columns["selected"] = selected
+            selected = np.isin(particles.particle_id, sel_ids)
+        columns["selected"] = selected
         t0 = time.perf_counter()
         mp = measurement_particles(self._mp(ctx.eventStore))
         t_truth = time.perf_counter() - t0
@@ -153,7 +136,7 @@ class EventCollector(acts.examples.IAlgorithm):
             }
         elif (out := self.record.takeEngineOutput(event)) is not None:
             pts = _with_truth(out.points, out.measurement_index, mp)
-            perf = self._evaluate(out.result, pts, table)
+            perf = self._evaluate(out.result, pts, particles)
             # float64, as the seeder saw them: a rerun on the dataset (acts-hough
             # show, process) gives the chain's very peaks
             hits = {
@@ -167,17 +150,17 @@ class EventCollector(acts.examples.IAlgorithm):
             }
         self.record.addCollected(event, CollectedEvent(
             truth_s=t_truth, n_selected=n_sel, peak_performance=perf,
-            dataset_rows=(table.columns, hits) if self.keepDataset else None,
+            dataset_rows=(columns, hits) if self.keepDataset else None,
         ))
         if self.progress is not None:
             with self._progress_lock:
                 self.progress(1)
         return acts.examples.ProcessCode.SUCCESS
 
-    def _evaluate(self, result, points, table):
+    def _evaluate(self, result, points, particles):
         from acts_hough.hough import metrics
 
-        return metrics.evaluate_peaks(result, points, table, self.record.seeder.profile)
+        return metrics.evaluate_peaks(result, points, particles, self.record.seeder.profile)
 
 
 def _lookup(mp: np.ndarray, meas: np.ndarray) -> np.ndarray:

@@ -166,6 +166,7 @@ def run(args) -> dict:
     from acts_hough.acts.chain import addFullChain
     from acts_hough.acts.detector import getDetector
     from acts_hough.acts.tracking import ODD_AMBIGUITY
+    from acts_hough.io.dataset import write_dataset
     from acts_hough.timing import FILE_NAME as TIMING_FILE
     from acts_hough.timing import read_timing
 
@@ -200,7 +201,7 @@ def run(args) -> dict:
     if args.dataset:
         result["dataset"] = {
             k: str(Path(v).relative_to(out))
-            for k, v in outputs.write_dataset(out / "dataset", chain.record.datasetRows()).items()
+            for k, v in write_dataset(out / "dataset", chain.record.datasetRows()).items()
         }
     outputs.write_json(out / "summary.json", result)
     log.info("wrote %s", out / "summary.json")

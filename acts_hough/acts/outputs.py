@@ -18,7 +18,7 @@ from acts_hough.atomic import atomic_output, write_json
 from acts_hough.timing import branch_labels
 
 __all__ = [
-    "label_timing_branches", "nth_time", "peak_summary", "root_histograms", "write_dataset", "write_json",
+    "label_timing_branches", "nth_time", "peak_summary", "root_histograms", "write_json",
     "write_root", "writer_figures",
 ]
 
@@ -250,32 +250,3 @@ def write_root(path, histograms: dict) -> Path:
             f[name] = _to_th1d(name.rsplit("/", 1)[-1], h)
     return path
 
-
-# ---------------------------------------------------------------------- Parquet
-
-
-def write_dataset(folder, rows: dict) -> dict:
-    """``particles.parquet`` and ``tracker_hits.parquet``, one row per event (list columns).
-
-    ``rows``: {event: (particle columns dict, hit columns dict or None)}.
-    """
-    import pyarrow as pa
-    import pyarrow.parquet as pq
-
-    folder = Path(folder)
-    events = sorted(rows)
-    written = {}
-    for which, idx in (("particles", 0), ("tracker_hits", 1)):
-        per_event = [rows[e][idx] for e in events]
-        if not per_event or any(p is None for p in per_event):
-            continue
-        names = list(per_event[0])
-        arrays = {"event_id": pa.array(events, type=pa.int64())}
-        for n in names:
-            arrays[n] = pa.array([np.asarray(p[n]) for p in per_event])
-        table = pa.table(arrays)
-        path = folder / f"{which}.parquet"
-        with atomic_output(path) as tmp:
-            pq.write_table(table, tmp)
-        written[which] = str(path)
-    return written

@@ -84,7 +84,7 @@ def _summary(folder: Path) -> dict:
 
 def _chain_run(folder: Path, summary: dict):
     from acts_hough.dataset.settings import apply_settings
-    from acts_hough.io.parquet import discover_shards
+    from acts_hough.io.shards import discover_shards
 
     hits = folder / "dataset" / "tracker_hits.parquet"
     if not hits.is_file():
@@ -103,7 +103,7 @@ def _chain_run(folder: Path, summary: dict):
 
 def _process_run(folder: Path, summary: dict):
     from acts_hough.dataset.settings import build_config
-    from acts_hough.io.parquet import discover_shards
+    from acts_hough.io.shards import discover_shards
 
     opts = summary["options"]
     config = build_config(opts.get("preset", "colliderml"), opts.get("bfield_tesla"), opts.get("detector"), 1,
@@ -119,7 +119,7 @@ def _process_run(folder: Path, summary: dict):
 
 
 def _shard_of_file(path: Path):
-    from acts_hough.io.parquet import discover_shards
+    from acts_hough.io.shards import discover_shards
 
     shards = discover_shards([path])
     if not shards:
@@ -127,27 +127,20 @@ def _shard_of_file(path: Path):
     return shards[0]
 
 
-def _event_ids(shard) -> list[int]:
-    if shard.kind == "display":
-        from acts_hough.io.event_display import read_event_display
-
-        return [read_event_display(shard.hits).event_id]
-    import pyarrow.parquet as pq
-
-    return [int(e) for e in pq.read_table(shard.hits, columns=["event_id"]).column("event_id").to_pylist()]
-
-
 def _shard_with(shards, event):
+    from acts_hough.io.shards import event_ids
+
     if event is None:
         return shards[0]
     for sh in shards:
-        if event in _event_ids(sh):
+        if event in event_ids(sh):
             return sh
     raise SourceError(f"no shard of this run holds event {event}")
 
 
 def _read_event(shard, event):
-    from acts_hough.io.parquet import ShardError, read_shard
+    from acts_hough.io.schema import ShardError
+    from acts_hough.io.shards import event_ids, read_shard
 
     try:
         for ev in read_shard(shard):
@@ -155,6 +148,6 @@ def _read_event(shard, event):
                 return ev
     except ShardError as e:
         raise SourceError(str(e)) from None
-    ids = _event_ids(shard)
+    ids = event_ids(shard)
     shown = ", ".join(map(str, ids[:10])) + (" ..." if len(ids) > 10 else "")
     raise SourceError(f"{shard.hits} has no event {event}; its events: {shown}")
