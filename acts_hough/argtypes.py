@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import math
+from pathlib import Path
 
 
 def _number(kind, low: float, what: str):
@@ -31,3 +32,11 @@ def positive_float(s: str) -> float:
     if v == 0.0:
         raise argparse.ArgumentTypeError(f"must be a finite number > 0, got {s}")
     return v
+
+
+def named_folder(s: str) -> tuple[str, Path]:
+    """``NAME=FOLDER``: a dataset folder and the name it goes by."""
+    if "=" not in s:
+        raise argparse.ArgumentTypeError(f"expected NAME=DATASET_FOLDER, got {s!r}")
+    k, v = s.split("=", 1)
+    return k, Path(v)

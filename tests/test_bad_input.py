@@ -195,8 +195,9 @@ class _Payload:
 @pytest.mark.extra
 def test_a_crafted_checkpoint_is_refused_not_run(tmp_path):
     torch = pytest.importorskip("torch", reason=NEEDS_TRAIN)
+    from acts_hough.training.config import TrainConfig
     from acts_hough.training.data import WindowSet
-    from acts_hough.training.train import TrainConfig, load_checkpoint, train
+    from acts_hough.training.train import load_checkpoint, train
 
     marker = tmp_path / "ran"
     evil = tmp_path / "evil.pt"

@@ -73,10 +73,11 @@ def test_training_end_to_end_and_onnx_matches_torch(toy_windows, tmp_path):
     pytest.importorskip("torch", reason=NEEDS_TRAIN)
     pytest.importorskip("onnx", reason=NEEDS_TRAIN)
     from acts_hough.hough.classifier import OnnxPeakClassifier
-    from acts_hough.training.cli import finish_model
+    from acts_hough.training.config import TrainConfig, normalize
     from acts_hough.training.data import WindowSet
-    from acts_hough.training.export import torch_probability
-    from acts_hough.training.train import TrainConfig, normalize, train
+    from acts_hough.training.export import finish_model
+    from acts_hough.training.models import torch_probability
+    from acts_hough.training.train import train
 
     path = tmp_path / "toy.npz"
     toy_windows.save(path)
@@ -121,8 +122,13 @@ def test_architectures_export_with_dynamic_batch(arch, tmp_path):
     import onnxruntime as ort
 
     from acts_hough.hough.features import N_FEATURES
-    from acts_hough.training.export import export_onnx, torch_probability
-    from acts_hough.training.models import build_model, input_window, n_parameters
+    from acts_hough.training.export import export_onnx
+    from acts_hough.training.models import (
+        build_model,
+        input_window,
+        n_parameters,
+        torch_probability,
+    )
 
     torch.manual_seed(0)
     if arch == "nominal":
@@ -288,8 +294,9 @@ def test_seeded_windows_are_those_of_the_peaks_with_a_seed():
 @pytest.mark.extra
 def test_balanced_weights_give_each_class_half_the_loss():
     pytest.importorskip("torch", reason=NEEDS_TRAIN)
+    from acts_hough.training.config import TrainConfig
     from acts_hough.training.data import WindowSet
-    from acts_hough.training.train import TrainConfig, class_totals, sample_weights
+    from acts_hough.training.sampling import class_totals, sample_weights
 
     rng = np.random.default_rng(4)
     n = 5000
@@ -345,7 +352,7 @@ def test_the_config_builds_the_classifier_and_auto_follows_its_card(tmp_path):
 
 
 def test_working_point_is_the_highest_threshold_within_the_allowed_loss():
-    from acts_hough.training.cli import choose_working_point
+    from acts_hough.training.working_point import choose_working_point
 
     # the kept peaks shrink as the threshold grows: the efficiency only falls
     scan = {0.1: {"technical_efficiency": 0.990}, 0.2: {"technical_efficiency": 0.984},

@@ -1,13 +1,30 @@
-"""Training of the CNN peak filter (needs the ``train`` extra: torch, onnx).
+"""Training of the CNN peak filter (the ``train`` extra: torch, onnx).
+
+The data and the settings:
 
 - ``data``: windows and labels of every peak from the chain's Parquet datasets;
   the q/pT-flattening sample weights;
-- ``models``: nominal (the paper's network), medium and small;
-- ``train``: seeded training with early stopping on validation AUC and checkpoints;
-- ``export``: ONNX export with a dynamic batch and the JSON model card;
-- ``metrics``: ROC, AUC, confusion matrix and their plots;
-- ``search``: optional optuna search;
-- ``cli``: the ``scripts/train_cnn.py`` command.
+- ``windows``: windows files (``.npz`` and the JSON naming their datasets);
+- ``config``: the training's settings (TrainConfig), the input normalization and
+  the engine the studies run;
+- ``sampling``: the split by event, the subsampling and the loss weights.
 
-Only ``data`` and ``metrics`` import without torch.
+The networks (torch):
+
+- ``models``: nominal (the paper's network), medium, small and fast;
+- ``train``: seeded training with early stopping on validation AUC and checkpoints;
+- ``export``: ONNX export checked against torch, with its card and test plots;
+- ``search``: the hyper-parameter search (the ``search`` extra: optuna).
+
+The figures:
+
+- ``metrics``: ROC, AUC, confusion matrix and their plots;
+- ``card``: the JSON model card;
+- ``stages``: peak metrics summed over events, stage by stage;
+- ``evaluate``: models on a dataset, and their inference cost;
+- ``working_point``: the card's threshold from a validation dataset.
+
+``cli`` is the ``scripts/train_cnn.py`` command. Only ``models``, ``train``,
+``export`` and ``search`` need torch (importing them without it raises
+``acts_hough.extras.MissingExtra``, which names the extra).
 """

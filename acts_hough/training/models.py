@@ -1,4 +1,5 @@
-"""The peak classifiers (torch): the paper's nominal CNN and the compact medium / small ones.
+"""The peak classifiers (torch): the paper's nominal CNN, the compact medium / small
+ones and the fast one; their size, cost and torch inference.
 
 Every model takes ``image`` (N, 1, 32, 32), already normalized, ``qpt`` (N, 1) and,
 when built with ``n_features`` > 0, ``features`` (N, n_features): the peak's seed
@@ -8,17 +9,22 @@ returns two logits (fake, true); the exported ONNX graph appends the softmax.
 - ``nominal``: the paper's network. Two Conv-Conv-MaxPool blocks of 3x3 kernels
   (32 then 64 filters, ReLU, no padding as in Keras' default), dropout 0.25 after
   each pooling, flatten, Dense 64; q/pT concatenated; Dense 64 ReLU, dropout 0.5,
-  Dense 2. 171,810 parameters, about 14 M multiply-adds per window.
+  Dense 2. Without the features: 171,810 parameters, about 14 M multiply-adds per window.
 - ``medium`` / ``small``: five blocks from a 9x9 first kernel (then 5x5 and 3x3),
   ``base`` = 32 / 16 filters halving per block (floor 4), Swish (SiLU) activations,
   2x2 max pooling after the first four blocks, dropout only after the first two
   blocks; flatten, Dense 32 Swish, q/pT concatenated, Dense 32 Swish, Dense 2.
+- ``fast``: two strided convolutions on the window's central 16x16 bins (FastCNN).
 """
 
 from __future__ import annotations
 
-import torch
-from torch import nn
+import numpy as np
+
+from acts_hough.extras import require
+
+torch = require("torch", "the CNN models (acts_hough.training.models)")
+nn = torch.nn
 
 WINDOW = 32
 
@@ -175,3 +181,16 @@ def multiply_adds(model: nn.Module, window: int | None = None) -> int:
     for h in hooks:
         h.remove()
     return int(total)
+
+
+def torch_probability(model: nn.Module, image: np.ndarray, qpt: np.ndarray, features=None,
+                      batch: int = 4096) -> np.ndarray:
+    """P(true) from the torch model on normalized inputs (N,1,S,S), (N,1) and (N,F)."""
+    model.eval()
+    out = []
+    with torch.no_grad():
+        for a in range(0, len(qpt), batch):
+            f = None if features is None else torch.from_numpy(features[a : a + batch])
+            logits = model(torch.from_numpy(image[a : a + batch]), torch.from_numpy(qpt[a : a + batch]), f)
+            out.append(torch.softmax(logits, dim=1)[:, 1].numpy())
+    return np.concatenate(out) if out else np.zeros(0, np.float32)

@@ -10,14 +10,14 @@ import json
 from dataclasses import replace
 from pathlib import Path
 
+from acts_hough.extras import require
+from acts_hough.training.config import TrainConfig
 from acts_hough.training.data import WindowSet
-from acts_hough.training.train import TrainConfig, train
+from acts_hough.training.train import train
 
 
 def search(ws: WindowSet, base: TrainConfig, n_trials: int = 6, workdir=Path("out/cnn/search"),
            timeout_minutes: float = 30.0) -> dict:
-    from acts_hough.extras import require
-
     optuna = require("optuna", "train_cnn.py search")
 
     workdir = Path(workdir)

@@ -1,97 +1,25 @@
 """Training loop: seeded, reproducible, early stopping on validation AUC, checkpoints.
 
-The split into training and validation is by event (windows of one event never
-straddle it). Fake windows may be subsampled (at build time, recorded in
-``WindowSet.base_weight``, and here with ``fake_fraction`` / ``max_windows``) to
-bound the CPU cost. Within each class the weights flatten q/pT (the paper's
-reweighting); the classes then carry equal shares of the loss (``balanced``, the
-paper's unit mean per class) or the proportions the windows stand for
-(``natural``, which calibrates P(true) to the real fake:true mixture).
+``OUT/best.pt`` holds the best epoch's weights, ``OUT/last.pt`` the state to resume
+from. Which windows train and validate, and their weights: ``sampling``.
 """
 
 from __future__ import annotations
 
 import time
-from dataclasses import asdict, dataclass, replace
+from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
-import torch
-from torch import nn
 
-from acts_hough.hough.features import FEATURE_NAMES, N_FEATURES, SCALES
-from acts_hough.training.data import WindowSet, qpt_flat_weights
+from acts_hough.extras import require
+from acts_hough.training.config import TrainConfig, normalize
+from acts_hough.training.data import WindowSet
 from acts_hough.training.metrics import roc_auc
-from acts_hough.training.models import build_model, multiply_adds, n_parameters
+from acts_hough.training.models import build_model, multiply_adds, n_parameters, torch_probability
+from acts_hough.training.sampling import class_totals, sample_weights, split_events, subsample
 
-LABELS = ("bin", "bin_or_seed")
-
-
-@dataclass
-class TrainConfig:
-    arch: str = "nominal"
-    epochs: int = 20
-    batch_size: int = 256
-    lr: float = 1e-3
-    weight_decay: float = 0.0
-    patience: int = 3
-    seed: int = 1
-    val_fraction: float = 0.2
-    fake_fraction: float = 1.0
-    max_windows: int | None = None
-    image_scale: float = 0.1
-    qpt_scale: float = 0.9
-    qpt_bins: int = 32
-    #: "balanced": each class carries half the loss (the paper; P = 0.5 is the
-    #: neutral point); "natural": the classes keep the proportions the windows
-    #: stand for (fakes subsampled at build time are weighted back)
-    class_balance: str = "balanced"
-    threads: int = 1
-    max_minutes: float | None = None
-    progress: bool = True
-    arch_kwargs: dict | None = None
-    #: the peaks' seed features as a third input (acts_hough.hough.features)
-    features: bool = True
-    #: what "true" means: "bin" (the paper's 50% rule on the peak's points) or
-    #: "bin_or_seed" (also a peak whose first seed is at least ``seed_purity`` one
-    #: particle's: a track the CKF can follow, though strays fill its bin)
-    label: str = "bin"
-    seed_purity: float = 0.75
-
-    def __post_init__(self):
-        if self.label not in LABELS:
-            raise ValueError(f"label must be one of {LABELS}, got {self.label!r}")
-
-    def model_kwargs(self) -> dict:
-        return {"n_features": N_FEATURES if self.features else 0, **(self.arch_kwargs or {})}
-
-    def labels(self, ws: WindowSet) -> np.ndarray:
-        """The training label of each window (1 = keep)."""
-        if self.label == "bin":
-            return ws.label.astype(np.int8)
-        return ((ws.label == 1) | (ws.purity >= self.seed_purity)).astype(np.int8)
-
-    def normalization(self) -> dict:
-        features = {}
-        if self.features:
-            features = {"features": {
-                "name": "features", "shape": ["N", N_FEATURES], "dtype": "float32",
-                "content": "the peak's seed features, scaled by the seeder (acts_hough.hough.features)",
-                "names": list(FEATURE_NAMES), "scales": [float(x) for x in SCALES]}}
-        return features | {
-            "image": {"name": "image", "shape": ["N", 1, 32, 32], "dtype": "float32",
-                      "content": "layer counts of the 32x32 window around the peak (rows q/pT, columns phi)",
-                      "scale": self.image_scale, "offset": 0.0},
-            "qpt": {"name": "qpt", "shape": ["N", 1], "dtype": "float32",
-                    "content": "q/pT of the peak's bin centre in e/GeV",
-                    "scale": self.qpt_scale, "offset": 0.0},
-        }
-
-
-def normalize(images, qpt, cfg: TrainConfig):
-    img = images.astype(np.float32)[:, None, :, :] * np.float32(cfg.image_scale)
-    q = (np.asarray(qpt, np.float32) * np.float32(cfg.qpt_scale))[:, None]
-    return np.ascontiguousarray(img), np.ascontiguousarray(q)
+torch = require("torch", "the CNN training (acts_hough.training.train)")
 
 
 def seed_everything(seed: int, threads: int) -> None:
@@ -99,64 +27,6 @@ def seed_everything(seed: int, threads: int) -> None:
     torch.manual_seed(seed)
     torch.set_num_threads(max(1, threads))
     torch.use_deterministic_algorithms(True, warn_only=True)
-
-
-def split_events(ws: WindowSet, val_fraction: float, seed: int):
-    """Indices of the training and validation windows, split by event."""
-    rng = np.random.default_rng(seed)
-    events = np.unique(ws.event)
-    rng.shuffle(events)
-    n_val = max(1, int(round(val_fraction * len(events)))) if len(events) > 1 else 0
-    val_events = events[:n_val]
-    is_val = np.isin(ws.event, val_events)
-    return np.flatnonzero(~is_val), np.flatnonzero(is_val)
-
-
-def subsample(idx, label, fake_fraction: float, max_windows: int | None, rng):
-    """Keep every true window and a fraction of the fakes (then at most ``max_windows``)."""
-    lab = label[idx]
-    fakes = idx[lab == 0]
-    trues = idx[lab == 1]
-    if fake_fraction < 1.0:
-        fakes = rng.choice(fakes, int(round(fake_fraction * len(fakes))), replace=False)
-    if max_windows is not None and len(trues) + len(fakes) > max_windows:
-        keep = max_windows / (len(trues) + len(fakes))
-        trues = rng.choice(trues, int(round(keep * len(trues))), replace=False)
-        fakes = rng.choice(fakes, int(round(keep * len(fakes))), replace=False)
-    return np.sort(np.concatenate([trues, fakes]))
-
-
-def class_totals(ws: WindowSet, idx, balance: str = "natural") -> dict:
-    """Loss weight each class carries: the windows it stands for (base weights
-    summed, ``natural``) or an equal share (``balanced``)."""
-    if balance not in ("natural", "balanced"):
-        raise ValueError(f"class_balance must be 'natural' or 'balanced', got {balance!r}")
-    if balance == "balanced":
-        return {0: 0.5, 1: 0.5}
-    return {c: float(ws.base_weight[idx][ws.label[idx] == c].sum()) for c in (0, 1)}
-
-
-def sample_weights(qpt, label, cfg: TrainConfig, totals: dict | None = None) -> np.ndarray:
-    """q/pT flattened within each class; class c then carries ``totals[c]`` (default: its count)."""
-    label = np.asarray(label)
-    w = qpt_flat_weights(qpt, label, bins=cfg.qpt_bins, qpt_range=(-1.0 / 0.9, 1.0 / 0.9)).astype(np.float64)
-    for c in (0, 1):
-        m = label == c
-        if m.any():
-            target = totals[c] if totals else float(m.sum())
-            w[m] *= target / w[m].sum()
-    return (w / w.mean()).astype(np.float32)
-
-
-@torch.no_grad()
-def predict(model, img, q, features=None, batch: int = 2048) -> np.ndarray:
-    model.eval()
-    out = []
-    for a in range(0, len(q), batch):
-        f = None if features is None else torch.from_numpy(features[a : a + batch])
-        logits = model(torch.from_numpy(img[a : a + batch]), torch.from_numpy(q[a : a + batch]), f)
-        out.append(torch.softmax(logits, dim=1)[:, 1].numpy())
-    return np.concatenate(out) if out else np.zeros(0, np.float32)
 
 
 def load_checkpoint(path) -> dict:
@@ -175,108 +45,157 @@ def load_checkpoint(path) -> dict:
     return state
 
 
-def train(ws: WindowSet, cfg: TrainConfig, out_dir, resume: bool = False, log=print, init=None):
-    """Train ``cfg.arch`` on ``ws``; returns (model, info dict). Checkpoints in ``out_dir``."""
-    from tqdm import tqdm
+@dataclass
+class _Inputs:
+    """Normalized network inputs of some windows, their labels and (training) weights."""
 
-    out_dir = Path(out_dir)
-    out_dir.mkdir(parents=True, exist_ok=True)
-    seed_everything(cfg.seed, cfg.threads)
+    img: np.ndarray
+    q: np.ndarray
+    y: np.ndarray
+    features: np.ndarray | None
+    weight: np.ndarray | None
+
+
+def _inputs(ws: WindowSet, idx, cfg: TrainConfig, totals: dict | None = None) -> _Inputs:
+    img, q = normalize(ws.images[idx], ws.qpt[idx], cfg)
+    weight = None if totals is None else sample_weights(ws.qpt[idx], ws.label[idx], cfg, totals)
+    features = np.ascontiguousarray(ws.features[idx]) if cfg.features else None
+    return _Inputs(img, q, ws.label[idx].astype(np.int64), features, weight)
+
+
+def _split(ws: WindowSet, cfg: TrainConfig):
+    """(training indices, validation indices, class totals of the training loss)."""
     rng = np.random.default_rng(cfg.seed)
-    ws = replace(ws, label=cfg.labels(ws))
     tr_idx, va_idx = split_events(ws, cfg.val_fraction, cfg.seed)
     totals = class_totals(ws, tr_idx, cfg.class_balance)
     tr_idx = subsample(tr_idx, ws.label, cfg.fake_fraction, cfg.max_windows, rng)
     va_idx = subsample(va_idx, ws.label, 1.0,
                        None if cfg.max_windows is None else max(cfg.max_windows // 4, 1), rng)
-    tr_img, tr_q = normalize(ws.images[tr_idx], ws.qpt[tr_idx], cfg)
-    tr_y = ws.label[tr_idx].astype(np.int64)
-    tr_w = sample_weights(ws.qpt[tr_idx], ws.label[tr_idx], cfg, totals)
-    va_img, va_q = normalize(ws.images[va_idx], ws.qpt[va_idx], cfg)
-    va_y = ws.label[va_idx].astype(np.int64)
-    tr_f = np.ascontiguousarray(ws.features[tr_idx]) if cfg.features else None
-    va_f = np.ascontiguousarray(ws.features[va_idx]) if cfg.features else None
+    return tr_idx, va_idx, totals
+
+
+@dataclass
+class _Progress:
+    """Where the training stands: epochs done, the best so far."""
+
+    history: list = field(default_factory=list)
+    best_auc: float = -1.0
+    best_epoch: int = -1
+    start: int = 0
+
+
+def _resume(model, opt, path: Path, log) -> _Progress:
+    state = load_checkpoint(path)
+    model.load_state_dict(state["model"])
+    opt.load_state_dict(state["optimizer"])
+    torch.set_rng_state(state["torch_rng"])
+    log(f"resumed from {path} at epoch {state['epoch'] + 1}")
+    return _Progress(state["history"], state["best_auc"], state["best_epoch"], state["epoch"] + 1)
+
+
+def _epoch(model, opt, loss_fn, data: _Inputs, cfg: TrainConfig, epoch: int, gen, t_start: float):
+    """One pass over the training windows: (loss sum, windows seen, out of time)."""
+    from tqdm import tqdm
+
+    X, Q = torch.from_numpy(data.img), torch.from_numpy(data.q)
+    Y, W = torch.from_numpy(data.y), torch.from_numpy(data.weight)
+    F = None if data.features is None else torch.from_numpy(data.features)
+    gen.manual_seed(cfg.seed * 1000 + epoch)
+    perm = torch.randperm(len(Y), generator=gen)
+    model.train()
+    total, seen = 0.0, 0
+    bar = tqdm(range(0, len(Y), cfg.batch_size), desc=f"{cfg.arch} epoch {epoch}",
+               unit="batch", disable=not cfg.progress, leave=False)
+    for a in bar:
+        b = perm[a : a + cfg.batch_size]
+        opt.zero_grad(set_to_none=True)
+        loss = (loss_fn(model(X[b], Q[b], None if F is None else F[b]), Y[b]) * W[b]).mean()
+        loss.backward()
+        opt.step()
+        total += loss.detach().item() * len(b)
+        seen += len(b)
+        bar.set_postfix(loss=f"{total / seen:.4f}")
+        if cfg.max_minutes and time.perf_counter() - t_start > 60 * cfg.max_minutes:
+            return total, seen, True
+    return total, seen, False
+
+
+def _checkpoint(model, opt, cfg: TrainConfig, epoch: int, auc: float, progress: _Progress,
+                out_dir: Path) -> None:
+    """Record the epoch; best.pt when it is the best so far, last.pt always."""
+    if progress.best_epoch < 0 or auc > progress.best_auc:
+        progress.best_auc, progress.best_epoch = auc, epoch
+        torch.save({"model": model.state_dict(), "epoch": epoch, "val_auc": auc,
+                    "config": asdict(cfg)}, out_dir / "best.pt")
+    torch.save({"model": model.state_dict(), "optimizer": opt.state_dict(), "epoch": epoch,
+                "torch_rng": torch.get_rng_state(), "history": progress.history,
+                "best_auc": progress.best_auc, "best_epoch": progress.best_epoch,
+                "config": asdict(cfg)}, out_dir / "last.pt")
+
+
+def _fit(model, opt, cfg: TrainConfig, tr: _Inputs, va: _Inputs, progress: _Progress, out_dir: Path,
+         log) -> tuple[str, float]:
+    """The epochs, until the last, the patience or the time runs out: (why it stopped, start time)."""
+    loss_fn = torch.nn.CrossEntropyLoss(reduction="none")
+    gen = torch.Generator().manual_seed(cfg.seed)
+    t_start = time.perf_counter()
+    for epoch in range(progress.start, cfg.epochs):
+        total, seen, out_of_time = _epoch(model, opt, loss_fn, tr, cfg, epoch, gen, t_start)
+        auc = roc_auc(va.y, torch_probability(model, va.img, va.q, va.features, batch=2048))
+        progress.history.append({"epoch": epoch, "loss": total / max(seen, 1), "val_auc": auc,
+                                 "windows_seen": seen, "elapsed_s": time.perf_counter() - t_start})
+        log(f"{cfg.arch} epoch {epoch}: loss {total / max(seen, 1):.4f}  val AUC {auc:.5f}"
+            f"  ({time.perf_counter() - t_start:.0f} s)")
+        _checkpoint(model, opt, cfg, epoch, auc, progress, out_dir)
+        if out_of_time:
+            return "time budget", t_start
+        if epoch - progress.best_epoch >= cfg.patience:  # NaN AUCs never improve
+            return "early stopping", t_start
+    return "epochs", t_start
+
+
+def _windows_info(tr: _Inputs, va: _Inputs, cfg: TrainConfig, totals: dict, va_events: int) -> dict:
+    y, w = tr.y, tr.weight
+    return {
+        "training_windows": {"total": int(len(y)), "true": int(y.sum()),
+                             "class_balance": cfg.class_balance,
+                             "class_share_fake": totals[0] / (totals[0] + totals[1]),
+                             "mean_weight_fake": float(w[y == 0].mean()) if (y == 0).any() else None,
+                             "mean_weight_true": float(w[y == 1].mean()) if (y == 1).any() else None},
+        "validation_windows": {"total": int(len(va.y)), "true": int(va.y.sum()), "events": va_events},
+    }
+
+
+def train(ws: WindowSet, cfg: TrainConfig, out_dir, resume: bool = False, log=print, init=None):
+    """Train ``cfg.arch`` on ``ws``; returns (model, info dict). Checkpoints in ``out_dir``."""
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    seed_everything(cfg.seed, cfg.threads)
+    ws = replace(ws, label=cfg.labels(ws))
+    tr_idx, va_idx, totals = _split(ws, cfg)
+    tr, va = _inputs(ws, tr_idx, cfg, totals), _inputs(ws, va_idx, cfg)
 
     model = build_model(cfg.arch, **cfg.model_kwargs())
     if init is not None:  # warm start from an earlier run's checkpoint
         model.load_state_dict(load_checkpoint(init)["model"])
         log(f"initialized from {init}")
     opt = torch.optim.Adam(model.parameters(), lr=cfg.lr, weight_decay=cfg.weight_decay)
-    loss_fn = nn.CrossEntropyLoss(reduction="none")
-    history, best_auc, best_epoch, start = [], -1.0, -1, 0
-    ckpt_last, ckpt_best = out_dir / "last.pt", out_dir / "best.pt"
-    if resume and ckpt_last.is_file():
-        state = load_checkpoint(ckpt_last)
-        model.load_state_dict(state["model"])
-        opt.load_state_dict(state["optimizer"])
-        torch.set_rng_state(state["torch_rng"])
-        history, best_auc, best_epoch = state["history"], state["best_auc"], state["best_epoch"]
-        start = state["epoch"] + 1
-        log(f"resumed from {ckpt_last} at epoch {start}")
-
-    X, Q = torch.from_numpy(tr_img), torch.from_numpy(tr_q)
-    Y, W = torch.from_numpy(tr_y), torch.from_numpy(tr_w)
-    F = None if tr_f is None else torch.from_numpy(tr_f)
-    gen = torch.Generator().manual_seed(cfg.seed)
-    t_start = time.perf_counter()
-    stopped = "epochs"
-    for epoch in range(start, cfg.epochs):
-        gen.manual_seed(cfg.seed * 1000 + epoch)
-        perm = torch.randperm(len(Y), generator=gen)
-        model.train()
-        total, seen = 0.0, 0
-        bar = tqdm(range(0, len(Y), cfg.batch_size), desc=f"{cfg.arch} epoch {epoch}",
-                   unit="batch", disable=not cfg.progress, leave=False)
-        out_of_time = False
-        for a in bar:
-            b = perm[a : a + cfg.batch_size]
-            opt.zero_grad(set_to_none=True)
-            loss = (loss_fn(model(X[b], Q[b], None if F is None else F[b]), Y[b]) * W[b]).mean()
-            loss.backward()
-            opt.step()
-            total += loss.detach().item() * len(b)
-            seen += len(b)
-            bar.set_postfix(loss=f"{total / seen:.4f}")
-            if cfg.max_minutes and time.perf_counter() - t_start > 60 * cfg.max_minutes:
-                out_of_time = True
-                break
-        p = predict(model, va_img, va_q, va_f)
-        auc = roc_auc(va_y, p)
-        history.append({"epoch": epoch, "loss": total / max(seen, 1), "val_auc": auc,
-                        "windows_seen": seen, "elapsed_s": time.perf_counter() - t_start})
-        log(f"{cfg.arch} epoch {epoch}: loss {total / max(seen, 1):.4f}  val AUC {auc:.5f}"
-            f"  ({time.perf_counter() - t_start:.0f} s)")
-        if best_epoch < 0 or auc > best_auc:
-            best_auc, best_epoch = auc, epoch
-            torch.save({"model": model.state_dict(), "epoch": epoch, "val_auc": auc,
-                        "config": asdict(cfg)}, ckpt_best)
-        torch.save({"model": model.state_dict(), "optimizer": opt.state_dict(), "epoch": epoch,
-                    "torch_rng": torch.get_rng_state(), "history": history, "best_auc": best_auc,
-                    "best_epoch": best_epoch, "config": asdict(cfg)}, ckpt_last)
-        if out_of_time:
-            stopped = "time budget"
-            break
-        if epoch - best_epoch >= cfg.patience:  # NaN AUCs never improve
-            stopped = "early stopping"
-            break
-    model.load_state_dict(load_checkpoint(ckpt_best)["model"])
+    progress = _Progress()
+    if resume and (out_dir / "last.pt").is_file():
+        progress = _resume(model, opt, out_dir / "last.pt", log)
+    stopped, t_start = _fit(model, opt, cfg, tr, va, progress, out_dir, log)
+    model.load_state_dict(load_checkpoint(out_dir / "best.pt")["model"])
     model.eval()
     info = {
         "config": asdict(cfg),
         "initialized_from": None if init is None else str(init),
-        "history": history,
-        "best_epoch": best_epoch,
-        "val_auc": best_auc,
+        "history": progress.history,
+        "best_epoch": progress.best_epoch,
+        "val_auc": progress.best_auc,
         "stopped_by": stopped,
         "train_time_s": time.perf_counter() - t_start,
         "parameters": n_parameters(model),
         "multiply_adds_per_window": multiply_adds(model),
-        "training_windows": {"total": int(len(tr_y)), "true": int(tr_y.sum()),
-                             "class_balance": cfg.class_balance,
-                             "class_share_fake": totals[0] / (totals[0] + totals[1]),
-                             "mean_weight_fake": float(tr_w[tr_y == 0].mean()) if (tr_y == 0).any() else None,
-                             "mean_weight_true": float(tr_w[tr_y == 1].mean()) if (tr_y == 1).any() else None},
-        "validation_windows": {"total": int(len(va_y)), "true": int(va_y.sum()),
-                               "events": int(len(np.unique(ws.event[va_idx])))},
+        **_windows_info(tr, va, cfg, totals, int(len(np.unique(ws.event[va_idx])))),
     }
     return model, info
