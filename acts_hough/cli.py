@@ -7,9 +7,7 @@ import json
 import sys
 import time
 
-from acts_hough.argtypes import non_negative_int as _non_negative_int
-from acts_hough.argtypes import positive_float
-from acts_hough.argtypes import positive_int as _positive_int
+from acts_hough.argtypes import non_negative_int, positive_float, positive_int
 
 
 def _demo_event(args, rng):
@@ -60,15 +58,15 @@ def _add_demo(sub):
         "demo", help="seed toy events (exact helices in the ODD layers) and print the peak metrics",
         description="Exact helices through the ODD layers, no ACTS: the engine's peak metrics "
                     "and its median time per event (the numba compilation, first_call_s, apart).")
-    demo.add_argument("-n", "--events", type=_positive_int, default=20, help="toy events (default 20)")
-    demo.add_argument("--gun-particles", type=_positive_int, default=1,
+    demo.add_argument("-n", "--events", type=positive_int, default=20, help="toy events (default 20)")
+    demo.add_argument("--gun-particles", type=positive_int, default=1,
                       help="muons per event, pT 1-100 GeV, |eta| < 3 (default 1)")
-    demo.add_argument("--pileup", type=_non_negative_int, default=0,
+    demo.add_argument("--pileup", type=non_negative_int, default=0,
                       help="soft pile-up-like particles added per event (default 0)")
     demo.add_argument("--bfield", type=positive_float, default=2.0, help="solenoid field in T (default 2)")
-    demo.add_argument("--threads", type=_positive_int, default=1,
+    demo.add_argument("--threads", type=positive_int, default=1,
                       help="threads per event, slices in parallel (default 1)")
-    demo.add_argument("--seed", type=_non_negative_int, default=1, help="random seed (default 1)")
+    demo.add_argument("--seed", type=non_negative_int, default=1, help="random seed (default 1)")
     demo.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
     demo.set_defaults(func=_demo)
 

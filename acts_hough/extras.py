@@ -1,8 +1,10 @@
 """Optional dependencies: which extra brings each, and a clear error when it is missing.
 
 The core install (``pip install acts-hough``) runs the seeder, the ACTS chain,
-``process`` and ``report``. The extras add training (torch, onnx), the
-hyper-parameter search (optuna), Dask clusters and the HEP plot style.
+``process``, ``show`` and ``report``. The extras add training (torch, onnx), the
+hyper-parameter search (optuna), Dask clusters and the HEP plot style. A module
+that cannot work without an optional package imports it with ``require`` (as
+uproot's ``uproot.extras`` does), so that its absence names the extra to install.
 """
 
 from __future__ import annotations
@@ -37,6 +39,8 @@ def install_hint(module: str) -> str:
 def require(module: str, what: str):
     """Import ``module`` or raise MissingExtra naming ``what`` needs it and how to get it."""
     top = module.split(".")[0]
+    if top not in EXTRA_OF:  # a package no extra brings: say so now, not when it is missing
+        raise ValueError(f"{top} is not an optional dependency (acts_hough.extras.EXTRA_OF)")
     try:
         return importlib.import_module(module)
     except ImportError as exc:

@@ -40,85 +40,73 @@ def make_pictures(source, out, event=None, slice_index=None, peaks=None, phi_ran
     """Draw the pictures of one event; returns what was drawn (counts and files)."""
     from acts_hough.atomic import write_json
     from acts_hough.show import draw
-    from acts_hough.show.scene import build_scene, missed_particle_rows, peak_detail
+    from acts_hough.show.scene import build_scene, check_peak
     from acts_hough.show.source import open_event
 
     inp = open_event(source, event, preset=preset, settings=settings, bfield=bfield, model=model)
     scene = build_scene(inp, slice_index)
-    n_peaks = len(scene.result.peaks)
     for k in peaks or ():
-        if not 0 <= k < n_peaks:
-            raise ValueError(f"--peak must be in 0..{n_peaks - 1}, got {k}")
+        check_peak(scene, k)
     out = Path(out)
     tag = f"e{inp.event_id}_s{scene.slice}"
     files = {"plane": str(draw.plane_figure(scene, out / f"plane_{tag}", phi_range, qpt_range))}
     chosen = list(peaks) if peaks else [int(k) for k in scene.worst_fakes(3)]
-    files["peaks"], drawn = [], []
+    files["peaks"], drawn = _draw_peaks(scene, chosen, out)
+    files["missed"] = [] if peaks else _draw_missed(scene, out)
+    if per_group:
+        files["gallery"] = str(draw.gallery_figure(scene, out / f"gallery_e{inp.event_id}", per_group))
+    record = _record(scene, drawn, per_group, files)
+    write_json(out / f"show_{tag}.json", record)
+    return record
+
+
+def _draw_peaks(scene, chosen, out: Path):
+    """The r-z / x-y pictures of the peaks ``chosen``: (files, what each shows)."""
+    from acts_hough.show import draw
+    from acts_hough.show.scene import peak_detail, purity
+
+    files, drawn = [], []
     for k in chosen:
         detail = peak_detail(scene, k)
-        files["peaks"].append(str(draw.peak_figure(scene, detail, out / f"peak_e{inp.event_id}_p{k}")))
+        files.append(str(draw.peak_figure(scene, detail, out / f"peak_e{scene.input.event_id}_p{k}")))
         drawn.append({"peak": int(k), "category": detail.category, "points": len(detail.rows),
                       "removed": int(detail.removed.sum()), "seed_points": len(detail.seed_rows),
                       "particles": int(len(np.unique(detail.particle[detail.particle != 0]))),
                       "noise_points": int((detail.particle == 0).sum()) if scene.has_truth else None,
                       "layers": int(scene.result.peaks.n_layers[k]), "title": detail.title,
-                      "seed_purity": _purity(detail.particle[np.isin(detail.rows, detail.seed_rows)])})
-    files["missed"] = []
-    if not peaks:
-        for pid in scene.missed[:3]:
-            rows = missed_particle_rows(scene, pid)
-            files["missed"].append(str(draw.particle_figure(scene, int(pid), rows,
-                                                            out / f"missed_e{inp.event_id}_{int(pid)}")))
-    if per_group:
-        files["gallery"] = str(draw.gallery_figure(scene, out / f"gallery_e{inp.event_id}", per_group))
-    p = scene.result.peaks
-    k = scene.peaks
+                      "seed_purity": purity(detail.particle[np.isin(detail.rows, detail.seed_rows)])})
+    return files, drawn
 
-    def mean_abs_qpt(cat):
-        sel = k[scene.category == cat]
-        return float(np.abs(p.qpt[sel]).mean()) if len(sel) else None
 
-    def describe(cat):
-        sel = k[scene.category == cat]
-        if not len(sel):
-            return {"peaks": 0}
-        return {"peaks": len(sel), "mean_abs_qpt": float(np.abs(p.qpt[sel]).mean()),
-                "share_abs_qpt_above_0.5": float((np.abs(p.qpt[sel]) > 0.5).mean()),
-                "mean_layers": float(p.n_layers[sel].mean())}
+def _draw_missed(scene, out: Path) -> list:
+    """The pictures of (at most three of) the event's missed particles."""
+    from acts_hough.show import draw
+    from acts_hough.show.scene import missed_particle_rows
 
-    record = {
+    return [str(draw.particle_figure(scene, int(pid), missed_particle_rows(scene, pid),
+                                     out / f"missed_e{scene.input.event_id}_{int(pid)}"))
+            for pid in scene.missed[:3]]
+
+
+def _record(scene, drawn: list, per_group: int, files: dict) -> dict:
+    """The JSON beside the pictures: the event, its counts and what was drawn."""
+    from acts_hough.show import draw
+    from acts_hough.show.scene import CATEGORY_NAMES, category_summary, fake_seed_purity
+
+    inp = scene.input
+    by_category = {name: category_summary(scene, c) for c, name in enumerate(CATEGORY_NAMES)}
+    return {
         "source": str(inp.source), "event": inp.event_id, "slice": scene.slice,
         "label": inp.label, "classifier": inp.config.classifier.model,
         "counts": scene.counts(), "has_truth": scene.has_truth,
         "peaks_drawn": drawn,
-        "mean_abs_qpt": {"true": mean_abs_qpt(0), "duplicate": mean_abs_qpt(1), "fake": mean_abs_qpt(2)},
-        "by_category": {name: describe(c) for c, name in enumerate(("true", "duplicate", "fake"))},
-        "fake_seeds": _fake_seed_purity(scene) if scene.has_truth else None,
+        "mean_abs_qpt": {name: by_category[name].get("mean_abs_qpt") for name in CATEGORY_NAMES},
+        "by_category": by_category,
+        "fake_seeds": fake_seed_purity(scene) if scene.has_truth else None,
         "gallery": {name: [int(x) for x in idx] for name, idx in draw.gallery_groups(scene, per_group).items()}
         if per_group else {},
         "files": files,
     }
-    write_json(out / f"show_{tag}.json", record)
-    return record
-
-
-def _fake_seed_purity(scene) -> dict:
-    """The own seeds of the slice's fake peaks: how many, and how many come mostly
-    (>= 75%) or wholly from one particle (fake by the bin's 50% rule, true as seeds)."""
-    seeds, pid = scene.result.seeds, scene.input.points.particle_id
-    fakes = scene.peaks[scene.category == 2]
-    own = np.flatnonzero(np.isin(seeds.peak, fakes) & ~seeds.fallback)
-    purity = np.array([_purity(pid[seeds.points_of(int(j))]) for j in own], float)
-    return {"fake_peaks": len(fakes), "with_a_seed": len(own),
-            "seeds_75pct_one_particle": int((purity >= 0.75).sum()), "seeds_pure": int((purity == 1).sum())}
-
-
-def _purity(particle) -> float | None:
-    """Share of the points held by their most common particle (noise never counts)."""
-    real = particle[particle != 0]
-    if not len(particle) or not len(real):
-        return None if not len(particle) else 0.0
-    return float(np.unique(real, return_counts=True)[1].max() / len(particle))
 
 
 def main(args) -> int:

@@ -1,4 +1,4 @@
-"""The figures of ``acts-hough show``, in the report's style (PNG and PDF)."""
+"""The figures of ``acts-hough show``, in the report's style (PNG: looked at, not printed)."""
 
 from __future__ import annotations
 
@@ -12,21 +12,12 @@ PEAK_STYLE = {TRUE: ("o", "#2a8a3a", "true"), DUPLICATE: ("s", "#d48a00", "dupli
               FAKE: ("X", "#c0282d", "fake")}
 
 
-def plane_figure(scene: EventScene, path, phi_range=None, qpt_range=None):
-    """The (q/pT, phi) layer-count plane of the scene's slice, its peaks and the truth."""
-    F.style()
-    import matplotlib.pyplot as plt
-    from matplotlib.colors import ListedColormap
-    from matplotlib.image import NonUniformImage
-
-    seeder, res = scene.seeder, scene.result
-    qe = seeder.qpt_edges
+def _pooled_plane(scene: EventScene, phi_range, qpt_range):
+    """The plane cropped to the range drawn, its phi bins max-pooled to the pixels there
+    are (a maximum stays visible): (counts, phi and q/pT of the pixel centres, pool)."""
+    qe = scene.seeder.qpt_edges
     n_phi = scene.plane.shape[1]
     pe = np.linspace(-np.pi, np.pi, n_phi + 1)
-    phi_range = phi_range or (-np.pi, np.pi)
-    qpt_range = qpt_range or (qe[0], qe[-1])
-    # the plane cropped to the range drawn, its phi bins max-pooled to the pixels there
-    # are (a maximum stays visible); drawn as an image, not a 1.8M-quad mesh
     j0, j1 = max(np.searchsorted(pe, phi_range[0]) - 1, 0), min(np.searchsorted(pe, phi_range[1]) + 1, n_phi)
     i0, i1 = max(np.searchsorted(qe, qpt_range[0]) - 1, 0), min(np.searchsorted(qe, qpt_range[1]) + 1, len(qe) - 1)
     block = scene.plane[i0:i1, j0:j1]
@@ -35,6 +26,21 @@ def plane_figure(scene: EventScene, path, phi_range=None, qpt_range=None):
     pooled = block[:, :n_cols].reshape(block.shape[0], -1, pool).max(axis=2) if pool > 1 else block
     phi_c = pe[j0 : j0 + n_cols : pool] + 0.5 * pool * (pe[1] - pe[0])
     qpt_c = 0.5 * (qe[i0:i1] + qe[i0 + 1 : i1 + 1])
+    return pooled, phi_c, qpt_c, pool
+
+
+def plane_figure(scene: EventScene, path, phi_range=None, qpt_range=None):
+    """The (q/pT, phi) layer-count plane of the scene's slice, its peaks and the truth."""
+    F.style()
+    import matplotlib.pyplot as plt
+    from matplotlib.colors import ListedColormap
+    from matplotlib.image import NonUniformImage
+
+    res = scene.result
+    qe = scene.seeder.qpt_edges
+    phi_range = phi_range or (-np.pi, np.pi)
+    qpt_range = qpt_range or (qe[0], qe[-1])
+    pooled, phi_c, qpt_c, pool = _pooled_plane(scene, phi_range, qpt_range)
     fig, ax = plt.subplots(figsize=(11, 6.5))
     top = max(int(scene.plane.max()), 1)
     cmap = ListedColormap(plt.get_cmap("viridis")(np.linspace(0.0, 1.0, top))).with_extremes(bad="white")

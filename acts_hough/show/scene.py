@@ -16,6 +16,7 @@ import numpy as np
 from acts_hough.hough.metrics import associate, reconstructable
 from acts_hough.hough.seeder import EventResult, HoughSeeder
 from acts_hough.hough.seeds import peak_outliers
+from acts_hough.hough.selection import first_seeds
 from acts_hough.hough.slicing import point_eta_range
 
 TRUE, DUPLICATE, FAKE = 0, 1, 2
@@ -132,20 +133,24 @@ class PeakDetail:
     title: str
 
 
+def check_peak(scene: EventScene, k: int) -> None:
+    """ValueError naming ``--peak`` unless ``k`` is a peak of the event."""
+    n = len(scene.result.peaks)
+    if not 0 <= k < n:
+        raise ValueError(f"--peak must be in 0..{n - 1}, got {k}")
+
+
 def peak_detail(scene: EventScene, k: int) -> PeakDetail:
     """The r-z and x-y picture data of peak ``k`` (an index into result.peaks)."""
     res, pts, seeder = scene.result, scene.input.points, scene.seeder
-    if not 0 <= k < len(res.peaks):
-        raise ValueError(f"--peak must be in 0..{len(res.peaks) - 1}, got {k}")
+    check_peak(scene, k)
     cfg = seeder.config
     layer = seeder.profile.layer_index(pts.volume_id, pts.layer_id)
     rows, removed = peak_outliers(res.peaks.points_of(k), layer, pts.r, pts.z, res.peaks.qpt[k],
                                   cfg.accumulator.curvature_constant, cfg.accumulator.exact, cfg.seeds,
                                   seeder.coarse_z(pts))
-    own = np.flatnonzero(res.seeds.peak == k)
-    if res.seeds.fallback is not None and len(own):
-        own = own[np.argsort(res.seeds.fallback[own], kind="stable")]  # its own seed before fallbacks
-    seed_rows = res.seeds.points_of(int(own[0])) if len(own) else np.zeros(0, np.int64)
+    first = first_seeds(res.seeds, len(res.peaks))[k]  # its own seed before fallbacks
+    seed_rows = res.seeds.points_of(int(first)) if first >= 0 else np.zeros(0, np.int64)
     pid = pts.particle_id[rows] if pts.particle_id is not None else np.zeros(len(rows), np.uint64)
     where = np.flatnonzero(scene.peaks == k)
     category = CATEGORY_NAMES[scene.category[where[0]]] if len(where) else \
@@ -169,3 +174,35 @@ def slice_eta_of_points(scene: EventScene, rows) -> np.ndarray:
     lo, hi = point_eta_range(pts.r[rows], pts.z[rows], scene.input.config.slices.z0_max_mm)
     slo, shi = scene.input.config.slices.eta_range(scene.slice)
     return (hi >= slo) & (lo <= shi)
+
+
+def purity(particle) -> float | None:
+    """Share of the points held by their most common particle (noise never counts;
+    None without points)."""
+    real = particle[particle != 0]
+    if not len(particle) or not len(real):
+        return None if not len(particle) else 0.0
+    return float(np.unique(real, return_counts=True)[1].max() / len(particle))
+
+
+def fake_seed_purity(scene: EventScene) -> dict:
+    """The own seeds of the slice's fake peaks: how many, and how many come mostly
+    (>= 75%) or wholly from one particle (fake by the bin's 50% rule, true as seeds)."""
+    seeds, pid = scene.result.seeds, scene.input.points.particle_id
+    fakes = scene.peaks[scene.category == FAKE]
+    own = np.flatnonzero(np.isin(seeds.peak, fakes) & ~seeds.fallback)
+    pur = np.array([purity(pid[seeds.points_of(int(j))]) for j in own], float)
+    return {"fake_peaks": len(fakes), "with_a_seed": len(own),
+            "seeds_75pct_one_particle": int((pur >= 0.75).sum()), "seeds_pure": int((pur == 1).sum())}
+
+
+def category_summary(scene: EventScene, category: int) -> dict:
+    """The slice's peaks of one label: how many, their mean |q/pT|, the share above
+    0.5 e/GeV and their mean number of layers."""
+    p = scene.result.peaks
+    sel = scene.peaks[scene.category == category]
+    if not len(sel):
+        return {"peaks": 0}
+    return {"peaks": len(sel), "mean_abs_qpt": float(np.abs(p.qpt[sel]).mean()),
+            "share_abs_qpt_above_0.5": float((np.abs(p.qpt[sel]) > 0.5).mean()),
+            "mean_layers": float(p.n_layers[sel].mean())}

@@ -26,7 +26,7 @@ class SourceError(ValueError):
 @dataclass
 class EventInput:
     points: SpacePoints
-    particles: object | None  # dataset.reader.Particles
+    particles: object | None  # acts_hough.edm.Particles
     config: HoughConfig
     event_id: int
     label: str  # what the event is, for titles
