@@ -288,6 +288,13 @@ def _grown(a, n, at_least=0):
     return b
 
 
+def curve_arguments(qpt_edges, config: AccumulatorConfig) -> tuple:
+    """How the kernels draw the curves: (q/pT samples, A, exact form, extra phi bins,
+    centre-only), in their argument order."""
+    return (_qpt_samples(qpt_edges, config), config.curvature_constant, config.exact, config.phi_extension,
+            config.line_mode == "centre")
+
+
 def _run_fill(phi, r, layer, qpt_edges, config, threshold=0, neighbourhood=1):
     phi = np.asarray(phi, dtype=np.float64)
     r = np.asarray(r, dtype=np.float64)
@@ -304,11 +311,7 @@ def _run_fill(phi, r, layer, qpt_edges, config, threshold=0, neighbourhood=1):
         np.ascontiguousarray(r[order]),
         np.ascontiguousarray(layer[order]),
         np.ascontiguousarray(source[order]),
-        _qpt_samples(qpt_edges, config),
-        config.curvature_constant,
-        config.exact,
-        config.phi_extension,
-        config.line_mode == "centre",
+        *curve_arguments(qpt_edges, config),
         pad,
         threshold,
         neighbourhood,

@@ -62,6 +62,16 @@ def associate(offsets, rows, particle_id) -> np.ndarray:
     )
 
 
+def purity(particle_id) -> float | None:
+    """Share of a group's points held by their most common particle (noise never
+    counts; None for a group without points)."""
+    particle_id = np.asarray(particle_id)
+    real = particle_id[particle_id != 0]
+    if not len(particle_id) or not len(real):
+        return None if not len(particle_id) else 0.0
+    return float(np.unique(real, return_counts=True)[1].max() / len(particle_id))
+
+
 def hit_counts(particle_ids, points, profile: DetectorProfile):
     """Per particle: (hits, pixel hits, hits on the first pixel barrel layer)."""
     if points.particle_id is None:

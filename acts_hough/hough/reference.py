@@ -9,8 +9,8 @@ import math
 import numba
 import numpy as np
 
-from acts_hough.hough.fill import _run_fill, _span, _with_wrap_copies
-from acts_hough.hough.plane import AccumulatorConfig, _curve_offset, _curve_position, _qpt_samples
+from acts_hough.hough.fill import _run_fill, _span, _with_wrap_copies, curve_arguments
+from acts_hough.hough.plane import AccumulatorConfig, _curve_offset, _curve_position
 from acts_hough.hough.plateaux import PeakFinderConfig, cluster_plateaux, is_local_max
 
 
@@ -138,11 +138,7 @@ def collect_bin_points(
         group_start,
         group_rmin,
         group_rmax,
-        _qpt_samples(qpt_edges, config),
-        config.curvature_constant,
-        config.exact,
-        config.phi_extension,
-        config.line_mode == "centre",
+        *curve_arguments(qpt_edges, config),
         pad,
         config.n_phi + 2 * pad,
         qpt_bin,

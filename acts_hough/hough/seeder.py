@@ -40,7 +40,7 @@ from acts_hough.hough.provenance import engine_differences
 from acts_hough.hough.ridges import merge_ridges
 from acts_hough.hough.rzcheck import rz_consistent
 from acts_hough.hough.seeds import build_seeds
-from acts_hough.hough.selection import select_peaks
+from acts_hough.hough.selection import seeded_peaks, select_peaks
 from acts_hough.hough.slicing import eta_slice_mask, slice_members
 from acts_hough.hough.windows import extract_windows
 
@@ -179,9 +179,7 @@ class HoughSeeder:
             peaks.kept = select_peaks(peaks.score, self.classifier.threshold, seeds, len(points),
                                       cfg.classifier.second_chance)
             if self.classify == "seeded":  # the cascade: a peak without a seed is rejected
-                has_seed = np.zeros(len(peaks), dtype=bool)
-                has_seed[seeds.peak] = True
-                peaks.kept &= has_seed
+                peaks.kept &= seeded_peaks(seeds, len(peaks))
         timings["classifier"] = time.perf_counter() - t0
 
         t0 = time.perf_counter()

@@ -69,6 +69,13 @@ def first_seeds(seeds, n_peaks: int) -> np.ndarray:
     return first
 
 
+def seeded_peaks(seeds, n_peaks: int) -> np.ndarray:
+    """Per peak: does it give a seed? (The cascade rejects the peaks that give none.)"""
+    mask = np.zeros(n_peaks, dtype=bool)
+    mask[seeds.peak] = True
+    return mask
+
+
 def select_peaks(score, threshold: float, seeds, n_points: int,
                  config: SecondChanceConfig = SecondChanceConfig()) -> np.ndarray:
     """Which peaks are kept (bool per peak): score >= ``threshold``, then the second

@@ -62,8 +62,9 @@ def make_pictures(source, out, event=None, slice_index=None, peaks=None, phi_ran
 
 def _draw_peaks(scene, chosen, out: Path):
     """The r-z / x-y pictures of the peaks ``chosen``: (files, what each shows)."""
+    from acts_hough.hough.metrics import purity
     from acts_hough.show import draw
-    from acts_hough.show.scene import peak_detail, purity
+    from acts_hough.show.scene import peak_detail
 
     files, drawn = [], []
     for k in chosen:

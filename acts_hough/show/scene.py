@@ -14,7 +14,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from acts_hough.edm import PointColumns
-from acts_hough.hough.metrics import associate, reconstructable
+from acts_hough.hough.metrics import associate, purity, reconstructable
 from acts_hough.hough.seeder import EventResult, HoughSeeder
 from acts_hough.hough.seeds import peak_outliers
 from acts_hough.hough.selection import first_seeds
@@ -174,15 +174,6 @@ def slice_eta_of_points(scene: EventScene, rows) -> np.ndarray:
     lo, hi = point_eta_range(pts.r[rows], pts.z[rows], scene.input.config.slices.z0_max_mm)
     slo, shi = scene.input.config.slices.eta_range(scene.slice)
     return (hi >= slo) & (lo <= shi)
-
-
-def purity(particle) -> float | None:
-    """Share of the points held by their most common particle (noise never counts;
-    None without points)."""
-    real = particle[particle != 0]
-    if not len(particle) or not len(real):
-        return None if not len(particle) else 0.0
-    return float(np.unique(real, return_counts=True)[1].max() / len(particle))
 
 
 def fake_seed_purity(scene: EventScene) -> dict:

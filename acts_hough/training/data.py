@@ -17,7 +17,7 @@ import numpy as np
 from acts_hough.edm import SpacePoints
 from acts_hough.hough.config import HoughConfig
 from acts_hough.hough.features import N_FEATURES
-from acts_hough.hough.metrics import associate
+from acts_hough.hough.metrics import associate, purity
 from acts_hough.hough.seeder import HoughSeeder
 from acts_hough.hough.selection import first_seeds
 from acts_hough.io.dataset import read_dataset
@@ -134,11 +134,7 @@ def seed_purity(seeds, n_peaks: int, particle_id) -> np.ndarray:
     first = first_seeds(seeds, n_peaks)
     pid = np.asarray(particle_id, np.uint64)
     for p in np.flatnonzero(first >= 0):
-        rows = seeds.points_of(first[p])
-        ids = pid[rows]
-        ids = ids[ids != 0]
-        if len(ids):
-            out[p] = np.unique(ids, return_counts=True)[1].max() / len(rows)
+        out[p] = purity(pid[seeds.points_of(first[p])]) or 0.0
     return out
 
 

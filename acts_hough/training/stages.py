@@ -7,7 +7,7 @@ from __future__ import annotations
 import numpy as np
 
 from acts_hough.hough.metrics import PeakPerformance, evaluate_peak_selections, pure_seed_counts
-from acts_hough.hough.selection import SecondChanceConfig, select_peaks
+from acts_hough.hough.selection import SecondChanceConfig, seeded_peaks, select_peaks
 
 PEAK_METRICS = ("technical_efficiency", "fake_rate", "duplicate_rate", "peaks_per_particle",
                 "peaks_per_event", "true_peaks_per_event", "reconstructable_particles", "events")
@@ -48,8 +48,7 @@ def threshold_scan(result, points, particles, profile, thresholds, second_chance
     second_chance = second_chance or SecondChanceConfig()
     score = result.peaks.score
     seeds = result.candidate_seeds
-    has_seed = np.zeros(len(score), bool)
-    has_seed[seeds.peak] = True
+    has_seed = seeded_peaks(seeds, len(score))
     kept = {t: select_peaks(score, t, seeds, len(points), second_chance) & has_seed & (score > 0)
             for t in thresholds}
     perf = evaluate_peak_selections(result, points, particles, profile, kept)
