@@ -6,6 +6,7 @@ from pathlib import Path
 
 import numpy as np
 
+from acts_hough.detectors.odd import BFIELD_COLLIDERML_T
 from acts_hough.detectors.toy import make_event, particle_gun, pileup_like
 from acts_hough.edm import Particles
 from acts_hough.io.schema import PARTICLES, TRACKER_HITS, dtypes
@@ -16,7 +17,7 @@ DETECTOR_CODE = {16: 0, 17: 1, 18: 2, 23: 3, 24: 4, 25: 5, 28: 6, 29: 7, 30: 8}
 MUON_MASS = 0.1056583755
 
 
-def toy_events(n_events, seed=0, n_muons=5, n_pileup=0, bfield_tesla=3.0):
+def toy_events(n_events, seed=0, n_muons=5, n_pileup=0, bfield_tesla=BFIELD_COLLIDERML_T):
     """(event_id, ToyEvent) pairs: muons (pT 1-100 GeV) plus soft pile-up-like particles."""
     rng = np.random.default_rng(seed)
     for event_id in range(n_events):
