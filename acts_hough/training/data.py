@@ -167,7 +167,7 @@ def build_windows(datasets: dict, config: HoughConfig | None = None, max_events:
     rng = np.random.default_rng(seed)
     from tqdm import tqdm
 
-    config = config or HoughConfig(detector="generic")
+    config = config or HoughConfig()
     from dataclasses import replace
 
     from acts_hough.hough.classifier import ClassifierConfig
