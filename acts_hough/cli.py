@@ -46,7 +46,7 @@ def _demo(args) -> int:
         t0 = time.perf_counter()
         result = seeder.run(event.points)
         times.append(time.perf_counter() - t0)
-        perfs.append(evaluate_peaks(result, event.points, event.particles, seeder.profile)["finding"])
+        perfs.append(evaluate_peaks(result.peaks, event.points, event.particles, seeder.profile)["finding"])
     summary = PeakPerformance.concatenate(perfs).summary(config.slices.n_slices)
     summary["time_per_event_s"] = float(np.median(times))
     summary["first_call_s"] = compile_s

@@ -51,7 +51,7 @@ def measure(events, settings, detector):
         stages.append(res.timings)
         has_seed = np.zeros(len(res.peaks), bool)
         has_seed[res.seeds.peak] = True
-        perf = evaluate_peak_selections(res, points, particles, seeder.profile,
+        perf = evaluate_peak_selections(res.peaks, points, particles, seeder.profile,
                                         {"finding": slice(None), "seeded": has_seed})
         # ACTS's seeding efficiency: selected particles (pT > 1 GeV, |eta| < 3, >= 9 hits)
         # with a seed of which more than half the points are theirs

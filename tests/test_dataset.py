@@ -63,7 +63,7 @@ def test_round_trip_matches_the_engine(tmp_path):
         np.testing.assert_allclose(srow["seed_qpt"], res.peaks.qpt[res.seeds.peak], rtol=1e-6)
         assert srow["seed_slice"] == res.peaks.slice[res.seeds.peak].tolist()
         assert [len(p) for p in prow["peak_hits"]] == np.diff(res.peaks.offsets).tolist()
-        perfs.append(evaluate_peaks(res, sp, ev.particles, seeder.profile)["finding"])
+        perfs.append(evaluate_peaks(res.peaks, sp, ev.particles, seeder.profile)["finding"])
     direct = PeakPerformance.concatenate(perfs).summary()
     got = summary["metrics"]["finding"]
     for key in ("technical_efficiency", "duplicate_rate", "fake_rate", "reconstructable_particles"):
@@ -259,7 +259,7 @@ def test_real_colliderml_events_through_the_shipped_cnn(tmp_path):
         r = seeder.run(points)
         seeded = np.zeros(len(r.peaks), bool)
         seeded[r.candidate_seeds.peak] = True
-        m = evaluate_peak_selections(r, points, ev.particles, seeder.profile,
+        m = evaluate_peak_selections(r.peaks, points, ev.particles, seeder.profile,
                                      {"finding": slice(None), "seeded": seeded, "kept": r.peaks.kept})
         for k, v in m.items():
             found[k] += int((v.particle_n_peaks > 0).sum())

@@ -59,7 +59,7 @@ def test_gun_with_vertex_spread_matches_paper_figures(seeder, rng):
     perfs = []
     for _ in range(60):
         ev = make_event(particle_gun(1, rng, z0_sigma=55.5), rng)
-        perfs.append(evaluate_peaks(seeder.run(ev.points), ev.points, ev.particles, seeder.profile)["finding"])
+        perfs.append(evaluate_peaks(seeder.run(ev.points).peaks, ev.points, ev.particles, seeder.profile)["finding"])
     from acts_hough.hough.metrics import PeakPerformance
 
     s = PeakPerformance.concatenate(perfs).summary()

@@ -160,7 +160,7 @@ class EventCollector(acts.examples.IAlgorithm):
     def _evaluate(self, result, points, particles):
         from acts_hough.hough import metrics
 
-        return metrics.evaluate_peaks(result, points, particles, self.record.seeder.profile)
+        return metrics.evaluate_peaks(result.peaks, points, particles, self.record.seeder.profile)
 
 
 def _lookup(mp: np.ndarray, meas: np.ndarray) -> np.ndarray:

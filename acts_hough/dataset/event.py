@@ -63,7 +63,7 @@ def process_event(ev, seeder: HoughSeeder, options: ProcessOptions):
     if points.has_truth:
         peaks_row["peak_particle"] = associate(peaks.offsets, peaks.rows, points.particle_id)
         if ev.particles is not None:
-            perf = evaluate_peaks(res, points, ev.particles, profile)
+            perf = evaluate_peaks(res.peaks, points, ev.particles, profile)
     st = dict(hits=ev.n_hits, hits_used=res.n_points_used, hits_dropped=int(ev.n_hits - len(rows)),
               seeds=len(seeds), peaks=len(peaks), strips_paired=n_pair, strips_unpaired=n_single,
               seed_s=dt)

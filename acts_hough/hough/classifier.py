@@ -38,6 +38,9 @@ MODEL_NAMES = ("nominal", "medium", "small", "fast")
 DEFAULT_MODEL = "fast"
 #: the names that switch the classifier off (``--model none``)
 NO_MODEL = ("none", "off")
+#: the ONNX graph's inputs (the window, its q/pT and, where the model takes them, the
+#: peak features) and output: what the trainer exports and the classifier feeds
+IMAGE_INPUT, QPT_INPUT, FEATURES_INPUT, OUTPUT = "image", "qpt", "features", "probability"
 
 
 def models_dir() -> Path:
@@ -217,20 +220,20 @@ class OnnxPeakClassifier:
             raise ValueError(f"{self.path}: not a loadable ONNX model ({first})") from None
         self._inputs = {i.name: i.shape for i in self.session.get_inputs()}
         self._output = self.session.get_outputs()[0].name
-        for name in ("image", "qpt"):
+        for name in (IMAGE_INPUT, QPT_INPUT):
             if name not in self._inputs:
                 raise ValueError(
                     f"{self.path.name}: the model's inputs are {self._describe()}, expected "
                     "'image' (N, 1, S, S) and 'qpt' (N, 1)"
                 )
-        shape = self._inputs["image"]
+        shape = self._inputs[IMAGE_INPUT]
         if len(shape) != 4 or shape[1] != 1:
             raise ValueError(
                 f"{self.path.name}: input 'image' has shape {shape}, expected (N, 1, S, S)"
             )
         self.window = shape[2] if isinstance(shape[2], int) else None
         #: whether the model takes the peaks' seed features (a third input)
-        self.uses_features = "features" in self._inputs
+        self.uses_features = FEATURES_INPUT in self._inputs
         if self.uses_features:
             self._check_feature_names(card_file)
 
@@ -244,7 +247,7 @@ class OnnxPeakClassifier:
         if list(names) != list(FEATURE_NAMES):
             raise ValueError(f"{self.path.name} was trained on the peak features {list(names)}, but this "
                              f"seeder computes {list(FEATURE_NAMES)}: retrain the model")
-        width = self._inputs["features"][-1]
+        width = self._inputs[FEATURES_INPUT][-1]
         if isinstance(width, int) and width != len(FEATURE_NAMES):
             raise ValueError(f"{self.path.name}: input 'features' has {width} columns, the card names "
                              f"{len(FEATURE_NAMES)}")
@@ -255,7 +258,7 @@ class OnnxPeakClassifier:
     def check(self, windows: WindowBatch) -> None:
         """The seeder's windows must be the model's, or larger: a model on a central crop
         (``self.window`` smaller than the windows, the same centre) gets that crop."""
-        shape = self._inputs["image"]
+        shape = self._inputs[IMAGE_INPUT]
         found = tuple(windows.images.shape[1:])
         expected = tuple(d if isinstance(d, int) else None for d in shape[2:])
         ok = len(found) == 2 and found[0] == found[1]
@@ -293,9 +296,9 @@ class OnnxPeakClassifier:
         for a in range(0, n, self.chunk):
             img, q = self.normalize(self._crop(windows.images[a : a + self.chunk]),
                                     windows.qpt[a : a + self.chunk])
-            feeds = {"image": img, "qpt": q}
+            feeds = {IMAGE_INPUT: img, QPT_INPUT: q}
             if self.uses_features:
-                feeds["features"] = np.ascontiguousarray(windows.features[a : a + self.chunk], np.float32)
+                feeds[FEATURES_INPUT] = np.ascontiguousarray(windows.features[a : a + self.chunk], np.float32)
             prob = self.session.run([self._output], feeds)[0]
             out[a : a + len(q)] = check_probabilities(prob, len(q), self.path.name)
         return out

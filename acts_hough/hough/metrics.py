@@ -19,6 +19,7 @@ from dataclasses import dataclass
 import numba
 import numpy as np
 
+from acts_hough.edm import Peaks
 from acts_hough.hough.layers import DetectorProfile, SubDetector
 
 
@@ -192,18 +193,18 @@ class PeakPerformance:
         return _hist(x, edges, self.peak_fake), _hist(x, edges)
 
 
-def evaluate_peaks(result, points, particles, profile: DetectorProfile,
+def evaluate_peaks(peaks: Peaks, points, particles, profile: DetectorProfile,
                    cuts=ReconstructableCuts()) -> dict[str, PeakPerformance]:
-    """PeakPerformance after peak finding ("finding") and after the classifier ("filtering")."""
-    return evaluate_peak_selections(result, points, particles, profile,
-                                    {"finding": slice(None), "filtering": result.peaks.kept}, cuts)
+    """PeakPerformance of an event's peaks after peak finding ("finding") and after the
+    classifier ("filtering")."""
+    return evaluate_peak_selections(peaks, points, particles, profile,
+                                    {"finding": slice(None), "filtering": peaks.kept}, cuts)
 
 
-def evaluate_peak_selections(result, points, particles, profile: DetectorProfile, selections: dict,
+def evaluate_peak_selections(peaks: Peaks, points, particles, profile: DetectorProfile, selections: dict,
                              cuts=ReconstructableCuts()) -> dict:
     """PeakPerformance of each selection of the event's peaks ({name: mask or slice});
     the truth association and the reconstructable particles are computed once."""
-    peaks = result.peaks
     peak_particle = associate(peaks.offsets, peaks.rows, points.particle_id)
     reco = reconstructable(particles, points, profile, cuts)
     return {

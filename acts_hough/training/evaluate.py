@@ -38,7 +38,7 @@ def _run_model(path: Path, events, config, threads: int, threshold, scan, metric
         n_win += len(r.windows)
         t_clf += r.timings["classifier"]
         if metrics:
-            filtering.add(evaluate_peaks(r, points, particles, seeder.profile)["filtering"],
+            filtering.add(evaluate_peaks(r.peaks, points, particles, seeder.profile)["filtering"],
                           pure_seed_counts(r.seeds, r.peaks.kept, points, particles, seeder.profile))
             for t, (m, counts) in threshold_scan(r, points, particles, seeder.profile, scan).items():
                 by_threshold.setdefault(t, Stage()).add(m, counts)

@@ -9,6 +9,7 @@ from pathlib import Path
 import numpy as np
 
 from acts_hough.extras import require
+from acts_hough.hough.classifier import FEATURES_INPUT, IMAGE_INPUT, OUTPUT, QPT_INPUT
 from acts_hough.training.card import add_test_results, model_card, window_batch, write_card
 from acts_hough.training.config import TrainConfig, normalize
 from acts_hough.training.models import describe, input_window, torch_probability
@@ -17,8 +18,8 @@ from acts_hough.training.windows import built_from
 torch = require("torch", "the ONNX export (acts_hough.training.export)")
 nn = torch.nn
 
-INPUT_NAMES = ("image", "qpt")
-OUTPUT_NAME = "probability"
+INPUT_NAMES = (IMAGE_INPUT, QPT_INPUT)
+OUTPUT_NAME = OUTPUT
 
 
 class _WithSoftmax(nn.Module):
@@ -31,7 +32,7 @@ class _WithSoftmax(nn.Module):
 
 
 def input_names(model: nn.Module) -> tuple:
-    return INPUT_NAMES + (("features",) if getattr(model, "n_features", 0) else ())
+    return INPUT_NAMES + ((FEATURES_INPUT,) if getattr(model, "n_features", 0) else ())
 
 
 def export_onnx(model: nn.Module, path, window: int | None = None, opset: int = 17) -> Path:

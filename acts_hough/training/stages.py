@@ -35,7 +35,7 @@ def add_finding(finding: Stage, seeded: Stage, result, seeds, points, particles,
     """One event into the peak-finding stage and the cascade's input (the peaks with one
     of ``seeds``); both count the pure seeds of every peak."""
     every = pure_seed_counts(seeds, np.ones(len(result.peaks), bool), points, particles, profile)
-    m = evaluate_peak_selections(result, points, particles, profile,
+    m = evaluate_peak_selections(result.peaks, points, particles, profile,
                                  {"finding": slice(None), "seeded": np.unique(seeds.peak)})
     finding.add(m["finding"], every)
     seeded.add(m["seeded"], every)
@@ -51,5 +51,5 @@ def threshold_scan(result, points, particles, profile, thresholds, second_chance
     has_seed = seeded_peaks(seeds, len(score))
     kept = {t: select_peaks(score, t, seeds, len(points), second_chance) & has_seed & (score > 0)
             for t in thresholds}
-    perf = evaluate_peak_selections(result, points, particles, profile, kept)
+    perf = evaluate_peak_selections(result.peaks, points, particles, profile, kept)
     return {t: (perf[t], pure_seed_counts(seeds, kept[t], points, particles, profile)) for t in thresholds}
