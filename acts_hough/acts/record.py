@@ -29,7 +29,7 @@ class SeederInfo:
     """The Hough seeder of the run, as it runs (its model resolved)."""
 
     config: object  # acts_hough.HoughConfig
-    profile: object  # acts_hough.detectors.profile.DetectorProfile
+    profile: object  # acts_hough.hough.layers.DetectorProfile
     classifierThreshold: float | None
     classify: str
 

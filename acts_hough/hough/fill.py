@@ -325,7 +325,7 @@ def fill_and_find_maxima(phi, r, layer, qpt_edges, config: AccumulatorConfig, th
     """The plane, its local maxima above ``threshold`` and the points of each, in one pass.
 
     Returns (plane, qpt_bin, phi_bin, offsets, rows): the same maxima as
-    ``peaks._local_maxima`` on the plane (scan order) and, as CSR, the rows of
+    ``acts_hough.hough.reference.find_peaks`` on the plane (scan order) and, as CSR, the rows of
     ``phi``/``r``/``layer`` whose curves fill each of them (grouped by layer).
     """
     if threshold < 1:
