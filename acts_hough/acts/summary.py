@@ -9,6 +9,7 @@ from __future__ import annotations
 import logging
 from pathlib import Path
 
+from acts_hough import histograms as H
 from acts_hough.acts import outputs
 from acts_hough.acts.simulation import particleHypothesisName
 
@@ -44,7 +45,7 @@ def buildSummary(run, timing, wall_s: float, seed: int, threads: int, settings=(
         "seeders": {},
     }
     for i, (name, branch) in enumerate(run.branches.items()):
-        hough = (run.record, model) if name == "hough" else None
+        hough = (run.record, model) if name == H.HOUGH else None
         summary["seeders"][name] = _seederEntry(branch, i, n, timing, ambiguity, hough)
     return summary
 
@@ -59,26 +60,26 @@ def _seederEntry(branch, i: int, n: int, timing, ambiguity, hough=None) -> dict:
     """The figures of a branch, the ``i``-th of the run (its place in timing.csv);
     ``hough``: (run record, classifier model) of the Hough seeder's branch."""
     stats = {label: w.stats() for label, w in branch.writers.items()}
-    seeding = _figures(stats["seed"], n, "seeds_per_event")
+    seeding = _figures(stats[H.SEED], n, "seeds_per_event")
     # seeds matched to no particle (ACTS's seed matching: all points one particle's)
-    seeding["fake_seeds_per_event"] = stats["seed"].get("nTotalTracks", 0) * (seeding["fake_ratio"] or 0.0) / n
+    seeding["fake_seeds_per_event"] = stats[H.SEED].get("nTotalTracks", 0) * (seeding["fake_ratio"] or 0.0) / n
     seeding["time_per_event_s"] = outputs.nth_time(timing, f"Algorithm:{branch.seeder.algorithmName}", 0)
     seeding["param_estimation_time_per_event_s"] = outputs.nth_time(
         timing, "Algorithm:TrackParamsEstimationAlgorithm", i
     )
-    tracking = _figures(stats["track"], n, "tracks_per_event")
+    tracking = _figures(stats[H.TRACK], n, "tracks_per_event")
     tracking["time_per_event_s"] = outputs.nth_time(timing, "Algorithm:TrackFindingAlgorithm", i)
     entry = {"seeding": seeding, "tracking": tracking}
-    if "resolved" in stats:
-        resolved = _figures(stats["resolved"], n, "tracks_per_event")
+    if H.RESOLVED in stats:
+        resolved = _figures(stats[H.RESOLVED], n, "tracks_per_event")
         resolved["time_per_event_s"] = outputs.nth_time(timing, "Algorithm:GreedyAmbiguityResolutionAlgorithm", i)
         resolved["config"] = ambiguity
         entry["resolved"] = resolved
     if hough is not None:
         _addHough(entry, *hough, n)
-    entry["acts_writer_stats"] = {"seeding": stats["seed"], "tracking": stats["track"]}
-    if "resolved" in stats:
-        entry["acts_writer_stats"]["resolved"] = stats["resolved"]
+    entry["acts_writer_stats"] = {"seeding": stats[H.SEED], "tracking": stats[H.TRACK]}
+    if H.RESOLVED in stats:
+        entry["acts_writer_stats"]["resolved"] = stats[H.RESOLVED]
     return entry
 
 
@@ -106,11 +107,11 @@ def histograms(run) -> dict:
     """{path: RootHist} of performance.root: the branches' writers and the Hough peaks."""
     perf = run.record.peakPerformance()
     peaks = None
-    if "hough" in run.branches and perf:
+    if H.HOUGH in run.branches and perf:
         from acts_hough.hough.metrics import PeakPerformance
 
         peaks = {stage: PeakPerformance.concatenate(v[stage] for v in perf.values())
-                 for stage in ("finding", "filtering")}
+                 for stage in (H.FINDING, H.FILTERING)}
     return outputs.root_histograms({name: b.writers for name, b in run.branches.items()}, peaks)
 
 

@@ -31,7 +31,6 @@ def process_event(ev, seeder: HoughSeeder, options: ProcessOptions):
     profile = seeder.profile
     points, n_pair, n_single = event_space_points(ev, profile, options.long_strips,
                                                  preset_coarse_z(options.preset))
-    rows = points.source_index
     t0 = time.perf_counter()
     res = seeder.run(points)
     dt = time.perf_counter() - t0
@@ -64,7 +63,7 @@ def process_event(ev, seeder: HoughSeeder, options: ProcessOptions):
         peaks_row["peak_particle"] = associate(peaks.offsets, peaks.rows, points.particle_id)
         if ev.particles is not None:
             perf = evaluate_peaks(res.peaks, points, ev.particles, profile)
-    st = dict(hits=ev.n_hits, hits_used=res.n_points_used, hits_dropped=int(ev.n_hits - len(rows)),
+    st = dict(hits=ev.n_hits, hits_used=res.n_points_used, hits_dropped=int(ev.n_hits - len(points)),
               seeds=len(seeds), peaks=len(peaks), strips_paired=n_pair, strips_unpaired=n_single,
               seed_s=dt)
     return {"seeds": seeds_row, "peaks": peaks_row}, perf, st

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from enum import IntEnum
+from functools import cached_property
 
 import numpy as np
 
@@ -47,7 +48,7 @@ class DetectorProfile:
     slice_thresholds: tuple[int, ...] | None = None
 
     def __post_init__(self):
-        keys = [layer_key(s.volume_id, s.layer_id) for s in self.layers]
+        keys = self.layer_keys.tolist()
         if len(set(keys)) != len(keys):
             raise ValueError(f"profile {self.name!r}: duplicate (volume, layer) entries")
         if len(keys) > 255:
@@ -57,10 +58,19 @@ class DetectorProfile:
     def n_layers(self) -> int:
         return len(self.layers)
 
+    @cached_property
+    def layer_keys(self) -> np.ndarray:
+        """The (volume, layer) key of each layer, in the profile's order."""
+        return np.array([layer_key(s.volume_id, s.layer_id) for s in self.layers], dtype=np.int64)
+
+    def has_layer(self, volume_id, layer_id) -> np.ndarray:
+        """Per (volume, layer): is it one of the profile's layers?"""
+        return np.isin(layer_key(np.asarray(volume_id), np.asarray(layer_id)), self.layer_keys)
+
     def layer_index(self, volume_id, layer_id) -> np.ndarray:
         """Dense index 0..n_layers-1 of each (volume, layer); ValueError on unknown keys."""
         keys = layer_key(np.asarray(volume_id), np.asarray(layer_id))
-        table = np.array([layer_key(s.volume_id, s.layer_id) for s in self.layers], dtype=np.int64)
+        table = self.layer_keys
         order = np.argsort(table)
         sorted_table = table[order]
         pos = np.searchsorted(sorted_table, keys)

@@ -152,7 +152,7 @@ def rz_layers(peaks: PeakPoints, points: PointColumns, eta_range: tuple[float, f
     lo, hi = eta_range[0] - config.eta_margin, eta_range[1] + config.eta_margin
     # the points' columns gathered once in CSR order: the kernel then streams them
     # instead of jumping through the event's arrays
-    columns = [points.layer[rows], points.r[rows], points.z[rows], points.coarse.astype(np.bool_)[rows]]
+    columns = [points.layer[rows], points.r[rows], points.z[rows], points.coarse[rows].astype(np.bool_)]
 
     # cells of every pass share one origin, so that each coarse cell holds whole
     # finer ones and its count bounds theirs

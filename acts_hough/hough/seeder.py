@@ -99,15 +99,23 @@ class HoughSeeder:
         self.classify = config.classify
         if self.classify == "auto":
             self.classify = getattr(self.classifier, "peaks", "all")
-        self.derived = derived = DerivedConfig.of(config)
-        self.profile = derived.profile
-        self.qpt_edges = derived.binning.qpt_edges
-        self.qpt_centres = derived.binning.qpt_centres
-        self.phi_centres = derived.binning.phi_centres
-        self.layer_used = derived.layer_used
-        self.thresholds = derived.thresholds
+        self.derived = DerivedConfig.of(config)
         self._scratch = threading.local()
         self._warn_engine_mismatch()
+
+    @property
+    def profile(self):
+        """The detector's layer table (DetectorProfile)."""
+        return self.derived.profile
+
+    @property
+    def qpt_edges(self) -> np.ndarray:
+        return self.derived.binning.qpt_edges
+
+    @property
+    def thresholds(self) -> np.ndarray:
+        """The peak threshold of each eta slice."""
+        return self.derived.thresholds
 
     def _warn_engine_mismatch(self):
         """A model learns the peaks of the engine that made its training windows; with
@@ -200,7 +208,7 @@ class HoughSeeder:
         """(dense layer index per point, rows in Hough layers, the rows of each slice)."""
         layer = self.profile.layer_index(points.volume_id, points.layer_id)
         # a point on the beam axis has no azimuth: it lies on no track's curve
-        used_rows = np.flatnonzero(self.layer_used[layer] & (points.r >= MIN_RADIUS_MM))
+        used_rows = np.flatnonzero(self.derived.layer_used[layer] & (points.r >= MIN_RADIUS_MM))
         mask = eta_slice_mask(points.r[used_rows], points.z[used_rows], self.config.slices)
         members = [used_rows[slice_members(mask, s)] for s in range(self.config.slices.n_slices)]
         return layer, used_rows, members
@@ -231,7 +239,8 @@ class HoughSeeder:
         qi, pj = cand_q[rep], cand_p[rep]
         offsets, local = csr_take(cand_offsets, cand_rows, rep)
         t_plateaux = time.perf_counter()
-        maxima = PeakPoints(offsets, rows[local], self.qpt_centres[qi], self.phi_centres[pj])
+        binning = self.derived.binning
+        maxima = PeakPoints(offsets, rows[local], binning.qpt_centres[qi], binning.phi_centres[pj])
         ok, on_line = rz_consistent(maxima, columns, cfg.slices.eta_range(s), cfg.slices.z0_max_mm,
                                     acc.curvature_constant, self.thresholds[s], cfg.rz)
         if not ok.all():
@@ -245,8 +254,8 @@ class HoughSeeder:
                             layer[rows] if cfg.ridges.overlap == "line" else None)
         t2 = time.perf_counter()
         # every maximum gives a seed; those merged into a ridge are its fallbacks
-        seeds = build_seeds(PeakPoints(offsets, rows[local], self.qpt_centres[qi], self.phi_centres[pj]),
-                            columns, self.derived.binning, cfg.seeds)
+        seeds = build_seeds(PeakPoints(offsets, rows[local], binning.qpt_centres[qi], binning.phi_centres[pj]),
+                            columns, binning, cfg.seeds)
         keep = into < 0
         if not keep.all():
             owner = np.where(keep, np.arange(len(keep)), into)
@@ -290,8 +299,8 @@ class HoughSeeder:
             slice=np.repeat(np.arange(len(outputs), dtype=np.int16), counts),
             qpt_bin=qi,
             phi_bin=pj,
-            qpt=self.qpt_centres[qi],
-            phi=self.phi_centres[pj],
+            qpt=self.derived.binning.qpt_centres[qi],
+            phi=self.derived.binning.phi_centres[pj],
             n_layers=np.concatenate([o.n_layers for o in outputs]).astype(np.uint8),
             plateau_size=np.concatenate([o.plateau_size for o in outputs]).astype(np.int32),
             offsets=concat_offsets([o.offsets for o in outputs]),

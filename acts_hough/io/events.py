@@ -19,7 +19,7 @@ def event_space_points(ev, profile, long_strips: str, coarse_z: bool = False):
     """
     h = ev.hits
     x, y, n_pair, n_single = apply_long_strips(h, profile, long_strips, ev.layout)
-    rows = np.flatnonzero(known_layers(profile, h["volume_id"], h["layer_id"]))
+    rows = np.flatnonzero(profile.has_layer(h["volume_id"], h["layer_id"]))
     pid = h.get("particle_id")
     volume_id, layer_id = np.asarray(h["volume_id"])[rows], np.asarray(h["layer_id"])[rows]
     coarse = None
@@ -32,8 +32,3 @@ def event_space_points(ev, profile, long_strips: str, coarse_z: bool = False):
     )
     return points, n_pair, n_single
 
-
-def known_layers(profile, volume_id, layer_id) -> np.ndarray:
-    """Mask of the hits on the profile's layers."""
-    table = np.array([layer_key(s.volume_id, s.layer_id) for s in profile.layers], np.int64)
-    return np.isin(layer_key(np.asarray(volume_id), np.asarray(layer_id)), table)
