@@ -22,7 +22,23 @@ import numba
 import numpy as np
 
 from acts_hough.hough.plane import AccumulatorConfig, _curve_position, _qpt_samples
+from acts_hough.hough.bits import bit_window, lowest_bit, mask_dtype, popcount
 from acts_hough.hough.plateaux import is_local_max
+
+
+@numba.njit(inline="always")
+def _series_holds(r_a, qpt):
+    """Is every |r A q/pT| < 0.6, where _curve_offset takes its series branch?"""
+    # rounding is monotonic: max |r_a q| is max |r_a| times |q|, exactly
+    return _abs_max(r_a) * abs(qpt) < 0.6
+
+
+@numba.njit(inline="always")
+def _abs_max(values):
+    top = 0.0
+    for v in values:
+        top = max(top, abs(v))
+    return top
 
 
 @numba.njit(nogil=True, cache=True)
@@ -33,10 +49,7 @@ def _row_positions(phi, r_a, qpt, exact, inv_dphi, pad, out):
     the branch lets LLVM vectorize the loop. The arithmetic is the same
     expression, so the positions are bit-identical to _curve_position's.
     """
-    x_max = 0.0
-    for p in range(len(r_a)):
-        x_max = max(x_max, abs(r_a[p] * qpt))
-    if exact and x_max < 0.6:
+    if exact and _series_holds(r_a, qpt):
         for p in range(len(phi)):
             x = r_a[p] * qpt
             x2 = x * x
@@ -100,113 +113,206 @@ def _with_wrap_copies(phi, r, layer, config):
     return phi[source] + shift, r[source], layer[source], source, pad
 
 
-#: Bins of a span updated without a loop in the fill (see _fill_kernel).
-UNROLL = 3
+#: Bins of a span OR-ed without a loop in the fill (the rest of a longer span loops).
+UNROLL = 4
+
+
+#: An unreachable curve position (|r A q/pT| >= 1) as an integer bin.
+NO_BIN = -(1 << 30)
 
 
 @numba.njit(inline="always")
-def _fill_row(row, stamp, lower, upper, layer, ext, width, span_lo, span_hi):
-    """Fill one row; keep each point's span (jlo > jhi: none) for the maxima's points."""
-    stamp[:] = -1
-    for p in range(len(layer)):
-        tag = layer[p]
-        jlo, jhi = _span(lower[p], upper[p], ext, width)
-        span_lo[p] = jlo
-        span_hi[p] = jhi
-        if jlo > jhi:
+def _row_bins(phi, r_a, qpt, exact, inv_dphi, pad, ext, width, position, out):
+    """The padded phi bin of every point's curve at ``qpt``, clamped to
+    [ext, width - 1 - ext] (NO_BIN: unreachable); returns whether any is NO_BIN.
+
+    int() truncates, and a reachable position is > -1 (it lies in the plane or its
+    padding), so int() is floor() here, as in _span. The clamp keeps every span,
+    widened by ``ext``, inside the padded row, so the fill needs no bounds test;
+    what it moves lies in the padding, whose bins are neither counted nor
+    collected (the wrap copies stand in for them). Positions are those of
+    _row_positions, bit for bit.
+    """
+    top = width - 1 - ext
+    if exact and _series_holds(r_a, qpt):
+        # _row_positions' branch-free series, fused with the conversion: one vector loop
+        for p in range(len(phi)):
+            x = r_a[p] * qpt
+            x2 = x * x
+            off = x * (
+                1.0
+                + x2
+                * (
+                    1.0 / 6.0
+                    + x2 * (3.0 / 40.0 + x2 * (5.0 / 112.0 + x2 * (35.0 / 1152.0 + x2 * (63.0 / 2816.0))))
+                )
+            )
+            out[p] = min(max(np.int32((phi[p] + math.pi + off) * inv_dphi + pad), np.int32(ext)), np.int32(top))
+        return False
+    _row_positions(phi, r_a, qpt, exact, inv_dphi, pad, position)
+    unreachable = False
+    for p in range(len(position)):
+        x = position[p]
+        if x > -1.0e8:
+            out[p] = min(max(int(x), ext), top)
+        else:
+            out[p] = NO_BIN
+            unreachable = True
+    return unreachable
+
+
+@numba.njit(inline="always")
+def _fill_row(row_bits, lower, upper, bit, ext, width, unreachable):
+    """OR each point's layer bit into the bins of its span.
+
+    The first UNROLL bins are OR-ed unconditionally, with 0 past the span's end
+    (``row_bits`` has UNROLL - 1 spare words): no branch on the span's width,
+    which is what mispredicts for the common 1-4 bin spans, and no repeated
+    write to one address within a point. Bins come clamped (_row_bins), so a
+    span needs no bounds test; only a row with unreachable curves tests for them.
+    """
+    zero = bit.dtype.type(0)
+    for p in range(len(bit)):
+        a = lower[p]
+        b = upper[p]
+        if unreachable and (a == NO_BIN or b == NO_BIN):
             continue
-        # Points come sorted by layer, so a bin counts once per layer: the stamp
-        # makes a repeated update a no-op. That also lets the first UNROLL bins
-        # be updated unconditionally (clamped to jhi), which removes the
-        # mispredicted short loop of the common narrow spans.
-        for t in range(UNROLL):
-            j = min(jlo + t, jhi)
-            row[j] += stamp[j] != tag
-            stamp[j] = tag
+        jlo = min(a, b) - ext
+        jhi = max(a, b) + ext
+        m = bit[p]
+        # unsigned indices: numba then emits no negative-index wrap-around per access
+        u = np.uint64(jlo)
+        extra = jhi - jlo
+        row_bits[u] |= m
+        row_bits[u + np.uint64(1)] |= m if extra >= 1 else zero
+        row_bits[u + np.uint64(2)] |= m if extra >= 2 else zero
+        row_bits[u + np.uint64(3)] |= m if extra >= 3 else zero
         for j in range(jlo + UNROLL, jhi + 1):
-            row[j] += stamp[j] != tag
-            stamp[j] = tag
+            row_bits[np.uint64(j)] |= m
+
+
+@numba.njit(inline="always")
+def _count_row(row_bits, pad, out):
+    """Distinct layers of the row's central bins into ``out``; the row's masks are
+    cleared for the next one."""
+    for j in range(len(out)):
+        out[j] = popcount(row_bits[pad + j])
+    row_bits[:] = 0
 
 
 @numba.njit(nogil=True, cache=True)
-def _fill_kernel(phi, r, layer, source, qpt_samples, curvature, exact, ext, centre, pad,
+def _fill_kernel(phi, r, bit, source, qpt_samples, curvature, exact, ext, centre, pad,
                  threshold, w, plane):
-    """Fill the padded plane row by row; with threshold > 0 also find its maxima.
+    """Fill the plane row by row; with threshold > 0 also find its maxima.
 
-    One q/pT row at a time (the paper's "one kernel per q/pT column"): the row,
-    its layer stamps and the points' positions stream through L1 cache. Row c's
-    local maxima are known once row c + w is filled; its points are then
-    collected from the spans the fill used (kept for the last w + 1 rows), so
-    the points of a maximum are exactly those counted in it, at the cost of one
-    sweep per row instead of one search per peak.
+    One q/pT row at a time (the paper's "one kernel per q/pT column"): a bin holds
+    the OR of its points' layer bits (one bit per layer of the slice), streamed
+    through L1 cache with the points' positions, and its count is the mask's
+    popcount. Row c's local maxima are known once row c + w is counted; its points
+    are then collected from the spans the fill used (the curve's bins at the last
+    w + 2 q/pT samples are kept), so the points of a maximum are exactly those
+    counted in it. ``plane`` is the (n_qpt, n_phi) output; the fill itself runs on
+    a row padded by ``pad`` bins on each side, which the wrap copies make periodic.
     """
-    n_qpt, width = plane.shape
-    n_phi = width - 2 * pad
+    n_qpt, n_phi = plane.shape
+    width = n_phi + 2 * pad
     n = len(phi)
     inv_dphi = n_phi / (2.0 * math.pi)
     r_a = r * curvature
-    ring = w + 1
-    lower = np.empty(n)
-    upper = np.empty(n)
-    span_lo = np.empty((ring, n), dtype=np.int32)
-    span_hi = np.empty((ring, n), dtype=np.int32)
-    stamp = np.empty(width, dtype=np.int16)
-    cand_id = np.full(width, -1, dtype=np.int64)
-    bits = np.zeros((width + 63) // 64, dtype=np.uint64)
-    cand_q = np.empty(1024, dtype=np.int32)
-    cand_p = np.empty(1024, dtype=np.int32)
+    ring = w + 2
+    position = np.empty(n)
+    bins = np.empty((ring, n), dtype=np.int32)
+    row_bits = np.zeros(width + UNROLL - 1, dtype=bit.dtype)
+    cand_id = np.full(n_phi, -1, dtype=np.int64)
+    cand_bits = np.zeros((n_phi + 63) // 64 + 1, dtype=np.uint64)  # a spare word: bit_window
+    # every bin of a row can be a maximum (a flat row of ties): room for n_phi per row
+    cand_q = np.empty(max(1024, 2 * n_phi), dtype=np.int32)
+    cand_p = np.empty(max(1024, 2 * n_phi), dtype=np.int32)
     n_cand = 0
-    pair_c = np.empty(4096, dtype=np.int64)
-    pair_p = np.empty(4096, dtype=np.int64)
+    pair_c = np.empty(max(4096, 4 * n), dtype=np.int64)
+    pair_p = np.empty(max(4096, 4 * n), dtype=np.int64)
     n_pairs = 0
+    hit_point = np.empty(n, dtype=np.int64)
+    hit_bits = np.empty(n, dtype=np.uint64)
+    # row i spans the curve's bins at samples (i, i + 1), or at sample i alone (centre)
+    step = 0 if centre else 1
+    unreachable = np.zeros(ring, dtype=np.bool_)
     if not centre:
-        _row_positions(phi, r_a, qpt_samples[0], exact, inv_dphi, pad, lower)
+        unreachable[0] = _row_bins(phi, r_a, qpt_samples[0], exact, inv_dphi, pad, ext, width, position, bins[0])
     for i in range(n_qpt + w):
         if i < n_qpt:
-            _row_positions(phi, r_a, qpt_samples[i if centre else i + 1], exact, inv_dphi, pad, upper)
-            if centre:
-                lower[:] = upper
-            _fill_row(plane[i], stamp, lower, upper, layer, ext, width, span_lo[i % ring], span_hi[i % ring])
-            lower, upper = upper, lower
+            k = i + step
+            unreachable[k % ring] = _row_bins(phi, r_a, qpt_samples[k], exact, inv_dphi, pad, ext, width,
+                                              position, bins[k % ring])
+            _fill_row(row_bits, bins[i % ring], bins[k % ring], bit, ext, width,
+                      unreachable[i % ring] or unreachable[k % ring])
+            _count_row(row_bits, pad, plane[i])
         c = i - w
         if threshold <= 0 or c < 0:
             continue
+        if n_cand + n_phi > len(cand_q):
+            cand_q = _grown(cand_q, n_cand, n_cand + n_phi)
+            cand_p = _grown(cand_p, n_cand, n_cand + n_phi)
         first = n_cand
-        cand_q, cand_p, n_cand = _row_maxima(plane, c, threshold, w, pad, cand_q, cand_p, n_cand, cand_id)
+        n_cand = _row_maxima(plane, c, threshold, w, cand_q, cand_p, n_cand, cand_id)
         if n_cand == first:
             continue
         for k in range(first, n_cand):
-            j = cand_p[k] + pad
-            bits[j >> 6] |= np.uint64(1) << np.uint64(j & 63)
-        pair_c, pair_p, n_pairs = _collect_row(
-            span_lo[c % ring], span_hi[c % ring], bits, cand_id, pad, n_phi, source, pair_c, pair_p, n_pairs
-        )
+            j = cand_p[k]
+            cand_bits[j >> 6] |= np.uint64(1) << np.uint64(j & 63)
+        lower = bins[c % ring]
+        upper = bins[(c + step) % ring]
+        gaps = unreachable[c % ring] or unreachable[(c + step) % ring]
+        n_hit, n_new = _row_hits(lower, upper, gaps, ext, cand_bits, pad, n_phi, hit_point, hit_bits)
+        if n_pairs + n_new > len(pair_c):
+            pair_c = _grown(pair_c, n_pairs, n_pairs + n_new)
+            pair_p = _grown(pair_p, n_pairs, n_pairs + n_new)
+        n_pairs = _expand_hits(n_hit, hit_point, hit_bits, lower, upper, ext, cand_id, pad, n_phi, source,
+                               pair_c, pair_p, n_pairs)
         for k in range(first, n_cand):
-            j = cand_p[k] + pad
+            j = cand_p[k]
             cand_id[j] = -1
-            bits[j >> 6] = np.uint64(0)
+            cand_bits[j >> 6] = np.uint64(0)
     offsets, rows = _group_pairs(pair_c, pair_p, n_pairs, n_cand)
     return cand_q[:n_cand].copy(), cand_p[:n_cand].copy(), offsets, rows
 
 
 @numba.njit(inline="always")
-def _row_maxima(plane, c, threshold, w, pad, cand_q, cand_p, n_cand, cand_id):
-    """Append row c's local maxima to the candidates (cand_id: their index per bin)."""
-    n_phi = plane.shape[1] - 2 * pad
+def _any_at_least(word, threshold):
+    """Does any byte of ``word`` (8 counts <= 127) reach ``threshold`` (1..128)?"""
+    high = np.uint64(0x8080808080808080)
+    return ((word + np.uint64(128 - threshold) * np.uint64(0x0101010101010101)) & high) != 0
+
+
+@numba.njit(inline="always")
+def _row_maxima(plane, c, threshold, w, cand_q, cand_p, n_cand, cand_id):
+    """Append row c's local maxima to the candidates (room for n_phi of them is
+    there); cand_id: their index per bin.
+
+    Most bins are below the threshold: eight of them are tested at once as one
+    word (counts are at most 64, so a byte's high bit is free), and only the words
+    with a bin at the threshold are looked at bin by bin.
+    """
+    n_phi = plane.shape[1]
     row = plane[c]
-    # room for the row's maxima (at most one in two bins) before the scan: no
-    # reallocation inside it (see _collect_row)
-    if n_cand + n_phi // 2 + 1 > len(cand_q):
-        cand_q = _grown(cand_q, n_cand, n_cand + n_phi // 2 + 1)
-        cand_p = _grown(cand_p, n_cand, n_cand + n_phi // 2 + 1)
-    for j in range(pad, pad + n_phi):
-        if row[j] < threshold or not is_local_max(plane, c, j, w, pad, n_phi):
+    n_words = n_phi // 8 if threshold <= 128 else 0
+    words = row[: 8 * n_words].view(np.uint64)
+    for t in range(n_words):
+        if not _any_at_least(words[t], threshold):
             continue
-        cand_q[n_cand] = c
-        cand_p[n_cand] = j - pad
-        cand_id[j] = n_cand
-        n_cand += 1
-    return cand_q, cand_p, n_cand
+        for j in range(8 * t, 8 * t + 8):
+            if row[j] >= threshold and is_local_max(plane, c, j, w, 0, n_phi):
+                cand_q[n_cand] = c
+                cand_p[n_cand] = j
+                cand_id[j] = n_cand
+                n_cand += 1
+    for j in range(8 * n_words, n_phi):
+        if row[j] >= threshold and is_local_max(plane, c, j, w, 0, n_phi):
+            cand_q[n_cand] = c
+            cand_p[n_cand] = j
+            cand_id[j] = n_cand
+            n_cand += 1
+    return n_cand
 
 
 @numba.njit(inline="always")
@@ -226,59 +332,69 @@ def _group_pairs(pair_c, pair_p, n_pairs, n_cand):
     return offsets, rows
 
 
-@numba.njit(nogil=True, cache=True)
-def _collect_row(row_lo, row_hi, bits, cand_id, pad, n_phi, source, pair_c, pair_p, n_pairs):
-    """Append (candidate, point) for every point whose span covers a candidate bin.
+@numba.njit(inline="always")
+def _row_hits(lower, upper, unreachable, ext, cand_bits, pad, n_phi, hit_point, hit_bits):
+    """The points whose span (the bins ``lower``, ``upper`` of their curve) covers a
+    candidate bin of the row, with their candidate bits; returns (points, pairs).
 
-    The pair buffers grow before the loop, to the row's total span: an array that
-    may be reallocated inside the loop costs numba reference counting on every
-    append.
+    A quarter of the points hit, too many and too randomly for a branch to
+    predict: each point's bits (one word of the row's candidate bits, bit 0 = its
+    span's first central bin) are written whatever they are, and the count of
+    kept points moves on when any is set. A span of 64 bins or more (only with a
+    large ``ext``) is kept with its bits 0 and expanded bin by bin.
     """
-    need = n_pairs
-    for p in range(len(row_lo)):
-        need += max(min(row_hi[p], pad + n_phi - 1) - max(row_lo[p], pad) + 1, 0)
-    if need > len(pair_c):
-        size = max(need, 2 * len(pair_c))
-        grown_c = np.empty(size, dtype=pair_c.dtype)
-        grown_p = np.empty(size, dtype=pair_p.dtype)
-        grown_c[:n_pairs] = pair_c[:n_pairs]
-        grown_p[:n_pairs] = pair_p[:n_pairs]
-        pair_c, pair_p = grown_c, grown_p
-    n_pairs = _collect_row_into(row_lo, row_hi, bits, cand_id, pad, n_phi, source, pair_c, pair_p, n_pairs)
-    return pair_c, pair_p, n_pairs
-
-
-@numba.njit(nogil=True, cache=True)
-def _collect_row_into(row_lo, row_hi, bits, cand_id, pad, n_phi, source, pair_c, pair_p, n_pairs):
-    for p in range(len(row_lo)):
-        jlo = max(row_lo[p], pad)
-        jhi = min(row_hi[p], pad + n_phi - 1)
-        if jlo > jhi or not _any_bit(bits, jlo, jhi):  # the common case, from L1
+    n_hit = 0
+    n_new = 0
+    for p in range(len(lower)):
+        a = lower[p]
+        b = upper[p]
+        if unreachable and (a == NO_BIN or b == NO_BIN):
             continue
-        for j in range(jlo, jhi + 1):
-            k = cand_id[j]
-            if k >= 0:
-                pair_c[n_pairs] = k
-                pair_p[n_pairs] = source[p]
-                n_pairs += 1
-    return n_pairs
+        jlo = max(min(a, b) - ext - pad, 0)
+        jhi = min(max(a, b) + ext - pad, n_phi - 1)
+        if jlo > jhi:
+            continue
+        if jhi - jlo < 64:
+            hits = bit_window(cand_bits, jlo, jhi)
+            hit_point[n_hit] = p
+            hit_bits[n_hit] = hits
+            n_hit += hits != 0
+            n_new += popcount(hits)
+        else:
+            wide = 0
+            for j in range(jlo, jhi + 1):
+                wide += (cand_bits[j >> 6] >> np.uint64(j & 63)) & np.uint64(1)
+            if wide:
+                hit_point[n_hit] = p
+                hit_bits[n_hit] = 0
+                n_hit += 1
+                n_new += wide
+    return n_hit, n_new
 
 
 @numba.njit(inline="always")
-def _any_bit(bits, jlo, jhi):
-    """Is any bit in [jlo, jhi] set?"""
-    w0 = jlo >> 6
-    w1 = jhi >> 6
-    lo_mask = ~np.uint64(0) << np.uint64(jlo & 63)
-    hi_mask = ~np.uint64(0) >> np.uint64(63 - (jhi & 63))
-    if w0 == w1:
-        return (bits[w0] & lo_mask & hi_mask) != 0
-    if bits[w0] & lo_mask or bits[w1] & hi_mask:
-        return True
-    for w in range(w0 + 1, w1):
-        if bits[w]:
-            return True
-    return False
+def _expand_hits(n_hit, hit_point, hit_bits, lower, upper, ext, cand_id, pad, n_phi, source,
+                 pair_c, pair_p, n_pairs):
+    """Append (candidate, point) for each candidate bin of each kept point."""
+    for t in range(n_hit):
+        p = hit_point[t]
+        hits = hit_bits[t]
+        jlo = max(min(lower[p], upper[p]) - ext - pad, 0)
+        if hits == 0:  # a wide span
+            jhi = min(max(lower[p], upper[p]) + ext - pad, n_phi - 1)
+            for j in range(jlo, jhi + 1):
+                k = cand_id[j]
+                if k >= 0:
+                    pair_c[n_pairs] = k
+                    pair_p[n_pairs] = source[p]
+                    n_pairs += 1
+            continue
+        while hits:
+            pair_c[n_pairs] = cand_id[jlo + lowest_bit(hits)]
+            pair_p[n_pairs] = source[p]
+            n_pairs += 1
+            hits &= hits - np.uint64(1)
+    return n_pairs
 
 
 @numba.njit(inline="always")
@@ -286,6 +402,14 @@ def _grown(a, n, at_least=0):
     b = np.empty(max(2 * len(a), at_least), dtype=a.dtype)
     b[:n] = a[:n]
     return b
+
+
+def layer_bits(layer: np.ndarray) -> np.ndarray:
+    """One bit per distinct layer of these points, in the narrowest dtype that holds
+    them (a slice crosses at most a few tens of layers)."""
+    present, rank = np.unique(layer, return_inverse=True)
+    dtype = mask_dtype(len(present))
+    return (dtype(1) << rank.astype(dtype)).astype(dtype)
 
 
 def curve_arguments(qpt_edges, config: AccumulatorConfig) -> tuple:
@@ -300,24 +424,25 @@ def _run_fill(phi, r, layer, qpt_edges, config, threshold=0, neighbourhood=1):
     r = np.asarray(r, dtype=np.float64)
     layer = np.asarray(layer, dtype=np.int64)
     n_qpt = len(qpt_edges) - 1
+    plane = np.zeros((n_qpt, config.n_phi), np.uint8)
     if len(phi) == 0:
         empty = np.zeros(0, np.int32)
-        return np.zeros((n_qpt, config.n_phi), np.uint8), empty, empty, np.zeros(1, np.int64), np.zeros(0, np.int64)
+        return plane, empty, empty, np.zeros(1, np.int64), np.zeros(0, np.int64)
     phi, r, layer, source, pad = _with_wrap_copies(phi, r, layer, config)
+    # by layer (stable): the points of a maximum come out grouped by layer, in row order
     order = np.argsort(layer, kind="stable")
-    padded = np.zeros((n_qpt, config.n_phi + 2 * pad), dtype=np.uint8)
     qi, pj, offsets, rows = _fill_kernel(
         np.ascontiguousarray(phi[order]),
         np.ascontiguousarray(r[order]),
-        np.ascontiguousarray(layer[order]),
+        np.ascontiguousarray(layer_bits(layer[order])),
         np.ascontiguousarray(source[order]),
         *curve_arguments(qpt_edges, config),
         pad,
         threshold,
         neighbourhood,
-        padded,
+        plane,
     )
-    return np.ascontiguousarray(padded[:, pad : pad + config.n_phi]), qi, pj, offsets, rows
+    return plane, qi, pj, offsets, rows
 
 
 def fill_and_find_maxima(phi, r, layer, qpt_edges, config: AccumulatorConfig, threshold: int,

@@ -9,7 +9,7 @@ import math
 import numba
 import numpy as np
 
-from acts_hough.hough.fill import _run_fill, _span, _with_wrap_copies, curve_arguments
+from acts_hough.hough.fill import _span, _with_wrap_copies, curve_arguments
 from acts_hough.hough.plane import AccumulatorConfig, _curve_offset, _curve_position
 from acts_hough.hough.plateaux import PeakFinderConfig, cluster_plateaux, is_local_max
 
@@ -23,10 +23,41 @@ def fill_layer_count_plane(
 ) -> np.ndarray:
     """The (n_qpt, n_phi) uint8 plane of distinct-layer counts for these points.
 
-    ``layer`` is a dense layer index (< 255). Points need not be sorted: they are
-    ordered by layer here, which the distinct-layer stamp relies on.
+    ``layer`` is a dense layer index. Independent of the fill's kernel: every
+    point's curve position from _curve_position, its span from _span, and a bin
+    counts a layer when its stamp (the last layer counted there) differs, with
+    the points taken in layer order.
     """
-    return _run_fill(phi, r, layer, qpt_edges, config)[0]
+    phi = np.asarray(phi, dtype=np.float64)
+    r = np.asarray(r, dtype=np.float64)
+    layer = np.asarray(layer, dtype=np.int64)
+    n_qpt = len(qpt_edges) - 1
+    if len(phi) == 0:
+        return np.zeros((n_qpt, config.n_phi), np.uint8)
+    phi, r, layer, _, pad = _with_wrap_copies(phi, r, layer, config)
+    order = np.argsort(layer, kind="stable")
+    padded = np.zeros((n_qpt, config.n_phi + 2 * pad), np.uint8)
+    _stamp_fill_kernel(phi[order], r[order], layer[order], *curve_arguments(qpt_edges, config), pad, padded)
+    return np.ascontiguousarray(padded[:, pad : pad + config.n_phi])
+
+
+@numba.njit(nogil=True, cache=True)
+def _stamp_fill_kernel(phi, r, layer, qpt_samples, curvature, exact, ext, centre, pad, plane):
+    n_qpt, width = plane.shape
+    inv_dphi = (width - 2 * pad) / (2.0 * math.pi)
+    stamp = np.empty(width, dtype=np.int64)
+    for i in range(n_qpt):
+        q_lo = qpt_samples[i]
+        q_hi = qpt_samples[i] if centre else qpt_samples[i + 1]
+        stamp[:] = -1
+        for p in range(len(phi)):
+            a = _curve_position(phi[p], r[p] * curvature, q_lo, exact, inv_dphi, pad)
+            b = _curve_position(phi[p], r[p] * curvature, q_hi, exact, inv_dphi, pad)
+            jlo, jhi = _span(a, b, ext, width)
+            for j in range(jlo, jhi + 1):
+                if stamp[j] != layer[p]:
+                    stamp[j] = layer[p]
+                    plane[i, j] += 1
 
 
 @numba.njit(nogil=True, cache=True)

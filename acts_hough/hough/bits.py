@@ -1,0 +1,65 @@
+"""Bit kernels shared by the stages that count distinct layers as bit masks."""
+
+from __future__ import annotations
+
+import numba
+import numpy as np
+from numba import types
+from numba.extending import intrinsic
+
+
+@intrinsic
+def _ctpop(typingctx, value):
+    """LLVM's ctpop: one POPCNT instruction (or a vectorized sequence) per word."""
+    if not isinstance(value, types.Integer):
+        return None
+
+    def codegen(context, builder, signature, args):
+        return builder.ctpop(args[0])
+
+    return value(value), codegen
+
+
+@numba.njit(inline="always")
+def popcount(v):
+    """Set bits of an unsigned integer (a layer mask), as an int64."""
+    return np.int64(_ctpop(v))
+
+
+def mask_dtype(n_bits: int):
+    """The narrowest unsigned dtype with ``n_bits`` bits (at most 64)."""
+    for dtype in (np.uint16, np.uint32, np.uint64):
+        if n_bits <= np.iinfo(dtype).bits:
+            return dtype
+    raise ValueError(f"{n_bits} distinct layers do not fit a 64-bit layer mask")
+
+
+@intrinsic
+def _cttz(typingctx, value):
+    """LLVM's cttz: the index of the lowest set bit (TZCNT)."""
+    if not isinstance(value, types.Integer):
+        return None
+
+    def codegen(context, builder, signature, args):
+        return builder.cttz(args[0], context.get_constant(types.boolean, False))
+
+    return value(value), codegen
+
+
+@numba.njit(inline="always")
+def lowest_bit(v):
+    """Index of the lowest set bit of a nonzero unsigned integer."""
+    return np.int64(_cttz(v))
+
+
+@numba.njit(inline="always")
+def bit_window(words, lo, hi):
+    """Bits lo..hi (hi - lo < 64) of the bit array ``words`` as one word, bit 0 = lo.
+
+    ``words`` needs one word past the last one ``hi`` falls in.
+    """
+    w = np.uint64(lo >> 6)  # unsigned: no negative-index wrap-around
+    s = np.uint64(lo & 63)
+    # (x << 1) << (63 - s): a shift by 64 is undefined, and s = 0 needs no high part
+    window = (words[w] >> s) | ((words[w + np.uint64(1)] << np.uint64(1)) << (np.uint64(63) - s))
+    return window & ((np.uint64(2) << np.uint64(hi - lo)) - np.uint64(1))
