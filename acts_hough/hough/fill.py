@@ -229,9 +229,9 @@ def _fill_kernel(phi, r, bit, source, qpt_samples, curvature, exact, ext, centre
     cand_q = np.empty(max(1024, 2 * n_phi), dtype=np.int32)
     cand_p = np.empty(max(1024, 2 * n_phi), dtype=np.int32)
     n_cand = 0
-    pair_c = np.empty(max(4096, 4 * n), dtype=np.int64)
-    pair_p = np.empty(max(4096, 4 * n), dtype=np.int64)
-    n_pairs = 0
+    # the maxima's points, grouped by maximum as they are collected (CSR)
+    offsets = np.zeros(len(cand_q) + 1, dtype=np.int64)
+    rows = np.empty(max(4096, 4 * n), dtype=np.int64)
     hit_point = np.empty(n, dtype=np.int64)
     hit_bits = np.empty(n, dtype=np.uint64)
     # row i spans the curve's bins at samples (i, i + 1), or at sample i alone (centre)
@@ -253,6 +253,7 @@ def _fill_kernel(phi, r, bit, source, qpt_samples, curvature, exact, ext, centre
         if n_cand + n_phi > len(cand_q):
             cand_q = _grown(cand_q, n_cand, n_cand + n_phi)
             cand_p = _grown(cand_p, n_cand, n_cand + n_phi)
+            offsets = _grown(offsets, n_cand + 1, len(cand_q) + 1)
         first = n_cand
         n_cand = _row_maxima(plane, c, threshold, w, cand_q, cand_p, n_cand, cand_id)
         if n_cand == first:
@@ -264,17 +265,17 @@ def _fill_kernel(phi, r, bit, source, qpt_samples, curvature, exact, ext, centre
         upper = bins[(c + step) % ring]
         gaps = unreachable[c % ring] or unreachable[(c + step) % ring]
         n_hit, n_new = _row_hits(lower, upper, gaps, ext, cand_bits, pad, n_phi, hit_point, hit_bits)
-        if n_pairs + n_new > len(pair_c):
-            pair_c = _grown(pair_c, n_pairs, n_pairs + n_new)
-            pair_p = _grown(pair_p, n_pairs, n_pairs + n_new)
-        n_pairs = _expand_hits(n_hit, hit_point, hit_bits, lower, upper, ext, cand_id, pad, n_phi, source,
-                               pair_c, pair_p, n_pairs)
+        n_rows = offsets[first]
+        if n_rows + n_new > len(rows):
+            rows = _grown(rows, n_rows, n_rows + n_new)
+        _expand_hits(n_hit, hit_point, hit_bits, lower, upper, ext, cand_id, first, n_cand, pad, source,
+                     offsets, rows)
         for k in range(first, n_cand):
             j = cand_p[k]
             cand_id[j] = -1
             cand_bits[j >> 6] = np.uint64(0)
-    offsets, rows = _group_pairs(pair_c, pair_p, n_pairs, n_cand)
-    return cand_q[:n_cand].copy(), cand_p[:n_cand].copy(), offsets, rows
+    offsets[n_cand + 1:] = offsets[n_cand]  # rows of maxima without candidates' rows after them: none
+    return cand_q[:n_cand].copy(), cand_p[:n_cand].copy(), offsets[: n_cand + 1].copy(), rows[: offsets[n_cand]].copy()
 
 
 @numba.njit(inline="always")
@@ -313,23 +314,6 @@ def _row_maxima(plane, c, threshold, w, cand_q, cand_p, n_cand, cand_id):
             cand_id[j] = n_cand
             n_cand += 1
     return n_cand
-
-
-@numba.njit(inline="always")
-def _group_pairs(pair_c, pair_p, n_pairs, n_cand):
-    """The (candidate, point) pairs as CSR per candidate."""
-    # pairs come candidate-ordered within a row and rows in order: already grouped
-    offsets = np.zeros(n_cand + 1, dtype=np.int64)
-    for k in range(n_pairs):
-        offsets[pair_c[k] + 1] += 1
-    for k in range(n_cand):
-        offsets[k + 1] += offsets[k]
-    fill = offsets[:-1].copy()
-    rows = np.empty(n_pairs, dtype=np.int64)
-    for k in range(n_pairs):
-        rows[fill[pair_c[k]]] = pair_p[k]
-        fill[pair_c[k]] += 1
-    return offsets, rows
 
 
 @numba.njit(inline="always")
@@ -373,28 +357,42 @@ def _row_hits(lower, upper, unreachable, ext, cand_bits, pad, n_phi, hit_point, 
 
 
 @numba.njit(inline="always")
-def _expand_hits(n_hit, hit_point, hit_bits, lower, upper, ext, cand_id, pad, n_phi, source,
-                 pair_c, pair_p, n_pairs):
-    """Append (candidate, point) for each candidate bin of each kept point."""
+def _expand_hits(n_hit, hit_point, hit_bits, lower, upper, ext, cand_id, first, end, pad, source, offsets, rows):
+    """The points of the row's maxima ``first``..``end - 1``, grouped by maximum in
+    point order: ``offsets[first + 1:end + 1]`` and their ``rows`` after
+    ``offsets[first]`` (a counting sort of the kept points' candidate bits)."""
+    offsets[first + 1 : end + 1] = 0
     for t in range(n_hit):
-        p = hit_point[t]
-        hits = hit_bits[t]
-        jlo = max(min(lower[p], upper[p]) - ext - pad, 0)
-        if hits == 0:  # a wide span
-            jhi = min(max(lower[p], upper[p]) + ext - pad, n_phi - 1)
-            for j in range(jlo, jhi + 1):
-                k = cand_id[j]
-                if k >= 0:
-                    pair_c[n_pairs] = k
-                    pair_p[n_pairs] = source[p]
-                    n_pairs += 1
-            continue
-        while hits:
-            pair_c[n_pairs] = cand_id[jlo + lowest_bit(hits)]
-            pair_p[n_pairs] = source[p]
-            n_pairs += 1
-            hits &= hits - np.uint64(1)
-    return n_pairs
+        _each_hit(hit_point[t], hit_bits[t], lower, upper, ext, cand_id, pad, offsets, 1, -1, source, rows)
+    for k in range(first + 1, end + 1):
+        offsets[k] += offsets[k - 1]
+    # offsets[k] is now the end of maximum k - 1: place each point at its start, moving it on
+    for k in range(end, first, -1):
+        offsets[k] = offsets[k - 1]
+    for t in range(n_hit):
+        _each_hit(hit_point[t], hit_bits[t], lower, upper, ext, cand_id, pad, offsets, 1, 1, source, rows)
+
+
+@numba.njit(inline="always")
+def _each_hit(p, hits, lower, upper, ext, cand_id, pad, offsets, shift, place, source, rows):
+    """For each candidate k that point p covers: count it in offsets[k + shift]
+    (place < 0), or write the point at offsets[k + shift] and move that on."""
+    jlo = max(min(lower[p], upper[p]) - ext - pad, 0)
+    if hits == 0:  # a wide span: bin by bin
+        jhi = min(max(lower[p], upper[p]) + ext - pad, len(cand_id) - 1)
+        for j in range(jlo, jhi + 1):
+            k = cand_id[j]
+            if k >= 0:
+                if place > 0:
+                    rows[offsets[k + shift]] = source[p]
+                offsets[k + shift] += 1
+        return
+    while hits:
+        k = cand_id[jlo + lowest_bit(hits)]
+        if place > 0:
+            rows[offsets[k + shift]] = source[p]
+        offsets[k + shift] += 1
+        hits &= hits - np.uint64(1)
 
 
 @numba.njit(inline="always")

@@ -26,7 +26,8 @@ from dataclasses import dataclass
 import numba
 import numpy as np
 
-from acts_hough.edm import PeakPoints, PointColumns, csr_take
+from acts_hough.edm import PeakPoints, PointColumns
+from acts_hough.hough.bits import popcount
 
 
 @dataclass(frozen=True)
@@ -66,77 +67,129 @@ class RzCheckConfig:
 
 
 @numba.njit(inline="always")
-def popcount(v):
-    """Set bits of a uint64 (layer masks)."""
-    v = v - ((v >> np.uint64(1)) & np.uint64(0x5555555555555555))
-    v = (v & np.uint64(0x3333333333333333)) + ((v >> np.uint64(2)) & np.uint64(0x3333333333333333))
-    v = (v + (v >> np.uint64(4))) & np.uint64(0x0F0F0F0F0F0F0F0F)
-    return (v * np.uint64(0x0101010101010101)) >> np.uint64(56)
+def _cells_top(u_hi, u_step, u_tol, bits, m, n_z0, n_cot, cells, n_layers):
+    """The most distinct layers in one (z0 range, cot theta) cell: point t covers, over
+    z0 range iz, the cot bins from u_hi - (iz + 1) u_step - u_tol to u_hi - iz u_step +
+    u_tol (in bins), and marks its layer's bit there."""
+    top = 0
+    for iz in range(n_z0):
+        lo = n_cot
+        hi = -1
+        for t in range(m):
+            # over z0 in [z0a, z0a + dz0] the point covers (z - z0a - dz0)/s ... (z - z0a)/s
+            c2 = u_hi[t] - iz * u_step[t] + u_tol[t]
+            c1 = c2 - u_step[t] - 2.0 * u_tol[t]
+            if c2 < 0.0 or c1 >= n_cot:
+                continue
+            j1 = max(int(math.floor(c1)), 0)
+            j2 = min(int(math.floor(c2)), n_cot - 1)
+            lo = min(lo, j1)
+            hi = max(hi, j2)
+            b = bits[t]
+            for j in range(j1, j2 + 1):
+                cells[np.uint64(j)] |= b  # unsigned: no negative-index wrap-around
+        for j in range(lo, hi + 1):
+            top = max(top, popcount(cells[np.uint64(j)]))
+            cells[np.uint64(j)] = 0
+        if top == n_layers:  # every layer lines up: no cell can hold more
+            break
+    return top
+
+
+@numba.njit(inline="always")
+def _series_arc_ratio(x):
+    """(asin(x) / x from the series to x^11, a bound on its relative error) for
+    |x| < 0.6; the series falls short of asin by less than
+    (231 / 13312) x^13 / (1 - x^2), the first term left out over 1 - x^2."""
+    x2 = x * x
+    ratio = 1.0 + x2 * (1.0 / 6.0 + x2 * (3.0 / 40.0 + x2 * (5.0 / 112.0 + x2 * (35.0 / 1152.0
+                                                                             + x2 * (63.0 / 2816.0)))))
+    x12 = x2 * x2 * x2
+    x12 *= x12
+    return ratio, 0.0174 * x12 / (1.0 - x2) + 1.0e-12
 
 
 @numba.njit(nogil=True, cache=True)
-def _rz_kernel(offsets, layer, r, z, coarse, qpt, curvature, z0_max, n_z0, cot_lo, cot_w,
-               n_cot, tol, coarse_tol, threshold):
-    """``layer``, ``r``, ``z``, ``coarse``: the columns of each peak's points, in CSR order."""
+def _rz_kernel(offsets, rows, layer, r, z, coarse, qpt, curvature, z0_max, n_z0, cot_lo, fine_width, factors,
+               n_cots, tol, coarse_tol, threshold):
+    """The most layers on one line of each peak (0: fewer than ``threshold`` layers).
+
+    Passes from coarse to fine cells (``factors``, the last 1): a coarse cell holds
+    whole fine ones and its count bounds theirs, so a peak below the threshold in a
+    pass would fail the fine one too, and only the peaks that reach it go on. The
+    coarse passes take the arc length s from the series of asin, its error bound
+    added to every interval: they may let through a peak the exact arithmetic
+    would have stopped there, never stop one it lets through, and the fine pass
+    is the exact one (math.asin), so the peaks that pass and their counts are
+    those of the exact passes alone. The count of a peak that fails is below the
+    threshold.
+    """
     n_peaks = len(offsets) - 1
     best = np.zeros(n_peaks, dtype=np.uint8)
-    cells = np.zeros(n_cot, dtype=np.uint64)
-    dz0 = 2.0 * z0_max / n_z0
-    inv_w = 1.0 / cot_w
+    n_cot_max = 1
+    for f in range(len(n_cots)):
+        n_cot_max = max(n_cot_max, n_cots[f])
+    cells = np.zeros(n_cot_max, dtype=np.uint64)
     cap = 1
     for k in range(n_peaks):
         cap = max(cap, offsets[k + 1] - offsets[k])
     # sized once: arrays reallocated inside the loop would cost numba reference
     # counting on every iteration
-    u_hi = np.empty(cap)  # (z - z0) / s - cot_lo at z0 = -z0_max, in bins, plus the tolerance
-    u_step = np.empty(cap)  # bins per z0 range
+    inv_s = np.empty(cap)  # 1 / s from the series
+    excess = np.empty(cap)  # how far off (z - z0) / s, in cot theta, the series may be
+    u_hi = np.empty(cap)
+    u_step = np.empty(cap)
     u_tol = np.empty(cap)
     bits = np.empty(cap, dtype=np.uint64)
+    last = len(factors) - 1
     for k in range(n_peaks):
         a = offsets[k]
-        b = offsets[k + 1]
-        m = b - a
+        m = offsets[k + 1] - a
         if m < threshold:
             continue
-        aq = curvature * qpt[k]
         all_bits = np.uint64(0)
         for t in range(m):
-            p = a + t
-            x = r[p] * aq
-            s = r[p]
-            if abs(x) > 1e-6:
-                s = math.asin(min(max(x, -1.0), 1.0)) / aq
-            inv_s = inv_w / s
-            u_hi[t] = (z[p] + z0_max - cot_lo * s) * inv_s
-            u_step[t] = dz0 * inv_s
-            u_tol[t] = (coarse_tol if coarse[p] else tol) * inv_s
-            bits[t] = np.uint64(1) << np.uint64(layer[p] & 63)
-            all_bits |= bits[t]
+            b = np.uint64(1) << np.uint64(layer[rows[a + t]] & 63)  # layers told apart modulo 64
+            bits[t] = b
+            all_bits |= b
         n_layers = popcount(all_bits)
         if n_layers < threshold:
             continue
+        aq = curvature * qpt[k]
+        for t in range(m):
+            p = rows[a + t]
+            x = r[p] * aq
+            ratio, err = _series_arc_ratio(min(abs(x), 0.59))
+            if abs(x) >= 0.59:  # beyond the series: no saving, take asin with no error
+                ratio = math.asin(min(abs(x), 1.0)) / abs(x)
+                err = 1.0e-12
+            inv_s[t] = 1.0 / (r[p] * ratio)
+            tol_p = coarse_tol if coarse[p] else tol
+            excess[t] = (abs(z[p]) + z0_max + tol_p) * err * inv_s[t] + 1.0e-9
         top = 0
-        for iz in range(n_z0):
-            lo = n_cot
-            hi = -1
+        for f in range(len(factors)):
+            width = fine_width * factors[f]
+            inv_w = 1.0 / width
+            n_z0_f = n_z0 // factors[f]
+            dz0 = 2.0 * z0_max / n_z0_f
             for t in range(m):
-                # over z0 in [z0a, z0a + dz0] the point covers (z - z0a - dz0)/s ... (z - z0a)/s
-                c2 = u_hi[t] - iz * u_step[t] + u_tol[t]
-                c1 = c2 - u_step[t] - 2.0 * u_tol[t]
-                j1 = int(math.floor(c1))
-                j2 = int(math.floor(c2))
-                if j2 < 0 or j1 >= n_cot:
-                    continue
-                j1 = max(j1, 0)
-                j2 = min(j2, n_cot - 1)
-                lo = min(lo, j1)
-                hi = max(hi, j2)
-                for j in range(j1, j2 + 1):
-                    cells[j] |= bits[t]
-            for j in range(lo, hi + 1):
-                top = max(top, popcount(cells[j]))
-                cells[j] = 0
-            if top == n_layers:  # every layer lines up: no cell can hold more
+                p = rows[a + t]
+                tol_p = coarse_tol if coarse[p] else tol
+                if f == last:  # exactly the arithmetic of the fine pass
+                    x = r[p] * aq
+                    s = r[p]
+                    if abs(x) > 1e-6:
+                        s = math.asin(min(max(x, -1.0), 1.0)) / aq
+                    exact_inv = inv_w / s
+                    u_hi[t] = (z[p] + z0_max - cot_lo * s) * exact_inv
+                    u_step[t] = dz0 * exact_inv
+                    u_tol[t] = tol_p * exact_inv
+                else:
+                    u_hi[t] = ((z[p] + z0_max) * inv_s[t] - cot_lo) * inv_w
+                    u_step[t] = dz0 * inv_s[t] * inv_w
+                    u_tol[t] = (tol_p * inv_s[t] + excess[t]) * inv_w
+            top = _cells_top(u_hi, u_step, u_tol, bits, m, n_z0_f, n_cots[f], cells, n_layers)
+            if top < threshold:
                 break
         best[k] = top
     return best
@@ -145,41 +198,21 @@ def _rz_kernel(offsets, layer, r, z, coarse, qpt, curvature, z0_max, n_z0, cot_l
 def rz_layers(peaks: PeakPoints, points: PointColumns, eta_range: tuple[float, float], z0_max_mm: float,
               curvature: float, threshold: int, config: RzCheckConfig = RzCheckConfig()) -> np.ndarray:
     """The most distinct layers of each peak on one r-z line from a vertex within
-    +-``z0_max_mm`` pointing into the slice's ``eta_range`` (0 for peaks with fewer than
-    ``threshold`` layers in all). Distinct layers are told apart modulo 64.
+    +-``z0_max_mm`` pointing into the slice's ``eta_range`` where it reaches ``threshold``
+    (below it: some count under ``threshold``; 0 for peaks with fewer layers in all).
+    Distinct layers are told apart modulo 64.
     """
-    offsets, rows, qpt = peaks.offsets, peaks.rows, peaks.qpt
     lo, hi = eta_range[0] - config.eta_margin, eta_range[1] + config.eta_margin
-    # the points' columns gathered once in CSR order: the kernel then streams them
-    # instead of jumping through the event's arrays
-    columns = [points.layer[rows], points.r[rows], points.z[rows], points.coarse[rows].astype(np.bool_)]
-
     # cells of every pass share one origin, so that each coarse cell holds whole
     # finer ones and its count bounds theirs
     fine_width = config.cot_bin * math.cosh(0.5 * (lo + hi))
     origin = math.sinh(lo) - 2 * config.coarse_factor * fine_width
-
-    def scan(offs, cols, q, factor):
-        width = fine_width * factor
-        n_cot = int(math.ceil((math.sinh(hi) + 2 * width - origin) / width)) + 1
-        return _rz_kernel(offs, *cols, q, float(curvature), float(z0_max_mm) + config.z0_margin_mm,
-                          config.z0_bins // factor, origin, width, n_cot, config.tolerance_mm,
-                          config.coarse_tolerance_mm, int(threshold))
-
-    # coarse to fine: each pass sees only the maxima the one before let through
-    factors = [f for f in (config.coarse_factor, config.coarse_factor // 2) if f > 1] + [1]
-    todo = np.arange(len(offsets) - 1)
-    best = np.zeros(len(todo), dtype=np.uint8)
-    sub_offsets, sub_columns = offsets, columns
-    for i, factor in enumerate(factors):
-        if i:
-            todo = todo[best[todo] >= threshold]
-            if not len(todo):
-                break
-            sub_offsets, take = csr_take(offsets, np.arange(len(rows)), todo)
-            sub_columns = [c[take] for c in columns]
-        best[todo] = scan(sub_offsets, sub_columns, qpt[todo], factor)
-    return best
+    factors = np.array([f for f in (config.coarse_factor, config.coarse_factor // 2) if f > 1] + [1], np.int64)
+    n_cots = np.array([int(math.ceil((math.sinh(hi) + 2 * fine_width * f - origin) / (fine_width * f))) + 1
+                       for f in factors], np.int64)
+    return _rz_kernel(peaks.offsets, peaks.rows, points.layer, points.r, points.z, points.coarse, peaks.qpt,
+                      float(curvature), float(z0_max_mm) + config.z0_margin_mm, config.z0_bins, origin,
+                      fine_width, factors, n_cots, config.tolerance_mm, config.coarse_tolerance_mm, int(threshold))
 
 
 def rz_consistent(peaks: PeakPoints, points: PointColumns, eta_range, z0_max_mm, curvature, threshold,
