@@ -63,3 +63,22 @@ def bit_window(words, lo, hi):
     # (x << 1) << (63 - s): a shift by 64 is undefined, and s = 0 needs no high part
     window = (words[w] >> s) | ((words[w + np.uint64(1)] << np.uint64(1)) << (np.uint64(63) - s))
     return window & ((np.uint64(2) << np.uint64(hi - lo)) - np.uint64(1))
+
+
+@intrinsic
+def _read_cycle_counter(typingctx):
+    """LLVM's readcyclecounter (RDTSC): a clock for the stages inside one compiled call."""
+    from llvmlite import ir
+
+    def codegen(context, builder, signature, args):
+        fn = builder.module.declare_intrinsic("llvm.readcyclecounter", fnty=ir.FunctionType(ir.IntType(64), []))
+        return builder.call(fn, [])
+
+    return types.int64(), codegen
+
+
+@numba.njit(inline="always")
+def cycles():
+    """A monotonic tick count (the CPU's time stamp counter): for ratios of time spans
+    within one call, which the caller scales by the call's wall time."""
+    return _read_cycle_counter()

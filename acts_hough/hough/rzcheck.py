@@ -202,6 +202,15 @@ def rz_layers(peaks: PeakPoints, points: PointColumns, eta_range: tuple[float, f
     (below it: some count under ``threshold``; 0 for peaks with fewer layers in all).
     Distinct layers are told apart modulo 64.
     """
+    origin, fine_width, factors, n_cots = rz_cells(eta_range, config)
+    return _rz_kernel(peaks.offsets, peaks.rows, points.layer, points.r, points.z, points.coarse, peaks.qpt,
+                      float(curvature), float(z0_max_mm) + config.z0_margin_mm, config.z0_bins, origin,
+                      fine_width, factors, n_cots, config.tolerance_mm, config.coarse_tolerance_mm, int(threshold))
+
+
+def rz_cells(eta_range: tuple[float, float], config: RzCheckConfig = RzCheckConfig()):
+    """The cells of a slice's test: (cot theta origin, fine cell width, the passes'
+    coarsening factors, the passes' numbers of cot cells)."""
     lo, hi = eta_range[0] - config.eta_margin, eta_range[1] + config.eta_margin
     # cells of every pass share one origin, so that each coarse cell holds whole
     # finer ones and its count bounds theirs
@@ -210,9 +219,7 @@ def rz_layers(peaks: PeakPoints, points: PointColumns, eta_range: tuple[float, f
     factors = np.array([f for f in (config.coarse_factor, config.coarse_factor // 2) if f > 1] + [1], np.int64)
     n_cots = np.array([int(math.ceil((math.sinh(hi) + 2 * fine_width * f - origin) / (fine_width * f))) + 1
                        for f in factors], np.int64)
-    return _rz_kernel(peaks.offsets, peaks.rows, points.layer, points.r, points.z, points.coarse, peaks.qpt,
-                      float(curvature), float(z0_max_mm) + config.z0_margin_mm, config.z0_bins, origin,
-                      fine_width, factors, n_cots, config.tolerance_mm, config.coarse_tolerance_mm, int(threshold))
+    return origin, fine_width, factors, n_cots
 
 
 def rz_consistent(peaks: PeakPoints, points: PointColumns, eta_range, z0_max_mm, curvature, threshold,

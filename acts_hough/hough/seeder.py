@@ -5,11 +5,12 @@ one pass) -> plateaux -> r-z test -> ridges -> seeds (cot(theta) cleaning, one
 point per layer) -> windows. Per event: features -> classifier -> selection ->
 the seeds of the kept peaks, in the CKF's order.
 
-Each stage is a pure function in its own module; this one wires them per event
-and times them. Slices are independent (the paper's first level of parallelism):
-with ``n_threads > 1`` they run on a thread pool, the numba kernels release the
-GIL, and results are gathered in slice order so the output does not depend on
-the number of threads.
+Each stage is a pure function in its own module; the per-slice stages run as one
+compiled call for the whole event (acts_hough.hough.pipeline), with the GIL
+released, and are timed inside it. Slices are independent (the paper's first level
+of parallelism): with ``n_threads > 1`` contiguous groups of slices run on a thread
+pool, one compiled call each, and results are gathered in slice order so the
+output does not depend on the number of threads.
 """
 
 from __future__ import annotations
@@ -22,36 +23,35 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from acts_hough.edm import (
-    PeakPoints,
-    Peaks,
-    PointColumns,
-    Seeds,
-    SpacePoints,
-    WindowBatch,
-    concat_offsets,
-    csr_take,
-)
+from acts_hough.edm import Peaks, PointColumns, Seeds, SpacePoints, WindowBatch, csr_take
 from acts_hough.hough.config import DerivedConfig, HoughConfig
 from acts_hough.hough.features import peak_features
 from acts_hough.hough.fill import fill_and_find_maxima
-from acts_hough.hough.plateaux import cluster_plateaux
+from acts_hough.hough.pipeline import (
+    TIMED_STAGES,
+    WINDOWS_ALL,
+    WINDOWS_NONE,
+    WINDOWS_SEEDED,
+    SliceCache,
+    SliceOutputs,
+    join_outputs,
+    run_slices,
+    slice_groups,
+    slice_inputs,
+    slice_params,
+)
 from acts_hough.hough.provenance import engine_differences
-from acts_hough.hough.ridges import merge_ridges
-from acts_hough.hough.rzcheck import rz_consistent
-from acts_hough.hough.seeds import build_seeds
 from acts_hough.hough.selection import seeded_peaks, select_peaks
 from acts_hough.hough.slicing import eta_slice_mask, slice_members
-from acts_hough.hough.windows import extract_windows
 
-#: Timed stages. "fill" is one pass that fills the plane, finds its local maxima
-#: and collects their points; "peaks" is the plateau clustering; "ridges" merges
-#: the maxima of one ridge.
 #: Points closer to the beam axis are not used (no tracking layer is; r = 0 has no phi).
 MIN_RADIUS_MM = 1.0
 
-STAGES = ("slicing", "fill", "peaks", "rz", "ridges", "windows", "classifier", "seeds")
-
+#: Timed stages. "fill" is one pass that fills the plane, finds its local maxima
+#: and collects their points; "peaks" is the plateau clustering; "ridges" merges
+#: the maxima of one ridge; "features" are the classifier's inputs beyond the window;
+#: "seeds" are built per slice, then ordered for the CKF.
+STAGES = ("slicing", "fill", "peaks", "rz", "ridges", "seeds", "windows", "features", "classifier")
 
 
 
@@ -70,20 +70,6 @@ class EventResult:
 
 
 
-@dataclass
-class _SliceOutput:
-    qpt_bin: np.ndarray
-    phi_bin: np.ndarray
-    n_layers: np.ndarray
-    plateau_size: np.ndarray
-    offsets: np.ndarray
-    rows: np.ndarray
-    seeds: Seeds
-    windows: np.ndarray
-    window_peak: np.ndarray
-    timings: dict
-
-
 class HoughSeeder:
     """Runs the Hough seeding of one event at a time.
 
@@ -100,7 +86,9 @@ class HoughSeeder:
         if self.classify == "auto":
             self.classify = getattr(self.classifier, "peaks", "all")
         self.derived = DerivedConfig.of(config)
+        self.params = slice_params(config, self.derived)
         self._scratch = threading.local()
+        self._pool = None
         self._warn_engine_mismatch()
 
     @property
@@ -142,37 +130,27 @@ class HoughSeeder:
         timings = dict.fromkeys(STAGES, 0.0)
         t0 = time.perf_counter()
         layer, used_rows, members = self._slice_rows(points)
-        timings["slicing"] = time.perf_counter() - t0
 
         # Which peaks get a window: all of them for training data or for the
         # paper's peak-level filtering metrics, else only those that made a seed
         # (the classifier's decision on the others cannot change the seeds).
         if cfg.keep_windows or (self.classifier is not None and self.classify == "all"):
-            windows_for = "all"
+            windows_for = WINDOWS_ALL
         elif self.classifier is not None:
-            windows_for = "seeded"
+            windows_for = WINDOWS_SEEDED
         else:
-            windows_for = "none"
+            windows_for = WINDOWS_NONE
 
         columns = PointColumns.of(points, layer)
+        inputs = slice_inputs(points.phi, points.r, layer, members, cfg.accumulator)
+        timings["slicing"] = time.perf_counter() - t0
 
-        def work(s):
-            return self._run_slice(points, columns, members[s], s, windows_for)
-
-        if cfg.n_threads > 1:
-            with ThreadPoolExecutor(cfg.n_threads) as pool:
-                outputs = list(pool.map(work, range(cfg.slices.n_slices)))
-        else:
-            outputs = [work(s) for s in range(cfg.slices.n_slices)]
-        for out in outputs:
-            for k, v in out.timings.items():
-                timings[k] += v
-
-        peaks, seeds, windows = self._merge(outputs, windows_for)
+        out = self._run_slices(inputs, columns, windows_for, timings)
+        peaks, seeds, windows = self._results(out, windows_for)
         if windows is not None:
             t0 = time.perf_counter()
             windows.features = peak_features(windows.peak, peaks, seeds, columns, self.derived.binning)
-            timings["windows"] += time.perf_counter() - t0
+            timings["features"] = time.perf_counter() - t0
 
         t0 = time.perf_counter()
         if self.classifier is not None:
@@ -227,102 +205,73 @@ class HoughSeeder:
                                     self.config.accumulator, int(self.thresholds[s]),
                                     self.config.peaks.neighbourhood)
 
-    def _run_slice(self, points, columns, rows, s, windows_for) -> _SliceOutput:
-        layer = columns.layer
-        cfg = self.config
-        acc = cfg.accumulator
-        t0 = time.perf_counter()
-        plane, cand_q, cand_p, cand_offsets, cand_rows = self._fill(points, layer, rows, s)
-        t1 = time.perf_counter()
-        scratch = self._cand_map(plane.shape)
-        rep, size = cluster_plateaux(plane, cand_q, cand_p, cfg.peaks, scratch)
-        qi, pj = cand_q[rep], cand_p[rep]
-        offsets, local = csr_take(cand_offsets, cand_rows, rep)
-        t_plateaux = time.perf_counter()
-        binning = self.derived.binning
-        maxima = PeakPoints(offsets, rows[local], binning.qpt_centres[qi], binning.phi_centres[pj])
-        ok, on_line = rz_consistent(maxima, columns, cfg.slices.eta_range(s), cfg.slices.z0_max_mm,
-                                    acc.curvature_constant, self.thresholds[s], cfg.rz)
-        if not ok.all():
-            rep, size, qi, pj, on_line = rep[ok], size[ok], qi[ok], pj[ok], on_line[ok]
-            offsets, local = csr_take(offsets, local, np.flatnonzero(ok))
-        t_rz = time.perf_counter()
-        # the ridge's representative: most layers on an r-z line, then the highest
-        rank = on_line.astype(np.int64) * 256 + plane[qi, pj]
-        into = merge_ridges(qi, pj, rank, offsets, local, self.qpt_edges, plane.shape[1],
-                            cfg.ridges, scratch, on_line,
-                            layer[rows] if cfg.ridges.overlap == "line" else None)
-        t2 = time.perf_counter()
-        # every maximum gives a seed; those merged into a ridge are its fallbacks
-        seeds = build_seeds(PeakPoints(offsets, rows[local], binning.qpt_centres[qi], binning.phi_centres[pj]),
-                            columns, binning, cfg.seeds)
-        keep = into < 0
-        if not keep.all():
-            owner = np.where(keep, np.arange(len(keep)), into)
-            new_index = np.cumsum(keep) - 1
-            seeds.fallback = ~keep[seeds.peak]
-            seeds.peak = new_index[owner[seeds.peak]]
-            rep, size, qi, pj = rep[keep], size[keep], qi[keep], pj[keep]
-            offsets, local = csr_take(offsets, local, np.flatnonzero(keep))
-        else:
-            seeds.fallback = np.zeros(len(seeds), dtype=bool)
-        peak_rows = rows[local]
-        t3 = time.perf_counter()
-        if windows_for == "all":
-            window_peak = np.arange(len(qi))
-        elif windows_for == "seeded":
-            window_peak = np.unique(seeds.peak)
-        else:
-            window_peak = np.zeros(0, np.int64)
-        windows = extract_windows(plane, qi[window_peak], pj[window_peak], cfg.windows)
-        t4 = time.perf_counter()
-        t = dict(fill=t1 - t0, peaks=t_plateaux - t1, rz=t_rz - t_plateaux, ridges=t2 - t_rz,
-                 seeds=t3 - t2, windows=t4 - t3)
-        return _SliceOutput(qi, pj, plane[qi, pj], size, offsets, peak_rows, seeds, windows, window_peak, t)
+    def _run_slices(self, inputs, columns, windows_for, timings) -> SliceOutputs:
+        """All slices' stages: one compiled call, or one per thread on contiguous
+        groups of slices (balanced by points), joined in slice order."""
+        n_slices = self.config.slices.n_slices
+        size = self.config.windows.size
+        col = columns.as_tuple()
+        col = (col[0], col[1], col[2], col[3], col[4])
 
-    def _cand_map(self, shape):
-        """A -1 filled int32 scratch plane per thread (the clustering leaves it at -1)."""
-        cached = getattr(self._scratch, "cand_map", None)
-        if cached is None or cached.shape != shape:
-            cached = np.full(shape, -1, dtype=np.int32)
-            self._scratch.cand_map = cached
-        return cached
+        def work(group):
+            t0 = time.perf_counter()
+            out = run_slices(group, inputs, col, self.params, self._cache(), size, windows_for)
+            return out, time.perf_counter() - t0
 
-    def _merge(self, outputs, windows_for):
-        """Peaks, seeds and windows of all slices, in slice order."""
-        counts = np.array([len(o.qpt_bin) for o in outputs])
-        first_peak = np.concatenate([[0], np.cumsum(counts)[:-1]]).astype(np.int64)
-        qi = np.concatenate([o.qpt_bin for o in outputs]).astype(np.int32)
-        pj = np.concatenate([o.phi_bin for o in outputs]).astype(np.int32)
+        n_threads = min(self.config.n_threads, n_slices)
+        if n_threads > 1:
+            groups = slice_groups(np.diff(inputs.start), n_threads)
+            if self._pool is None or self._pool._max_workers != n_threads:
+                self._pool = ThreadPoolExecutor(n_threads)
+            results = list(self._pool.map(work, groups))
+        else:
+            results = [work(np.arange(n_slices))]
+        for out, wall in results:
+            # the call's wall time shared among its stages by their ticks
+            share = out.ticks / max(int(out.ticks.sum()), 1)
+            for name, f in zip(TIMED_STAGES, share, strict=True):
+                timings[name] += wall * float(f)
+        if len(results) == 1:
+            return results[0][0]
+        return join_outputs([out for out, _ in results])
+
+    def _cache(self) -> SliceCache:
+        """This thread's buffers (the plane and the scratch map), kept from event to event."""
+        cache = getattr(self._scratch, "cache", None)
+        if cache is None:
+            acc = self.config.accumulator
+            cache = SliceCache(acc.n_qpt, acc.n_phi)
+            self._scratch.cache = cache
+        return cache
+
+    def _results(self, out: SliceOutputs, windows_for):
+        """Peaks, seeds and windows of the event from the slices' outputs."""
+        qi = out.qpt_bin.astype(np.int32)
+        pj = out.phi_bin.astype(np.int32)
         n = len(qi)
+        binning = self.derived.binning
         peaks = Peaks(
-            slice=np.repeat(np.arange(len(outputs), dtype=np.int16), counts),
+            slice=out.peak_slice.astype(np.int16),
             qpt_bin=qi,
             phi_bin=pj,
-            qpt=self.derived.binning.qpt_centres[qi],
-            phi=self.derived.binning.phi_centres[pj],
-            n_layers=np.concatenate([o.n_layers for o in outputs]).astype(np.uint8),
-            plateau_size=np.concatenate([o.plateau_size for o in outputs]).astype(np.int32),
-            offsets=concat_offsets([o.offsets for o in outputs]),
-            rows=np.concatenate([o.rows for o in outputs]).astype(np.int64),
+            qpt=binning.qpt_centres[qi],
+            phi=binning.phi_centres[pj],
+            n_layers=out.n_layers.astype(np.uint8),
+            plateau_size=out.plateau_size.astype(np.int32),
+            offsets=out.peak_offsets,
+            rows=out.peak_rows,
             score=np.ones(n, dtype=np.float32),
             kept=np.ones(n, dtype=bool),
         )
-        seeds = Seeds(
-            offsets=concat_offsets([o.seeds.offsets for o in outputs]),
-            rows=np.concatenate([o.seeds.rows for o in outputs]).astype(np.int64),
-            peak=np.concatenate([o.seeds.peak + f for o, f in zip(outputs, first_peak, strict=True)]).astype(np.int64),
-            fallback=np.concatenate([o.seeds.fallback for o in outputs]).astype(bool),
-        )
-        size = self.config.windows.size
+        seeds = Seeds(out.seed_offsets, out.seed_rows, out.seed_peak, out.seed_fallback)
+        if out.oversized:
+            warnings.warn(
+                f"{out.oversized} peak(s) with more than {self.config.seeds.max_peak_points} points (up to "
+                f"{out.largest}) gave no seed: duplicated rows or a hot spot in the "
+                "input? (SeedConfig.max_peak_points)", UserWarning, stacklevel=3)
         windows = None
-        if windows_for != "none":
-            windows = WindowBatch(
-                np.concatenate([o.windows for o in outputs]).astype(np.float32, copy=False)
-                if n else np.zeros((0, size, size), np.float32),
-                np.zeros(0, np.float32),
-                np.concatenate([o.window_peak + f for o, f in zip(outputs, first_peak, strict=True)]).astype(np.int64),
-            )
+        if windows_for != WINDOWS_NONE:
+            windows = WindowBatch(out.windows.astype(np.float32), np.zeros(0, np.float32), out.window_peak)
             windows.qpt = peaks.qpt[windows.peak].astype(np.float32)
         return peaks, seeds, windows
 

@@ -165,17 +165,22 @@ def _build_seeds_kernel(peak_offsets, peak_rows, peak_qpt, peak_phi, columns, pa
     return out_offsets[: n_seeds + 1].copy(), out_rows[:n_out].copy(), out_peak[:n_seeds].copy()
 
 
+def seed_params(binning: PlaneBinning, config: SeedConfig) -> tuple:
+    """The seed kernel's parameters (max_peak_points last)."""
+    return (float(binning.curvature), bool(binning.exact), config.one_per_layer, config.clean_cot_theta,
+            float(config.theta_tolerance), float(config.scattering_tolerance),
+            float(config.position_uncertainty_mm), float(config.coarse_z_mm), int(config.min_points),
+            int(config.max_points), int(config.max_peak_points))
+
+
 def build_seeds(peaks: PeakPoints, points: PointColumns, binning: PlaneBinning,
                 config: SeedConfig = SeedConfig()) -> Seeds:
     """Seeds of the given peaks (their points as event rows) from the event's columns;
     ``Seeds.peak`` indexes ``peaks``."""
     if len(peaks) <= 0:
         return Seeds.empty()
-    params = (float(binning.curvature), bool(binning.exact), config.one_per_layer, config.clean_cot_theta,
-              config.theta_tolerance, config.scattering_tolerance, config.position_uncertainty_mm,
-              float(config.coarse_z_mm), config.min_points, config.max_points, config.max_peak_points)
     offsets, rows, peak = _build_seeds_kernel(peaks.offsets, peaks.rows, peaks.qpt, peaks.phi,
-                                              points.as_tuple(), params)
+                                              points.as_tuple(), seed_params(binning, config))
     sizes = np.diff(peaks.offsets)
     oversized = sizes > config.max_peak_points
     if oversized.any():
