@@ -202,7 +202,7 @@ def _count_row(row_bits, pad, out):
 
 @numba.njit(nogil=True, cache=True)
 def _fill_kernel(phi, r, bit, source, qpt_samples, curvature, exact, ext, centre, pad,
-                 threshold, w, plane):
+                 threshold, w, plane, rows):
     """Fill the plane row by row; with threshold > 0 also find its maxima.
 
     One q/pT row at a time (the paper's "one kernel per q/pT column"): a bin holds
@@ -223,7 +223,9 @@ def _fill_kernel(phi, r, bit, source, qpt_samples, curvature, exact, ext, centre
     position = np.empty(n)
     bins = np.empty((ring, n), dtype=np.int32)
     row_bits = np.zeros(width + UNROLL - 1, dtype=bit.dtype)
-    cand_id = np.full(n_phi, -1, dtype=np.int64)
+    cand_id = np.full(n_phi, -1, dtype=np.int32)
+    wrapped = np.empty(n_phi + 2 * w, dtype=np.uint8)
+    window_max = np.empty(n_phi, dtype=np.uint8)
     cand_bits = np.zeros((n_phi + 63) // 64 + 1, dtype=np.uint64)  # a spare word: bit_window
     # every bin of a row can be a maximum (a flat row of ties): room for n_phi per row
     cand_q = np.empty(max(1024, 2 * n_phi), dtype=np.int32)
@@ -231,9 +233,10 @@ def _fill_kernel(phi, r, bit, source, qpt_samples, curvature, exact, ext, centre
     n_cand = 0
     # the maxima's points, grouped by maximum as they are collected (CSR)
     offsets = np.zeros(len(cand_q) + 1, dtype=np.int64)
-    rows = np.empty(max(4096, 4 * n), dtype=np.int64)
-    hit_point = np.empty(n, dtype=np.int64)
-    hit_bits = np.empty(n, dtype=np.uint64)
+    hit_src = np.empty(n, np.int64)
+    hit_lo = np.empty(n, np.int64)
+    hit_hi = np.empty(n, np.int64)
+    hit_bits = np.empty(n, np.uint64)
     # row i spans the curve's bins at samples (i, i + 1), or at sample i alone (centre)
     step = 0 if centre else 1
     unreachable = np.zeros(ring, dtype=np.bool_)
@@ -255,7 +258,7 @@ def _fill_kernel(phi, r, bit, source, qpt_samples, curvature, exact, ext, centre
             cand_p = _grown(cand_p, n_cand, n_cand + n_phi)
             offsets = _grown(offsets, n_cand + 1, len(cand_q) + 1)
         first = n_cand
-        n_cand = _row_maxima(plane, c, threshold, w, cand_q, cand_p, n_cand, cand_id)
+        n_cand = _row_maxima(plane, c, threshold, w, cand_q, cand_p, n_cand, cand_id, wrapped, window_max)
         if n_cand == first:
             continue
         for k in range(first, n_cand):
@@ -264,51 +267,76 @@ def _fill_kernel(phi, r, bit, source, qpt_samples, curvature, exact, ext, centre
         lower = bins[c % ring]
         upper = bins[(c + step) % ring]
         gaps = unreachable[c % ring] or unreachable[(c + step) % ring]
-        n_hit, n_new = _row_hits(lower, upper, gaps, ext, cand_bits, pad, n_phi, hit_point, hit_bits)
+        n_hit, n_new = _row_hits(lower, upper, gaps, ext, cand_bits, pad, n_phi, source, hit_src, hit_lo,
+                                 hit_hi, hit_bits)
         n_rows = offsets[first]
         if n_rows + n_new > len(rows):
             rows = _grown(rows, n_rows, n_rows + n_new)
-        _expand_hits(n_hit, hit_point, hit_bits, lower, upper, ext, cand_id, first, n_cand, pad, source,
-                     offsets, rows)
+        _expand_hits(n_hit, hit_src, hit_lo, hit_hi, hit_bits, cand_id, first, n_cand, offsets, rows)
         for k in range(first, n_cand):
             j = cand_p[k]
             cand_id[j] = -1
             cand_bits[j >> 6] = np.uint64(0)
-    offsets[n_cand + 1:] = offsets[n_cand]  # rows of maxima without candidates' rows after them: none
-    return cand_q[:n_cand].copy(), cand_p[:n_cand].copy(), offsets[: n_cand + 1].copy(), rows[: offsets[n_cand]].copy()
+    return cand_q[:n_cand].copy(), cand_p[:n_cand].copy(), offsets[: n_cand + 1].copy(), rows
 
 
 @numba.njit(inline="always")
-def _any_at_least(word, threshold):
-    """Does any byte of ``word`` (8 counts <= 127) reach ``threshold`` (1..128)?"""
-    high = np.uint64(0x8080808080808080)
-    return ((word + np.uint64(128 - threshold) * np.uint64(0x0101010101010101)) & high) != 0
-
-
-@numba.njit(inline="always")
-def _row_maxima(plane, c, threshold, w, cand_q, cand_p, n_cand, cand_id):
+def _row_maxima(plane, c, threshold, w, cand_q, cand_p, n_cand, cand_id, wrapped, window_max):
     """Append row c's local maxima to the candidates (room for n_phi of them is
     there); cand_id: their index per bin.
 
-    Most bins are below the threshold: eight of them are tested at once as one
-    word (counts are at most 64, so a byte's high bit is free), and only the words
-    with a bin at the threshold are looked at bin by bin.
+    A bin is a maximum when it reaches the threshold and equals the largest count
+    of its (2w + 1)^2 window (phi wraps, rows beyond the plane count 0): the same
+    test as is_local_max, but as whole-row maxima that vectorize (unsigned indices:
+    numba's wrap-around of negative ones would stop that). ``wrapped`` and
+    ``window_max`` are scratch rows of n_phi + 2w and n_phi bins.
     """
-    n_phi = plane.shape[1]
+    n_qpt, n_phi_signed = plane.shape
+    n_phi = np.uint64(n_phi_signed)
+    uw = np.uint64(w)
+    for j in range(n_phi):
+        window_max[j] = 0
+    for ii in range(max(c - w, 0), min(c + w, n_qpt - 1) + 1):
+        row = plane[ii]
+        for j in range(uw):
+            wrapped[j] = row[n_phi - uw + j]
+            wrapped[uw + n_phi + j] = row[j]
+        for j in range(n_phi):
+            wrapped[uw + j] = row[j]
+        if w == 1:
+            for j in range(n_phi):
+                a = wrapped[j]
+                b = wrapped[j + np.uint64(1)]
+                d = wrapped[j + np.uint64(2)]
+                m = window_max[j]
+                a = a if a > b else b
+                a = a if a > d else d
+                window_max[j] = a if a > m else m
+        else:
+            for j in range(n_phi):
+                m = window_max[j]
+                for d in range(np.uint64(2) * uw + np.uint64(1)):
+                    v = wrapped[j + d]
+                    m = v if v > m else m
+                window_max[j] = m
     row = plane[c]
-    n_words = n_phi // 8 if threshold <= 128 else 0
-    words = row[: 8 * n_words].view(np.uint64)
+    thr = np.uint8(min(threshold, 255))
+    for j in range(n_phi):  # now a flag: the bin is a maximum
+        v = row[j]
+        window_max[j] = np.uint8(v >= thr) & np.uint8(v >= window_max[j])
+    n_words = n_phi >> np.uint64(3)
+    words = window_max[: n_words * np.uint64(8)].view(np.uint64)
     for t in range(n_words):
-        if not _any_at_least(words[t], threshold):
+        if words[t] == 0:
             continue
-        for j in range(8 * t, 8 * t + 8):
-            if row[j] >= threshold and is_local_max(plane, c, j, w, 0, n_phi):
+        for j in range(t * np.uint64(8), t * np.uint64(8) + np.uint64(8)):
+            if window_max[j]:
                 cand_q[n_cand] = c
                 cand_p[n_cand] = j
                 cand_id[j] = n_cand
                 n_cand += 1
-    for j in range(8 * n_words, n_phi):
-        if row[j] >= threshold and is_local_max(plane, c, j, w, 0, n_phi):
+    for j in range(n_words * np.uint64(8), n_phi):
+        if window_max[j]:
             cand_q[n_cand] = c
             cand_p[n_cand] = j
             cand_id[j] = n_cand
@@ -317,15 +345,16 @@ def _row_maxima(plane, c, threshold, w, cand_q, cand_p, n_cand, cand_id):
 
 
 @numba.njit(inline="always")
-def _row_hits(lower, upper, unreachable, ext, cand_bits, pad, n_phi, hit_point, hit_bits):
+def _row_hits(lower, upper, unreachable, ext, cand_bits, pad, n_phi, source, hit_src, hit_lo, hit_hi, hit_bits):
     """The points whose span (the bins ``lower``, ``upper`` of their curve) covers a
-    candidate bin of the row, with their candidate bits; returns (points, pairs).
+    candidate bin of the row; returns (points, pairs). ``hit_*`` get, per such point,
+    its event row, its span's first and last central bin and its candidate bits
+    (one word of the row's candidate bits, bit 0 = the span's first bin).
 
     A quarter of the points hit, too many and too randomly for a branch to
-    predict: each point's bits (one word of the row's candidate bits, bit 0 = its
-    span's first central bin) are written whatever they are, and the count of
-    kept points moves on when any is set. A span of 64 bins or more (only with a
-    large ``ext``) is kept with its bits 0 and expanded bin by bin.
+    predict: every point's entry is written whatever it holds, and the count of
+    kept points moves on when any bit is set. A span of 64 bins or more (only with
+    a large ``ext``) is kept with its bits 0 and expanded bin by bin.
     """
     n_hit = 0
     n_new = 0
@@ -338,61 +367,61 @@ def _row_hits(lower, upper, unreachable, ext, cand_bits, pad, n_phi, hit_point, 
         jhi = min(max(a, b) + ext - pad, n_phi - 1)
         if jlo > jhi:
             continue
+        t = np.uint64(n_hit)
+        hit_src[t] = source[p]
+        hit_lo[t] = jlo
+        hit_hi[t] = jhi
         if jhi - jlo < 64:
-            hits = bit_window(cand_bits, jlo, jhi)
-            hit_point[n_hit] = p
-            hit_bits[n_hit] = hits
-            n_hit += hits != 0
-            n_new += popcount(hits)
+            bits = bit_window(cand_bits, jlo, jhi)
+            hit_bits[t] = bits
+            n_hit += bits != 0
+            n_new += popcount(bits)
         else:
             wide = 0
             for j in range(jlo, jhi + 1):
                 wide += (cand_bits[j >> 6] >> np.uint64(j & 63)) & np.uint64(1)
-            if wide:
-                hit_point[n_hit] = p
-                hit_bits[n_hit] = 0
-                n_hit += 1
-                n_new += wide
+            hit_bits[t] = 0
+            n_hit += wide != 0
+            n_new += wide
     return n_hit, n_new
 
 
 @numba.njit(inline="always")
-def _expand_hits(n_hit, hit_point, hit_bits, lower, upper, ext, cand_id, first, end, pad, source, offsets, rows):
+def _expand_hits(n_hit, hit_src, hit_lo, hit_hi, hit_bits, cand_id, first, end, offsets, rows):
     """The points of the row's maxima ``first``..``end - 1``, grouped by maximum in
     point order: ``offsets[first + 1:end + 1]`` and their ``rows`` after
-    ``offsets[first]`` (a counting sort of the kept points' candidate bits)."""
-    offsets[first + 1 : end + 1] = 0
-    for t in range(n_hit):
-        _each_hit(hit_point[t], hit_bits[t], lower, upper, ext, cand_id, pad, offsets, 1, -1, source, rows)
+    ``offsets[first]`` (a counting sort of the kept points' candidate bits).
+
+    Flat loops over plain arrays: a helper taking the arrays (or a tuple of them)
+    costs numba reference counting per call, several times the work itself.
+    """
     for k in range(first + 1, end + 1):
-        offsets[k] += offsets[k - 1]
-    # offsets[k] is now the end of maximum k - 1: place each point at its start, moving it on
-    for k in range(end, first, -1):
-        offsets[k] = offsets[k - 1]
-    for t in range(n_hit):
-        _each_hit(hit_point[t], hit_bits[t], lower, upper, ext, cand_id, pad, offsets, 1, 1, source, rows)
-
-
-@numba.njit(inline="always")
-def _each_hit(p, hits, lower, upper, ext, cand_id, pad, offsets, shift, place, source, rows):
-    """For each candidate k that point p covers: count it in offsets[k + shift]
-    (place < 0), or write the point at offsets[k + shift] and move that on."""
-    jlo = max(min(lower[p], upper[p]) - ext - pad, 0)
-    if hits == 0:  # a wide span: bin by bin
-        jhi = min(max(lower[p], upper[p]) + ext - pad, len(cand_id) - 1)
-        for j in range(jlo, jhi + 1):
-            k = cand_id[j]
-            if k >= 0:
-                if place > 0:
-                    rows[offsets[k + shift]] = source[p]
-                offsets[k + shift] += 1
-        return
-    while hits:
-        k = cand_id[jlo + lowest_bit(hits)]
-        if place > 0:
-            rows[offsets[k + shift]] = source[p]
-        offsets[k + shift] += 1
-        hits &= hits - np.uint64(1)
+        offsets[k] = 0
+    for place in range(2):
+        if place:
+            for k in range(first + 1, end + 1):
+                offsets[k] += offsets[k - 1]
+            # offsets[k] is now the end of maximum k - 1: its points go from its start on
+            for k in range(end, first, -1):
+                offsets[k] = offsets[k - 1]
+        for t in range(n_hit):
+            u = np.uint64(t)
+            bits = hit_bits[u]
+            jlo = hit_lo[u]
+            if bits == 0:  # a wide span: bin by bin
+                for j in range(jlo, hit_hi[u] + 1):
+                    k = cand_id[np.uint64(j)]
+                    if k >= 0:
+                        if place:
+                            rows[np.uint64(offsets[k + 1])] = hit_src[u]
+                        offsets[k + 1] += 1
+                continue
+            while bits:
+                k = np.uint64(cand_id[np.uint64(jlo + lowest_bit(bits))]) + np.uint64(1)
+                if place:
+                    rows[np.uint64(offsets[k])] = hit_src[u]
+                offsets[k] += 1
+                bits &= bits - np.uint64(1)
 
 
 @numba.njit(inline="always")
@@ -439,8 +468,9 @@ def _run_fill(phi, r, layer, qpt_edges, config, threshold=0, neighbourhood=1):
         threshold,
         neighbourhood,
         plane,
+        np.empty(max(4096, 64 * len(phi)), np.int64),
     )
-    return plane, qi, pj, offsets, rows
+    return plane, qi, pj, offsets, rows[: offsets[-1]].copy()
 
 
 def fill_and_find_maxima(phi, r, layer, qpt_edges, config: AccumulatorConfig, threshold: int,

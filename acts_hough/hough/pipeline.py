@@ -92,12 +92,14 @@ def slice_params(config, derived) -> SliceParams:
 
 
 class SliceCache:
-    """Buffers one thread reuses from event to event: the plane and the -1 filled map
-    the plateau clustering and the ridge merging share (both leave it at -1)."""
+    """Buffers one thread reuses from event to event: the plane, the -1 filled map
+    the plateau clustering and the ridge merging share (both leave it at -1) and the
+    fill's buffer of the maxima's points (grown to the largest slice seen)."""
 
     def __init__(self, n_qpt: int, n_phi: int):
         self.plane = np.zeros((n_qpt, n_phi), np.uint8)
         self.cand_map = np.full((n_qpt, n_phi), -1, np.int32)
+        self.rows = np.empty(1 << 16, np.int64)
 
 
 class SliceInputs(NamedTuple):
@@ -164,9 +166,9 @@ class SliceOutputs(NamedTuple):
 def run_slices(slices, inputs: SliceInputs, columns, params: SliceParams, cache: SliceCache, window_size: int,
                windows_for: int) -> SliceOutputs:
     """The stages of the given slices, in one compiled call."""
-    return SliceOutputs(*_slices_kernel(
-        np.asarray(slices, np.int64), *inputs, *columns, *params, cache.plane, cache.cand_map, window_size,
-        windows_for))
+    out, cache.rows = _slices_kernel(np.asarray(slices, np.int64), *inputs, *columns, *params, cache.plane,
+                                     cache.cand_map, cache.rows, window_size, windows_for)
+    return SliceOutputs(*out)
 
 
 @numba.njit(inline="always")
@@ -197,7 +199,7 @@ def _slices_kernel(slices, start, pad, phi, r, bit, source, c_layer, c_r, c_z, c
                    curve, thresholds, neighbourhood, plateau_clustering, qpt_centres, phi_centres, rz_enabled,
                    rz_need, rz_z0_max, rz_z0_bins, rz_origin, rz_fine_width, rz_factors, rz_n_cots, rz_tolerances,
                    ridges_enabled, ridge_rows, ridge_phi_bins, ridge_min_shared, ridge_mode, seed_par,
-                   plane, cand_map, window_size, windows_for):
+                   plane, cand_map, cache_rows, window_size, windows_for):
     qpt_samples, curvature, exact, ext, centre = curve
     columns = (c_layer, c_r, c_z, c_phi, c_coarse)
     n_out = 0  # peaks so far
@@ -220,14 +222,16 @@ def _slices_kernel(slices, start, pad, phi, r, bit, source, c_layer, c_r, c_z, c
     largest = 0
     max_peak_points = seed_par[-1]
     ticks = np.zeros(6, np.int64)
+    point_buffer = cache_rows
     for s in slices:
         a, b = start[s], start[s + 1]
         if a == b:
             continue
         t0 = cycles()
-        cand_q, cand_p, c_off, c_rows = _fill_kernel(phi[a:b], r[a:b], bit[a:b], source[a:b], qpt_samples,
-                                                      curvature, exact, ext, centre, pad[s], thresholds[s],
-                                                      neighbourhood, plane)
+        cand_q, cand_p, c_off, point_buffer = _fill_kernel(phi[a:b], r[a:b], bit[a:b], source[a:b],
+                                                            qpt_samples, curvature, exact, ext, centre, pad[s],
+                                                            thresholds[s], neighbourhood, plane, point_buffer)
+        c_rows = point_buffer[: c_off[-1]]
         t1 = cycles()
         if plateau_clustering and len(cand_q):
             rep, size = _cluster_plateaux(plane, cand_q, cand_p, cand_map, neighbourhood)
@@ -342,7 +346,7 @@ def _slices_kernel(slices, start, pad, phi, r, bit, source, c_layer, c_r, c_z, c
             out_size[:n_out].copy(), peak_offsets[: n_out + 1].copy(), peak_rows[: peak_offsets[n_out]].copy(),
             seed_offsets[: n_seeds + 1].copy(), seed_rows[: seed_offsets[n_seeds]].copy(),
             seed_peak[:n_seeds].copy(), seed_fallback[:n_seeds].copy(), windows[:n_win].copy(),
-            window_peak[:n_win].copy(), oversized, largest, ticks)
+            window_peak[:n_win].copy(), oversized, largest, ticks), point_buffer
 
 
 @numba.njit(inline="always")
