@@ -82,3 +82,42 @@ def cycles():
     """A monotonic tick count (the CPU's time stamp counter): for ratios of time spans
     within one call, which the caller scales by the call's wall time."""
     return _read_cycle_counter()
+
+
+def _word_at(typingctx, array, index, signed_ok=True):
+    """Typing of the unaligned 64-bit access to ``array``'s bytes from element ``index``."""
+    if not isinstance(array, types.Array) or not isinstance(index, types.Integer):
+        return None
+    return array.dtype.bitwidth
+
+
+@intrinsic
+def load_word(typingctx, array, index):
+    """The 64 bits from element ``index`` of a C-contiguous array on, at any alignment
+    (several narrow elements in one load). The caller keeps index + 64 bits in bounds."""
+    if _word_at(typingctx, array, index) is None:
+        return None
+    from llvmlite import ir
+
+    def codegen(context, builder, signature, args):
+        ary = context.make_array(signature.args[0])(context, builder, value=args[0])
+        ptr = builder.gep(ary.data, [args[1]])
+        return builder.load(builder.bitcast(ptr, ir.IntType(64).as_pointer()), align=1)
+
+    return types.uint64(array, index), codegen
+
+
+@intrinsic
+def store_word(typingctx, array, index, value):
+    """Store 64 bits at element ``index`` of a C-contiguous array on, at any alignment."""
+    if _word_at(typingctx, array, index) is None or not isinstance(value, types.Integer):
+        return None
+    from llvmlite import ir
+
+    def codegen(context, builder, signature, args):
+        ary = context.make_array(signature.args[0])(context, builder, value=args[0])
+        ptr = builder.gep(ary.data, [args[1]])
+        builder.store(args[2], builder.bitcast(ptr, ir.IntType(64).as_pointer()), align=1)
+        return context.get_dummy_value()
+
+    return types.void(array, index, types.uint64), codegen

@@ -22,7 +22,7 @@ import numba
 import numpy as np
 
 from acts_hough.hough.plane import AccumulatorConfig, _curve_position, _qpt_samples
-from acts_hough.hough.bits import bit_window, lowest_bit, mask_dtype, popcount
+from acts_hough.hough.bits import bit_window, load_word, lowest_bit, mask_dtype, popcount, store_word
 from acts_hough.hough.plateaux import is_local_max
 
 
@@ -113,10 +113,6 @@ def _with_wrap_copies(phi, r, layer, config):
     return phi[source] + shift, r[source], layer[source], source, pad
 
 
-#: Bins of a span OR-ed without a loop in the fill (the rest of a longer span loops).
-UNROLL = 4
-
-
 #: An unreachable curve position (|r A q/pT| >= 1) as an integer bin.
 NO_BIN = -(1 << 30)
 
@@ -162,16 +158,18 @@ def _row_bins(phi, r_a, qpt, exact, inv_dphi, pad, ext, width, position, out):
 
 
 @numba.njit(inline="always")
-def _fill_row(row_bits, lower, upper, bit, ext, width, unreachable):
+def _fill_row(row_bits, lower, upper, bit, spread_bit, lane_masks, ext, unreachable):
     """OR each point's layer bit into the bins of its span.
 
-    The first UNROLL bins are OR-ed unconditionally, with 0 past the span's end
-    (``row_bits`` has UNROLL - 1 spare words): no branch on the span's width,
-    which is what mispredicts for the common 1-4 bin spans, and no repeated
-    write to one address within a point. Bins come clamped (_row_bins), so a
-    span needs no bounds test; only a row with unreachable curves tests for them.
+    The first bins of a span (as many masks as fit 64 bits: 4 of uint16) are OR-ed
+    as one unaligned 64-bit word, ``spread_bit`` (the point's bit in every lane)
+    cut to the span by ``lane_masks``: one read-modify-write and no branch on the
+    span's width, which is what mispredicts for the common 1-4 bin spans. The rest
+    of a longer span loops. ``row_bits`` has room for a word past its last bin.
+    Bins come clamped (_row_bins), so a span needs no bounds test; only a row with
+    unreachable curves tests for them.
     """
-    zero = bit.dtype.type(0)
+    lanes = len(lane_masks)
     for p in range(len(bit)):
         a = lower[p]
         b = upper[p]
@@ -179,16 +177,24 @@ def _fill_row(row_bits, lower, upper, bit, ext, width, unreachable):
             continue
         jlo = min(a, b) - ext
         jhi = max(a, b) + ext
-        m = bit[p]
+        extra = jhi - jlo
         # unsigned indices: numba then emits no negative-index wrap-around per access
         u = np.uint64(jlo)
-        extra = jhi - jlo
-        row_bits[u] |= m
-        row_bits[u + np.uint64(1)] |= m if extra >= 1 else zero
-        row_bits[u + np.uint64(2)] |= m if extra >= 2 else zero
-        row_bits[u + np.uint64(3)] |= m if extra >= 3 else zero
-        for j in range(jlo + UNROLL, jhi + 1):
-            row_bits[np.uint64(j)] |= m
+        store_word(row_bits, u, load_word(row_bits, u) | (spread_bit[p] & lane_masks[min(extra, lanes - 1)]))
+        if extra >= lanes:
+            m = bit[p]
+            for j in range(jlo + lanes, jhi + 1):
+                row_bits[np.uint64(j)] |= m
+
+
+def word_lanes(dtype) -> tuple[np.ndarray, np.ndarray]:
+    """(the multiplier that copies a mask into every lane of a 64-bit word, the word
+    masks of the first 1, 2, ... lanes) for layer masks of ``dtype``."""
+    bits = np.dtype(dtype).itemsize * 8
+    lanes = 64 // bits
+    spread = sum(1 << (bits * k) for k in range(lanes))
+    masks = np.array([(1 << (bits * (k + 1))) - 1 for k in range(lanes)], dtype=np.uint64)
+    return np.uint64(spread), masks
 
 
 @numba.njit(inline="always")
@@ -201,7 +207,7 @@ def _count_row(row_bits, pad, out):
 
 
 @numba.njit(nogil=True, cache=True)
-def _fill_kernel(phi, r, bit, source, qpt_samples, curvature, exact, ext, centre, pad,
+def _fill_kernel(phi, r, bit, spread_bit, lane_masks, source, qpt_samples, curvature, exact, ext, centre, pad,
                  threshold, w, plane, rows):
     """Fill the plane row by row; with threshold > 0 also find its maxima.
 
@@ -222,7 +228,7 @@ def _fill_kernel(phi, r, bit, source, qpt_samples, curvature, exact, ext, centre
     ring = w + 2
     position = np.empty(n)
     bins = np.empty((ring, n), dtype=np.int32)
-    row_bits = np.zeros(width + UNROLL - 1, dtype=bit.dtype)
+    row_bits = np.zeros(width + 8, dtype=bit.dtype)  # room for a word past the last bin
     cand_id = np.full(n_phi, -1, dtype=np.int32)
     wrapped = np.empty(n_phi + 2 * w, dtype=np.uint8)
     window_max = np.empty(n_phi, dtype=np.uint8)
@@ -247,7 +253,7 @@ def _fill_kernel(phi, r, bit, source, qpt_samples, curvature, exact, ext, centre
             k = i + step
             unreachable[k % ring] = _row_bins(phi, r_a, qpt_samples[k], exact, inv_dphi, pad, ext, width,
                                               position, bins[k % ring])
-            _fill_row(row_bits, bins[i % ring], bins[k % ring], bit, ext, width,
+            _fill_row(row_bits, bins[i % ring], bins[k % ring], bit, spread_bit, lane_masks, ext,
                       unreachable[i % ring] or unreachable[k % ring])
             _count_row(row_bits, pad, plane[i])
         c = i - w
@@ -458,10 +464,14 @@ def _run_fill(phi, r, layer, qpt_edges, config, threshold=0, neighbourhood=1):
     phi, r, layer, source, pad = _with_wrap_copies(phi, r, layer, config)
     # by layer (stable): the points of a maximum come out grouped by layer, in row order
     order = np.argsort(layer, kind="stable")
+    bit = np.ascontiguousarray(layer_bits(layer[order]))
+    spread, lane_masks = word_lanes(bit.dtype)
     qi, pj, offsets, rows = _fill_kernel(
         np.ascontiguousarray(phi[order]),
         np.ascontiguousarray(r[order]),
-        np.ascontiguousarray(layer_bits(layer[order])),
+        bit,
+        bit.astype(np.uint64) * spread,
+        lane_masks,
         np.ascontiguousarray(source[order]),
         *curve_arguments(qpt_edges, config),
         pad,

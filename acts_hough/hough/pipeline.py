@@ -17,7 +17,7 @@ from typing import NamedTuple
 import numba
 import numpy as np
 
-from acts_hough.hough.fill import _fill_kernel, _with_wrap_copies, curve_arguments, layer_bits
+from acts_hough.hough.fill import _fill_kernel, _with_wrap_copies, curve_arguments, layer_bits, word_lanes
 from acts_hough.hough.plateaux import _cluster_plateaux
 from acts_hough.hough.ridges import _merge_kernel
 from acts_hough.hough.bits import cycles, mask_dtype
@@ -111,6 +111,8 @@ class SliceInputs(NamedTuple):
     phi: np.ndarray
     r: np.ndarray
     bit: np.ndarray
+    spread_bit: np.ndarray  # the bit in every lane of a 64-bit word (fill.word_lanes)
+    lane_masks: np.ndarray
     source: np.ndarray
 
 
@@ -139,7 +141,9 @@ def slice_inputs(phi, r, layer, members, accumulator) -> SliceInputs:
 
     bits = [layer_bits(q[2]).astype(dtype) for q in parts if q is not None]
     bit = np.ascontiguousarray(np.concatenate(bits) if bits else np.zeros(0, dtype))
-    return SliceInputs(start, pads, joined(0, np.float64), joined(1, np.float64), bit, joined(3, np.int64))
+    spread, lane_masks = word_lanes(dtype)
+    return SliceInputs(start, pads, joined(0, np.float64), joined(1, np.float64), bit,
+                       bit.astype(np.uint64) * spread, lane_masks, joined(3, np.int64))
 
 
 class SliceOutputs(NamedTuple):
@@ -195,7 +199,7 @@ def _csr_take(offsets, rows, idx):
 
 
 @numba.njit(nogil=True, cache=True)
-def _slices_kernel(slices, start, pad, phi, r, bit, source, c_layer, c_r, c_z, c_phi, c_coarse,
+def _slices_kernel(slices, start, pad, phi, r, bit, spread_bit, lane_masks, source, c_layer, c_r, c_z, c_phi, c_coarse,
                    curve, thresholds, neighbourhood, plateau_clustering, qpt_centres, phi_centres, rz_enabled,
                    rz_need, rz_z0_max, rz_z0_bins, rz_origin, rz_fine_width, rz_factors, rz_n_cots, rz_tolerances,
                    ridges_enabled, ridge_rows, ridge_phi_bins, ridge_min_shared, ridge_mode, seed_par,
@@ -228,9 +232,10 @@ def _slices_kernel(slices, start, pad, phi, r, bit, source, c_layer, c_r, c_z, c
         if a == b:
             continue
         t0 = cycles()
-        cand_q, cand_p, c_off, point_buffer = _fill_kernel(phi[a:b], r[a:b], bit[a:b], source[a:b],
-                                                            qpt_samples, curvature, exact, ext, centre, pad[s],
-                                                            thresholds[s], neighbourhood, plane, point_buffer)
+        cand_q, cand_p, c_off, point_buffer = _fill_kernel(phi[a:b], r[a:b], bit[a:b], spread_bit[a:b],
+                                                            lane_masks, source[a:b], qpt_samples, curvature,
+                                                            exact, ext, centre, pad[s], thresholds[s],
+                                                            neighbourhood, plane, point_buffer)
         c_rows = point_buffer[: c_off[-1]]
         t1 = cycles()
         if plateau_clustering and len(cand_q):
