@@ -7,7 +7,7 @@ import math
 from pathlib import Path
 
 
-def _number(kind, low: float, what: str):
+def _number(kind, low: float, what: str, high: float | None = None):
     def parse(s: str):
         try:
             v = kind(s)
@@ -16,6 +16,8 @@ def _number(kind, low: float, what: str):
                                              f"got {s!r}") from None
         if not (v >= low and math.isfinite(v)):
             raise argparse.ArgumentTypeError(f"must be {what}, got {s}")
+        if high is not None and v > high:
+            raise argparse.ArgumentTypeError(f"must be at most {high}, got {s}")
         return v
 
     return parse
@@ -24,6 +26,13 @@ def _number(kind, low: float, what: str):
 positive_int = _number(int, 1, "at least 1")
 non_negative_int = _number(int, 0, ">= 0")
 non_negative_float = _number(float, 0.0, "a finite number >= 0")
+
+
+def pool_size(s: str) -> int:
+    """Threads or worker processes of a pool: 1 to the engine's MAX_THREADS (256)."""
+    from acts_hough.hough.classifier import MAX_THREADS  # the engine's bound; numba only when asked
+
+    return _number(int, 1, "at least 1", MAX_THREADS)(s)
 
 
 def positive_float(s: str) -> float:

@@ -7,7 +7,7 @@ import json
 import sys
 import time
 
-from acts_hough.argtypes import non_negative_int, positive_float, positive_int
+from acts_hough.argtypes import non_negative_int, pool_size, positive_float, positive_int
 
 
 def _demo_event(args, rng):
@@ -65,7 +65,7 @@ def _add_demo(sub):
     demo.add_argument("--pileup", type=non_negative_int, default=0,
                       help="soft pile-up-like particles added per event (default 0)")
     demo.add_argument("--bfield", type=positive_float, default=2.0, help="solenoid field in T (default 2)")
-    demo.add_argument("--threads", type=positive_int, default=1,
+    demo.add_argument("--threads", type=pool_size, default=1,
                       help="threads per event, slices in parallel (default 1)")
     demo.add_argument("--seed", type=non_negative_int, default=1, help="random seed (default 1)")
     demo.add_argument("-q", "--quiet", action="store_true", help="no progress bar")

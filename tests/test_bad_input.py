@@ -113,6 +113,31 @@ def test_the_seeder_refuses_scores_outside_zero_one_from_any_classifier():
         HoughSeeder(HoughConfig(), classifier=Logits()).run(event.points)
 
 
+# ------------------------------------------------------------- the options
+
+
+@pytest.mark.parametrize("section, field, value, message", [
+    ("seeds", "theta_tolerance", float("nan"), "seeds.theta_tolerance must be a finite number"),
+    ("accumulator", "qpt_max", float("inf"), "accumulator.qpt_max must be a finite number"),
+    ("ridges", "qpt_window", float("nan"), "ridges.qpt_window must be a finite number"),
+    ("rz", "z0_margin_mm", -1.0, "rz.z0_margin_mm must be >= 0"),
+    ("windows", "size", 100000, "windows.size must be <= 256"),
+])
+def test_every_option_is_checked_for_finiteness_and_range_in_the_config(section, field, value, message):
+    """One check over every section's fields (issue 28): the Python API as --set."""
+    from dataclasses import replace
+
+    with pytest.raises(ValueError, match=message):
+        replace(HoughConfig(), **{section: replace(getattr(HoughConfig(), section), **{field: value})})
+
+
+def test_thread_counts_are_bounded():
+    with pytest.raises(ValueError, match="n_threads must be at most 256"):
+        HoughConfig(n_threads=5000)
+    with pytest.raises(ValueError, match="classifier n_threads must be at most 256"):
+        ClassifierConfig(n_threads=100000)
+
+
 # ------------------------------------------------------------- the seed stage
 
 

@@ -80,6 +80,35 @@ def test_a_setting_of_the_wrong_type_is_named(setting, message, tmp_path, capsys
     assert rc == 2 and message in err and "Traceback" not in err
 
 
+@pytest.mark.parametrize("setting, message", [
+    # issue 28: NaN and Infinity from JSON passed every check written as ``value < low``
+    ("slices.z0_max_mm=NaN", "expected a finite number, got nan"),
+    ("slices.half_width=NaN", "expected a finite number, got nan"),
+    ("seeds.theta_tolerance=NaN", "expected a finite number, got nan"),
+    ("accumulator.qpt_max=Infinity", "expected a finite number, got inf"),
+    ("ridges.qpt_window=NaN", "expected a finite number, got nan"),
+    ("slices.centres=[0, NaN]", "slices.centres must be a finite number, got nan"),
+    # and values out of range were taken without a word
+    ("rz.min_layers=0", "rz.min_layers must be >= 3 and <= 255, got 0"),
+    ("seeds.coarse_z_mm=-1", "seeds.coarse_z_mm must be >= 0, got -1.0"),
+    ("slices.excluded_pixel_barrel_layers=-5", "slices.excluded_pixel_barrel_layers must be >= 0, got -5"),
+    ("classifier.n_threads=500", "classifier n_threads must be at most 256, got 500"),
+])
+def test_a_setting_that_is_not_finite_or_out_of_range_stops_before_any_event(setting, message, tmp_path,
+                                                                              capsys):
+    rc = _process(EVENT_DISPLAY / "event_1.json", "-o", tmp_path / "out", "--set", setting)
+    err = capsys.readouterr().err
+    assert rc == 2 and f"--set {setting!r}: {message}" in err and "Traceback" not in err, err
+    assert not (tmp_path / "out" / "shards").exists()
+
+
+@pytest.mark.parametrize("option", ["--threads", "-j"])
+def test_a_thread_or_worker_count_beyond_the_bound_is_refused(option, tmp_path, capsys):
+    with pytest.raises(SystemExit) as info:
+        _process(EVENT_DISPLAY / "event_1.json", "-o", tmp_path / "out", option, "100000")
+    assert info.value.code == 2 and "must be at most 256, got 100000" in capsys.readouterr().err
+
+
 @pytest.mark.parametrize("damage", ["truncated", "not json", "missing"])
 def test_a_broken_model_stops_process_with_one_message(damage, tmp_path, capsys):
     from acts_hough.hough.classifier import default_model_path

@@ -15,6 +15,7 @@ import time
 from pathlib import Path
 
 from acts_hough.argtypes import non_negative_float as _non_negative_float
+from acts_hough.argtypes import pool_size as _pool_size
 from acts_hough.argtypes import positive_int as _positive_int
 
 log = logging.getLogger("full_chain_odd")
@@ -64,7 +65,7 @@ def build_parser(prog: str = "full_chain_odd.py") -> argparse.ArgumentParser:
                         "model was trained on, from its card")
     p.add_argument("--cnn-threshold", type=float, default=None,
                    help="classifier working point on P(true) (default: the model card's)")
-    p.add_argument("--cnn-threads", type=_positive_int, default=1,
+    p.add_argument("--cnn-threads", type=_pool_size, default=1,
                    help="onnxruntime threads of the classifier (default 1)")
     p.add_argument("--set", dest="settings", action="append", default=[], metavar="SECTION.FIELD=VALUE",
                    help="Hough seeder option, e.g. peaks.threshold=6 or ridges.enabled=false (repeatable)")
@@ -104,8 +105,11 @@ def parse_args(argv=None, prog: str = "full_chain_odd.py") -> argparse.Namespace
         p.error(f"--gun-pdg: {exc}")
     if args.ttbar and args.gun_pdg != ["mu"]:
         p.error("--gun-pdg is for the particle gun; it has no effect with --ttbar")
-    if args.jobs == 0 or args.jobs < -1:
-        p.error(f"--jobs: use a positive number of threads or -1 for all cores, got {args.jobs}")
+    if args.jobs != -1:
+        try:
+            _pool_size(str(args.jobs))
+        except argparse.ArgumentTypeError as exc:
+            p.error(f"--jobs: -1 (all cores) or a number of threads: {exc}")
     if args.cnn_threshold is not None and not 0.0 <= args.cnn_threshold <= 1.0:
         p.error(f"--cnn-threshold must lie in [0, 1], got {args.cnn_threshold:g}")
     from acts_hough.hough.classifier import MODEL_NAMES, NO_MODEL, resolve_model

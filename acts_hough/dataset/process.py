@@ -14,7 +14,7 @@ import sys
 import time
 from pathlib import Path
 
-from acts_hough.argtypes import positive_float, positive_int
+from acts_hough.argtypes import pool_size, positive_float, positive_int
 from acts_hough.atomic import output_folder_problem, write_json
 from acts_hough.dataset.cluster import run_dask
 from acts_hough.dataset.options import ProcessOptions
@@ -96,11 +96,11 @@ def add_arguments(ap):
     ap.add_argument("--long-strips", default="auto", choices=[m.value for m in LongStripMode],
                     help="end-cap long-strip hits: stereo crossing of the two sides (auto: for "
                          "measurements, not for space points) or strip centre")
-    ap.add_argument("-j", "--jobs", type=positive_int, default=None,
+    ap.add_argument("-j", "--jobs", type=pool_size, default=None,
                     help="local worker processes (default: cores)")
     ap.add_argument("--scheduler", default=None, metavar="ADDRESS",
                     help="Dask distributed scheduler (tcp://host:8786) instead of the local pool")
-    ap.add_argument("--threads", type=positive_int, default=1, help="threads per event (slices in parallel)")
+    ap.add_argument("--threads", type=pool_size, default=1, help="threads per event (slices in parallel)")
     ap.add_argument("--batch-events", type=positive_int, default=16, help="events read and written at a time")
     ap.add_argument("-q", "--quiet", action="store_true", help="no progress bars")
 

@@ -4,6 +4,7 @@
 from __future__ import annotations
 
 import json
+import math
 from dataclasses import fields, is_dataclass, replace
 
 from acts_hough.hough.config import HoughConfig
@@ -57,16 +58,22 @@ def _apply_setting(cfg, item: str):
             raise ValueError(f"--set {item!r}: {type(obj).__name__} has no field {path[0]!r}; "
                              f"known: {', '.join(sorted(names))}")
         if len(path) == 1:
-            try:
-                return replace(obj, **{path[0]: _typed_like(getattr(obj, path[0]), value, item)})
-            except TypeError as e:  # a config's own checks meeting a value of another type
-                raise ValueError(f"--set {item!r}: {e}") from None
+            return _replace_named(obj, path[0], _typed_like(getattr(obj, path[0]), value, item), item)
         inner = getattr(obj, path[0])
         if not is_dataclass(inner):
             raise ValueError(f"--set {item!r}: {path[0]!r} is not a section")
-        return replace(obj, **{path[0]: set_in(inner, path[1:])})
+        return _replace_named(obj, path[0], set_in(inner, path[1:]), item)
 
     return set_in(cfg, path)
+
+
+def _replace_named(obj, name, value, item: str):
+    """``obj`` with ``name`` set: the config's own checks (of the field, and those across
+    the sections, HoughConfig's) named by the setting that failed them."""
+    try:
+        return replace(obj, **{name: value})
+    except (TypeError, ValueError) as e:
+        raise ValueError(f"--set {item!r}: {e}") from None
 
 
 def _typed_like(current, value, item: str):
@@ -87,8 +94,9 @@ def _typed_like(current, value, item: str):
             raise wrong("an integer")
         return value
     if isinstance(current, float):
-        if isinstance(value, bool) or not isinstance(value, (int, float)):
-            raise wrong("a number")
+        # JSON's reader takes NaN and Infinity, which pass every ``value < low`` check
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+            raise wrong("a finite number")
         return float(value)
     if isinstance(current, tuple) and not isinstance(value, tuple):
         raise wrong("a JSON list, e.g. [1, 2]")

@@ -41,6 +41,9 @@ NO_MODEL = ("none", "off")
 #: the ONNX graph's inputs (the window, its q/pT and, where the model takes them, the
 #: peak features) and output: what the trainer exports and the classifier feeds
 IMAGE_INPUT, QPT_INPUT, FEATURES_INPUT, OUTPUT = "image", "qpt", "features", "probability"
+#: the most threads a thread option takes: beyond a few hundred a pool only costs
+#: memory and start-up time (100000 onnxruntime threads took 16 GB), whatever the cores
+MAX_THREADS = 256
 
 
 def models_dir() -> Path:
@@ -104,7 +107,7 @@ class ClassifierConfig:
             raise ValueError(f"classifier model must be a path, a shipped name or None, got {self.model!r}")
         if self.threshold is not None:
             check_threshold(self.threshold, "classifier threshold")
-        check_count(self.n_threads, "classifier n_threads")
+        check_count(self.n_threads, "classifier n_threads", MAX_THREADS)
         check_count(self.chunk, "classifier chunk")
 
     def build(self):
@@ -123,10 +126,13 @@ def check_threshold(value, what: str) -> float:
     return float(value)
 
 
-def check_count(value, what: str) -> int:
-    """A count >= 1 (threads, windows per call), else a ValueError naming ``what``."""
+def check_count(value, what: str, maximum: int | None = None) -> int:
+    """A count >= 1 (threads, windows per call) and <= ``maximum``, else a ValueError
+    naming ``what``."""
     if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 1:
         raise ValueError(f"{what} must be an integer >= 1, got {value!r}")
+    if maximum is not None and value > maximum:
+        raise ValueError(f"{what} must be at most {maximum}, got {value}")
     return int(value)
 
 
@@ -207,7 +213,7 @@ class OnnxPeakClassifier:
         #: the peaks the model was trained on: "all" or "seeded" (cards before the
         #: cascade have no such entry: all peaks)
         self.peaks = str(self.card.get("peaks", "all"))
-        self.n_threads = check_count(n_threads, "classifier n_threads")
+        self.n_threads = check_count(n_threads, "classifier n_threads", MAX_THREADS)
         self.chunk = check_count(chunk, "classifier chunk")
         opts = ort.SessionOptions()
         opts.intra_op_num_threads = self.n_threads

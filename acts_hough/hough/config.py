@@ -4,11 +4,12 @@ Seeding2 (a config, a derived config, and a cache the caller owns)."""
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+import math
+from dataclasses import dataclass, fields, is_dataclass, replace
 
 import numpy as np
 
-from acts_hough.hough.classifier import ClassifierConfig
+from acts_hough.hough.classifier import MAX_THREADS, ClassifierConfig, check_count
 from acts_hough.hough.layers import DetectorProfile, get_profile, hough_layer_selection
 from acts_hough.hough.plane import AccumulatorConfig, PlaneBinning
 from acts_hough.hough.plateaux import PeakFinderConfig
@@ -42,8 +43,8 @@ class HoughConfig:
     def __post_init__(self):
         if self.classify not in ("auto", "seeded", "all"):
             raise ValueError(f"classify must be 'auto', 'seeded' or 'all', got {self.classify!r}")
-        if self.n_threads < 1:
-            raise ValueError("n_threads must be >= 1")
+        check_count(self.n_threads, "n_threads", MAX_THREADS)
+        check_option_values(self)
         self.peaks.thresholds(self.slices.n_slices)  # one per slice, or a clear error
 
     @property
@@ -52,6 +53,68 @@ class HoughConfig:
 
     def with_field(self, bfield_tesla: float) -> HoughConfig:
         return replace(self, accumulator=replace(self.accumulator, bfield_tesla=bfield_tesla))
+
+
+@dataclass(frozen=True)
+class Bound:
+    """The range of one option: ``low`` <= value (``low_open``: <) and value <= ``high``."""
+
+    low: float | None = None
+    high: float | None = None
+    low_open: bool = False
+
+    def problem(self, value) -> str | None:
+        below = self.low is not None and (value <= self.low if self.low_open else value < self.low)
+        if below or (self.high is not None and value > self.high):
+            lo = "" if self.low is None else f"{'>' if self.low_open else '>='} {self.low:g}"
+            hi = "" if self.high is None else f"<= {self.high:g}"
+            return f"must be {' and '.join(t for t in (lo, hi) if t)}, got {value!r}"
+        return None
+
+
+#: The ranges of the options that their own stage's checks leave open, by
+#: ``section.field`` (the ``--set`` name). Each stage's dataclass checks its own
+#: relations (qpt_fine_max < qpt_max, ...); these are the bounds beyond which a value
+#: means nothing (a negative tolerance) or makes a plane, a window or a thread pool
+#: that no machine holds. Every float of every section must also be finite
+#: (check_option_values): NaN passes any comparison and so every check written as
+#: ``if value < 0``.
+OPTION_BOUNDS = {
+    "slices.excluded_pixel_barrel_layers": Bound(0),
+    "accumulator.n_phi": Bound(high=1 << 16),
+    "accumulator.n_qpt": Bound(high=1 << 12),
+    "rz.min_layers": Bound(3, 255),  # fewer than 3 points always lie on a line
+    "rz.z0_margin_mm": Bound(0),
+    "rz.eta_margin": Bound(0),
+    "ridges.phi_bins": Bound(0),
+    "seeds.theta_tolerance": Bound(0),
+    "seeds.scattering_tolerance": Bound(0),
+    "seeds.coarse_z_mm": Bound(0),
+    "seeds.position_uncertainty_mm": Bound(0, low_open=True),
+    "windows.size": Bound(high=256),
+}
+
+
+def check_option_values(config) -> None:
+    """ValueError naming the first option (``section.field``) that is not a finite
+    number where a number is expected, or lies outside its OPTION_BOUNDS."""
+    for name, value in _leaf_options(config):
+        for v in value if isinstance(value, tuple) else (value,):
+            if isinstance(v, (float, np.floating)) and not math.isfinite(v):
+                raise ValueError(f"{name} must be a finite number, got {v!r}")
+        bound = OPTION_BOUNDS.get(name)
+        if bound is not None and value is not None and (problem := bound.problem(value)) is not None:
+            raise ValueError(f"{name} {problem}")
+
+
+def _leaf_options(config, prefix=""):
+    """(section.field, value) of every field of a config's dataclasses, nested."""
+    for f in fields(config):
+        value = getattr(config, f.name)
+        if is_dataclass(value) and not isinstance(value, type):
+            yield from _leaf_options(value, f"{prefix}{f.name}.")
+        else:
+            yield f"{prefix}{f.name}", value
 
 
 @dataclass(frozen=True)
