@@ -53,15 +53,26 @@ def test_a_chunk_below_one_is_refused_not_turned_into_scores(chunk):
 
 
 @pytest.mark.parametrize("name, message", [
-    ("constant_1x2", r"output of shape \(1, 2\) for 5 windows"),
-    ("one_column", r"output of shape \(5, 1\) for 5 windows"),
-    ("nan_output", "NaN or infinite outputs for 5 of 5 windows"),
+    ("constant_1x2", r"output of shape \(1, 2\) for 2 windows"),
+    ("one_column", r"output of shape \(2, 1\) for 2 windows"),
+    ("nan_output", "NaN or infinite outputs for 2 of 2 windows"),
     ("logits", r"span \[-3, 5\].*logits"),
 ])
-def test_a_model_output_that_is_not_n_probabilities_is_an_error(name, message):
-    clf = OnnxPeakClassifier(BROKEN / f"{name}.onnx")
-    with pytest.raises(ValueError, match=message):
-        clf(_windows())
+def test_a_model_output_that_is_not_n_probabilities_is_an_error_at_start_up(name, message):
+    """Issue 28: the start-up check runs the model on a test batch, so such a model
+    stops the run there (exit 2) instead of failing every event."""
+    with pytest.raises(ValueError, match=rf"{name}\.onnx: on a test batch of 2 windows, .*{message}"):
+        OnnxPeakClassifier(BROKEN / f"{name}.onnx")
+
+
+@pytest.mark.parametrize("name, message", [
+    ("float64_image", r"input 'image' is tensor\(double\), expected"),
+    ("qpt_rank3", r"input 'qpt' has shape \('N', 1, 1\), expected"),
+    ("extra_input", r"the model's inputs are .*'mask'.*, expected"),
+])
+def test_a_model_whose_inputs_are_not_what_the_seeder_feeds_is_refused_at_start_up(name, message):
+    with pytest.raises(ValueError, match=rf"{name}\.onnx: {message}"):
+        OnnxPeakClassifier(BROKEN / f"{name}.onnx")
 
 
 def test_a_good_model_gives_its_probability():
@@ -82,6 +93,13 @@ def test_a_threshold_outside_zero_one_is_refused(threshold, tmp_path):
     ('[1, 2]', "must hold a JSON object"),
     ('{"threshold": "abc"}', "must be a number in"),
     ('{"inputs": {"image": {"scale": "big"}}}', r"inputs\.image\.scale must be a finite number"),
+    # issue 28: each gave an AttributeError or TypeError, in every event
+    ('{"engine": "v2"}', "engine must be a JSON object, got 'v2'"),
+    ('{"engine": {"peaks": 5}}', "engine.peaks must be a JSON object, got 5"),
+    ('{"inputs": {"features": []}}', r"inputs\.features must be a JSON object, got \[\]"),
+    ('{"inputs": {"features": {"names": 5}}}', r"inputs\.features\.names must be a list of feature names"),
+    ('{"inputs": []}', r"inputs must be a JSON object"),
+    ('{"peaks": "some"}', "peaks must be 'all' or 'seeded'"),
 ])
 def test_a_broken_card_gives_an_error_naming_the_card(card, message, tmp_path):
     path = _model_copy(tmp_path, "good", card)

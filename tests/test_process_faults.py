@@ -184,12 +184,23 @@ def test_duplicate_event_ids_fail_the_shard(which, tmp_path):
     assert f"{which}: event_id 0 appear(s) in more than one row" in failed["reason"]
 
 
-def test_a_model_giving_nan_fails_its_events_with_the_reason(tmp_path):
-    rc = _process(EVENT_DISPLAY / "event_1.json", "-o", tmp_path / "out",
-                  "--set", f'classifier.model="{DATA / "broken_models" / "nan_output.onnx"}"')
-    assert rc == 1
-    (failed,) = _summary(tmp_path / "out")["failed_shards"]
-    assert "NaN or infinite outputs" in failed["reason"]
+@pytest.mark.parametrize("jobs", ["1", "2"])
+@pytest.mark.parametrize("model, card, message", [
+    ("nan_output", None, "NaN or infinite outputs"),
+    ("float64_image", None, "input 'image' is tensor(double)"),  # issue 28: failed every event
+    ("good", '{"engine": "v2"}', "engine must be a JSON object"),  # issue 28: a traceback
+])
+def test_a_broken_model_or_card_stops_before_any_shard_naming_the_file(model, card, message, jobs, tmp_path,
+                                                                      capsys):
+    path = tmp_path / f"{model}.onnx"
+    path.write_bytes((DATA / "broken_models" / f"{model}.onnx").read_bytes())
+    if card is not None:
+        path.with_suffix(".json").write_text(card)
+    rc = _process(EVENT_DISPLAY / "event_1.json", "-o", tmp_path / "out", "-j", jobs,
+                  "--set", f'classifier.model="{path}"')
+    err = capsys.readouterr().err
+    assert rc == 2 and message in err and f"{model}." in err and "Traceback" not in err, err
+    assert not (tmp_path / "out" / "shards").exists()
 
 
 # ------------------------------------------------------------------- resume

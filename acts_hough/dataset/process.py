@@ -17,6 +17,7 @@ from pathlib import Path
 from acts_hough.argtypes import pool_size, positive_float, positive_int
 from acts_hough.atomic import output_folder_problem, write_json
 from acts_hough.dataset.cluster import run_dask
+from acts_hough.dataset.event import cached_seeder
 from acts_hough.dataset.options import ProcessOptions
 from acts_hough.dataset.pool import run_local
 from acts_hough.dataset.resume import FolderLock, remove_stale_temporaries
@@ -125,12 +126,11 @@ def main(args) -> int:
         return fail(e)
     if (problem := output_folder_problem(args.output)) is not None:
         return fail(f"--output: {problem}")
-    if cfg.classifier.model is not None:  # a broken model fails here, not once per shard
-        try:
-            cfg.classifier.build()
-        except (OSError, ValueError) as e:
-            return fail(f"classifier model: {e}")
     options = ProcessOptions(cfg, args.long_strips, args.batch_events, args.preset, tuple(settings))
+    try:  # the seeder and its model (file, card, inputs, a test batch): here, not once per shard
+        cached_seeder(options)
+    except (OSError, ValueError) as e:
+        return fail(f"classifier model: {e}")
     try:
         summary = run(args.inputs, args.output, options, args.jobs, args.scheduler, not args.quiet)
     except (ValueError, RuntimeError) as e:  # FolderBusy among them

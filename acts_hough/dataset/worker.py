@@ -35,9 +35,9 @@ def process_shard(shard: Shard, out_dir, options: ProcessOptions, progress=None)
     t_start = time.perf_counter()
     paths = shard_paths(out_dir, shard.name)
     writers = {k: EventTableWriter(paths[k]) for k in ("seeds", "peaks")}
-    seeder = cached_seeder(options)
     tally = _Tally()
     try:
+        seeder = cached_seeder(options)  # in the try: a model that fails in a worker fails its shard
         _seed_events(shard, seeder, options, writers, tally, getattr(progress, "put", progress))
         for w in writers.values():
             w.commit()

@@ -44,6 +44,8 @@ IMAGE_INPUT, QPT_INPUT, FEATURES_INPUT, OUTPUT = "image", "qpt", "features", "pr
 #: the most threads a thread option takes: beyond a few hundred a pool only costs
 #: memory and start-up time (100000 onnxruntime threads took 16 GB), whatever the cores
 MAX_THREADS = 256
+#: the side of the test windows of a model whose input does not fix it (the seeder's default)
+DEFAULT_WINDOW = 32
 
 
 def models_dir() -> Path:
@@ -138,7 +140,7 @@ def check_count(value, what: str, maximum: int | None = None) -> int:
 
 def read_card(model_path) -> dict:
     """The JSON card beside a model ({} when there is none); ValueError naming the
-    card when it is not a JSON object."""
+    card when it is not a JSON object or an entry the seeder reads has the wrong form."""
     card = Path(model_path).with_suffix(".json")
     if not card.is_file():
         return {}
@@ -146,9 +148,38 @@ def read_card(model_path) -> dict:
         data = json.loads(card.read_text())
     except (ValueError, UnicodeDecodeError) as e:
         raise ValueError(f"model card {card} is not valid JSON ({e})") from None
+    except OSError as e:
+        raise ValueError(f"model card {card} cannot be read ({e.strerror or e})") from None
     if not isinstance(data, dict):
         raise ValueError(f"model card {card} must hold a JSON object, got {type(data).__name__}")
+    check_card(data, card)
     return data
+
+
+def check_card(card: dict, card_file) -> None:
+    """ValueError naming the card and the entry when an entry the seeder reads has the
+    wrong form: each read would otherwise fail later, in every event or shard, with an
+    AttributeError ("engine": "v2", "inputs": {"features": []}, ...)."""
+    def wrong(key, expected, value):
+        return ValueError(f"model card {card_file}: {key} must be {expected}, got {value!r}")
+
+    def section(node, key):
+        value = node.get(key.rsplit(".", 1)[-1], {})
+        if not isinstance(value, dict):
+            raise wrong(key, "a JSON object", value)
+        return value
+
+    if "peaks" in card and card["peaks"] not in ("all", "seeded"):
+        raise wrong("peaks", "'all' or 'seeded'", card["peaks"])
+    engine = section(card, "engine")
+    for name in engine:
+        section(engine, f"engine.{name}")
+    inputs = section(card, "inputs")
+    for name in (IMAGE_INPUT, QPT_INPUT):
+        section(inputs, f"inputs.{name}")
+    names = section(inputs, "inputs.features").get("names", [])
+    if not isinstance(names, list) or not all(isinstance(n, str) for n in names):
+        raise wrong("inputs.features.names", "a list of feature names", names)
 
 
 def _card_number(card: dict, path: Path, *keys, default: float = 0.0) -> float:
@@ -226,22 +257,49 @@ class OnnxPeakClassifier:
             raise ValueError(f"{self.path}: not a loadable ONNX model ({first})") from None
         self._inputs = {i.name: i.shape for i in self.session.get_inputs()}
         self._output = self.session.get_outputs()[0].name
-        for name in (IMAGE_INPUT, QPT_INPUT):
-            if name not in self._inputs:
-                raise ValueError(
-                    f"{self.path.name}: the model's inputs are {self._describe()}, expected "
-                    "'image' (N, 1, S, S) and 'qpt' (N, 1)"
-                )
+        self._check_inputs({i.name: i.type for i in self.session.get_inputs()})
         shape = self._inputs[IMAGE_INPUT]
-        if len(shape) != 4 or shape[1] != 1:
-            raise ValueError(
-                f"{self.path.name}: input 'image' has shape {shape}, expected (N, 1, S, S)"
-            )
         self.window = shape[2] if isinstance(shape[2], int) else None
         #: whether the model takes the peaks' seed features (a third input)
         self.uses_features = FEATURES_INPUT in self._inputs
         if self.uses_features:
             self._check_feature_names(card_file)
+        self._check_on_test_windows()
+
+    #: rank of each input the seeder feeds: (N, 1, S, S), (N, 1), (N, F)
+    _INPUT_RANKS = {IMAGE_INPUT: 4, QPT_INPUT: 2, FEATURES_INPUT: 2}
+
+    def _check_inputs(self, types: dict) -> None:
+        """The model's inputs must be those the seeder feeds, float32, of their rank:
+        else every event would fail on the first window, after start-up."""
+        expected = "'image' (N, 1, S, S) and 'qpt' (N, 1), float32 (and 'features' (N, F))"
+        names = set(self._inputs)
+        if not {IMAGE_INPUT, QPT_INPUT} <= names or not names <= set(self._INPUT_RANKS):
+            raise ValueError(f"{self.path}: the model's inputs are {self._describe()}, expected {expected}")
+        for name, shape in self._inputs.items():
+            if types[name] != "tensor(float)":
+                raise ValueError(f"{self.path}: input {name!r} is {types[name]}, expected {expected}")
+            one_channel = name == FEATURES_INPUT or not isinstance(shape[1], int) or shape[1] == 1
+            if len(shape) != self._INPUT_RANKS[name] or not one_channel:
+                raise ValueError(f"{self.path}: input {name!r} has shape {tuple(shape)}, expected {expected}")
+
+    def _check_on_test_windows(self) -> None:
+        """Run the model once on two empty windows, as the first event would: a model
+        that cannot run on what the seeder feeds, or answers with anything but two
+        probabilities per window, fails here, at start-up, not in every event."""
+        from acts_hough.hough.features import FEATURE_NAMES
+
+        side = self.window or DEFAULT_WINDOW
+        features = np.zeros((2, len(FEATURE_NAMES)), np.float32) if self.uses_features else None
+        test = WindowBatch(np.zeros((2, side, side), np.float32), np.zeros(2, np.float32), features=features)
+        try:
+            self(test)
+        except ValueError as e:  # check_probabilities's, which names the file's stem
+            reason = str(e).removeprefix(f"{self.path.name}: ")
+            raise ValueError(f"{self.path}: on a test batch of 2 windows, {reason}") from None
+        except Exception as e:  # onnxruntime's own error types
+            first = str(e).strip().splitlines()[0] if str(e).strip() else type(e).__name__
+            raise ValueError(f"{self.path}: the model fails on a test batch of 2 windows ({first})") from None
 
     def _check_feature_names(self, card_file):
         from acts_hough.hough.features import FEATURE_NAMES

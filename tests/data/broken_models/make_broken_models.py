@@ -2,7 +2,8 @@
 
 Each takes the shipped models' inputs, ``image`` (N, 1, 32, 32) and ``qpt`` (N, 1),
 and returns what a broken export might: a (1, 2) constant, NaN, logits, or one
-column. Rerun after changing it: ``python tests/data/broken_models/make_broken_models.py``.
+column; or takes what the seeder does not feed (issue 28): float64 windows, a q/pT
+of rank 3, an input more. Rerun after changing it: ``python tests/data/broken_models/make_broken_models.py``.
 """
 
 from pathlib import Path
@@ -14,11 +15,13 @@ from onnx import TensorProto, helper, numpy_helper
 HERE = Path(__file__).resolve().parent
 
 
-def _model(name, nodes, initializers, out_shape):
+GOOD_INPUTS = (("image", TensorProto.FLOAT, ["N", 1, 32, 32]), ("qpt", TensorProto.FLOAT, ["N", 1]))
+
+
+def _model(name, nodes, initializers, out_shape, inputs=GOOD_INPUTS):
     graph = helper.make_graph(
         nodes, name,
-        [helper.make_tensor_value_info("image", TensorProto.FLOAT, ["N", 1, 32, 32]),
-         helper.make_tensor_value_info("qpt", TensorProto.FLOAT, ["N", 1])],
+        [helper.make_tensor_value_info(*i) for i in inputs],
         [helper.make_tensor_value_info("probability", TensorProto.FLOAT, out_shape)],
         [numpy_helper.from_array(np.asarray(v, np.float32), k) for k, v in initializers.items()],
     )
@@ -28,14 +31,14 @@ def _model(name, nodes, initializers, out_shape):
     onnx.save(model, HERE / f"{name}.onnx")
 
 
-def _two_columns(name, fake, true):
+def _two_columns(name, fake, true, inputs=GOOD_INPUTS):
     """(N, 2) from qpt * 0 + constants."""
     _model(name, [
         helper.make_node("Mul", ["qpt", "zero"], ["z"]),
         helper.make_node("Add", ["z", "a"], ["c0"]),
         helper.make_node("Add", ["z", "b"], ["c1"]),
         helper.make_node("Concat", ["c0", "c1"], ["probability"], axis=1),
-    ], {"zero": [0.0], "a": [fake], "b": [true]}, ["N", 2])
+    ], {"zero": [0.0], "a": [fake], "b": [true]}, ["N", 2], inputs)
 
 
 def main():
@@ -48,6 +51,11 @@ def main():
         helper.make_node("Add", ["z", "a"], ["probability"]),
     ], {"zero": [0.0], "a": [0.9]}, ["N", 1])
     _two_columns("good", 0.25, 0.75)
+    _two_columns("float64_image", 0.25, 0.75,
+                 (("image", TensorProto.DOUBLE, ["N", 1, 32, 32]), GOOD_INPUTS[1]))
+    # q/pT (N, 1, 1): Mul and Add broadcast it, Concat then gives (N, 1, 2)
+    _two_columns("qpt_rank3", 0.25, 0.75, (GOOD_INPUTS[0], ("qpt", TensorProto.FLOAT, ["N", 1, 1])))
+    _two_columns("extra_input", 0.25, 0.75, (*GOOD_INPUTS, ("mask", TensorProto.FLOAT, ["N", 1])))
 
 
 if __name__ == "__main__":
