@@ -230,6 +230,22 @@ def test_resume_redoes_a_shard_whose_outputs_were_damaged(damage, tmp_path):
         assert t.equals(reference[k])
 
 
+def test_resume_redoes_the_shards_of_another_model_card(tmp_path):
+    """Issue 28: a card's working point edited from 0.04 to 0.99, and the rerun kept the
+    outputs of the old one ("1 already done")."""
+    from acts_hough.hough.classifier import default_model_path
+
+    _shards(tmp_path / "in", n=1, events=1)
+    model = tmp_path / "m.onnx"
+    model.write_bytes(default_model_path().read_bytes())
+    card = json.loads(default_model_path().with_suffix(".json").read_text())
+    args = (tmp_path / "in", "-o", tmp_path / "out", "-j", "1", "--model", model)
+    for threshold, expected in ((0.04, "done"), (0.04, "skipped"), (0.99, "done")):
+        model.with_suffix(".json").write_text(json.dumps({**card, "threshold": threshold}))
+        assert _process(*args) == 0
+        assert _summary(tmp_path / "out")["shards"][expected] == 1, (threshold, expected)
+
+
 def test_a_second_run_on_a_busy_folder_is_refused_and_leaves_the_first_alone(tmp_path, capsys):
     _shards(tmp_path / "in", n=1, events=1)
     out = tmp_path / "out"
@@ -304,13 +320,19 @@ def test_kill_at_random_points_then_resume_gives_identical_outputs(tmp_path):
         second = _start(tmp_path / "in", out, "-j", "1")
         _, err = second.communicate(timeout=120)
         assert second.returncode == 2 and b"in use by another acts-hough process run" in err
-        time.sleep(rng.uniform(0.0, 2.0))
-        assert first.poll() is None, "the first run ended before the kill: give it more work"
-        first.send_signal(signal.SIGKILL)
+        # the moment is a point of the run (after k shards, part-way into the next), not
+        # of the clock, which a fast or warm machine would have passed (issue 28: flaky)
+        k = int(rng.integers(0, 6))
+        _wait_for(lambda out=out, k=k, first=first: len(list((out / "shards").glob("*.done.json"))) >= k
+                  or first.poll() is not None, 120, f"{k} shards done")
+        time.sleep(rng.uniform(0.0, 0.2))
+        killed = first.poll() is None
+        if killed:
+            first.send_signal(signal.SIGKILL)
         first.wait(timeout=30)
         again = run([tmp_path / "in"], out, OPTIONS, jobs=1, progress=False)
         assert again["shards"]["failed"] == 0 and again["shards"]["total"] == 8
-        assert again["shards"]["done"] >= 1  # the kill left work to do
+        assert again["shards"]["done"] >= 1 or not killed  # the kill left work to do
         assert again["metrics"] == reference["metrics"]
         assert _tables(out).keys() == _tables(reference_out).keys()
         for k, t in _tables(out).items():

@@ -36,24 +36,42 @@ class ProcessOptions:
 
 
 def engine_fingerprint(config: HoughConfig) -> str:
-    """Hash of the engine's code and of the classifier model, if any: a resumed run
-    redoes its shards after either changes, not only after an option does."""
-    h = hashlib.sha1(_engine_code_hash().encode())
+    """Hash of what makes the outputs besides the options: the code that reads and
+    seeds the events, the versions of the libraries that compute them, and the
+    classifier's model and its card (the card's working point and input scales change
+    the scores). A resumed run redoes its shards after any of them changes."""
+    h = hashlib.sha1(_code_hash().encode())
     if config.classifier.model is not None:
         from acts_hough.hough.classifier import resolve_model
 
         model = resolve_model(config.classifier.model)
-        if model.is_file():
-            h.update(model.read_bytes())
+        for path in (model, model.with_suffix(".json")):
+            h.update(path.name.encode())
+            h.update(path.read_bytes() if path.is_file() else b"(none)")
     return h.hexdigest()[:16]
 
 
+#: the package's code that the outputs depend on: the engine, the readers of the
+#: events and the detectors' layer tables, the per-event step of ``process``
+_RESULT_CODE = ("edm.py", "hough/*.py", "io/*.py", "detectors/**/*.py", "dataset/event.py")
+#: the libraries whose numbers the outputs are
+_RESULT_LIBRARIES = ("numpy", "numba", "onnxruntime", "pyarrow")
+
+
 @functools.cache
-def _engine_code_hash() -> str:
-    """The engine's modules, read once per process (the code does not change under it)."""
+def _code_hash() -> str:
+    """The result code and library versions, read once per process (the code does not
+    change under it)."""
+    from importlib.metadata import PackageNotFoundError, version
+
     h = hashlib.sha1()
     package = Path(__file__).resolve().parents[1]
-    for module in sorted([package / "edm.py", *(package / "hough").glob("*.py")]):
-        h.update(module.name.encode())
+    for module in sorted({m for pattern in _RESULT_CODE for m in package.glob(pattern)}):
+        h.update(module.relative_to(package).as_posix().encode())
         h.update(module.read_bytes())
+    for lib in _RESULT_LIBRARIES:
+        try:
+            h.update(f"{lib}=={version(lib)}".encode())
+        except PackageNotFoundError:
+            h.update(f"{lib} absent".encode())
     return h.hexdigest()
