@@ -25,7 +25,8 @@ from acts_hough.cli import main
 from acts_hough.dataset.outputs import shard_paths
 from acts_hough.dataset.process import run
 from acts_hough.dataset.resume import LOCK_NAME, FolderLock
-from acts_hough.io.shards import discover_shards
+from acts_hough.io.schema import ShardError
+from acts_hough.io.shards import discover_shards, read_shard
 
 from .conftest import DATA, EVENT_DISPLAY
 from .test_dataset import OPTIONS, _shards, _tables
@@ -182,6 +183,100 @@ def test_duplicate_event_ids_fail_the_shard(which, tmp_path):
     assert _process(tmp_path / "in", "-o", tmp_path / "out", "-j", "1") == 1
     (failed,) = _summary(tmp_path / "out")["failed_shards"]
     assert f"{which}: event_id 0 appear(s) in more than one row" in failed["reason"]
+
+
+# ------------------------------------------------------------ ids (issue 28)
+
+
+def _rewrite_event_ids(path, ids):
+    t = pq.read_table(path)
+    pq.write_table(t.set_column(t.schema.get_field_index("event_id"), "event_id", pa.array(ids)), path)
+
+
+def _first_event_error(path):
+    shard, = discover_shards([path])
+    with pytest.raises(ShardError) as info:
+        list(read_shard(shard))
+    return str(info.value)
+
+
+@pytest.mark.parametrize("which, ids, message", [
+    ("tracker_hits", [1.2, 1.7], "tracker_hits: event_id must hold integers, got 1.2 (2 value(s))"),
+    ("particles", [0.0, 0.5], "particles: event_id must hold integers, got 0.5"),
+    ("tracker_hits", [None, 1], "tracker_hits: event_id has 1 null row(s)"),
+    ("tracker_hits", [-1, 1], "tracker_hits: event_id must be >= 0, got -1"),
+])
+def test_event_ids_that_are_not_whole_numbers_fail_the_shard(which, ids, message, tmp_path):
+    """Before: 1.2 and 1.7 both became event 1, matched to event 1's particles, exit 0."""
+    (hits, parts), = _shards(tmp_path / "in", n=1, events=2)
+    _rewrite_event_ids(hits if which == "tracker_hits" else parts, ids)
+    assert message in _first_event_error(hits)
+
+
+@pytest.mark.parametrize("which, change, message", [
+    ("particles", lambda v: np.r_[-3, v[1:]], "particles: event 0: particle_id must be >= 0, got -3"),
+    ("particles", lambda v: np.r_[np.nan, v[1:]], "particles: event 0: particle_id must hold integers, "
+                                                   "got null or NaN"),
+    ("particles", lambda v: np.r_[v[1], v[1:]], "particles: event 0: particle_id 2 appears 2 times"),
+    ("particles", lambda v: np.array([None, *v[1:]], object), "particle_id must hold integers, got null"),
+    ("tracker_hits", lambda v: np.r_[0.5, v[1:]], "tracker_hits: event 0: particle_id must hold integers, "
+                                                  "got 0.5"),
+])
+def test_particle_ids_that_are_null_nan_negative_or_repeated_fail_the_shard(which, change, message, tmp_path):
+    """Before: negative ids made the noise id a reconstructable particle, null and NaN
+    ones became 2**63, a repeated id changed the reconstructable count, without a word."""
+    (hits, parts), = _shards(tmp_path / "in", n=1, events=2)
+    _rewrite_column(hits if which == "tracker_hits" else parts, "particle_id",
+                    lambda k, v: change(v) if k == 0 else v)
+    assert message in _first_event_error(hits)
+
+
+def test_a_bad_id_fails_its_shard_and_the_others_go_on(tmp_path):
+    (hits, _), _ = _shards(tmp_path / "in", n=2, events=1)
+    _rewrite_event_ids(hits, [0.5])
+    assert _process(tmp_path / "in", "-o", tmp_path / "out", "-j", "1") == 1
+    s = _summary(tmp_path / "out")
+    assert s["shards"]["done"] == 1 and "event_id must hold integers" in s["failed_shards"][0]["reason"]
+
+
+def test_particles_whose_event_ids_match_no_event_give_a_warning(tmp_path, capsys):
+    (hits, parts), = _shards(tmp_path / "in", n=1, events=1)
+    _rewrite_event_ids(parts, [100])
+    assert _process(tmp_path / "in", "-o", tmp_path / "out", "-j", "1") == 0
+    s = _summary(tmp_path / "out")
+    assert s["totals"]["truth_events"] == 0 and s["totals"]["events_without_particles"] == 1
+    (w,) = s["warnings"]
+    assert w["file"] == str(parts) and "1 of the 1 events" in w["warning"]
+    assert "warning:" in capsys.readouterr().out
+
+
+def test_the_noise_id_in_a_particle_table_is_no_particle(tmp_path):
+    (hits, parts), = _shards(tmp_path / "in", n=1, events=1)
+    _rewrite_column(parts, "particle_id", lambda k, v: np.r_[0, v[1:]])
+    shard, = discover_shards([hits])
+    ev, = read_shard(shard)
+    assert 0 not in ev.particles.particle_id and len(ev.particles) == len(pq.read_table(parts)["px"][0]) - 1
+
+
+def _event_display(tmp_path, edit):
+    data = json.loads((EVENT_DISPLAY / "event_1.json").read_text())
+    edit(data)
+    path = tmp_path / "event.json"
+    path.write_text(json.dumps(data))
+    return path
+
+
+def test_a_fractional_event_display_id_is_refused(tmp_path):
+    path = _event_display(tmp_path, lambda d: d["metadata"].update(event_id=3.9))  # before: event 3
+    assert "metadata.event_id must hold integers, got 3.9" in _first_event_error(path)
+
+
+def test_a_hit_in_an_unknown_volume_is_dropped_and_counted_not_the_event(tmp_path):
+    """Before: its layer id -1 was refused as out of range, which failed the event."""
+    path = _event_display(tmp_path, lambda d: d["all_tracker_hits"][0].update(volume_id=99))
+    assert _process(path, "-o", tmp_path / "out", "-j", "1", "--model", "none") == 0
+    s = _summary(tmp_path / "out")
+    assert s["totals"]["events"] == 1 and s["totals"]["hits_dropped"] >= 1
 
 
 @pytest.mark.parametrize("jobs", ["1", "2"])

@@ -37,7 +37,9 @@ STAGES = ("finding", "filtering")
 def new_stats() -> dict:
     """The counts of a shard's done record (and of the summary's totals), all zero."""
     return dict(events=0, hits=0, hits_used=0, hits_dropped=0, seeds=0, peaks=0,
-                strips_paired=0, strips_unpaired=0, seed_s=0.0, truth_events=0)
+                strips_paired=0, strips_unpaired=0, seed_s=0.0, truth_events=0,
+                # events of a shard with a particles file that found no particles in it
+                events_without_particles=0)
 
 
 def shard_paths(out_dir, name) -> dict:

@@ -17,7 +17,7 @@ def summarize(shards, reports, out_dir, options, wall, n_workers, scheduler) -> 
     perfs = {s: [] for s in STAGES}
     new_events = 0
     worker_s = 0.0
-    failed, failed_events = [], []
+    failed, failed_events, truth_warnings = [], [], []
     status = {"done": 0, "skipped": 0, "failed": 0}
     for sh in shards:
         rep = reports.get(sh.name, {"status": "failed", "name": sh.name, "file": sh.hits,
@@ -27,7 +27,13 @@ def summarize(shards, reports, out_dir, options, wall, n_workers, scheduler) -> 
             failed.append({"file": rep["file"], "reason": rep["reason"]})
             continue
         for k in totals:
-            totals[k] += rep["stats"][k]
+            totals[k] += rep["stats"].get(k, 0)
+        if n := rep["stats"].get("events_without_particles"):
+            truth_warnings.append({
+                "file": rep.get("particles_file"),
+                "warning": f"{n} of the {rep['stats']['events']} events of {rep['file']} have no "
+                           "particles here (their event ids are not in this file, or the hits have no "
+                           "particle_id): no truth metrics for them"})
         failed_events += [{"file": rep["file"], **fe} for fe in rep.get("failed_events", [])]
         if rep["status"] == "done":
             new_events += rep["stats"]["events"]
@@ -62,6 +68,7 @@ def summarize(shards, reports, out_dir, options, wall, n_workers, scheduler) -> 
         "shards": {"total": len(shards), **status},
         "failed_shards": failed,
         "failed_events": failed_events,
+        "warnings": truth_warnings,
         "totals": totals,
         "per_event": {k: totals[k] / ev for k in ("hits", "hits_used", "seeds", "peaks")},
         "metrics": metrics,
@@ -79,6 +86,8 @@ def format_summary(s, path) -> str:
     ]
     for f in s["failed_shards"]:
         lines.append(f"  failed: {f['file']}: {f['reason']}")
+    for w in s.get("warnings", []):
+        lines.append(f"  warning: {w['file']}: {w['warning']}")
     for stage, m in s["metrics"].items():
         if not m["reconstructable_particles"]:
             lines.append(f"{stage}: no reconstructable particle in the input (no particles table, or "

@@ -96,6 +96,8 @@ def _seed_events(shard, seeder, options, writers, tally: _Tally, tick):
         for k in ("seeds", "peaks"):
             writers[k].add(rows[k])
         tally.add(counts, perf)
+        if shard.particles is not None and ev.particles is None:
+            tally.stats["events_without_particles"] += 1
         pending += 1
         if pending >= options.batch_events:
             for w in writers.values():

@@ -24,7 +24,7 @@ import numpy as np
 from acts_hough.detectors.odd import BFIELD_COLLIDERML_T, ODD_BARRELS, ODD_DISKS
 from acts_hough.edm import Particles
 from acts_hough.hough.plane import C_GEV_PER_T_MM
-from acts_hough.io.schema import EventData, ShardError
+from acts_hough.io.schema import EventData, ShardError, integer_ids, particle_ids
 
 _CHARGE = {11: -1, 13: -1, 15: -1, 211: 1, 321: 1, 2212: 1, 3222: 1, 3112: -1, 3312: -1, 3334: -1}
 
@@ -34,19 +34,25 @@ def _charge(pdg: int) -> float:
     return 0.0 if q is None else float(q if pdg > 0 else -q)
 
 
+#: the layer of a hit in a volume the ODD does not have: ACTS numbers layers 2, 4, ...,
+#: so 0 ("no layer") is in no detector's table, yet a valid id (-1 was refused as out
+#: of range, which failed the whole event instead of dropping the hit)
+UNKNOWN_LAYER = 0
+
+
 def odd_layer_id(volume_id, r, z) -> np.ndarray:
     """Layer id of each hit: nearest ODD layer of its volume by r (barrel) or z (disk)."""
     volume_id = np.asarray(volume_id)
     r = np.asarray(r, float)
     z = np.asarray(z, float)
-    out = np.full(len(volume_id), -1, dtype=np.int32)
+    out = np.full(len(volume_id), UNKNOWN_LAYER, dtype=np.int32)
     for v in np.unique(volume_id):
         m = volume_id == v
         barrel = [(lay, rr) for vv, lay, rr, _, _ in ODD_BARRELS if vv == v]
         disks = [(lay, zd) for vv, lay, zd, _, _, _ in ODD_DISKS if vv == v]
         table, coord = (barrel, r[m]) if barrel else (disks, z[m])
         if not table:
-            continue  # unknown volume: left at -1, the processing drops it
+            continue  # unknown volume: UNKNOWN_LAYER, which the processing drops and counts
         lays, pos = (np.asarray(a, float) for a in zip(*table, strict=True))
         out[m] = lays[np.argmin(np.abs(coord[:, None] - pos[None, :]), axis=1)].astype(np.int32)
     return out
@@ -58,14 +64,18 @@ def read_event_display(path) -> EventData:
         data = json.loads(path.read_text())
         hits = data["all_tracker_hits"]
         vertex = data.get("vertex") or [0.0, 0.0, 0.0]
-        event_id = int(data.get("metadata", {}).get("event_id", 0))
+        raw_event_id = data.get("metadata", {}).get("event_id", 0)
         cols = {k: np.array([h[k] for h in hits]) for k in ("x", "y", "z", "volume_id", "particle_id", "pT", "pdg_id")}
-    except (OSError, ValueError, KeyError, TypeError) as e:
+    except (OSError, ValueError, KeyError, TypeError, AttributeError) as e:
         raise ShardError(path, f"not a ColliderML event-display file ({type(e).__name__}: {e})") from None
+    try:  # ids as integers, not truncated (event 3.9 was event 3)
+        event_id = int(integer_ids(np.array([raw_event_id]), "metadata.event_id")[0])
+        vol = integer_ids(cols["volume_id"], "volume_id")
+        pid = particle_ids(cols["particle_id"])
+    except ValueError as e:
+        raise ShardError(path, str(e)) from None
     x, y, z = (np.asarray(cols[k], np.float64) for k in ("x", "y", "z"))
-    vol = np.asarray(cols["volume_id"], np.int32)
     r = np.hypot(x, y)
-    pid = np.asarray(cols["particle_id"], np.int64).clip(0).astype(np.uint64)
     out = {
         "x": x, "y": y, "z": z, "volume_id": vol, "layer_id": odd_layer_id(vol, r, z),
         "particle_id": pid,

@@ -17,8 +17,10 @@ from acts_hough.io.schema import (
     TRACKER_HITS,
     EventData,
     ShardError,
+    integer_ids,
     optional,
     particle_ids,
+    particle_table_ids,
     particles_from_columns,
     required,
 )
@@ -85,8 +87,7 @@ class _ParticleSource:
         md = self.pf.metadata
         sizes = [md.row_group(i).num_rows for i in range(md.num_row_groups)]
         self.group_start = np.concatenate([[0], np.cumsum(sizes)]).astype(np.int64)
-        ids = self.pf.read(columns=["event_id"]).column("event_id").to_numpy()
-        _check_unique_events(ids, path, "particles")
+        ids = _event_ids(self.pf, path, "particles")
         self.row_of = {int(e): i for i, e in enumerate(ids)}
         self._group = None
         self._cache = None
@@ -102,7 +103,27 @@ class _ParticleSource:
             self._group = g
         k = row - int(self.group_start[g])
         cols = {n: v[off[k] : off[k + 1]] for n, (off, v) in self._cache.items()}
+        try:
+            ids = particle_table_ids(cols["particle_id"])
+        except ValueError as e:
+            raise ShardError(self.path, f"particles: event {event_id}: {e}") from None
+        real = ids != 0  # rows of the noise id are no particle (they would be reconstructable)
+        cols = {n: v[real] for n, v in cols.items()} | {"particle_id": ids[real]}
         return particles_from_columns(cols)
+
+
+def _event_ids(pf, path, what) -> np.ndarray:
+    """The event_id column of a file, checked: integers >= 0 (a fractional id would be
+    truncated into another event's), no null, one row per event."""
+    column = pf.read(columns=["event_id"]).column("event_id")
+    if column.null_count:
+        raise ShardError(path, f"{what}: event_id has {column.null_count} null row(s)")
+    try:
+        ids = integer_ids(column.to_numpy(), "event_id")
+    except ValueError as e:
+        raise ShardError(path, f"{what}: {e}") from None
+    _check_unique_events(ids, path, what)
+    return ids
 
 
 def _check_unique_events(ids, path, what):
@@ -126,17 +147,19 @@ def read_parquet(hits_path, particles_path=None, batch_events: int = 16):
     import pyarrow as pa
 
     try:
-        _check_unique_events(pf.read(columns=["event_id"]).column("event_id").to_numpy(), hits_path,
-                             "tracker_hits")
+        _event_ids(pf, hits_path, "tracker_hits")
         batches = pf.iter_batches(batch_size=batch_events, columns=["event_id", *columns])
         for batch in batches:
             table = pa.Table.from_batches([batch])
-            ids = table.column("event_id").to_numpy()
+            ids = integer_ids(table.column("event_id").to_numpy(), "event_id")  # checked above
             cols = _list_columns(table, columns, hits_path, "tracker_hits")
             for k, event_id in enumerate(ids):
                 hits = {n: v[off[k] : off[k + 1]] for n, (off, v) in cols.items()}
                 if "particle_id" in hits:
-                    hits["particle_id"] = particle_ids(hits["particle_id"])
+                    try:
+                        hits["particle_id"] = particle_ids(hits["particle_id"])
+                    except ValueError as e:
+                        raise ShardError(hits_path, f"tracker_hits: event {event_id}: {e}") from None
                 parts = particles.get(event_id) if truth else None
                 yield EventData(int(event_id), hits, parts, layout)
     except ShardError:

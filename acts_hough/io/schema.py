@@ -140,9 +140,42 @@ def particles_from_columns(cols: dict) -> Particles:
     )
 
 
-def particle_ids(values) -> np.ndarray:
-    """Particle ids as uint64; negative ids (noise in some writers) become 0."""
+def integer_ids(values, what: str, low: int | None = 0) -> np.ndarray:
+    """An id column as integers (int64, or uint64 where it is so stored): ValueError
+    naming ``what`` and the first bad value when one is null or NaN (a Parquet null
+    reads as NaN), fractional (an event 1.2 is neither 1 nor 2) or below ``low``."""
     v = np.asarray(values)
+    if v.dtype.kind == "f":
+        bad = ~np.isfinite(v) | (v != np.round(v))
+        if bad.any():
+            first = v[bad][0]
+            shown = "null or NaN" if np.isnan(first) else repr(float(first))
+            raise ValueError(f"{what} must hold integers, got {shown} ({int(bad.sum())} value(s))")
+        v = v.astype(np.int64)
+    elif v.dtype.kind not in "iu":
+        if v.size:
+            raise ValueError(f"{what} must hold integers, got {v.dtype} values such as {v.ravel()[0]!r}")
+        v = v.astype(np.int64)
+    if low is not None and v.dtype.kind == "i" and np.any(v < low):
+        raise ValueError(f"{what} must be >= {low}, got {v[v < low][0]} ({int(np.sum(v < low))} value(s))")
+    return v
+
+
+def particle_ids(values) -> np.ndarray:
+    """The particle ids of hits as uint64; negative ids (noise in some writers) become
+    0, the noise id; ValueError when one is null, NaN or fractional."""
+    v = integer_ids(values, "particle_id", low=None)
     if v.dtype.kind == "i":
         v = np.where(v < 0, 0, v)
     return v.astype(np.uint64)
+
+
+def particle_table_ids(values) -> np.ndarray:
+    """The ids of a particle table as uint64: integers >= 0, each once (a repeated id
+    would count one particle's hits twice); 0 is the hits' noise id, no particle."""
+    v = integer_ids(values, "particle_id", low=0).astype(np.uint64)
+    ids, counts = np.unique(v[v != 0], return_counts=True)
+    if np.any(counts > 1):
+        raise ValueError(f"particle_id {ids[counts > 1][0]} appears {counts[counts > 1][0]} times "
+                         f"({int(np.sum(counts > 1))} repeated id(s)); each particle must be listed once")
+    return v
