@@ -104,18 +104,26 @@ def build_parser() -> argparse.ArgumentParser:
     return ap
 
 
+#: the exit code of a command stopped by Ctrl-C (128 + SIGINT, as a shell gives)
+EXIT_INTERRUPTED = 130
+
+
 def main(argv=None) -> int:
     from acts_hough.extras import MissingExtra
 
     argv = sys.argv[1:] if argv is None else list(argv)
-    if argv[:1] == ["chain"]:
-        return _chain(argv[1:])
-    args = build_parser().parse_args(argv)
+    command = argv[0] if argv else ""
     try:
+        if command == "chain":
+            return _chain(argv[1:])
+        args = build_parser().parse_args(argv)
         return args.func(args)
     except MissingExtra as exc:
-        print(f"acts-hough {args.command}: {exc}", file=sys.stderr)
+        print(f"acts-hough {command}: {exc}", file=sys.stderr)
         return 2
+    except KeyboardInterrupt:  # one line, not a traceback (process writes its summary first)
+        print(f"acts-hough {command}: interrupted", file=sys.stderr)
+        return EXIT_INTERRUPTED
 
 
 if __name__ == "__main__":

@@ -448,6 +448,61 @@ def test_workers_end_when_their_parent_is_killed(tmp_path):
     _wait_for(lambda: not any(_alive(w) for w in workers), 30, "the workers to end")
 
 
+def _workers(pid):
+    """The pool workers among the children of ``pid`` (not multiprocessing's resource tracker)."""
+    def cmdline(k):
+        try:
+            return pathlib.Path(f"/proc/{k}/cmdline").read_bytes()
+        except OSError:
+            return b""
+    return [k for k in _children(pid) if b"spawn_main" in cmdline(k)]
+
+
+@pytest.mark.slow
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="reads /proc")
+def test_a_killed_worker_fails_no_other_shard(tmp_path):
+    """Issue 28: one worker of a -j 2 run killed (as the OOM killer would) failed every
+    queued shard with BrokenProcessPool. The pool is rebuilt, the shards it held redone."""
+    _shards(tmp_path / "in", n=3, events=1)
+    proc = _start(tmp_path / "in", tmp_path / "out", "-j", "2")
+    _wait_for(lambda: len(_workers(proc.pid)) >= 2, 120, "two workers")
+    os.kill(_workers(proc.pid)[0], signal.SIGKILL)
+    _, err = proc.communicate(timeout=120)
+    assert proc.returncode == 0, err.decode()
+    assert _summary(tmp_path / "out")["shards"] == {"total": 3, "done": 3, "skipped": 0, "failed": 0}
+
+
+@pytest.mark.slow
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="reads /proc")
+@pytest.mark.parametrize("jobs, target", [("1", "parent"), ("2", "group")])
+def test_ctrl_c_stops_at_once_with_the_summary_of_what_was_done(jobs, target, tmp_path):
+    """Issue 28: at -j 2 a SIGINT to the parent let every queued shard run, then gave a
+    traceback and no summary; at -j 1 a traceback. ``group``: the terminal's Ctrl-C,
+    which reaches the workers too (they leave it to the parent, which ends them)."""
+    _shards(tmp_path / "in", n=4, events=8, n_pileup=150)
+    out = tmp_path / "out"
+    proc = _start(tmp_path / "in", out, "-j", jobs, "--batch-events", "2")
+    lock = out / LOCK_NAME
+    _wait_for(lambda: lock.is_file() and f"pid {proc.pid}" in lock.read_text(), 120, "the run")
+    if jobs == "2":
+        _wait_for(lambda: len(_workers(proc.pid)) >= 2, 120, "two workers")
+    time.sleep(0.3)
+    assert proc.poll() is None, "the run ended before the signal: give it more work"
+    t0 = time.monotonic()
+    os.killpg(proc.pid, signal.SIGINT) if target == "group" else proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=60)
+    assert time.monotonic() - t0 < 3.0
+    assert proc.returncode == 130 and b"interrupted" in err and b"Traceback" not in err, err.decode()
+    s = _summary(out)
+    assert s["interrupted"] and s["shards"]["done"] + s["shards"]["failed"] == 4 and s["shards"]["failed"] >= 1
+    files = {p.name for p in (out / "shards").glob("*")}  # none when the workers had written nothing
+    assert not [f for f in files if ".tmp-" in f]  # nothing half written
+    for f in files:  # and no output that its done record does not vouch for
+        assert f.rsplit(".", 2)[0] + ".done.json" in files, f
+    again = run([tmp_path / "in"], out, OPTIONS, jobs=1, progress=False)
+    assert again["shards"]["failed"] == 0 and again["shards"]["skipped"] == s["shards"]["done"]
+
+
 # ---------------------------------------------------------------- full disk
 
 

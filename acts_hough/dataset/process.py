@@ -65,17 +65,31 @@ def _run_locked(shards, out_dir, options, jobs, scheduler, progress, log) -> dic
             for fe in rep["failed_events"][:5]:
                 tqdm.write(f"event {fe['event_id']} of {rep['file']} skipped: {fe['reason']}", file=log)
 
-    if scheduler:
-        n_workers = run_dask(scheduler, shards, out_dir, options, finished, bars[1])
-    else:
-        n_workers = jobs or min(len(shards), os.cpu_count() or 1)
-        run_local(shards, out_dir, options, n_workers, finished, bars[1])
+    n_workers = min(jobs or os.cpu_count() or 1, len(shards))
+    interrupted = False
+    try:
+        if scheduler:
+            n_workers = run_dask(scheduler, shards, out_dir, options, finished, bars[1])
+        else:
+            run_local(shards, out_dir, options, n_workers, finished, bars[1])
+    except KeyboardInterrupt:  # Ctrl-C: the summary of what was done, then exit 130
+        interrupted = True
+        remove_stale_temporaries(out_dir / "shards")  # the ended workers' (the lock is still ours)
+        for sh in shards:
+            if sh.name not in reports:
+                reports[sh.name] = {"status": "failed", "name": sh.name, "file": sh.hits,
+                                    "reason": INTERRUPTED}
     for b in bars:
         b.close()
     wall = time.perf_counter() - t0
     summary = summarize(shards, reports, out_dir, options, wall, n_workers, scheduler)
+    summary["interrupted"] = interrupted
     write_json(out_dir / "summary.json", summary)
     return summary
+
+
+#: the reason of the shards an interrupted run did not finish (the next run does them)
+INTERRUPTED = "not finished: the run was interrupted (Ctrl-C); a rerun does it"
 
 
 def add_arguments(ap):
@@ -106,7 +120,7 @@ def add_arguments(ap):
     ap.add_argument("-q", "--quiet", action="store_true", help="no progress bars")
 
 
-#: exit codes of ``acts-hough process``
+#: exit codes of ``acts-hough process`` (and acts_hough.cli.EXIT_INTERRUPTED, 130)
 EXIT_OK, EXIT_PARTIAL, EXIT_USAGE = 0, 1, 2
 
 
@@ -138,4 +152,6 @@ def main(args) -> int:
     except OSError as e:  # the summary itself could not be written (a full disk)
         return fail(f"cannot write to {args.output}: {e.strerror or e}")
     print(format_summary(summary, Path(args.output) / "summary.json"))
+    if summary["interrupted"]:  # the one line and exit code of any interrupted command
+        raise KeyboardInterrupt
     return EXIT_PARTIAL if summary["failed_shards"] or summary["failed_events"] else EXIT_OK

@@ -60,6 +60,9 @@ def process_shard(shard: Shard, out_dir, options: ProcessOptions, progress=None)
         where = traceback.extract_tb(e.__traceback__)[-1]
         return {"status": "failed", "name": shard.name, "file": shard.hits,
                 "reason": f"{type(e).__name__}: {e} (at {Path(where.filename).name}:{where.lineno})"}
+    except BaseException:  # Ctrl-C: no temporary file left behind, then stop
+        _abort(writers)
+        raise
     return rec
 
 
