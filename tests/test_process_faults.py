@@ -341,6 +341,16 @@ def test_resume_redoes_the_shards_of_another_model_card(tmp_path):
         assert _summary(tmp_path / "out")["shards"][expected] == 1, (threshold, expected)
 
 
+def test_an_output_folder_inside_the_inputs_is_not_read_back(tmp_path):
+    """Issue 28: on the rerun its own summary.json, done.json, seeds and peaks were new
+    shards (exit 1, bogus failed shards); another run's output folder there too."""
+    _shards(tmp_path / "in", n=1, events=1)
+    for out, expected in ((tmp_path / "in" / "out", "done"), (tmp_path / "in" / "out", "skipped"),
+                          (tmp_path / "in" / "other", "done")):
+        assert _process(tmp_path / "in", "-o", out, "-j", "1", "--model", "none") == 0
+        assert _summary(out)["shards"] == {"total": 1, "done": 0, "skipped": 0, "failed": 0, expected: 1}
+
+
 def test_a_second_run_on_a_busy_folder_is_refused_and_leaves_the_first_alone(tmp_path, capsys):
     _shards(tmp_path / "in", n=1, events=1)
     out = tmp_path / "out"

@@ -20,7 +20,7 @@ from acts_hough.dataset.cluster import run_dask
 from acts_hough.dataset.event import cached_seeder
 from acts_hough.dataset.options import ProcessOptions
 from acts_hough.dataset.pool import run_local
-from acts_hough.dataset.resume import FolderLock, remove_stale_temporaries
+from acts_hough.dataset.resume import LOCK_NAME, FolderLock, remove_stale_temporaries
 from acts_hough.dataset.settings import build_config
 from acts_hough.dataset.summary import format_summary, summarize
 from acts_hough.io.shards import discover_shards
@@ -36,7 +36,8 @@ def run(inputs, out_dir, options: ProcessOptions = DEFAULT_OPTIONS, jobs=None, s
     FolderBusy when another run works in ``out_dir``."""
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
-    shards = discover_shards(inputs)
+    # not its own outputs, nor another run's, where an output folder lies in the inputs
+    shards = discover_shards(inputs, skip_folders_with=LOCK_NAME, skip=[out_dir])
     if not shards:
         raise ValueError(f"no Parquet or event-display files in {', '.join(map(str, inputs))}")
     with FolderLock(out_dir):

@@ -58,19 +58,39 @@ def _partner(path: Path) -> Path:
     return Path(*parts)
 
 
-def discover_shards(inputs) -> list[Shard]:
+def discover_shards(inputs, skip_folders_with: str | None = None, skip=()) -> list[Shard]:
     """Shards of the given files and folders (folders are searched recursively).
 
     A Parquet file whose path names ``particles`` and not ``tracker_hits`` is a
     particles file, used as the partner of a hits file; every other Parquet file
     is a hits shard (so a malformed one is reported, not silently skipped);
-    ``*.json`` files are ColliderML event-display events.
+    ``*.json`` files are ColliderML event-display events. The search leaves out the
+    folders ``skip`` and those that hold a file named ``skip_folders_with`` (an
+    output folder inside the inputs, whose summary and seeds are no events).
     """
+    skipped = {Path(f).resolve() for f in skip}
+    verdict: dict[Path, bool] = {}  # per folder: skipped (once per folder, not per file)
+
+    def is_skipped(folder: Path) -> bool:
+        if folder not in verdict:
+            verdict[folder] = folder.resolve() in skipped or bool(
+                skip_folders_with and (folder / skip_folders_with).exists())
+        return verdict[folder]
+
+    def outside_skipped(q: Path, root: Path) -> bool:
+        for folder in q.parents:
+            if is_skipped(folder):
+                return False
+            if folder == root:
+                return True
+        return True
+
     files = []
     for item in inputs:
         p = Path(item)
         if p.is_dir():
-            files += sorted(q for q in p.rglob("*") if q.suffix in (".parquet", ".json") and q.is_file())
+            files += sorted(q for q in p.rglob("*") if q.suffix in (".parquet", ".json") and q.is_file()
+                            and outside_skipped(q, p))
         else:
             files.append(p)
     seen = set()
