@@ -7,6 +7,10 @@ to the ACTS examples framework. Each stage's function lives in its module under
 ``acts_hough.hough``; this package exports the seeder, its configs and the data model.
 """
 
+from acts_hough.numba_cache import ensure_writable_cache
+
+ensure_writable_cache()  # before any numba kernel is defined: a read-only install imports too
+
 from acts_hough.detectors import GENERIC, ODD
 from acts_hough.edm import Particles, Peaks, Seeds, SpacePoints, WindowBatch
 from acts_hough.hough.classifier import ClassifierConfig

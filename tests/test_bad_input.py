@@ -8,6 +8,7 @@ was wrong.
 from __future__ import annotations
 
 import json
+import os
 import pathlib
 import shutil
 import warnings
@@ -221,6 +222,47 @@ def test_a_point_on_the_beam_axis_breaks_nothing():
     with_axis, without = seeder.run(axis), seeder.run(track)
     assert len(without.seeds) >= 1
     np.testing.assert_array_equal(with_axis.seeds.rows, without.seeds.rows)
+
+
+# ------------------------------------------------------------- the install
+
+
+def _read_only_copy(package, dest):
+    """A copy of the package where numba can keep no cache beside the modules: each
+    folder's ``__pycache__`` is a file (which stops root too), and nothing is writable."""
+    shutil.copytree(package, dest, ignore=shutil.ignore_patterns("__pycache__"))
+    for folder in [dest, *(p for p in dest.rglob("*") if p.is_dir())]:
+        (folder / "__pycache__").write_text("")
+    for p in [dest, *dest.rglob("*")]:
+        p.chmod(0o555 if p.is_dir() else 0o444)
+
+
+def test_a_read_only_install_without_a_writable_home_imports_and_caches_in_tmp(tmp_path):
+    """Issue 28: "cannot cache function '_second_chance_kernel': no locator available"
+    on import, the usual CVMFS, container and grid set-up."""
+    import subprocess
+    import sys
+
+    import acts_hough
+
+    site = tmp_path / "site"
+    _read_only_copy(pathlib.Path(acts_hough.__file__).parent, site / "acts_hough")
+    (tmp_path / "tmp").mkdir()
+    env = {k: v for k, v in os.environ.items() if not k.startswith(("NUMBA_", "XDG_"))}
+    env.update(PYTHONPATH=str(site), HOME="/dev/null/home", TMPDIR=str(tmp_path / "tmp"))
+    code = ("import numpy as np, numba, acts_hough; from acts_hough.hough.metrics import associate; "
+            "associate(np.array([0, 2]), np.array([0, 1]), np.array([5, 5], np.uint64)); "
+            "print(acts_hough.__file__, numba.config.CACHE_DIR)")
+    try:
+        res = subprocess.run([sys.executable, "-c", code], env=env, cwd=tmp_path, capture_output=True,
+                             text=True, timeout=300)
+    finally:
+        for p in [site, *site.rglob("*")]:
+            p.chmod(0o755 if p.is_dir() else 0o644)
+    assert res.returncode == 0, res.stderr
+    module, cache = res.stdout.split()
+    assert module.startswith(str(site)) and cache.startswith(str(tmp_path / "tmp"))
+    assert list(pathlib.Path(cache).rglob("*.nbi"))  # the kernel's cache, written there
 
 
 # ------------------------------------------------------------- checkpoints
