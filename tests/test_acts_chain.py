@@ -194,6 +194,8 @@ def test_ttbar_pu200_both_seeders_summary(tmp_path, cache_dir):
         (["--detector", "odd-dd4hep"], "DD4hep"),
         (["--model", "no/such/model.onnx"], "--model: no such file"),
         (["-j", "0"], "--jobs"),
+        (["--cnn-threads", "100000"], "must be at most 256"),  # issue 28: 16 GB, then killed
+        (["--set", "seeds.theta_tolerance=NaN"], "expected a finite number, got nan"),
     ],
 )
 def test_bad_options_clear_message(argv, message, tmp_path):
@@ -328,15 +330,56 @@ def test_add_hough_seeding_as_custom_seeder_of_add_seeding(tmp_path, cache_dir):
 
 
 def test_a_model_giving_nan_stops_the_chain_at_the_first_event(tmp_path, cache_dir, capsys):
-    """Before, the FPE monitor caught it only at the end of the run, and nothing was written."""
+    """Before, the FPE monitor caught it only at the end of the run, and nothing was written.
+    (NaN only on windows with hits: a model giving NaN on any window is refused at start-up.)"""
     from acts_hough.acts.fullchain import main
 
-    model = REPO / "tests" / "data" / "broken_models" / "nan_output.onnx"
+    model = REPO / "tests" / "data" / "broken_models" / "nan_on_hits.onnx"
     rc = main(["-n", "3", "--seeding", "hough", "-j", "1", "-q", "-o", str(tmp_path / "out"),
                "--cache-dir", str(cache_dir), "--model", str(model)])
     assert rc == 1
     err = capsys.readouterr().err
     assert "Hough seeding failed on event 0" in err and "NaN or infinite outputs" in err
+
+
+@pytest.mark.parametrize("model, card, message", [
+    ("nan_output", None, "on a test batch of 2 windows, the model returned NaN"),
+    ("good", '{"engine": "v2"}', "engine must be a JSON object"),  # issue 28: a traceback
+])
+def test_a_broken_model_or_card_stops_the_chain_before_generating(model, card, message, tmp_path):
+    path = tmp_path / f"{model}.onnx"
+    path.write_bytes((REPO / "tests" / "data" / "broken_models" / f"{model}.onnx").read_bytes())
+    if card is not None:
+        path.with_suffix(".json").write_text(card)
+    proc = subprocess.run([sys.executable, str(SCRIPT), "-o", str(tmp_path / "out"), "--model", str(path)],
+                          capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 2 and message in proc.stderr and "Traceback" not in proc.stderr, proc.stderr
+
+
+@pytest.mark.slow
+def test_ctrl_c_stops_the_chain_at_once(tmp_path):
+    """Issue 28: the Sequencer reported the KeyboardInterrupt as its algorithm's failure,
+    a FATAL line and a Python stack, after the events in flight."""
+    import os
+    import signal
+    import time
+
+    gen = tmp_path / "gen"
+    proc = subprocess.Popen([sys.executable, str(SCRIPT), "-o", str(tmp_path / "out"), "-n", "2000", "-j", "1",
+                             "--gun-particles", "1", "--seeding", "hough", "--cache-dir", str(gen), "-q"],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, start_new_session=True)
+    t0 = time.monotonic()
+    while not list(gen.glob("*.hepmc3*")) and time.monotonic() - t0 < 120:  # generated: the run starts
+        time.sleep(0.05)
+    time.sleep(1.0)
+    assert proc.poll() is None, "the chain ended before the signal"
+    t1 = time.monotonic()
+    os.killpg(proc.pid, signal.SIGINT)
+    out, err = proc.communicate(timeout=60)
+    assert time.monotonic() - t1 < 3.0
+    assert proc.returncode == 130 and b"interrupted" in err, err.decode()
+    assert b"Traceback" not in err + out and b"FATAL" not in err + out, (err + out).decode()
+    assert not (tmp_path / "out" / "summary.json").exists()
 
 
 def test_show_on_a_chain_run_reproduces_its_peaks(tmp_path, cache_dir):

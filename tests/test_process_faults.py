@@ -298,6 +298,16 @@ def test_a_broken_model_or_card_stops_before_any_shard_naming_the_file(model, ca
     assert not (tmp_path / "out" / "shards").exists()
 
 
+def test_a_model_giving_nan_on_real_windows_fails_its_events_with_the_reason(tmp_path):
+    """It passes the start-up check (NaN only where a window has hits): each event is
+    checked still."""
+    rc = _process(EVENT_DISPLAY / "event_1.json", "-o", tmp_path / "out",
+                  "--set", f'classifier.model="{DATA / "broken_models" / "nan_on_hits.onnx"}"')
+    assert rc == 1
+    (failed,) = _summary(tmp_path / "out")["failed_shards"]
+    assert "NaN or infinite outputs" in failed["reason"]
+
+
 # ------------------------------------------------------------------- resume
 
 

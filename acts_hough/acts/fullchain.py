@@ -191,7 +191,7 @@ def run(args) -> dict:
             keepDataset=args.dataset, progress=bar.update, logLevel=level,
         )
         t0 = time.perf_counter()
-        s.run()
+        _run_interruptibly(s)
         wall = time.perf_counter() - t0
     finally:
         bar.close()
@@ -211,6 +211,35 @@ def run(args) -> dict:
     log.info("wrote %s", out / "summary.json")
     summary.logTable(result)
     return result
+
+
+def _run_interruptibly(s) -> None:
+    """``s.run()`` in a thread, the main thread waiting: the Sequencer's C++ event loop
+    hands a Ctrl-C to Python only inside a Python algorithm, which it then reports as
+    that algorithm's failure (a FATAL line and a Python stack), after the events in
+    flight. Here the main thread takes it at once and ends the process, exit code 130:
+    the chain writes its outputs only after the run, so none is half written, and the
+    generated events are moved into place whole (acts_hough.acts.generation)."""
+    import threading
+
+    failure = []
+
+    def sequencer():
+        try:
+            s.run()
+        except BaseException as exc:  # handed to the main thread
+            failure.append(exc)
+
+    thread = threading.Thread(target=sequencer, name="sequencer", daemon=True)
+    thread.start()
+    try:
+        while thread.is_alive():
+            thread.join(0.2)
+    except KeyboardInterrupt:
+        print("\nacts-hough chain: interrupted; no output written", file=sys.stderr, flush=True)
+        os._exit(130)  # the Sequencer's threads cannot be stopped from here
+    if failure:
+        raise failure[0]
 
 
 def _cacheDir(args, out: Path) -> Path:

@@ -18,12 +18,13 @@ HERE = Path(__file__).resolve().parent
 GOOD_INPUTS = (("image", TensorProto.FLOAT, ["N", 1, 32, 32]), ("qpt", TensorProto.FLOAT, ["N", 1]))
 
 
-def _model(name, nodes, initializers, out_shape, inputs=GOOD_INPUTS):
+def _model(name, nodes, initializers, out_shape, inputs=GOOD_INPUTS, int_initializers=None):
     graph = helper.make_graph(
         nodes, name,
         [helper.make_tensor_value_info(*i) for i in inputs],
         [helper.make_tensor_value_info("probability", TensorProto.FLOAT, out_shape)],
-        [numpy_helper.from_array(np.asarray(v, np.float32), k) for k, v in initializers.items()],
+        [numpy_helper.from_array(np.asarray(v, np.float32), k) for k, v in initializers.items()]
+        + [numpy_helper.from_array(np.asarray(v, np.int64), k) for k, v in (int_initializers or {}).items()],
     )
     model = helper.make_model(graph, opset_imports=[helper.make_opsetid("", 13)])
     model.ir_version = 8
@@ -56,6 +57,16 @@ def main():
     # q/pT (N, 1, 1): Mul and Add broadcast it, Concat then gives (N, 1, 2)
     _two_columns("qpt_rank3", 0.25, 0.75, (GOOD_INPUTS[0], ("qpt", TensorProto.FLOAT, ["N", 1, 1])))
     _two_columns("extra_input", 0.25, 0.75, (*GOOD_INPUTS, ("mask", TensorProto.FLOAT, ["N", 1])))
+    # 0.5 + sqrt(-sum of the window): (0.5, 0.5) for the empty windows of the start-up
+    # check, NaN for any window with a hit: the per-event check's case
+    _model("nan_on_hits", [
+        helper.make_node("ReduceSum", ["image", "axes"], ["s"], keepdims=1),
+        helper.make_node("Reshape", ["s", "column"], ["s2"]),
+        helper.make_node("Neg", ["s2"], ["m"]),
+        helper.make_node("Sqrt", ["m"], ["r"]),
+        helper.make_node("Add", ["r", "half"], ["c"]),
+        helper.make_node("Concat", ["c", "c"], ["probability"], axis=1),
+    ], {"half": [0.5]}, ["N", 2], int_initializers={"axes": [1, 2, 3], "column": [-1, 1]})
 
 
 if __name__ == "__main__":
