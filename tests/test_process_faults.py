@@ -163,6 +163,26 @@ def test_a_shard_whose_events_all_failed_is_failed_not_done(tmp_path, capsys):
     assert "all 2 events failed" in capsys.readouterr().out
 
 
+@pytest.mark.parametrize("damage, message", [
+    ("not parquet", "not a readable Parquet file"),
+    ("no layer_id", "tracker_hits: missing column(s) layer_id"),
+    ("particles without px", "particles: missing column(s) px"),
+])
+def test_a_run_whose_every_shard_is_unusable_stops_before_any_work_naming_the_file(damage, message, tmp_path,
+                                                                                   capsys):
+    """Issue 28: each shard's schema is checked up front (before: exit 1, per shard)."""
+    (hits, parts), = _shards(tmp_path / "in", n=1, events=1)
+    if damage == "not parquet":
+        hits.write_bytes(b"PAR1 this is not parquet")
+    else:
+        path, column = (hits, "layer_id") if damage == "no layer_id" else (parts, "px")
+        pq.write_table(pq.read_table(path).drop([column]), path)
+    assert _process(tmp_path / "in", "-o", tmp_path / "out") == 2
+    err = capsys.readouterr().err
+    assert f"no usable shard: {hits if damage != 'particles without px' else parts}: {message}" in err, err
+    assert not (tmp_path / "out" / "shards").exists()
+
+
 def test_failed_events_make_a_nonzero_exit_and_are_listed(tmp_path):
     (hits, _), = _shards(tmp_path / "in", n=1, events=3)
     # one event with a layer id beyond 16 bits: before, it became another volume's layer

@@ -23,7 +23,7 @@ from acts_hough.dataset.pool import run_local
 from acts_hough.dataset.resume import LOCK_NAME, FolderLock, remove_stale_temporaries
 from acts_hough.dataset.settings import build_config
 from acts_hough.dataset.summary import format_summary, summarize
-from acts_hough.io.shards import discover_shards
+from acts_hough.io.shards import discover_shards, schema_problem
 from acts_hough.io.strips import LongStripMode
 
 DEFAULT_OPTIONS = ProcessOptions()
@@ -40,12 +40,20 @@ def run(inputs, out_dir, options: ProcessOptions = DEFAULT_OPTIONS, jobs=None, s
     shards = discover_shards(inputs, skip_folders_with=LOCK_NAME, skip=[out_dir])
     if not shards:
         raise ValueError(f"no Parquet or event-display files in {', '.join(map(str, inputs))}")
+    # every file's schema before any work: the unusable shards are failed now, without
+    # a worker; when none is usable, nothing is done
+    unusable = {sh.name: problem for sh in shards if (problem := schema_problem(sh)) is not None}
+    if len(unusable) == len(shards):
+        shown = "; ".join(map(str, list(unusable.values())[:3]))
+        more = f"; and {len(unusable) - 3} more" if len(unusable) > 3 else ""
+        raise ValueError(f"no usable shard: {shown}{more}")
     with FolderLock(out_dir):
         remove_stale_temporaries(out_dir / "shards")
-        return _run_locked(shards, out_dir, options, jobs, scheduler, progress, log)
+        return _run_locked(shards, unusable, out_dir, options, jobs, scheduler, progress, log)
 
 
-def _run_locked(shards, out_dir, options, jobs, scheduler, progress, log) -> dict:
+def _run_locked(shards, unusable, out_dir, options, jobs, scheduler, progress, log) -> dict:
+    """``unusable``: {name: ShardError} of the shards failed before any work."""
     from tqdm import tqdm
 
     t0 = time.perf_counter()
@@ -66,13 +74,18 @@ def _run_locked(shards, out_dir, options, jobs, scheduler, progress, log) -> dic
             for fe in rep["failed_events"][:5]:
                 tqdm.write(f"event {fe['event_id']} of {rep['file']} skipped: {fe['reason']}", file=log)
 
-    n_workers = min(jobs or os.cpu_count() or 1, len(shards))
+    for sh in shards:
+        if sh.name in unusable:
+            e = unusable[sh.name]
+            finished({"status": "failed", "name": sh.name, "file": e.path, "reason": e.reason})
+    usable = [sh for sh in shards if sh.name not in unusable]
+    n_workers = min(jobs or os.cpu_count() or 1, len(usable))
     interrupted = False
     try:
         if scheduler:
-            n_workers = run_dask(scheduler, shards, out_dir, options, finished, bars[1])
+            n_workers = run_dask(scheduler, usable, out_dir, options, finished, bars[1])
         else:
-            run_local(shards, out_dir, options, n_workers, finished, bars[1])
+            run_local(usable, out_dir, options, n_workers, finished, bars[1])
     except KeyboardInterrupt:  # Ctrl-C: the summary of what was done, then exit 130
         interrupted = True
         remove_stale_temporaries(out_dir / "shards")  # the ended workers' (the lock is still ours)

@@ -168,6 +168,14 @@ def read_parquet(hits_path, particles_path=None, batch_events: int = 16):
         raise ShardError(hits_path, f"unreadable ({e})") from None
 
 
+def check_schema(hits_path, particles_path=None) -> None:
+    """ShardError when a shard's files are no Parquet event tables with the columns the
+    reader needs (their footers only: cheap enough for every shard before any work)."""
+    _open(hits_path, HITS_REQUIRED, "tracker_hits")
+    if particles_path:
+        _open(particles_path, PARTICLES_REQUIRED, "particles")
+
+
 def event_ids(path) -> list[int]:
     """The event_id column of a Parquet event table."""
     import pyarrow.parquet as pq

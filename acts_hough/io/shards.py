@@ -16,6 +16,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from acts_hough.io import event_display, parquet
+from acts_hough.io.schema import ShardError
 
 
 @dataclass(frozen=True)
@@ -110,6 +111,19 @@ def discover_shards(inputs, skip_folders_with: str | None = None, skip=()) -> li
         particles = str(partner) if partner != f and partner.is_file() else None
         shards.append(Shard(str(f), particles, "parquet", shard_name(f)))
     return shards
+
+
+def schema_problem(shard: Shard):
+    """The ShardError of a shard whose files are unusable as a whole (not Parquet, a
+    required column missing or not a list column), else None; an event display is
+    checked as it is read (it is one small event)."""
+    if shard.kind == "display":
+        return None
+    try:
+        parquet.check_schema(shard.hits, shard.particles)
+    except ShardError as e:
+        return e
+    return None
 
 
 def read_shard(shard: Shard, batch_events: int = 16):
