@@ -104,15 +104,13 @@ def build_parser() -> argparse.ArgumentParser:
     return ap
 
 
-#: the exit code of a command stopped by Ctrl-C (128 + SIGINT, as a shell gives)
-EXIT_INTERRUPTED = 130
-
-
 def main(argv=None) -> int:
     from acts_hough.extras import MissingExtra
+    from acts_hough.signals import exit_code, take_stop_signals
 
     argv = sys.argv[1:] if argv is None else list(argv)
     command = argv[0] if argv else ""
+    take_stop_signals()
     try:
         if command == "chain":
             return _chain(argv[1:])
@@ -121,9 +119,9 @@ def main(argv=None) -> int:
     except MissingExtra as exc:
         print(f"acts-hough {command}: {exc}", file=sys.stderr)
         return 2
-    except KeyboardInterrupt:  # one line, not a traceback (process writes its summary first)
-        print(f"acts-hough {command}: interrupted", file=sys.stderr)
-        return EXIT_INTERRUPTED
+    except KeyboardInterrupt as stop:  # one line, not a traceback (process writes its summary first)
+        print(f"acts-hough {command}: interrupted ({stop.args[0] if stop.args else 'SIGINT'})", file=sys.stderr)
+        return exit_code(stop)
 
 
 if __name__ == "__main__":

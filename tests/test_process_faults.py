@@ -514,11 +514,13 @@ def test_a_killed_worker_fails_no_other_shard(tmp_path):
 
 @pytest.mark.slow
 @pytest.mark.skipif(not sys.platform.startswith("linux"), reason="reads /proc")
-@pytest.mark.parametrize("jobs, target", [("1", "parent"), ("2", "group")])
-def test_ctrl_c_stops_at_once_with_the_summary_of_what_was_done(jobs, target, tmp_path):
+@pytest.mark.parametrize("jobs, target, signum", [("1", "parent", signal.SIGINT), ("2", "group", signal.SIGINT),
+                                                  ("2", "parent", signal.SIGTERM)])
+def test_ctrl_c_stops_at_once_with_the_summary_of_what_was_done(jobs, target, signum, tmp_path):
     """Issue 28: at -j 2 a SIGINT to the parent let every queued shard run, then gave a
     traceback and no summary; at -j 1 a traceback. ``group``: the terminal's Ctrl-C,
-    which reaches the workers too (they leave it to the parent, which ends them)."""
+    which reaches the workers too (they leave it to the parent, which ends them).
+    SIGTERM, a batch system's stop, the same (exit 143)."""
     _shards(tmp_path / "in", n=4, events=8, n_pileup=150)
     out = tmp_path / "out"
     proc = _start(tmp_path / "in", out, "-j", jobs, "--batch-events", "2")
@@ -529,10 +531,10 @@ def test_ctrl_c_stops_at_once_with_the_summary_of_what_was_done(jobs, target, tm
     time.sleep(0.3)
     assert proc.poll() is None, "the run ended before the signal: give it more work"
     t0 = time.monotonic()
-    os.killpg(proc.pid, signal.SIGINT) if target == "group" else proc.send_signal(signal.SIGINT)
+    os.killpg(proc.pid, signum) if target == "group" else proc.send_signal(signum)
     _, err = proc.communicate(timeout=60)
     assert time.monotonic() - t0 < 3.0
-    assert proc.returncode == 130 and b"interrupted" in err and b"Traceback" not in err, err.decode()
+    assert proc.returncode == 128 + signum and b"interrupted" in err and b"Traceback" not in err, err.decode()
     s = _summary(out)
     assert s["interrupted"] and s["shards"]["done"] + s["shards"]["failed"] == 4 and s["shards"]["failed"] >= 1
     files = {p.name for p in (out / "shards").glob("*")}  # none when the workers had written nothing

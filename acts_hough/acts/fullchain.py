@@ -235,9 +235,11 @@ def _run_interruptibly(s) -> None:
     try:
         while thread.is_alive():
             thread.join(0.2)
-    except KeyboardInterrupt:
+    except KeyboardInterrupt as stop:  # Ctrl-C, or SIGTERM (acts_hough.signals)
+        from acts_hough.signals import exit_code
+
         print("\nacts-hough chain: interrupted; no output written", file=sys.stderr, flush=True)
-        os._exit(130)  # the Sequencer's threads cannot be stopped from here
+        os._exit(exit_code(stop))  # the Sequencer's threads cannot be stopped from here
     if failure:
         raise failure[0]
 

@@ -33,7 +33,8 @@ def run(inputs, out_dir, options: ProcessOptions = DEFAULT_OPTIONS, jobs=None, s
         progress=True, log=sys.stderr) -> dict:
     """Process all shards of ``inputs`` into ``out_dir``; returns (and writes) the summary.
 
-    FolderBusy when another run works in ``out_dir``."""
+    FolderBusy when another run works in ``out_dir``. Interrupted (KeyboardInterrupt,
+    acts_hough.signals.Stopped), it writes the summary of what was done, then re-raises."""
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     # not its own outputs, nor another run's, where an output folder lies in the inputs
@@ -86,8 +87,8 @@ def _run_locked(shards, unusable, out_dir, options, jobs, scheduler, progress, l
             n_workers = run_dask(scheduler, usable, out_dir, options, finished, bars[1])
         else:
             run_local(usable, out_dir, options, n_workers, finished, bars[1])
-    except KeyboardInterrupt:  # Ctrl-C: the summary of what was done, then exit 130
-        interrupted = True
+    except KeyboardInterrupt as stop:  # Ctrl-C, SIGTERM: the summary of what was done, then exit 128 + signal
+        interrupted = stop
         remove_stale_temporaries(out_dir / "shards")  # the ended workers' (the lock is still ours)
         for sh in shards:
             if sh.name not in reports:
@@ -97,13 +98,15 @@ def _run_locked(shards, unusable, out_dir, options, jobs, scheduler, progress, l
         b.close()
     wall = time.perf_counter() - t0
     summary = summarize(shards, reports, out_dir, options, wall, n_workers, scheduler)
-    summary["interrupted"] = interrupted
+    summary["interrupted"] = bool(interrupted)
     write_json(out_dir / "summary.json", summary)
+    if interrupted:  # on to the caller, once the summary is written (acts_hough.cli: one line)
+        raise interrupted
     return summary
 
 
 #: the reason of the shards an interrupted run did not finish (the next run does them)
-INTERRUPTED = "not finished: the run was interrupted (Ctrl-C); a rerun does it"
+INTERRUPTED = "not finished: the run was interrupted (Ctrl-C or a stop signal); a rerun does it"
 
 
 def add_arguments(ap):
@@ -134,7 +137,7 @@ def add_arguments(ap):
     ap.add_argument("-q", "--quiet", action="store_true", help="no progress bars")
 
 
-#: exit codes of ``acts-hough process`` (and acts_hough.cli.EXIT_INTERRUPTED, 130)
+#: exit codes of ``acts-hough process`` (and 128 + the signal's number when stopped: acts_hough.signals)
 EXIT_OK, EXIT_PARTIAL, EXIT_USAGE = 0, 1, 2
 
 
@@ -166,6 +169,4 @@ def main(args) -> int:
     except OSError as e:  # the summary itself could not be written (a full disk)
         return fail(f"cannot write to {args.output}: {e.strerror or e}")
     print(format_summary(summary, Path(args.output) / "summary.json"))
-    if summary["interrupted"]:  # the one line and exit code of any interrupted command
-        raise KeyboardInterrupt
     return EXIT_PARTIAL if summary["failed_shards"] or summary["failed_events"] else EXIT_OK

@@ -1,0 +1,37 @@
+"""The signals that stop a command: Ctrl-C (SIGINT, Python's KeyboardInterrupt) and the
+stop requests of batch systems and closed terminals (SIGTERM, SIGHUP), all taken the
+same way: the work stops at once, ``process`` writes the summary of what was done, the
+command says so in one line and exits with 128 + the signal's number, as a shell does."""
+
+from __future__ import annotations
+
+import signal
+import threading
+
+#: the signals taken as a stop request, beside SIGINT
+STOP_SIGNALS = tuple(getattr(signal, name) for name in ("SIGTERM", "SIGHUP") if hasattr(signal, name))
+
+
+class Stopped(KeyboardInterrupt):
+    """A stop signal other than SIGINT, raised where Python takes it (the main thread)
+    so that every ``except KeyboardInterrupt`` cleans up as for Ctrl-C."""
+
+    def __init__(self, signum: int):
+        super().__init__(signal.Signals(signum).name)
+        self.signum = signum
+
+
+def _raise_stopped(signum, frame):
+    raise Stopped(signum)
+
+
+def take_stop_signals() -> None:
+    """SIGTERM and SIGHUP raise Stopped in the main thread (a no-op in another thread)."""
+    if threading.current_thread() is threading.main_thread():
+        for signum in STOP_SIGNALS:
+            signal.signal(signum, _raise_stopped)
+
+
+def exit_code(interrupt: KeyboardInterrupt) -> int:
+    """128 + the number of the signal that stopped the command (130 for Ctrl-C)."""
+    return 128 + getattr(interrupt, "signum", signal.SIGINT)
