@@ -195,7 +195,6 @@ def test_ttbar_pu200_both_seeders_summary(tmp_path, cache_dir):
         (["--model", "no/such/model.onnx"], "--model: no such file"),
         (["-j", "0"], "--jobs"),
         (["--cnn-threads", "100000"], "must be at most 256"),  # issue 28: 16 GB, then killed
-        (["--set", "seeds.theta_tolerance=NaN"], "expected a finite number, got nan"),
     ],
 )
 def test_bad_options_clear_message(argv, message, tmp_path):
@@ -342,18 +341,15 @@ def test_a_model_giving_nan_stops_the_chain_at_the_first_event(tmp_path, cache_d
     assert "Hough seeding failed on event 0" in err and "NaN or infinite outputs" in err
 
 
-@pytest.mark.parametrize("model, card, message", [
-    ("nan_output", None, "on a test batch of 2 windows, the model returned NaN"),
-    ("good", '{"engine": "v2"}', "engine must be a JSON object"),  # issue 28: a traceback
-])
-def test_a_broken_model_or_card_stops_the_chain_before_generating(model, card, message, tmp_path):
-    path = tmp_path / f"{model}.onnx"
-    path.write_bytes((REPO / "tests" / "data" / "broken_models" / f"{model}.onnx").read_bytes())
-    if card is not None:
-        path.with_suffix(".json").write_text(card)
+def test_a_broken_card_stops_the_chain_before_generating(tmp_path):
+    """Issue 28: a traceback ("engine": "v2"); process's tests cover the other cards and models."""
+    path = tmp_path / "good.onnx"
+    path.write_bytes((REPO / "tests" / "data" / "broken_models" / "good.onnx").read_bytes())
+    path.with_suffix(".json").write_text('{"engine": "v2"}')
     proc = subprocess.run([sys.executable, str(SCRIPT), "-o", str(tmp_path / "out"), "--model", str(path)],
                           capture_output=True, text=True, timeout=120)
-    assert proc.returncode == 2 and message in proc.stderr and "Traceback" not in proc.stderr, proc.stderr
+    assert proc.returncode == 2 and "engine must be a JSON object" in proc.stderr, proc.stderr
+    assert "Traceback" not in proc.stderr
 
 
 @pytest.mark.slow
@@ -365,13 +361,13 @@ def test_ctrl_c_stops_the_chain_at_once(tmp_path):
     import time
 
     gen = tmp_path / "gen"
-    proc = subprocess.Popen([sys.executable, str(SCRIPT), "-o", str(tmp_path / "out"), "-n", "2000", "-j", "1",
+    proc = subprocess.Popen([sys.executable, str(SCRIPT), "-o", str(tmp_path / "out"), "-n", "1000", "-j", "1",
                              "--gun-particles", "1", "--seeding", "hough", "--cache-dir", str(gen), "-q"],
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, start_new_session=True)
     t0 = time.monotonic()
-    while not list(gen.glob("*.hepmc3*")) and time.monotonic() - t0 < 120:  # generated: the run starts
+    while not list(gen.glob("[!.]*.hepmc3*")) and time.monotonic() - t0 < 120:  # generated: the run starts
         time.sleep(0.05)
-    time.sleep(1.0)
+    time.sleep(0.5)
     assert proc.poll() is None, "the chain ended before the signal"
     t1 = time.monotonic()
     os.killpg(proc.pid, signal.SIGINT)

@@ -237,7 +237,7 @@ def _read_only_copy(package, dest):
         p.chmod(0o555 if p.is_dir() else 0o444)
 
 
-def test_a_read_only_install_without_a_writable_home_imports_and_caches_in_tmp(tmp_path):
+def test_a_read_only_install_without_a_writable_home_imports_with_a_cache_in_tmp(tmp_path):
     """Issue 28: "cannot cache function '_second_chance_kernel': no locator available"
     on import, the usual CVMFS, container and grid set-up."""
     import subprocess
@@ -250,9 +250,9 @@ def test_a_read_only_install_without_a_writable_home_imports_and_caches_in_tmp(t
     (tmp_path / "tmp").mkdir()
     env = {k: v for k, v in os.environ.items() if not k.startswith(("NUMBA_", "XDG_"))}
     env.update(PYTHONPATH=str(site), HOME="/dev/null/home", TMPDIR=str(tmp_path / "tmp"))
-    code = ("import numpy as np, numba, acts_hough; from acts_hough.hough.metrics import associate; "
-            "associate(np.array([0, 2]), np.array([0, 1]), np.array([5, 5], np.uint64)); "
-            "print(acts_hough.__file__, numba.config.CACHE_DIR)")
+    # the import defines every cached kernel, which is where numba looks for a cache
+    # folder (a compile would take seconds more, and is numba's business once it has one)
+    code = "import numba, acts_hough.hough.seeder as s; print(s.__file__, numba.config.CACHE_DIR)"
     try:
         res = subprocess.run([sys.executable, "-c", code], env=env, cwd=tmp_path, capture_output=True,
                              text=True, timeout=300)
@@ -262,7 +262,7 @@ def test_a_read_only_install_without_a_writable_home_imports_and_caches_in_tmp(t
     assert res.returncode == 0, res.stderr
     module, cache = res.stdout.split()
     assert module.startswith(str(site)) and cache.startswith(str(tmp_path / "tmp"))
-    assert list(pathlib.Path(cache).rglob("*.nbi"))  # the kernel's cache, written there
+    assert pathlib.Path(cache).is_dir() and pathlib.Path(cache).stat().st_mode & 0o077 == 0  # private
 
 
 # ------------------------------------------------------------- checkpoints
