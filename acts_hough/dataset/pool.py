@@ -79,7 +79,7 @@ def _run_pool(shards, out_dir, options, jobs, finished, event_bar):
                     broken = True
                     continue
                 except Exception as e:  # the call itself failed (its arguments would not pickle)
-                    rep = worker_failed(sh, f"{type(e).__name__}: {e}")
+                    rep = worker_failed(sh, e)
                 reported.add(sh.name)
                 finished(rep)
         _drain(messages, event_bar, started, queue.Empty)

@@ -279,8 +279,9 @@ class OnnxPeakClassifier:
         for name, shape in self._inputs.items():
             if types[name] != "tensor(float)":
                 raise ValueError(f"{self.path}: input {name!r} is {types[name]}, expected {expected}")
-            one_channel = name == FEATURES_INPUT or not isinstance(shape[1], int) or shape[1] == 1
-            if len(shape) != self._INPUT_RANKS[name] or not one_channel:
+            rank = self._INPUT_RANKS[name]
+            channels = shape[1] if len(shape) == rank and name != FEATURES_INPUT else 1  # one, or named
+            if len(shape) != rank or (isinstance(channels, int) and channels != 1):
                 raise ValueError(f"{self.path}: input {name!r} has shape {tuple(shape)}, expected {expected}")
 
     def _check_on_test_windows(self) -> None:
