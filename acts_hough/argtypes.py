@@ -26,6 +26,8 @@ def _number(kind, low: float, what: str, high: float | None = None):
 positive_int = _number(int, 1, "at least 1")
 non_negative_int = _number(int, 0, ">= 0")
 non_negative_float = _number(float, 0.0, "a finite number >= 0")
+#: any finite number (a range's end: NaN and inf make an empty or unbounded range)
+finite_float = _number(float, -math.inf, "a finite number")
 
 
 def pool_size(s: str) -> int:

@@ -195,6 +195,7 @@ def test_ttbar_pu200_both_seeders_summary(tmp_path, cache_dir):
         (["--model", "no/such/model.onnx"], "--model: no such file"),
         (["-j", "0"], "--jobs"),
         (["--cnn-threads", "100000"], "must be at most 256"),  # issue 28: 16 GB, then killed
+        (["--gun-pt-range", "1", "inf"], "must be a finite number, got inf"),
     ],
 )
 def test_bad_options_clear_message(argv, message, tmp_path):

@@ -157,6 +157,24 @@ def test_thread_counts_are_bounded():
         ClassifierConfig(n_threads=100000)
 
 
+@pytest.mark.parametrize("argv, message", [
+    (["--phi-range", "nan", "1"], "--phi-range: must be a finite number, got nan"),
+    (["--qpt-range", "1", "0"], "--qpt-range: need MIN < MAX, got 1 0"),
+    (["--bfield", "inf"], "--bfield: must be a finite number"),
+])
+def test_show_refuses_ranges_and_fields_that_are_not_finite(argv, message, tmp_path, capsys):
+    from acts_hough.cli import main
+
+    from .conftest import EVENT_DISPLAY
+
+    try:
+        rc = main(["show", str(EVENT_DISPLAY / "event_1.json"), "-o", str(tmp_path / "show"), *argv])
+    except SystemExit as e:  # argparse's
+        rc = e.code
+    assert rc == 2 and message in capsys.readouterr().err
+    assert not (tmp_path / "show").exists()
+
+
 # ------------------------------------------------------------- the seed stage
 
 

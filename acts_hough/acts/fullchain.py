@@ -14,6 +14,7 @@ import sys
 import time
 from pathlib import Path
 
+from acts_hough.argtypes import finite_float as _finite_float
 from acts_hough.argtypes import non_negative_float as _non_negative_float
 from acts_hough.argtypes import pool_size as _pool_size
 from acts_hough.argtypes import positive_int as _positive_int
@@ -47,9 +48,9 @@ def build_parser(prog: str = "full_chain_odd.py") -> argparse.ArgumentParser:
                    help="the gun's particles, each drawn from this list: mu, e, pi (random charge), "
                         "mu-, mu+, e-, e+, pi-, pi+ or PDG ids (13, -11, 211, ...); default mu. An "
                         "electron gun's seeds carry the electron hypothesis (the CKF's brem-aware finder)"),
-    p.add_argument("--gun-pt-range", type=float, nargs=2, default=(1.0, 100.0), metavar=("MIN", "MAX"),
+    p.add_argument("--gun-pt-range", type=_finite_float, nargs=2, default=(1.0, 100.0), metavar=("MIN", "MAX"),
                    help="muon transverse momentum range in GeV (default 1 100)")
-    p.add_argument("--gun-eta-range", type=float, nargs=2, default=(-3.0, 3.0), metavar=("MIN", "MAX"),
+    p.add_argument("--gun-eta-range", type=_finite_float, nargs=2, default=(-3.0, 3.0), metavar=("MIN", "MAX"),
                    help="muon eta range (default -3 3)")
     p.add_argument("--gun-pu", type=_non_negative_float, default=0.0,
                    help="mean pile-up under the gun (default 0)")

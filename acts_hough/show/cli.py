@@ -7,7 +7,7 @@ from pathlib import Path
 
 import numpy as np
 
-from acts_hough.argtypes import non_negative_int
+from acts_hough.argtypes import finite_float, non_negative_int, positive_float
 
 
 def add_arguments(ap):
@@ -21,16 +21,16 @@ def add_arguments(ap):
     ap.add_argument("--peak", type=non_negative_int, action="append", default=None,
                     help="peak index to draw in r-z and x-y (repeatable; default: the slice's worst "
                          "fakes and the event's missed particles)")
-    ap.add_argument("--phi-range", type=float, nargs=2, default=None, metavar=("MIN", "MAX"),
+    ap.add_argument("--phi-range", type=finite_float, nargs=2, default=None, metavar=("MIN", "MAX"),
                     help="phi range of the plane in rad (default: all)")
-    ap.add_argument("--qpt-range", type=float, nargs=2, default=None, metavar=("MIN", "MAX"),
+    ap.add_argument("--qpt-range", type=finite_float, nargs=2, default=None, metavar=("MIN", "MAX"),
                     help="q/pT range of the plane in e/GeV (default: all)")
     ap.add_argument("--model", default=None,
                     help="classifier: a shipped name or .onnx path, or none (default: the run's)")
     ap.add_argument("--gallery", type=non_negative_int, default=8, help="windows per gallery row (default 8)")
     ap.add_argument("--preset", default="colliderml", choices=("colliderml", "none"),
                     help="seeder preset for a bare shard, as in process (default colliderml)")
-    ap.add_argument("--bfield", type=float, default=None, help="field in T for a bare shard")
+    ap.add_argument("--bfield", type=positive_float, default=None, help="field in T for a bare shard")
     ap.add_argument("--set", dest="settings", action="append", default=[], metavar="SECTION.FIELD=VALUE",
                     help="seeder option for a bare shard, as in process (repeatable)")
 
@@ -113,6 +113,10 @@ def _record(scene, drawn: list, per_group: int, files: dict) -> dict:
 def main(args) -> int:
     from acts_hough.show.source import SourceError
 
+    for option, bounds in (("--phi-range", args.phi_range), ("--qpt-range", args.qpt_range)):
+        if bounds is not None and not bounds[0] < bounds[1]:
+            print(f"acts-hough show: {option}: need MIN < MAX, got {bounds[0]:g} {bounds[1]:g}", file=sys.stderr)
+            return 2
     try:
         rec = make_pictures(args.source, args.output, args.event, args.slice, args.peak, args.phi_range,
                             args.qpt_range, args.model, args.gallery, args.preset, args.bfield, args.settings)
