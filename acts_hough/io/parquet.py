@@ -177,7 +177,5 @@ def check_schema(hits_path, particles_path=None) -> None:
 
 
 def event_ids(path) -> list[int]:
-    """The event_id column of a Parquet event table."""
-    import pyarrow.parquet as pq
-
-    return [int(e) for e in pq.read_table(path, columns=["event_id"]).column("event_id").to_pylist()]
+    """The event_id column of a Parquet event table, checked as the reader checks it."""
+    return [int(e) for e in _event_ids(_open(path, (), "tracker_hits"), path, "tracker_hits")]

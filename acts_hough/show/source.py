@@ -128,13 +128,17 @@ def _shard_of_file(path: Path):
 
 
 def _shard_with(shards, event):
+    from acts_hough.io.schema import ShardError
     from acts_hough.io.shards import event_ids
 
     if event is None:
         return shards[0]
     for sh in shards:
-        if event in event_ids(sh):
-            return sh
+        try:
+            if event in event_ids(sh):
+                return sh
+        except ShardError as e:
+            raise SourceError(str(e)) from None
     raise SourceError(f"no shard of this run holds event {event}")
 
 
