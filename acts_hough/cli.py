@@ -7,7 +7,7 @@ import json
 import sys
 import time
 
-from acts_hough.argtypes import non_negative_int, positive_float, positive_int
+from acts_hough.argtypes import non_negative_int, pool_size, positive_float, positive_int
 
 
 def _demo_event(args, rng):
@@ -65,7 +65,7 @@ def _add_demo(sub):
     demo.add_argument("--pileup", type=non_negative_int, default=0,
                       help="soft pile-up-like particles added per event (default 0)")
     demo.add_argument("--bfield", type=positive_float, default=2.0, help="solenoid field in T (default 2)")
-    demo.add_argument("--threads", type=positive_int, default=1,
+    demo.add_argument("--threads", type=pool_size, default=1,
                       help="threads per event, slices in parallel (default 1)")
     demo.add_argument("--seed", type=non_negative_int, default=1, help="random seed (default 1)")
     demo.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
@@ -106,16 +106,22 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv=None) -> int:
     from acts_hough.extras import MissingExtra
+    from acts_hough.signals import exit_code, take_stop_signals
 
     argv = sys.argv[1:] if argv is None else list(argv)
-    if argv[:1] == ["chain"]:
-        return _chain(argv[1:])
-    args = build_parser().parse_args(argv)
+    command = argv[0] if argv else ""
+    take_stop_signals()
     try:
+        if command == "chain":
+            return _chain(argv[1:])
+        args = build_parser().parse_args(argv)
         return args.func(args)
     except MissingExtra as exc:
-        print(f"acts-hough {args.command}: {exc}", file=sys.stderr)
+        print(f"acts-hough {command}: {exc}", file=sys.stderr)
         return 2
+    except KeyboardInterrupt as stop:  # one line, not a traceback (process writes its summary first)
+        print(f"acts-hough {command}: interrupted ({stop.args[0] if stop.args else 'SIGINT'})", file=sys.stderr)
+        return exit_code(stop)
 
 
 if __name__ == "__main__":

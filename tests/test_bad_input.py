@@ -8,6 +8,7 @@ was wrong.
 from __future__ import annotations
 
 import json
+import os
 import pathlib
 import shutil
 import warnings
@@ -53,15 +54,26 @@ def test_a_chunk_below_one_is_refused_not_turned_into_scores(chunk):
 
 
 @pytest.mark.parametrize("name, message", [
-    ("constant_1x2", r"output of shape \(1, 2\) for 5 windows"),
-    ("one_column", r"output of shape \(5, 1\) for 5 windows"),
-    ("nan_output", "NaN or infinite outputs for 5 of 5 windows"),
+    ("constant_1x2", r"output of shape \(1, 2\) for 2 windows"),
+    ("one_column", r"output of shape \(2, 1\) for 2 windows"),
+    ("nan_output", "NaN or infinite outputs for 2 of 2 windows"),
     ("logits", r"span \[-3, 5\].*logits"),
 ])
-def test_a_model_output_that_is_not_n_probabilities_is_an_error(name, message):
-    clf = OnnxPeakClassifier(BROKEN / f"{name}.onnx")
-    with pytest.raises(ValueError, match=message):
-        clf(_windows())
+def test_a_model_output_that_is_not_n_probabilities_is_an_error_at_start_up(name, message):
+    """Issue 28: the start-up check runs the model on a test batch, so such a model
+    stops the run there (exit 2) instead of failing every event."""
+    with pytest.raises(ValueError, match=rf"{name}\.onnx: on a test batch of 2 windows, .*{message}"):
+        OnnxPeakClassifier(BROKEN / f"{name}.onnx")
+
+
+@pytest.mark.parametrize("name, message", [
+    ("float64_image", r"input 'image' is tensor\(double\), expected"),
+    ("qpt_rank3", r"input 'qpt' has shape \('N', 1, 1\), expected"),
+    ("extra_input", r"the model's inputs are .*'mask'.*, expected"),
+])
+def test_a_model_whose_inputs_are_not_what_the_seeder_feeds_is_refused_at_start_up(name, message):
+    with pytest.raises(ValueError, match=rf"{name}\.onnx: {message}"):
+        OnnxPeakClassifier(BROKEN / f"{name}.onnx")
 
 
 def test_a_good_model_gives_its_probability():
@@ -82,6 +94,13 @@ def test_a_threshold_outside_zero_one_is_refused(threshold, tmp_path):
     ('[1, 2]', "must hold a JSON object"),
     ('{"threshold": "abc"}', "must be a number in"),
     ('{"inputs": {"image": {"scale": "big"}}}', r"inputs\.image\.scale must be a finite number"),
+    # issue 28: each gave an AttributeError or TypeError, in every event
+    ('{"engine": "v2"}', "engine must be a JSON object, got 'v2'"),
+    ('{"engine": {"peaks": 5}}', "engine.peaks must be a JSON object, got 5"),
+    ('{"inputs": {"features": []}}', r"inputs\.features must be a JSON object, got \[\]"),
+    ('{"inputs": {"features": {"names": 5}}}', r"inputs\.features\.names must be a list of feature names"),
+    ('{"inputs": []}', r"inputs must be a JSON object"),
+    ('{"peaks": "some"}', "peaks must be 'all' or 'seeded'"),
 ])
 def test_a_broken_card_gives_an_error_naming_the_card(card, message, tmp_path):
     path = _model_copy(tmp_path, "good", card)
@@ -111,6 +130,49 @@ def test_the_seeder_refuses_scores_outside_zero_one_from_any_classifier():
     event = toy.make_event(toy.particle_gun(3, np.random.default_rng(1)), np.random.default_rng(2))
     with pytest.raises(ValueError, match=r"NaN or outside \[0, 1\]"):
         HoughSeeder(HoughConfig(), classifier=Logits()).run(event.points)
+
+
+# ------------------------------------------------------------- the options
+
+
+@pytest.mark.parametrize("section, field, value, message", [
+    ("seeds", "theta_tolerance", float("nan"), "seeds.theta_tolerance must be a finite number"),
+    ("accumulator", "qpt_max", float("inf"), "accumulator.qpt_max must be a finite number"),
+    ("ridges", "qpt_window", float("nan"), "ridges.qpt_window must be a finite number"),
+    ("rz", "z0_margin_mm", -1.0, "rz.z0_margin_mm must be >= 0"),
+    ("windows", "size", 100000, "windows.size must be <= 256"),
+])
+def test_every_option_is_checked_for_finiteness_and_range_in_the_config(section, field, value, message):
+    """One check over every section's fields (issue 28): the Python API as --set."""
+    from dataclasses import replace
+
+    with pytest.raises(ValueError, match=message):
+        replace(HoughConfig(), **{section: replace(getattr(HoughConfig(), section), **{field: value})})
+
+
+def test_thread_counts_are_bounded():
+    with pytest.raises(ValueError, match="n_threads must be at most 256"):
+        HoughConfig(n_threads=5000)
+    with pytest.raises(ValueError, match="classifier n_threads must be at most 256"):
+        ClassifierConfig(n_threads=100000)
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["--phi-range", "nan", "1"], "--phi-range: must be a finite number, got nan"),
+    (["--qpt-range", "1", "0"], "--qpt-range: need MIN < MAX, got 1 0"),
+    (["--bfield", "inf"], "--bfield: must be a finite number"),
+])
+def test_show_refuses_ranges_and_fields_that_are_not_finite(argv, message, tmp_path, capsys):
+    from acts_hough.cli import main
+
+    from .conftest import EVENT_DISPLAY
+
+    try:
+        rc = main(["show", str(EVENT_DISPLAY / "event_1.json"), "-o", str(tmp_path / "show"), *argv])
+    except SystemExit as e:  # argparse's
+        rc = e.code
+    assert rc == 2 and message in capsys.readouterr().err
+    assert not (tmp_path / "show").exists()
 
 
 # ------------------------------------------------------------- the seed stage
@@ -178,6 +240,47 @@ def test_a_point_on_the_beam_axis_breaks_nothing():
     with_axis, without = seeder.run(axis), seeder.run(track)
     assert len(without.seeds) >= 1
     np.testing.assert_array_equal(with_axis.seeds.rows, without.seeds.rows)
+
+
+# ------------------------------------------------------------- the install
+
+
+def _read_only_copy(package, dest):
+    """A copy of the package where numba can keep no cache beside the modules: each
+    folder's ``__pycache__`` is a file (which stops root too), and nothing is writable."""
+    shutil.copytree(package, dest, ignore=shutil.ignore_patterns("__pycache__"))
+    for folder in [dest, *(p for p in dest.rglob("*") if p.is_dir())]:
+        (folder / "__pycache__").write_text("")
+    for p in [dest, *dest.rglob("*")]:
+        p.chmod(0o555 if p.is_dir() else 0o444)
+
+
+def test_a_read_only_install_without_a_writable_home_imports_with_a_cache_in_tmp(tmp_path):
+    """Issue 28: "cannot cache function '_second_chance_kernel': no locator available"
+    on import, the usual CVMFS, container and grid set-up."""
+    import subprocess
+    import sys
+
+    import acts_hough
+
+    site = tmp_path / "site"
+    _read_only_copy(pathlib.Path(acts_hough.__file__).parent, site / "acts_hough")
+    (tmp_path / "tmp").mkdir()
+    env = {k: v for k, v in os.environ.items() if not k.startswith(("NUMBA_", "XDG_"))}
+    env.update(PYTHONPATH=str(site), HOME="/dev/null/home", TMPDIR=str(tmp_path / "tmp"))
+    # the import defines every cached kernel, which is where numba looks for a cache
+    # folder (a compile would take seconds more, and is numba's business once it has one)
+    code = "import numba, acts_hough.hough.seeder as s; print(s.__file__, numba.config.CACHE_DIR)"
+    try:
+        res = subprocess.run([sys.executable, "-c", code], env=env, cwd=tmp_path, capture_output=True,
+                             text=True, timeout=300)
+    finally:
+        for p in [site, *site.rglob("*")]:
+            p.chmod(0o755 if p.is_dir() else 0o644)
+    assert res.returncode == 0, res.stderr
+    module, cache = res.stdout.split()
+    assert module.startswith(str(site)) and cache.startswith(str(tmp_path / "tmp"))
+    assert pathlib.Path(cache).is_dir() and pathlib.Path(cache).stat().st_mode & 0o077 == 0  # private
 
 
 # ------------------------------------------------------------- checkpoints

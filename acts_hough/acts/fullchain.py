@@ -14,7 +14,9 @@ import sys
 import time
 from pathlib import Path
 
+from acts_hough.argtypes import finite_float as _finite_float
 from acts_hough.argtypes import non_negative_float as _non_negative_float
+from acts_hough.argtypes import pool_size as _pool_size
 from acts_hough.argtypes import positive_int as _positive_int
 
 log = logging.getLogger("full_chain_odd")
@@ -46,9 +48,9 @@ def build_parser(prog: str = "full_chain_odd.py") -> argparse.ArgumentParser:
                    help="the gun's particles, each drawn from this list: mu, e, pi (random charge), "
                         "mu-, mu+, e-, e+, pi-, pi+ or PDG ids (13, -11, 211, ...); default mu. An "
                         "electron gun's seeds carry the electron hypothesis (the CKF's brem-aware finder)"),
-    p.add_argument("--gun-pt-range", type=float, nargs=2, default=(1.0, 100.0), metavar=("MIN", "MAX"),
+    p.add_argument("--gun-pt-range", type=_finite_float, nargs=2, default=(1.0, 100.0), metavar=("MIN", "MAX"),
                    help="muon transverse momentum range in GeV (default 1 100)")
-    p.add_argument("--gun-eta-range", type=float, nargs=2, default=(-3.0, 3.0), metavar=("MIN", "MAX"),
+    p.add_argument("--gun-eta-range", type=_finite_float, nargs=2, default=(-3.0, 3.0), metavar=("MIN", "MAX"),
                    help="muon eta range (default -3 3)")
     p.add_argument("--gun-pu", type=_non_negative_float, default=0.0,
                    help="mean pile-up under the gun (default 0)")
@@ -64,7 +66,7 @@ def build_parser(prog: str = "full_chain_odd.py") -> argparse.ArgumentParser:
                         "model was trained on, from its card")
     p.add_argument("--cnn-threshold", type=float, default=None,
                    help="classifier working point on P(true) (default: the model card's)")
-    p.add_argument("--cnn-threads", type=_positive_int, default=1,
+    p.add_argument("--cnn-threads", type=_pool_size, default=1,
                    help="onnxruntime threads of the classifier (default 1)")
     p.add_argument("--set", dest="settings", action="append", default=[], metavar="SECTION.FIELD=VALUE",
                    help="Hough seeder option, e.g. peaks.threshold=6 or ridges.enabled=false (repeatable)")
@@ -104,8 +106,11 @@ def parse_args(argv=None, prog: str = "full_chain_odd.py") -> argparse.Namespace
         p.error(f"--gun-pdg: {exc}")
     if args.ttbar and args.gun_pdg != ["mu"]:
         p.error("--gun-pdg is for the particle gun; it has no effect with --ttbar")
-    if args.jobs == 0 or args.jobs < -1:
-        p.error(f"--jobs: use a positive number of threads or -1 for all cores, got {args.jobs}")
+    if args.jobs != -1:
+        try:
+            _pool_size(str(args.jobs))
+        except argparse.ArgumentTypeError as exc:
+            p.error(f"--jobs: -1 (all cores) or a number of threads: {exc}")
     if args.cnn_threshold is not None and not 0.0 <= args.cnn_threshold <= 1.0:
         p.error(f"--cnn-threshold must lie in [0, 1], got {args.cnn_threshold:g}")
     from acts_hough.hough.classifier import MODEL_NAMES, NO_MODEL, resolve_model
@@ -187,7 +192,7 @@ def run(args) -> dict:
             keepDataset=args.dataset, progress=bar.update, logLevel=level,
         )
         t0 = time.perf_counter()
-        s.run()
+        _run_interruptibly(s)
         wall = time.perf_counter() - t0
     finally:
         bar.close()
@@ -207,6 +212,37 @@ def run(args) -> dict:
     log.info("wrote %s", out / "summary.json")
     summary.logTable(result)
     return result
+
+
+def _run_interruptibly(s) -> None:
+    """``s.run()`` in a thread, the main thread waiting: the Sequencer's C++ event loop
+    hands a Ctrl-C to Python only inside a Python algorithm, which it then reports as
+    that algorithm's failure (a FATAL line and a Python stack), after the events in
+    flight. Here the main thread takes it at once and ends the process, exit code 130:
+    the chain writes its outputs only after the run, so none is half written, and the
+    generated events are moved into place whole (acts_hough.acts.generation)."""
+    import threading
+
+    failure = []
+
+    def sequencer():
+        try:
+            s.run()
+        except BaseException as exc:  # handed to the main thread
+            failure.append(exc)
+
+    thread = threading.Thread(target=sequencer, name="sequencer", daemon=True)
+    thread.start()
+    try:
+        while thread.is_alive():
+            thread.join(0.2)
+    except KeyboardInterrupt as stop:  # Ctrl-C, or SIGTERM (acts_hough.signals)
+        from acts_hough.signals import exit_code
+
+        print("\nacts-hough chain: interrupted; no output written", file=sys.stderr, flush=True)
+        os._exit(exit_code(stop))  # the Sequencer's threads cannot be stopped from here
+    if failure:
+        raise failure[0]
 
 
 def _cacheDir(args, out: Path) -> Path:

@@ -14,15 +14,16 @@ import sys
 import time
 from pathlib import Path
 
-from acts_hough.argtypes import positive_float, positive_int
+from acts_hough.argtypes import pool_size, positive_float, positive_int
 from acts_hough.atomic import output_folder_problem, write_json
 from acts_hough.dataset.cluster import run_dask
+from acts_hough.dataset.event import cached_seeder
 from acts_hough.dataset.options import ProcessOptions
 from acts_hough.dataset.pool import run_local
-from acts_hough.dataset.resume import FolderLock, remove_stale_temporaries
+from acts_hough.dataset.resume import LOCK_NAME, FolderLock, remove_stale_temporaries
 from acts_hough.dataset.settings import build_config
 from acts_hough.dataset.summary import format_summary, summarize
-from acts_hough.io.shards import discover_shards
+from acts_hough.io.shards import discover_shards, schema_problem
 from acts_hough.io.strips import LongStripMode
 
 DEFAULT_OPTIONS = ProcessOptions()
@@ -32,18 +33,28 @@ def run(inputs, out_dir, options: ProcessOptions = DEFAULT_OPTIONS, jobs=None, s
         progress=True, log=sys.stderr) -> dict:
     """Process all shards of ``inputs`` into ``out_dir``; returns (and writes) the summary.
 
-    FolderBusy when another run works in ``out_dir``."""
+    FolderBusy when another run works in ``out_dir``. Interrupted (KeyboardInterrupt,
+    acts_hough.signals.Stopped), it writes the summary of what was done, then re-raises."""
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
-    shards = discover_shards(inputs)
+    # not its own outputs, nor another run's, where an output folder lies in the inputs
+    shards = discover_shards(inputs, skip_folders_with=LOCK_NAME, skip=[out_dir])
     if not shards:
         raise ValueError(f"no Parquet or event-display files in {', '.join(map(str, inputs))}")
+    # every file's schema before any work: the unusable shards are failed now, without
+    # a worker; when none is usable, nothing is done
+    unusable = {sh.name: problem for sh in shards if (problem := schema_problem(sh)) is not None}
+    if len(unusable) == len(shards):
+        shown = "; ".join(map(str, list(unusable.values())[:3]))
+        more = f"; and {len(unusable) - 3} more" if len(unusable) > 3 else ""
+        raise ValueError(f"no usable shard: {shown}{more}")
     with FolderLock(out_dir):
         remove_stale_temporaries(out_dir / "shards")
-        return _run_locked(shards, out_dir, options, jobs, scheduler, progress, log)
+        return _run_locked(shards, unusable, out_dir, options, jobs, scheduler, progress, log)
 
 
-def _run_locked(shards, out_dir, options, jobs, scheduler, progress, log) -> dict:
+def _run_locked(shards, unusable, out_dir, options, jobs, scheduler, progress, log) -> dict:
+    """``unusable``: {name: ShardError} of the shards failed before any work."""
     from tqdm import tqdm
 
     t0 = time.perf_counter()
@@ -64,17 +75,38 @@ def _run_locked(shards, out_dir, options, jobs, scheduler, progress, log) -> dic
             for fe in rep["failed_events"][:5]:
                 tqdm.write(f"event {fe['event_id']} of {rep['file']} skipped: {fe['reason']}", file=log)
 
-    if scheduler:
-        n_workers = run_dask(scheduler, shards, out_dir, options, finished, bars[1])
-    else:
-        n_workers = jobs or min(len(shards), os.cpu_count() or 1)
-        run_local(shards, out_dir, options, n_workers, finished, bars[1])
+    for sh in shards:
+        if sh.name in unusable:
+            e = unusable[sh.name]
+            finished({"status": "failed", "name": sh.name, "file": e.path, "reason": e.reason})
+    usable = [sh for sh in shards if sh.name not in unusable]
+    n_workers = min(jobs or os.cpu_count() or 1, len(usable))
+    interrupted = False
+    try:
+        if scheduler:
+            n_workers = run_dask(scheduler, usable, out_dir, options, finished, bars[1])
+        else:
+            run_local(usable, out_dir, options, n_workers, finished, bars[1])
+    except KeyboardInterrupt as stop:  # Ctrl-C, SIGTERM: the summary of what was done, then exit 128 + signal
+        interrupted = stop
+        remove_stale_temporaries(out_dir / "shards")  # the ended workers' (the lock is still ours)
+        for sh in shards:
+            if sh.name not in reports:
+                reports[sh.name] = {"status": "failed", "name": sh.name, "file": sh.hits,
+                                    "reason": INTERRUPTED}
     for b in bars:
         b.close()
     wall = time.perf_counter() - t0
     summary = summarize(shards, reports, out_dir, options, wall, n_workers, scheduler)
+    summary["interrupted"] = bool(interrupted)
     write_json(out_dir / "summary.json", summary)
+    if interrupted:  # on to the caller, once the summary is written (acts_hough.cli: one line)
+        raise interrupted
     return summary
+
+
+#: the reason of the shards an interrupted run did not finish (the next run does them)
+INTERRUPTED = "not finished: the run was interrupted (Ctrl-C or a stop signal); a rerun does it"
 
 
 def add_arguments(ap):
@@ -96,16 +128,16 @@ def add_arguments(ap):
     ap.add_argument("--long-strips", default="auto", choices=[m.value for m in LongStripMode],
                     help="end-cap long-strip hits: stereo crossing of the two sides (auto: for "
                          "measurements, not for space points) or strip centre")
-    ap.add_argument("-j", "--jobs", type=positive_int, default=None,
+    ap.add_argument("-j", "--jobs", type=pool_size, default=None,
                     help="local worker processes (default: cores)")
     ap.add_argument("--scheduler", default=None, metavar="ADDRESS",
                     help="Dask distributed scheduler (tcp://host:8786) instead of the local pool")
-    ap.add_argument("--threads", type=positive_int, default=1, help="threads per event (slices in parallel)")
+    ap.add_argument("--threads", type=pool_size, default=1, help="threads per event (slices in parallel)")
     ap.add_argument("--batch-events", type=positive_int, default=16, help="events read and written at a time")
     ap.add_argument("-q", "--quiet", action="store_true", help="no progress bars")
 
 
-#: exit codes of ``acts-hough process``
+#: exit codes of ``acts-hough process`` (and 128 + the signal's number when stopped: acts_hough.signals)
 EXIT_OK, EXIT_PARTIAL, EXIT_USAGE = 0, 1, 2
 
 
@@ -125,12 +157,11 @@ def main(args) -> int:
         return fail(e)
     if (problem := output_folder_problem(args.output)) is not None:
         return fail(f"--output: {problem}")
-    if cfg.classifier.model is not None:  # a broken model fails here, not once per shard
-        try:
-            cfg.classifier.build()
-        except (OSError, ValueError) as e:
-            return fail(f"classifier model: {e}")
     options = ProcessOptions(cfg, args.long_strips, args.batch_events, args.preset, tuple(settings))
+    try:  # the seeder and its model (file, card, inputs, a test batch): here, not once per shard
+        cached_seeder(options)
+    except (OSError, ValueError) as e:
+        return fail(f"classifier model: {e}")
     try:
         summary = run(args.inputs, args.output, options, args.jobs, args.scheduler, not args.quiet)
     except (ValueError, RuntimeError) as e:  # FolderBusy among them

@@ -35,9 +35,9 @@ def process_shard(shard: Shard, out_dir, options: ProcessOptions, progress=None)
     t_start = time.perf_counter()
     paths = shard_paths(out_dir, shard.name)
     writers = {k: EventTableWriter(paths[k]) for k in ("seeds", "peaks")}
-    seeder = cached_seeder(options)
     tally = _Tally()
     try:
+        seeder = cached_seeder(options)  # in the try: a model that fails in a worker fails its shard
         _seed_events(shard, seeder, options, writers, tally, getattr(progress, "put", progress))
         for w in writers.values():
             w.commit()
@@ -60,6 +60,9 @@ def process_shard(shard: Shard, out_dir, options: ProcessOptions, progress=None)
         where = traceback.extract_tb(e.__traceback__)[-1]
         return {"status": "failed", "name": shard.name, "file": shard.hits,
                 "reason": f"{type(e).__name__}: {e} (at {Path(where.filename).name}:{where.lineno})"}
+    except BaseException:  # Ctrl-C: no temporary file left behind, then stop
+        _abort(writers)
+        raise
     return rec
 
 
@@ -96,6 +99,8 @@ def _seed_events(shard, seeder, options, writers, tally: _Tally, tick):
         for k in ("seeds", "peaks"):
             writers[k].add(rows[k])
         tally.add(counts, perf)
+        if shard.particles is not None and ev.particles is None:
+            tally.stats["events_without_particles"] += 1
         pending += 1
         if pending >= options.batch_events:
             for w in writers.values():

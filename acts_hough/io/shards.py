@@ -16,6 +16,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from acts_hough.io import event_display, parquet
+from acts_hough.io.schema import ShardError
 
 
 @dataclass(frozen=True)
@@ -58,19 +59,39 @@ def _partner(path: Path) -> Path:
     return Path(*parts)
 
 
-def discover_shards(inputs) -> list[Shard]:
+def discover_shards(inputs, skip_folders_with: str | None = None, skip=()) -> list[Shard]:
     """Shards of the given files and folders (folders are searched recursively).
 
     A Parquet file whose path names ``particles`` and not ``tracker_hits`` is a
     particles file, used as the partner of a hits file; every other Parquet file
     is a hits shard (so a malformed one is reported, not silently skipped);
-    ``*.json`` files are ColliderML event-display events.
+    ``*.json`` files are ColliderML event-display events. The search leaves out the
+    folders ``skip`` and those that hold a file named ``skip_folders_with`` (an
+    output folder inside the inputs, whose summary and seeds are no events).
     """
+    skipped = {Path(f).resolve() for f in skip}
+    verdict: dict[Path, bool] = {}  # per folder: skipped (once per folder, not per file)
+
+    def is_skipped(folder: Path) -> bool:
+        if folder not in verdict:
+            verdict[folder] = folder.resolve() in skipped or bool(
+                skip_folders_with and (folder / skip_folders_with).exists())
+        return verdict[folder]
+
+    def outside_skipped(q: Path, root: Path) -> bool:
+        for folder in q.parents:
+            if is_skipped(folder):
+                return False
+            if folder == root:
+                return True
+        return True
+
     files = []
     for item in inputs:
         p = Path(item)
         if p.is_dir():
-            files += sorted(q for q in p.rglob("*") if q.suffix in (".parquet", ".json") and q.is_file())
+            files += sorted(q for q in p.rglob("*") if q.suffix in (".parquet", ".json") and q.is_file()
+                            and outside_skipped(q, p))
         else:
             files.append(p)
     seen = set()
@@ -90,6 +111,19 @@ def discover_shards(inputs) -> list[Shard]:
         particles = str(partner) if partner != f and partner.is_file() else None
         shards.append(Shard(str(f), particles, "parquet", shard_name(f)))
     return shards
+
+
+def schema_problem(shard: Shard):
+    """The ShardError of a shard whose files are unusable as a whole (not Parquet, a
+    required column missing or not a list column), else None; an event display is
+    checked as it is read (it is one small event)."""
+    if shard.kind == "display":
+        return None
+    try:
+        parquet.check_schema(shard.hits, shard.particles)
+    except ShardError as e:
+        return e
+    return None
 
 
 def read_shard(shard: Shard, batch_events: int = 16):
