@@ -7,9 +7,10 @@ to the ACTS examples framework. Each stage's function lives in its module under
 ``acts_hough.hough``; this package exports the seeder, its configs and the data model.
 """
 
-from acts_hough.numba_cache import ensure_writable_cache
+from acts_hough.numba_cache import ensure_writable_cache, stamp_kernels_by_the_whole_engine
 
 ensure_writable_cache()  # before any numba kernel is defined: a read-only install imports too
+stamp_kernels_by_the_whole_engine()  # an edit anywhere in the engine recompiles the kernels that inline it
 
 from acts_hough.detectors import GENERIC, ODD
 from acts_hough.edm import Particles, Peaks, Seeds, SpacePoints, WindowBatch

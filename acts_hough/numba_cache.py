@@ -79,3 +79,49 @@ def _private_temporary_folder() -> str | None:
         return str(folder) if _writable(folder) else None
     except OSError:
         return None
+
+
+def stamp_kernels_by_the_whole_engine() -> None:
+    """Make every engine kernel's cache entry depend on all of the engine's sources.
+
+    numba keys a cached kernel on its own source file only, yet compiles the kernels
+    it calls into it: the pipeline's whole-event kernel (hough/pipeline.py) would keep
+    running an old fill or r-z kernel after hough/fill.py changed, and recompiling it
+    costs some 15 s, too much for every start. Here the engine's cache locators add
+    the SHA-256 of every source of ``acts_hough/hough/`` to the stamp numba checks, so
+    an edit anywhere in the engine invalidates exactly the engine's kernels.
+    """
+    from numba.core import caching
+
+    if any(getattr(k, "_acts_hough_engine", False) for k in caching.CacheImpl._locator_classes):
+        return
+    engine = _engine_sources_hash()
+
+    def engine_locator(base):
+        class EngineLocator(base):
+            _acts_hough_engine = True
+
+            @classmethod
+            def from_function(cls, py_func, py_file):
+                if Path(py_file).resolve().parent != _KERNELS:
+                    return None
+                return super().from_function(py_func, py_file)
+
+            def get_source_stamp(self):
+                return (super().get_source_stamp(), engine)
+
+        EngineLocator.__name__ = f"Engine{base.__name__}"
+        return EngineLocator
+
+    bases = (caching.UserProvidedCacheLocator, caching.InTreeCacheLocator, caching.UserWideCacheLocator)
+    caching.CacheImpl._locator_classes[0:0] = [engine_locator(b) for b in bases]
+
+
+def _engine_sources_hash() -> str:
+    import hashlib
+
+    digest = hashlib.sha256()
+    for path in sorted(_KERNELS.glob("*.py")):
+        digest.update(path.name.encode())
+        digest.update(path.read_bytes())
+    return digest.hexdigest()

@@ -39,6 +39,10 @@ class HoughConfig:
     #: count as rejected) or "auto": what the model was trained on (its card).
     classify: str = "auto"
     n_threads: int = 1
+    #: Events with more space points are refused (a ValueError naming the count). The
+    #: engine's memory and time grow faster than the points once the plane saturates:
+    #: 5 x 10^5 hits (pile-up ~1000) take ~40 s and ~1 GB on one core (NOTES.md).
+    max_event_points: int = 1_000_000
 
     def __post_init__(self):
         if self.classify not in ("auto", "seeded", "all"):
@@ -92,6 +96,9 @@ OPTION_BOUNDS = {
     "seeds.coarse_z_mm": Bound(0),
     "seeds.position_uncertainty_mm": Bound(0, low_open=True),
     "windows.size": Bound(high=256),
+    # a span of 2 x phi_extension + 1 bins: beyond the plane's width it fills whole rows
+    "accumulator.phi_extension": Bound(0, high=4096),
+    "max_event_points": Bound(1),
 }
 
 

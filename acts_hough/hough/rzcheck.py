@@ -97,6 +97,85 @@ def _cells_top(u_hi, u_step, u_tol, bits, m, n_z0, n_cot, cells, n_layers):
 
 
 @numba.njit(inline="always")
+def _cells_top_words(u_hi, u_step, u_tol, slot, m, n_slots, n_z0, n_cot, low, high, n_layers):
+    """_cells_top for at most 128 cot cells: each layer's cells are a bit mask of two
+    words (``low``, ``high``: cells 0-63, 64-127, per layer slot), so that a point costs
+    one mask whatever its width, and the layers per cell are counted bit-sliced
+    (_most_layers) instead of cell by cell."""
+    top = 0
+    for iz in range(n_z0):
+        for q in range(n_slots):
+            low[q] = 0
+            high[q] = 0
+        for t in range(m):
+            # over z0 in [z0a, z0a + dz0] the point covers (z - z0a - dz0)/s ... (z - z0a)/s
+            c2 = u_hi[t] - iz * u_step[t] + u_tol[t]
+            c1 = c2 - u_step[t] - 2.0 * u_tol[t]
+            if c2 < 0.0 or c1 >= n_cot:
+                continue
+            j1 = max(int(math.floor(c1)), 0)
+            j2 = min(int(math.floor(c2)), n_cot - 1)
+            q = slot[t]
+            if j1 < 64:
+                low[q] |= _bits_between(j1, min(j2, 63))
+            if j2 >= 64:
+                high[q] |= _bits_between(max(j1, 64) - 64, j2 - 64)
+        top = max(top, _most_layers(low, n_slots))
+        if n_cot > 64:
+            top = max(top, _most_layers(high, n_slots))
+        if top == n_layers:  # every layer lines up: no cell can hold more
+            break
+    return top
+
+
+@numba.njit(inline="always")
+def _bits_between(lo, hi):
+    """A word with bits lo..hi (0 <= lo <= hi <= 63) set."""
+    return (~np.uint64(0) >> np.uint64(63 - hi + lo)) << np.uint64(lo)
+
+
+@numba.njit(inline="always")
+def _most_layers(masks, n_slots):
+    """The most of the ``n_slots`` masks that share a bit: their per-bit count added up
+    bit-sliced (bit b of every bit's count in plane b; seven planes hold 64 layers),
+    then the highest count kept from the top plane down."""
+    c0 = c1 = c2 = c3 = c4 = c5 = c6 = np.uint64(0)
+    for q in range(n_slots):
+        carry = masks[q]
+        c0, carry = c0 ^ carry, c0 & carry
+        c1, carry = c1 ^ carry, c1 & carry
+        c2, carry = c2 ^ carry, c2 & carry
+        c3, carry = c3 ^ carry, c3 & carry
+        c4, carry = c4 ^ carry, c4 & carry
+        c5, carry = c5 ^ carry, c5 & carry
+        c6 ^= carry
+    cells = ~np.uint64(0)
+    count = 0
+    for b, plane in ((6, c6), (5, c5), (4, c4), (3, c3), (2, c2), (1, c1), (0, c0)):
+        both = cells & plane
+        if both:
+            cells = both
+            count |= 1 << b
+    return count
+
+
+@numba.njit(inline="always")
+def _number_slots(layer, rows, a, m, slot, slot_of):
+    """Number the peak's layers (modulo 64) 0, 1, ... in ``slot``; returns how many.
+    ``slot_of`` is a 64-entry table of -1, left so."""
+    n = 0
+    for t in range(m):
+        key = layer[rows[a + t]] & 63
+        if slot_of[key] < 0:
+            slot_of[key] = n
+            n += 1
+        slot[t] = slot_of[key]
+    for t in range(m):
+        slot_of[layer[rows[a + t]] & 63] = -1
+    return n
+
+
+@numba.njit(inline="always")
 def _series_arc_ratio(x):
     """(asin(x) / x from the series to x^11, a bound on its relative error) for
     |x| < 0.6; the series falls short of asin by less than
@@ -141,6 +220,10 @@ def _rz_kernel(offsets, rows, layer, r, z, coarse, qpt, curvature, z0_max, n_z0,
     u_step = np.empty(cap)
     u_tol = np.empty(cap)
     bits = np.empty(cap, dtype=np.uint64)
+    slot = np.empty(cap, dtype=np.int64)  # the point's layer, numbered within its peak
+    slot_of = np.full(64, -1, dtype=np.int64)
+    low = np.zeros(64, dtype=np.uint64)  # per layer slot: its cells 0-63
+    high = np.zeros(64, dtype=np.uint64)  # and 64-127
     last = len(factors) - 1
     for k in range(n_peaks):
         a = offsets[k]
@@ -155,6 +238,7 @@ def _rz_kernel(offsets, rows, layer, r, z, coarse, qpt, curvature, z0_max, n_z0,
         n_layers = popcount(all_bits)
         if n_layers < threshold:
             continue
+        n_slots = _number_slots(layer, rows, a, m, slot, slot_of)
         aq = curvature * qpt[k]
         for t in range(m):
             p = rows[a + t]
@@ -188,7 +272,11 @@ def _rz_kernel(offsets, rows, layer, r, z, coarse, qpt, curvature, z0_max, n_z0,
                     u_hi[t] = ((z[p] + z0_max) * inv_s[t] - cot_lo) * inv_w
                     u_step[t] = dz0 * inv_s[t] * inv_w
                     u_tol[t] = (tol_p * inv_s[t] + excess[t]) * inv_w
-            top = _cells_top(u_hi, u_step, u_tol, bits, m, n_z0_f, n_cots[f], cells, n_layers)
+            if n_cots[f] <= 128:
+                top = _cells_top_words(u_hi, u_step, u_tol, slot, m, n_slots, n_z0_f, n_cots[f], low, high,
+                                       n_layers)
+            else:
+                top = _cells_top(u_hi, u_step, u_tol, bits, m, n_z0_f, n_cots[f], cells, n_layers)
             if top < threshold:
                 break
         best[k] = top

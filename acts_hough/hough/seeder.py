@@ -127,6 +127,10 @@ class HoughSeeder:
 
     def run(self, points: SpacePoints) -> EventResult:
         cfg = self.config
+        if len(points) > cfg.max_event_points:
+            raise ValueError(f"event has {len(points)} space points, more than max_event_points="
+                             f"{cfg.max_event_points} (HoughConfig.max_event_points): the engine refuses it "
+                             "rather than exhaust the machine's memory")
         timings = dict.fromkeys(STAGES, 0.0)
         t0 = time.perf_counter()
         layer, used_rows, members = self._slice_rows(points)
