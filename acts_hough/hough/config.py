@@ -90,7 +90,7 @@ OPTION_BOUNDS = {
     "rz.min_layers": Bound(3, 255),  # fewer than 3 points always lie on a line
     "rz.z0_margin_mm": Bound(0),
     "rz.eta_margin": Bound(0),
-    "ridges.phi_bins": Bound(0),
+    "ridges.phi_bins": Bound(0, high=1024),  # a window less than half the plane: it wraps once
     "seeds.theta_tolerance": Bound(0),
     "seeds.scattering_tolerance": Bound(0),
     "seeds.coarse_z_mm": Bound(0),

@@ -108,33 +108,51 @@ def wrap_phi_bin(j, n_phi):
 
 @numba.njit(nogil=True, cache=True)
 def _cluster_plateaux(plane, qi, pj, cand_map, w):
-    """Union touching equal-height candidates; return representatives and sizes."""
+    """Union touching equal-height candidates; return representatives and sizes.
+
+    The candidates come in scan order (by row, then phi bin). A candidate only joins
+    later ones, which lie in its own row or the w rows after it: ``cand_map``'s first
+    w + 1 rows serve as a ring of those rows' candidate ids, so that the lookups stay
+    within a few rows of cache instead of spanning the plane (the ring is left at -1).
+    """
     n_qpt, n_phi = plane.shape
     n = len(qi)
-    for c in range(n):
-        cand_map[qi[c], pj[c]] = c
+    ring = min(w + 1, n_qpt)  # rows i .. i + w, or all of a plane of fewer rows
     parent = np.arange(n)
-    for c in range(n):
-        i = qi[c]
-        j = pj[c]
-        v = plane[i, j]
-        for di in range(-w, w + 1):
-            ii = i + di
-            if ii < 0 or ii >= n_qpt:
-                continue
-            for dj in range(-w, w + 1):
-                jj = wrap_phi_bin(j + dj, n_phi)
-                o = cand_map[ii, jj]
-                if o > c and plane[ii, jj] == v:
-                    ra = _find_root(parent, c)
-                    rb = _find_root(parent, o)
-                    if ra != rb:
-                        if ra < rb:
-                            parent[rb] = ra
-                        else:
-                            parent[ra] = rb
-    for c in range(n):
-        cand_map[qi[c], pj[c]] = -1  # leave the map clean for reuse
+    # first candidate of each row (rows without candidates: the next one's)
+    row_start = np.full(n_qpt + 1, n, dtype=np.int64)
+    for c in range(n - 1, -1, -1):
+        row_start[qi[c]] = c
+    for i in range(n_qpt - 1, -1, -1):
+        row_start[i] = min(row_start[i], row_start[i + 1])
+    for i in range(min(w, n_qpt)):  # the rows after row 0 that the ring holds at first
+        for c in range(row_start[i], row_start[i + 1]):
+            cand_map[i % ring, pj[c]] = c
+    for i in range(n_qpt):
+        if i + w < n_qpt:  # bring row i + w into the ring
+            for c in range(row_start[i + w], row_start[i + w + 1]):
+                cand_map[(i + w) % ring, pj[c]] = c
+        for c in range(row_start[i], row_start[i + 1]):
+            j = pj[c]
+            v = plane[i, j]
+            for di in range(0, w + 1):
+                ii = i + di
+                if ii >= n_qpt:
+                    break
+                r = ii % ring
+                for dj in range(-w, w + 1):
+                    jj = wrap_phi_bin(j + dj, n_phi)
+                    o = cand_map[r, jj]
+                    if o > c and plane[ii, jj] == v:
+                        ra = _find_root(parent, c)
+                        rb = _find_root(parent, o)
+                        if ra != rb:
+                            if ra < rb:
+                                parent[rb] = ra
+                            else:
+                                parent[ra] = rb
+        for c in range(row_start[i], row_start[i + 1]):  # row i leaves the ring
+            cand_map[i % ring, pj[c]] = -1
     # centroid per root, phi unwrapped relative to the root member
     root = np.empty(n, dtype=np.int64)
     size = np.zeros(n, dtype=np.int64)

@@ -23,7 +23,7 @@ import numba
 import numpy as np
 
 from acts_hough.hough.plateaux import wrap_phi_bin
-from acts_hough.hough.rzcheck import popcount
+from acts_hough.hough.bits import bit_window, lowest_bit, popcount
 
 
 @dataclass(frozen=True)
@@ -97,6 +97,9 @@ def _merge_kernel(qi, pj, rank, offsets, rows, kept_map, row_lo, row_hi, wp, min
     order = np.argsort(key)
     into = np.full(n, -1, dtype=np.int64)
     keep = np.zeros(n, dtype=np.bool_)
+    # which bins of kept_map hold a kept peak, a bit each: a window's row is one or two
+    # words to test, and only its kept peaks are looked up (they are sparse)
+    kept_bits = np.zeros((n_qpt, (n_phi >> 6) + 2), dtype=np.uint64)
     for t in range(n):
         k = order[t]
         i = qi[k]
@@ -104,31 +107,54 @@ def _merge_kernel(qi, pj, rank, offsets, rows, kept_map, row_lo, row_hi, wp, min
         b0 = offsets[k]
         b1 = offsets[k + 1]
         merged = False
+        # the window's bins in the order of dj = -wp .. wp: one run, or two where it wraps
+        lo1, hi1, lo2, hi2 = j - wp, j + wp, 1, 0
+        if lo1 < 0:
+            lo1, hi1, lo2, hi2 = lo1 + n_phi, n_phi - 1, 0, j + wp
+        elif hi1 >= n_phi:
+            lo1, hi1, lo2, hi2 = lo1, n_phi - 1, 0, hi1 - n_phi
         for ii in range(row_lo[i], row_hi[i] + 1):
-            for dj in range(-wp, wp + 1):
-                jj = wrap_phi_bin(j + dj, n_phi)
-                o = kept_map[ii, jj]
-                if o < 0:
-                    continue
-                common, bits = _shared(srt, point_layer, offsets[o], offsets[o + 1], b0, b1, mode == 2)
-                if mode == 2:  # every layer of its r-z line is shared
-                    ok = popcount(bits) >= on_line[k]
-                else:
-                    base = size[o] + size[k] - common if mode == 0 else size[k]
-                    ok = common >= min_shared * base
-                if ok:
-                    merged = True
-                    into[k] = o
-                    break
-            if merged:
+            o = _first_merge(kept_bits[ii], lo1, hi1, kept_map[ii], srt, point_layer, offsets, size, b0, b1,
+                             k, min_shared, mode, on_line)
+            if o < 0 and lo2 <= hi2:
+                o = _first_merge(kept_bits[ii], lo2, hi2, kept_map[ii], srt, point_layer, offsets, size, b0, b1,
+                                 k, min_shared, mode, on_line)
+            if o >= 0:
+                merged = True
+                into[k] = o
                 break
         if not merged:
             keep[k] = True
             kept_map[i, j] = k
+            kept_bits[i, j >> 6] |= np.uint64(1) << np.uint64(j & 63)
     for k in range(n):
         if keep[k]:
             kept_map[qi[k], pj[k]] = -1  # leave the scratch map clean
     return into
+
+
+@numba.njit(inline="always")
+def _first_merge(row_bits, lo, hi, row_map, srt, point_layer, offsets, size, b0, b1, k, min_shared, mode,
+                 on_line):
+    """The first kept peak in bins lo..hi of one row (in bin order) that peak k merges
+    into, or -1."""
+    j0 = lo
+    while j0 <= hi:
+        hits = bit_window(row_bits, j0, min(j0 + 63, hi))
+        while hits:
+            jj = j0 + lowest_bit(hits)
+            hits &= hits - np.uint64(1)
+            o = row_map[jj]
+            common, bits = _shared(srt, point_layer, offsets[o], offsets[o + 1], b0, b1, mode == 2)
+            if mode == 2:  # every layer of its r-z line is shared
+                ok = popcount(bits) >= on_line[k]
+            else:
+                base = size[o] + size[k] - common if mode == 0 else size[k]
+                ok = common >= min_shared * base
+            if ok:
+                return o
+        j0 += 64
+    return -1
 
 
 def merge_ridges(qi, pj, rank, offsets, rows, qpt_edges, n_phi: int,
