@@ -372,15 +372,6 @@ def empty_outputs(window_size: int) -> SliceOutputs:
                         np.zeros(len(TIMED_STAGES), np.int64))
 
 
-def slice_groups(sizes, n_groups: int) -> list[np.ndarray]:
-    """Contiguous groups of slices with about equal numbers of points (their fill's
-    input sizes), so that joining the groups' outputs in order keeps slice order."""
-    sizes = np.asarray(sizes, np.float64)
-    edges = np.searchsorted(np.cumsum(sizes), np.arange(1, n_groups) * sizes.sum() / n_groups, side="left")
-    bounds = np.unique(np.concatenate([[0], edges + 1, [len(sizes)]]).clip(0, len(sizes)))
-    return [np.arange(a, b) for a, b in zip(bounds[:-1], bounds[1:], strict=True) if b > a]
-
-
 def join_outputs(parts) -> SliceOutputs:
     """SliceOutputs of consecutive groups of slices, end to end."""
     first_peak = np.cumsum([0] + [len(p.qpt_bin) for p in parts[:-1]])

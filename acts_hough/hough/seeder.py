@@ -8,9 +8,9 @@ the seeds of the kept peaks, in the CKF's order.
 Each stage is a pure function in its own module; the per-slice stages run as one
 compiled call for the whole event (acts_hough.hough.pipeline), with the GIL
 released, and are timed inside it. Slices are independent (the paper's first level
-of parallelism): with ``n_threads > 1`` contiguous groups of slices run on a thread
-pool, one compiled call each, and results are gathered in slice order so the
-output does not depend on the number of threads.
+of parallelism): with ``n_threads > 1`` the slices run on a thread pool, one
+compiled call each, the largest first, and results are gathered in slice order so
+the output does not depend on the number of threads.
 """
 
 from __future__ import annotations
@@ -36,7 +36,6 @@ from acts_hough.hough.pipeline import (
     SliceOutputs,
     join_outputs,
     run_slices,
-    slice_groups,
     slice_inputs,
     slice_params,
 )
@@ -224,10 +223,13 @@ class HoughSeeder:
 
         n_threads = min(self.config.n_threads, n_slices)
         if n_threads > 1:
-            groups = slice_groups(np.diff(inputs.start), n_threads)
+            # one task per slice, the largest first (slices differ in cost several times
+            # over: contiguous groups leave a thread idle), joined back in slice order
+            order = np.argsort(-np.diff(inputs.start), kind="stable")
             if self._pool is None or self._pool._max_workers != n_threads:
                 self._pool = ThreadPoolExecutor(n_threads)
-            results = list(self._pool.map(work, groups))
+            by_slice = dict(zip(order.tolist(), self._pool.map(work, [[s] for s in order]), strict=True))
+            results = [by_slice[s] for s in range(n_slices)]
         else:
             results = [work(np.arange(n_slices))]
         for out, wall in results:
