@@ -1,15 +1,18 @@
-"""Per-stage time of the Hough engine on a synthetic event the size of ttbar at pile-up 200.
+"""Per-stage time of the Hough engine per event, on chain events or a synthetic one.
 
-    python benchmarks/engine_speed.py [--particles 11000] [--noise 15000] [--repeat 3] [--threads 1]
-    python benchmarks/engine_speed.py --dataset OUT/dataset/tracker_hits.parquet --detector generic
+    python benchmarks/engine_speed.py --dataset OUT/dataset/tracker_hits.parquet   # every event (>= 5 wanted)
+    python benchmarks/engine_speed.py --dataset ... --threads 2      # also slices in parallel, same job
+    python benchmarks/engine_speed.py [--particles 11000] [--noise 15000]   # a toy event instead
 
-The event comes from acts_hough.detectors.toy (exact helices through the ODD layers, a soft
-pile-up-like spectrum, uniform noise), or is the first event of a dataset written
-by scripts/full_chain_odd.py (real ACTS simulation). Times are the median over --repeat runs
-after one warm-up run (numba compilation); the floor printed beside them is one
-pass over the 13 x 256 x 7000 bins measured in the same process, and the ACTS
-triplet seeder's 0.57 s per ttbar PU200 event (../shared/reference/anchors.md,
-measured on this kind of machine) is quoted for scale. Output also as JSON (--json).
+Events come from a dataset written by the chain (real ACTS simulation: ttbar PU200 for
+the engine's figures), or from acts_hough.detectors.toy (exact helices, a soft
+pile-up-like spectrum, uniform noise). Each event runs once to warm up (numba compiles
+once per process), then --repeat times; its time is the median. Printed per event and
+as mean and maximum over the events: every stage, the total, the fill's time per
+point-column update (point-slice entries x q/pT columns), the r-z test plus the ridge
+merge, and the ratio to one streaming pass over the 13 x 256 x 7000 bins measured in
+the same process (the floor of any plane-based method). With --threads N > 1 the same
+events also run with N threads, and the ratio of the two is printed. JSON with --json.
 """
 
 from __future__ import annotations
@@ -19,14 +22,13 @@ import json
 import platform
 import statistics
 import time
+from dataclasses import replace
 
 import numpy as np
 
 from acts_hough import HoughConfig, HoughSeeder
 from acts_hough.detectors.toy import make_event, pileup_like
 from acts_hough.hough.seeder import STAGES
-
-TRIPLET_SEEDING_S = 0.57  # anchors.md: GridTriplet, ttbar PU200, one thread, 2-core machine
 
 
 def cpu_name() -> str:
@@ -52,17 +54,62 @@ def bin_pass_floor(n_slices, n_qpt, n_phi, repeat=3) -> float:
     return min(times)
 
 
-def load_chain_event(path, row):
-    """SpacePoints of one event of a chain dataset (tracker_hits.parquet)."""
+def load_chain_events(path, first: int, count: int | None):
+    """SpacePoints of the events of a chain dataset (tracker_hits.parquet), from row
+    ``first`` on (``count``: how many; None: all)."""
     from itertools import islice
 
     from acts_hough.io.shards import discover_shards, read_shard
 
     (shard,) = discover_shards([path])
-    ev = next(islice(read_shard(shard), row, None), None)
-    if ev is None:
-        raise SystemExit(f"{path} has no row {row}")
-    return ev.space_points()
+    stop = None if count is None else first + count
+    events = [ev.space_points() for ev in islice(read_shard(shard), first, stop)]
+    if not events:
+        raise SystemExit(f"{path} has no event from row {first} on")
+    return events
+
+
+def time_events(events, config, repeat):
+    """Per event: (median total, median stage times, the last result)."""
+    seeder = HoughSeeder(config)
+    seeder.run(events[0])  # compile
+    out = []
+    for points in events:
+        seeder.run(points)  # first touch of this event's buffers
+        runs = []
+        for _ in range(repeat):
+            t0 = time.perf_counter()
+            res = seeder.run(points)
+            runs.append((time.perf_counter() - t0, res.timings))
+        out.append((statistics.median(t for t, _ in runs),
+                     {s: statistics.median(t[s] for _, t in runs) for s in STAGES}, res))
+    return out
+
+
+def summarize(timed, n_qpt):
+    """Mean and maximum over the events of the totals and stages, and the derived figures."""
+    totals = np.array([t for t, _, _ in timed])
+    stages = {s: np.array([st[s] for _, st, _ in timed]) for s in STAGES}
+    updates = np.array([res.n_slice_entries * n_qpt for _, _, res in timed], np.float64)
+    return dict(
+        mean_s=float(totals.mean()), max_s=float(totals.max()),
+        stages_mean_s={s: float(v.mean()) for s, v in stages.items()},
+        stages_max_s={s: float(v.max()) for s, v in stages.items()},
+        fill_ns_per_update=float(1e9 * stages["fill"].sum() / updates.sum()),
+        rz_ridges_mean_s=float((stages["rz"] + stages["ridges"]).mean()),
+        events=[dict(total_s=float(t), stages_s=st, points=int(res.n_points_used), peaks=len(res.peaks),
+                     seeds=len(res.seeds), updates=int(res.n_slice_entries * n_qpt)) for t, st, res in timed],
+    )
+
+
+def print_summary(name, fig, floor):
+    print(f"{name}: mean {fig['mean_s'] * 1e3:.1f} ms per event, busiest {fig['max_s'] * 1e3:.1f} ms "
+          f"({fig['mean_s'] / floor:.0f} bin passes)")
+    print(f"  {'stage':<11s} {'mean ms':>8s} {'max ms':>8s}")
+    for s in STAGES:
+        print(f"  {s:<11s} {fig['stages_mean_s'][s] * 1e3:8.1f} {fig['stages_max_s'][s] * 1e3:8.1f}")
+    print(f"  fill: {fig['fill_ns_per_update']:.2f} ns per point-column update; "
+          f"r-z test + ridges: {fig['rz_ridges_mean_s'] * 1e3:.1f} ms per event")
 
 
 def main(argv=None):
@@ -70,54 +117,44 @@ def main(argv=None):
     ap.add_argument("--particles", type=int, default=11000)
     ap.add_argument("--noise", type=int, default=15000)
     ap.add_argument("--repeat", type=int, default=3)
-    ap.add_argument("--threads", type=int, default=1)
-    ap.add_argument("--windows", action="store_true", help="also cut the 32x32 windows")
+    ap.add_argument("--threads", type=int, default=1, help="also run with this many threads (slices in parallel)")
+    ap.add_argument("--windows", action="store_true", help="also cut the 32x32 windows of every peak")
     ap.add_argument("--seed", type=int, default=7)
     ap.add_argument("--json", help="write the figures to this file")
     ap.add_argument("--dataset", help="tracker_hits.parquet of the chain instead of a toy event")
-    ap.add_argument("--event", type=int, default=0, help="row of --dataset to use")
+    ap.add_argument("--event", type=int, default=0, help="first row of --dataset to use")
+    ap.add_argument("--events", type=int, help="rows of --dataset to use (default: all)")
     ap.add_argument("--detector", default="odd", help="detector profile (generic for the chain's Generic detector)")
     args = ap.parse_args(argv)
 
     if args.dataset:
-        points = load_chain_event(args.dataset, args.event)
-        source = f"{args.dataset} row {args.event}"
+        events = load_chain_events(args.dataset, args.event, args.events)
+        source = f"{args.dataset}, {len(events)} events from row {args.event}"
     else:
         rng = np.random.default_rng(args.seed)
-        points = make_event(pileup_like(args.particles, rng), rng, n_noise=args.noise).points
+        events = [make_event(pileup_like(args.particles, rng), rng, n_noise=args.noise).points]
         source = f"toy: {args.particles} pile-up-like particles + {args.noise} noise points"
-    config = HoughConfig(detector=args.detector, keep_windows=args.windows, n_threads=args.threads)
-    seeder = HoughSeeder(config)
-    seeder.run(points)  # compile
-    runs = []
-    for _ in range(args.repeat):
-        t0 = time.perf_counter()
-        res = seeder.run(points)
-        total = time.perf_counter() - t0
-        runs.append((total, res.timings))
-    total = statistics.median(t for t, _ in runs)
-    stages = {s: statistics.median(t[s] for _, t in runs) for s in STAGES}
+    config = HoughConfig(detector=args.detector, keep_windows=args.windows)
     acc = config.accumulator
-    n_bins = config.slices.n_slices * acc.n_qpt * acc.n_phi
     floor = bin_pass_floor(config.slices.n_slices, acc.n_qpt, acc.n_phi)
-
-    print(f"machine: {cpu_name()}, {args.threads} thread(s)")
-    print(f"event ({source}): {len(points)} space points, {res.n_points_used} on Hough layers, "
-          f"{res.n_slice_entries} point-slice entries; {n_bins / 1e6:.1f} M bins "
-          f"({config.slices.n_slices} x {acc.n_qpt} x {acc.n_phi}); "
-          f"{res.n_slice_entries * acc.n_qpt / 1e6:.1f} M point-column updates")
-    print(f"peaks: {len(res.peaks)}, seeds: {len(res.seeds)}")
-    for s in STAGES:
-        print(f"  {s:<11s} {stages[s] * 1e3:8.1f} ms")
-    print(f"  {'total':<11s} {total * 1e3:8.1f} ms  (one bin pass: {floor * 1e3:.1f} ms, "
-          f"total / bin pass = {total / floor:.1f})")
-    print(f"total / triplet seeder's {TRIPLET_SEEDING_S} s (anchors.md) = {total / TRIPLET_SEEDING_S:.2f}")
+    print(f"machine: {cpu_name()}; {source}")
+    one = summarize(time_events(events, config, args.repeat), acc.n_qpt)
+    for k, ev in enumerate(one["events"]):
+        print(f"  event {k}: {ev['points']} points on Hough layers, {ev['updates'] / 1e6:.1f} M point-column "
+              f"updates, {ev['peaks']} peaks, {ev['seeds']} seeds: {ev['total_s'] * 1e3:.1f} ms")
+    print_summary("1 thread", one, floor)
+    figures = dict(machine=cpu_name(), source=source, bin_pass_s=floor, one_thread=one)
+    if args.threads > 1:
+        many = summarize(time_events(events, replace(config, n_threads=args.threads), args.repeat), acc.n_qpt)
+        print_summary(f"{args.threads} threads", many, floor)
+        figures["threads"] = args.threads
+        figures["many_threads"] = many
+        figures["thread_speedup"] = one["mean_s"] / many["mean_s"]
+        print(f"{args.threads} threads / 1 thread: {figures['thread_speedup']:.2f}x the events per second")
+    print(f"one bin pass (13 planes zeroed and scanned): {floor * 1e3:.2f} ms")
     if args.json:
         with open(args.json, "w") as f:
-            json.dump(dict(machine=cpu_name(), threads=args.threads, total_s=total, stages_s=stages,
-                           bin_pass_s=floor, peaks=len(res.peaks), seeds=len(res.seeds),
-                           points=len(points), points_used=res.n_points_used, source=source,
-                           slice_entries=res.n_slice_entries), f, indent=2)
+            json.dump(figures, f, indent=2)
 
 
 if __name__ == "__main__":

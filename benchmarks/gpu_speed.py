@@ -34,9 +34,9 @@ def main(argv=None):
     torch = require("torch", "benchmarks/gpu_speed.py")
 
     if args.dataset:
-        from engine_speed import load_chain_event
+        from engine_speed import load_chain_events
 
-        points = load_chain_event(args.dataset, args.event)
+        points = load_chain_events(args.dataset, args.event, 1)[0]
     else:
         from acts_hough.detectors.toy import make_event, pileup_like
 

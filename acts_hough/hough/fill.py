@@ -21,9 +21,15 @@ import math
 import numba
 import numpy as np
 
+from acts_hough.hough.bits import (
+    bit_window,
+    load_word,
+    lowest_bit,
+    mask_dtype,
+    popcount,
+    store_word,
+)
 from acts_hough.hough.plane import AccumulatorConfig, _curve_position, _qpt_samples
-from acts_hough.hough.bits import bit_window, load_word, lowest_bit, mask_dtype, popcount, store_word
-from acts_hough.hough.plateaux import is_local_max
 
 
 @numba.njit(inline="always")

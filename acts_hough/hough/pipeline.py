@@ -17,10 +17,16 @@ from typing import NamedTuple
 import numba
 import numpy as np
 
-from acts_hough.hough.fill import _fill_kernel, _with_wrap_copies, curve_arguments, layer_bits, word_lanes
+from acts_hough.hough.bits import cycles, mask_dtype
+from acts_hough.hough.fill import (
+    _fill_kernel,
+    _with_wrap_copies,
+    curve_arguments,
+    layer_bits,
+    word_lanes,
+)
 from acts_hough.hough.plateaux import _cluster_plateaux
 from acts_hough.hough.ridges import _merge_kernel
-from acts_hough.hough.bits import cycles, mask_dtype
 from acts_hough.hough.rzcheck import _rz_kernel, rz_cells
 from acts_hough.hough.seeds import _build_seeds_kernel, seed_params
 from acts_hough.hough.windows import _crop_kernel

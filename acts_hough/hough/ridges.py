@@ -22,7 +22,6 @@ from dataclasses import dataclass
 import numba
 import numpy as np
 
-from acts_hough.hough.plateaux import wrap_phi_bin
 from acts_hough.hough.bits import bit_window, lowest_bit, popcount
 
 
