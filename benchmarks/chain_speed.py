@@ -3,10 +3,15 @@
     python benchmarks/chain_speed.py -n 10                      # ttbar PU200, both seeders, one thread
     python benchmarks/chain_speed.py -n 10 --model default      # with the shipped CNN
     python benchmarks/chain_speed.py -n 3 --sweep 0 50 100 200 300   # time vs pile-up, with a plot
+    python benchmarks/chain_speed.py -n 5 --triplet-config default retuned   # one job per triplet setting
+    python benchmarks/chain_speed.py -n 10 --jobs-scaling 2     # the Hough-only chain at -j 1 and -j 2
 
-Each point runs ``scripts/full_chain_odd.py --seeding both -j 1`` once (generation,
-simulation and digitization shared by both branches, so both seeders see the same
-events) and reads its summary.json and the Sequencer's timing.csv. Printed per
+Each point runs ``scripts/full_chain_odd.py --seeding both -j 1`` once per triplet
+setting (``--triplet-config``: generation, simulation and digitization shared by both
+branches, so both seeders see the same events, and every Hough / triplet ratio comes
+from one job) and reads its summary.json and the Sequencer's timing.csv.
+``--jobs-scaling N`` also runs the Hough branch alone at -j 1 and -j N on the same
+events and prints the ratio of their events per second (the whole chain's wall time). Printed per
 event: every Hough stage, the conversion from the ACTS container, the triplet
 seeder, parameter estimation and CKF of each branch, the totals, the Hough /
 triplet ratios, seeds per event, seeding and tracking efficiency, and the job's
@@ -18,21 +23,23 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import platform
 import resource
 import subprocess
 import sys
 from pathlib import Path
 
 REPO = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(REPO / "benchmarks"))
+from engine_speed import cpu_name  # noqa: E402
 
 
-def run_chain(out: Path, events: int, pileup: int, model: str | None, seed: int, detector: str) -> dict:
+def run_chain(out: Path, events: int, pileup: int, model: str | None, seed: int, detector: str,
+              triplet_config: str = "default", seeding: str = "both", jobs: int = 1) -> dict:
     cmd = [
         sys.executable, str(REPO / "scripts" / "full_chain_odd.py"),
-        "--ttbar", "--ttbar-pu", str(pileup), "-n", str(events), "--seeding", "both",
-        "-j", "1", "--seed", str(seed), "--detector", detector, "-o", str(out),
-        "--no-dataset", "--loglevel", "WARNING", "-q",
+        "--ttbar", "--ttbar-pu", str(pileup), "-n", str(events), "--seeding", seeding,
+        "-j", str(jobs), "--seed", str(seed), "--detector", detector, "-o", str(out),
+        "--triplet-config", triplet_config, "--no-dataset", "--loglevel", "WARNING", "-q",
     ]
     if model:
         # the classifier sees only the peaks that gave a seed: the same seeds as
@@ -46,6 +53,8 @@ def run_chain(out: Path, events: int, pileup: int, model: str | None, seed: int,
     # ru_maxrss of children is the largest child so far (kB on Linux)
     peak_mb = max(resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss, before) / 1024.0
     summary = json.loads((out / "summary.json").read_text())
+    if seeding != "both":
+        return {"wall_s": summary["wall_time_s"], "events": summary["events"], "peak_memory_mb": peak_mb}
     return figures(summary, peak_mb)
 
 
@@ -74,7 +83,7 @@ def figures(summary: dict, peak_mb: float) -> dict:
     return {
         "events": summary["events"], "sample": summary["sample"], "detector": summary["detector"],
         "space_points_per_event": engine.get("space_points_per_event", float("nan")),
-        "peak_memory_mb": peak_mb, "seeders": rows,
+        "peak_memory_mb": peak_mb, "seeders": rows, "triplet_config": t.get("config", "default"),
         "ratios": {
             "seeding": rows["hough"]["seeding_s"] / rows["triplet"]["seeding_s"],
             "chain": rows["hough"]["chain_s"] / rows["triplet"]["chain_s"],
@@ -85,7 +94,8 @@ def figures(summary: dict, peak_mb: float) -> dict:
 
 def print_figures(f: dict) -> None:
     h, t = f["seeders"]["hough"], f["seeders"]["triplet"]
-    print(f"{f['sample']} on {f['detector']}, {f['events']} events, one thread, "
+    print(f"{f['sample']} on {f['detector']}, {f['events']} events, one thread, triplet settings "
+          f"'{f['triplet_config']}', "
           f"{f['space_points_per_event']:.0f} space points per event; peak memory {f['peak_memory_mb']:.0f} MB")
     print("Hough stages per event:")
     for k, v in h["stages_s"].items():
@@ -107,26 +117,42 @@ def main(argv=None):
     ap.add_argument("--model", help="CNN model for the Hough seeder (a path, or 'default')")
     ap.add_argument("--seed", type=int, default=42)
     ap.add_argument("--detector", default="odd")
+    ap.add_argument("--triplet-config", nargs="+", default=["default"],
+                    help="triplet seed-finder settings, one job each (default, physmon, retuned)")
+    ap.add_argument("--jobs-scaling", type=int, metavar="N",
+                    help="also run the Hough branch alone at -j 1 and -j N and compare")
     ap.add_argument("-o", "--output", default="out/chain_speed")
     args = ap.parse_args(argv)
     out = Path(args.output)
     out.mkdir(parents=True, exist_ok=True)
-    print(f"machine: {platform.processor() or platform.machine()}, {os.cpu_count()} cores")
+    print(f"machine: {cpu_name()}, {os.cpu_count()} cores")
     points = {}
-    for pu in args.sweep or [args.pileup]:
-        f = run_chain(out / f"pu{pu}", args.events, pu, args.model, args.seed, args.detector)
-        points[pu] = f
-        print_figures(f)
-        print()
+    results = {}
+    for config in args.triplet_config:
+        for pu in args.sweep or [args.pileup]:
+            f = run_chain(out / f"pu{pu}_{config}", args.events, pu, args.model, args.seed, args.detector,
+                          triplet_config=config)
+            results[f"pu{pu}_{config}"] = f
+            if config == args.triplet_config[0]:
+                points[pu] = f
+            print_figures(f)
+            print()
+    if args.jobs_scaling:
+        wall = {j: run_chain(out / f"hough_j{j}", args.events, args.pileup, args.model, args.seed, args.detector,
+                             seeding="hough", jobs=j) for j in (1, args.jobs_scaling)}
+        ratio = wall[1]["wall_s"] / wall[args.jobs_scaling]["wall_s"]
+        results["jobs_scaling"] = {"jobs": args.jobs_scaling, "runs": wall, "throughput_ratio": ratio}
+        print(f"Hough-only chain, {args.events} events: -j 1 {wall[1]['wall_s']:.1f} s, -j {args.jobs_scaling} "
+              f"{wall[args.jobs_scaling]['wall_s']:.1f} s: {ratio:.2f}x the events per second")
     tmp = out / ".chain_speed.json.tmp"
-    tmp.write_text(json.dumps(points, indent=2))
+    tmp.write_text(json.dumps(results, indent=2))
     os.replace(tmp, out / "chain_speed.json")
     if args.sweep and len(points) > 1:
         exponents = scaling_exponents(points)
         print("seeding time ~ (space points)^k, fitted over the sweep: "
               + ", ".join(f"{name} k = {k:.2f}" for name, k in exponents.items()))
-        points["scaling_exponents"] = exponents
-        tmp.write_text(json.dumps(points, indent=2))
+        results["scaling_exponents"] = exponents
+        tmp.write_text(json.dumps(results, indent=2))
         os.replace(tmp, out / "chain_speed.json")
         plot_sweep({pu: f for pu, f in points.items() if pu != "scaling_exponents"}, out / "chain_speed.png")
         print(f"wrote {out / 'chain_speed.png'}")

@@ -109,6 +109,19 @@ def test_muon_gun_chain_with_a_shipped_cnn(tmp_path, cache_dir):
 # ------------------------------------------------------------- ttbar, both seeders
 
 
+def test_every_triplet_configuration_is_one_acts_accepts():
+    from acts_hough.acts.fullchain import TRIPLET_CONFIG_NAMES
+    from acts_hough.acts.seeding import TRIPLET_CONFIGS
+
+    assert tuple(TRIPLET_CONFIGS) == TRIPLET_CONFIG_NAMES
+    for name, settings in TRIPLET_CONFIGS.items():
+        alg = acts.examples.GridTripletSeedingAlgorithm(
+            level=acts.logging.WARNING, inputSpacePoints="sp", outputSeeds="seeds",
+            bFieldInZ=2 * acts.UnitConstants.T, **settings)
+        for key, value in settings.items():
+            assert getattr(alg.config, key) == pytest.approx(value), (name, key)
+
+
 SEEDING_KEYS = {"efficiency", "fake_ratio", "duplicate_ratio", "seeds_per_event", "time_per_event_s"}
 TRACKING_KEYS = {"efficiency", "fake_ratio", "duplicate_ratio", "time_per_event_s"}
 PEAK_KEYS = {"technical_efficiency", "duplicate_rate", "fake_rate", "peaks_per_event", "true_peaks_per_event"}
@@ -118,9 +131,10 @@ def test_ttbar_pu200_both_seeders_summary(tmp_path, cache_dir):
     out = tmp_path / "ttbar"
     _run_chain(
         ["--ttbar", "--ttbar-pu", "200", "-n", "1", "--seeding", "both", "-j", "2",
-         "-o", str(out), "--cache-dir", str(cache_dir)]
+         "--triplet-config", "retuned", "-o", str(out), "--cache-dir", str(cache_dir)]
     )
     summary = json.loads((out / "summary.json").read_text())
+    assert summary["seeders"]["triplet"]["config"] == "retuned"
     assert summary["detector"] == "odd"
     assert summary["events"] == 1
     assert "ttbar" in summary["sample"] and "200" in summary["sample"]

@@ -51,6 +51,7 @@ def addSeedingBranch(
     selection: TrackSelectorConfig | None = tracking.TRACK_SELECTION,
     ambiguity: AmbiguityResolutionConfig | None = tracking.ODD_AMBIGUITY,
     particleHypothesis=None,
+    tripletConfig: str = "default",
     logLevel=None,
 ) -> Branch:
     """One seeding branch (keys prefixed ``hough_`` or ``triplet_``): seeds, parameter
@@ -58,7 +59,8 @@ def addSeedingBranch(
     greedy ambiguity resolution (None: none) and their performance writers.
 
     ``houghConfig``, ``model`` and ``record`` are the Hough seeder's
-    (:func:`~acts_hough.acts.seeding.addHoughSeeding`).
+    (:func:`~acts_hough.acts.seeding.addHoughSeeding`), ``tripletConfig`` the triplet
+    seeder's settings by name (:data:`~acts_hough.acts.seeding.TRIPLET_CONFIGS`).
     """
     try:
         seeder = Seeder(seeder)
@@ -69,7 +71,7 @@ def addSeedingBranch(
         seeds = seeding.addHoughSeeding(s, spacePoints, f"{prefix}seeds", config=houghConfig, model=model,
                                         record=record, logLevel=logLevel)
     else:
-        seeds = seeding.addTripletSeeding(s, setup, spacePoints, prefix, logLevel=logLevel)
+        seeds = seeding.addTripletSeeding(s, setup, spacePoints, prefix, logLevel=logLevel, config=tripletConfig)
     params, _ = seeding.addParamsEstimation(s, setup, seeds, prefix, particleHypothesis=particleHypothesis,
                                             logLevel=logLevel)
     writers = {H.SEED: performance.addSeedPerformance(s, setup, prefix, logLevel=logLevel)}
@@ -95,12 +97,14 @@ def addFullChain(
     ambiguity: AmbiguityResolutionConfig | None = tracking.ODD_AMBIGUITY,
     keepDataset: bool = True,
     progress=None,
+    tripletConfig: str = "default",
     logLevel=None,
 ) -> ChainRun:
     """Generation, simulation, digitization, the branches of ``seeders`` (the Hough
     seeder's space points on every tracker layer, the triplet seeder's on the
     detector's pixel selection) and the EventCollector (``keepDataset``: the dataset's
-    rows; ``progress`` is called once per event). The Hough seeder runs ``houghConfig``."""
+    rows; ``progress`` is called once per event). The Hough seeder runs ``houghConfig``,
+    the triplet seeder the settings named ``tripletConfig``."""
     rnd = acts.examples.RandomNumbers(seed=generation.seed)
     t0 = time.perf_counter()
     generated = simulation.addGeneration(s, rnd, cacheDir, nEvents, generation, logLevel=logLevel)
@@ -121,7 +125,7 @@ def addFullChain(
                                              logLevel=logLevel)
         branches[seeder.value] = addSeedingBranch(
             s, setup, seeder, sp, houghConfig=houghConfig, record=record, ambiguity=ambiguity,
-            particleHypothesis=hypothesis, logLevel=logLevel,
+            particleHypothesis=hypothesis, tripletConfig=tripletConfig, logLevel=logLevel,
         )
     s.addAlgorithm(EventCollector(
         record, keepDataset=keepDataset,

@@ -19,6 +19,9 @@ from acts_hough.argtypes import non_negative_float as _non_negative_float
 from acts_hough.argtypes import pool_size as _pool_size
 from acts_hough.argtypes import positive_int as _positive_int
 
+# the names of acts_hough.acts.seeding.TRIPLET_CONFIGS, here without importing acts
+TRIPLET_CONFIG_NAMES = ("default", "physmon", "retuned")
+
 log = logging.getLogger("full_chain_odd")
 
 SEEDERS = ("hough", "triplet")
@@ -56,6 +59,10 @@ def build_parser(prog: str = "full_chain_odd.py") -> argparse.ArgumentParser:
                    help="mean pile-up under the gun (default 0)")
     p.add_argument("--seeding", choices=("hough", "triplet", "both"), default="both",
                    help="seeder(s) to run (default both)")
+    p.add_argument("--triplet-config", choices=TRIPLET_CONFIG_NAMES, default="default",
+                   help="the GridTriplet seed finder's settings: default (ACTS's, as its "
+                        "full_chain_odd.py), physmon (ACTS's physmon ttbar PU200 workflow) or retuned "
+                        "(those as acts PR #6132 retunes them)")
     p.add_argument("--model", default=None,
                    help="classifier of the Hough seeder's peaks: a shipped network (default: the "
                         "default one; nominal, medium, small, fast), an .onnx path, or none (peak "
@@ -189,7 +196,7 @@ def run(args) -> dict:
             seeders=SEEDERS if args.seeding == "both" else (args.seeding,),
             houghConfig=_houghConfig(args, setup) if args.seeding != "triplet" else None,
             ambiguity=ODD_AMBIGUITY if getattr(args, "ambiguity", True) else None,
-            keepDataset=args.dataset, progress=bar.update, logLevel=level,
+            keepDataset=args.dataset, progress=bar.update, tripletConfig=args.triplet_config, logLevel=level,
         )
         t0 = time.perf_counter()
         _run_interruptibly(s)
@@ -202,6 +209,8 @@ def run(args) -> dict:
     outputs.label_timing_branches(out / TIMING_FILE)
     result = summary.buildSummary(chain, timing, wall, seed=args.seed, threads=args.jobs,
                                   settings=args.settings, model=args.model)
+    if "triplet" in result["seeders"]:
+        result["seeders"]["triplet"]["config"] = args.triplet_config
     result["histograms"] = str(outputs.write_root(out / histograms.FILE_NAME, summary.histograms(chain)).name)
     if args.dataset:
         result["dataset"] = {

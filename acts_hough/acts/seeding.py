@@ -76,16 +76,39 @@ def addHoughSeeding(
     return alg.outputSeeds
 
 
+#: GridTriplet seed-finder settings by name; missing values are ACTS's defaults.
+#: "physmon": ACTS's physmon ttbar PU200 ODD workflow
+#: (CI/physmon/workflows/physmon_trackfinding_ttbar_pu200.py); "retuned": those as acts
+#: PR #6132 retunes them from the ColliderML seeding survey (deltaR 20-80 mm, impactMax
+#: 5 mm, sigmaScattering 3, radLengthPerSeed 0.05, |deltaZ| <= 350 mm). Neither was
+#: tuned on this project's ODD and field (see ../shared/reference/anchors.md).
+TRIPLET_CONFIGS = {
+    "default": {},
+    "physmon": dict(rMin=33 * u.mm, rMax=200 * u.mm, deltaRMin=1 * u.mm, deltaRMax=200 * u.mm,
+                    collisionRegionMin=-250 * u.mm, collisionRegionMax=250 * u.mm, zMin=-2000 * u.mm,
+                    zMax=2000 * u.mm, maxSeedsPerSpM=1, sigmaScattering=5, radLengthPerSeed=0.1,
+                    minPt=0.5 * u.GeV, impactMax=3 * u.mm),
+}
+TRIPLET_CONFIGS["retuned"] = dict(TRIPLET_CONFIGS["physmon"], deltaRMin=20 * u.mm, deltaRMax=80 * u.mm,
+                                  impactMax=5 * u.mm, sigmaScattering=3, radLengthPerSeed=0.05,
+                                  deltaZMin=-350 * u.mm, deltaZMax=350 * u.mm)
+
+
 def addTripletSeeding(
-    s: acts.examples.Sequencer, setup, spacePoints: str, prefix: str = "triplet_", logLevel=None
+    s: acts.examples.Sequencer, setup, spacePoints: str, prefix: str = "triplet_", logLevel=None,
+    config: str = "default",
 ) -> str:
-    """ACTS's GridTriplet seeding with its default configuration (as ACTS's
-    full_chain_odd.py) in the detector's field."""
+    """ACTS's GridTriplet seeding in the detector's field, with the seed-finder settings
+    ``config`` names in TRIPLET_CONFIGS ("default": ACTS's defaults, as ACTS's
+    full_chain_odd.py)."""
+    if config not in TRIPLET_CONFIGS:
+        raise ValueError(f"unknown triplet configuration {config!r}; use one of {', '.join(TRIPLET_CONFIGS)}")
     alg = acts.examples.GridTripletSeedingAlgorithm(
         level=acts.examples.defaultLogging(s, logLevel)(),
         inputSpacePoints=spacePoints,
         outputSeeds=f"{prefix}seeds",
         bFieldInZ=setup.bfieldT * u.T,
+        **TRIPLET_CONFIGS[config],
     )
     s.addAlgorithm(alg)
     return alg.config.outputSeeds
