@@ -84,8 +84,8 @@ def cycles():
     return _read_cycle_counter()
 
 
-def _word_at(typingctx, array, index, signed_ok=True):
-    """Typing of the unaligned 64-bit access to ``array``'s bytes from element ``index``."""
+def _word_at(typingctx, array, index):
+    """Whether an unaligned 64-bit access at element ``index`` of ``array`` types (None: no)."""
     if not isinstance(array, types.Array) or not isinstance(index, types.Integer):
         return None
     return array.dtype.bitwidth

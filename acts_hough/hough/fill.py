@@ -22,7 +22,6 @@ import numba
 import numpy as np
 
 from acts_hough.hough.bits import (
-    bit_window,
     load_word,
     lowest_bit,
     mask_dtype,
@@ -238,16 +237,14 @@ def _fill_kernel(phi, r, bit, spread_bit, lane_masks, source, qpt_samples, curva
     cand_id = np.full(n_phi, -1, dtype=np.int32)
     wrapped = np.empty(n_phi + 2 * w, dtype=np.uint8)
     window_max = np.empty(n_phi, dtype=np.uint8)
-    cand_bits = np.zeros((n_phi + 63) // 64 + 1, dtype=np.uint64)  # a spare word: bit_window
+    cand_byte = np.zeros(n_phi + 8, dtype=np.uint8)  # 1 on the row's candidates; a word's room past the end
     # every bin of a row can be a maximum (a flat row of ties): room for n_phi per row
     cand_q = np.empty(max(1024, 2 * n_phi), dtype=np.int32)
     cand_p = np.empty(max(1024, 2 * n_phi), dtype=np.int32)
     n_cand = 0
     # the maxima's points, grouped by maximum as they are collected (CSR)
     offsets = np.zeros(len(cand_q) + 1, dtype=np.int64)
-    hit_src = np.empty(n, np.int64)
-    hit_lo = np.empty(n, np.int64)
-    hit_hi = np.empty(n, np.int64)
+    hit_point = np.empty(n, np.int64)
     hit_bits = np.empty(n, np.uint64)
     # row i spans the curve's bins at samples (i, i + 1), or at sample i alone (centre)
     step = 0 if centre else 1
@@ -274,21 +271,20 @@ def _fill_kernel(phi, r, bit, spread_bit, lane_masks, source, qpt_samples, curva
         if n_cand == first:
             continue
         for k in range(first, n_cand):
-            j = cand_p[k]
-            cand_bits[j >> 6] |= np.uint64(1) << np.uint64(j & 63)
+            cand_byte[cand_p[k]] = 1
         lower = bins[c % ring]
         upper = bins[(c + step) % ring]
         gaps = unreachable[c % ring] or unreachable[(c + step) % ring]
-        n_hit, n_new = _row_hits(lower, upper, gaps, ext, cand_bits, pad, n_phi, source, hit_src, hit_lo,
-                                 hit_hi, hit_bits)
+        n_hit, n_new = _row_hits(lower, upper, gaps, ext, cand_byte, pad, n_phi, hit_point, hit_bits)
         n_rows = offsets[first]
         if n_rows + n_new > len(rows):
             rows = _grown(rows, n_rows, n_rows + n_new)
-        _expand_hits(n_hit, hit_src, hit_lo, hit_hi, hit_bits, cand_id, first, n_cand, offsets, rows)
+        _expand_hits(n_hit, hit_point, hit_bits, lower, upper, ext, pad, n_phi, source, cand_id, first, n_cand,
+                     offsets, rows)
         for k in range(first, n_cand):
             j = cand_p[k]
             cand_id[j] = -1
-            cand_bits[j >> 6] = np.uint64(0)
+            cand_byte[j] = 0
     return cand_q[:n_cand].copy(), cand_p[:n_cand].copy(), offsets[: n_cand + 1].copy(), rows
 
 
@@ -357,16 +353,18 @@ def _row_maxima(plane, c, threshold, w, cand_q, cand_p, n_cand, cand_id, wrapped
 
 
 @numba.njit(inline="always")
-def _row_hits(lower, upper, unreachable, ext, cand_bits, pad, n_phi, source, hit_src, hit_lo, hit_hi, hit_bits):
+def _row_hits(lower, upper, unreachable, ext, cand_byte, pad, n_phi, hit_point, hit_bits):
     """The points whose span (the bins ``lower``, ``upper`` of their curve) covers a
-    candidate bin of the row; returns (points, pairs). ``hit_*`` get, per such point,
-    its event row, its span's first and last central bin and its candidate bits
-    (one word of the row's candidate bits, bit 0 = the span's first bin).
+    candidate bin of the row; returns (points, pairs). ``hit_point`` and ``hit_bits``
+    get each such point and its span's candidates: the span's first 8 bins of the
+    row's candidate bytes (``cand_byte``, 1 on a candidate) as one unaligned word,
+    byte k for the span's bin k.
 
     A quarter of the points hit, too many and too randomly for a branch to
     predict: every point's entry is written whatever it holds, and the count of
-    kept points moves on when any bit is set. A span of 64 bins or more (only with
-    a large ``ext``) is kept with its bits 0 and expanded bin by bin.
+    kept points moves on when any byte is set. A span of more than 8 bins (a strong
+    field's outer layers, a large ``ext``) is kept with its bits 0 and expanded bin
+    by bin.
     """
     n_hit = 0
     n_new = 0
@@ -380,18 +378,17 @@ def _row_hits(lower, upper, unreachable, ext, cand_bits, pad, n_phi, source, hit
         if jlo > jhi:
             continue
         t = np.uint64(n_hit)
-        hit_src[t] = source[p]
-        hit_lo[t] = jlo
-        hit_hi[t] = jhi
-        if jhi - jlo < 64:
-            bits = bit_window(cand_bits, jlo, jhi)
+        hit_point[t] = p
+        extra = jhi - jlo
+        if extra < 8:
+            bits = load_word(cand_byte, np.uint64(jlo)) & (~np.uint64(0) >> np.uint64(56 - 8 * extra))
             hit_bits[t] = bits
             n_hit += bits != 0
             n_new += popcount(bits)
         else:
             wide = 0
             for j in range(jlo, jhi + 1):
-                wide += (cand_bits[j >> 6] >> np.uint64(j & 63)) & np.uint64(1)
+                wide += cand_byte[np.uint64(j)]
             hit_bits[t] = 0
             n_hit += wide != 0
             n_new += wide
@@ -399,10 +396,11 @@ def _row_hits(lower, upper, unreachable, ext, cand_bits, pad, n_phi, source, hit
 
 
 @numba.njit(inline="always")
-def _expand_hits(n_hit, hit_src, hit_lo, hit_hi, hit_bits, cand_id, first, end, offsets, rows):
+def _expand_hits(n_hit, hit_point, hit_bits, lower, upper, ext, pad, n_phi, source, cand_id, first, end, offsets,
+                 rows):
     """The points of the row's maxima ``first``..``end - 1``, grouped by maximum in
     point order: ``offsets[first + 1:end + 1]`` and their ``rows`` after
-    ``offsets[first]`` (a counting sort of the kept points' candidate bits).
+    ``offsets[first]`` (a counting sort of the kept points' candidate bytes).
 
     Flat loops over plain arrays: a helper taking the arrays (or a tuple of them)
     costs numba reference counting per call, several times the work itself.
@@ -418,20 +416,21 @@ def _expand_hits(n_hit, hit_src, hit_lo, hit_hi, hit_bits, cand_id, first, end, 
                 offsets[k] = offsets[k - 1]
         for t in range(n_hit):
             u = np.uint64(t)
+            p = hit_point[u]
             bits = hit_bits[u]
-            jlo = hit_lo[u]
+            jlo = max(min(lower[p], upper[p]) - ext - pad, 0)
             if bits == 0:  # a wide span: bin by bin
-                for j in range(jlo, hit_hi[u] + 1):
+                for j in range(jlo, min(max(lower[p], upper[p]) + ext - pad, n_phi - 1) + 1):
                     k = cand_id[np.uint64(j)]
                     if k >= 0:
                         if place:
-                            rows[np.uint64(offsets[k + 1])] = hit_src[u]
+                            rows[np.uint64(offsets[k + 1])] = source[p]
                         offsets[k + 1] += 1
                 continue
             while bits:
-                k = np.uint64(cand_id[np.uint64(jlo + lowest_bit(bits))]) + np.uint64(1)
+                k = np.uint64(cand_id[np.uint64(jlo + (lowest_bit(bits) >> 3))]) + np.uint64(1)
                 if place:
-                    rows[np.uint64(offsets[k])] = hit_src[u]
+                    rows[np.uint64(offsets[k])] = source[p]
                 offsets[k] += 1
                 bits &= bits - np.uint64(1)
 
