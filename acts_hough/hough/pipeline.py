@@ -25,14 +25,19 @@ from acts_hough.hough.fill import (
     layer_bits,
     word_lanes,
 )
+from acts_hough.hough.gather import (
+    SliceOutputs,
+    _append_peaks,
+    _append_seeds,
+    _room,
+    _room3,
+    _window_peaks,
+)
 from acts_hough.hough.plateaux import _cluster_plateaux
 from acts_hough.hough.ridges import _merge_kernel
 from acts_hough.hough.rzcheck import _rz_kernel, rz_cells
 from acts_hough.hough.seeds import _build_seeds_kernel, seed_params
 from acts_hough.hough.windows import _crop_kernel
-
-#: windows: of no peak, of the peaks with a seed, of every peak
-WINDOWS_NONE, WINDOWS_SEEDED, WINDOWS_ALL = 0, 1, 2
 
 #: The stages timed inside the call, in SliceOutputs.ticks
 TIMED_STAGES = ("fill", "peaks", "rz", "ridges", "seeds", "windows")
@@ -152,43 +157,12 @@ def slice_inputs(phi, r, layer, members, accumulator) -> SliceInputs:
                        bit.astype(np.uint64) * spread, lane_masks, joined(3, np.int64))
 
 
-class SliceOutputs(NamedTuple):
-    """The peaks, seeds and windows of a set of slices, in slice order (numpy arrays)."""
-
-    peak_slice: np.ndarray
-    qpt_bin: np.ndarray
-    phi_bin: np.ndarray
-    n_layers: np.ndarray
-    plateau_size: np.ndarray
-    peak_offsets: np.ndarray
-    peak_rows: np.ndarray
-    seed_offsets: np.ndarray
-    seed_rows: np.ndarray
-    seed_peak: np.ndarray
-    seed_fallback: np.ndarray
-    windows: np.ndarray
-    window_peak: np.ndarray
-    oversized: int  # peaks with more points than the seed stage takes
-    largest: int  # the most points of one of them
-    ticks: np.ndarray  # time stamp counter ticks per TIMED_STAGES entry
-
-
 def run_slices(slices, inputs: SliceInputs, columns, params: SliceParams, cache: SliceCache, window_size: int,
                windows_for: int) -> SliceOutputs:
     """The stages of the given slices, in one compiled call."""
     out, cache.rows = _slices_kernel(np.asarray(slices, np.int64), *inputs, *columns, *params, cache.plane,
                                      cache.cand_map, cache.rows, window_size, windows_for)
     return SliceOutputs(*out)
-
-
-@numba.njit(inline="always")
-def _room(a, n, need):
-    """``a`` with room for ``need`` entries, its first ``n`` kept."""
-    if need <= len(a):
-        return a
-    b = np.empty(max(need, 2 * len(a)), dtype=a.dtype)
-    b[:n] = a[:n]
-    return b
 
 
 @numba.njit(inline="always")
@@ -213,24 +187,16 @@ def _slices_kernel(slices, start, pad, phi, r, bit, spread_bit, lane_masks, sour
     qpt_samples, curvature, exact, ext, centre = curve
     columns = (c_layer, c_r, c_z, c_phi, c_coarse)
     n_out = 0  # peaks so far
-    peak_slice = np.empty(1024, np.int16)
-    out_q = np.empty(1024, np.int32)
-    out_p = np.empty(1024, np.int32)
-    out_layers = np.empty(1024, np.uint8)
-    out_size = np.empty(1024, np.int32)
-    peak_offsets = np.zeros(1025, np.int64)
-    peak_rows = np.empty(8192, np.int64)
+    peaks = (np.empty(1024, np.int16), np.empty(1024, np.int32), np.empty(1024, np.int32),
+             np.empty(1024, np.uint8), np.empty(1024, np.int32), np.zeros(1025, np.int64), np.empty(8192, np.int64))
     n_seeds = 0
-    seed_offsets = np.zeros(1025, np.int64)
-    seed_rows = np.empty(8192, np.int64)
-    seed_peak = np.empty(1024, np.int64)
-    seed_fallback = np.empty(1024, np.bool_)
+    seeds = (np.zeros(1025, np.int64), np.empty(8192, np.int64), np.empty(1024, np.int64),
+             np.empty(1024, np.bool_))
     n_win = 0
     windows = np.empty((64, window_size, window_size), np.uint8)
     window_peak = np.empty(64, np.int64)
     oversized = 0
     largest = 0
-    max_peak_points = seed_par[-1]
     ticks = np.zeros(6, np.int64)
     point_buffer = cache_rows
     for s in slices:
@@ -242,117 +208,49 @@ def _slices_kernel(slices, start, pad, phi, r, bit, spread_bit, lane_masks, sour
                                                             lane_masks, source[a:b], qpt_samples, curvature,
                                                             exact, ext, centre, pad[s], thresholds[s],
                                                             neighbourhood, plane, point_buffer)
-        c_rows = point_buffer[: c_off[-1]]
         t1 = cycles()
-        if plateau_clustering and len(cand_q):
-            rep, size = _cluster_plateaux(plane, cand_q, cand_p, cand_map, neighbourhood)
-        else:
-            rep = np.arange(len(cand_q))
-            size = np.ones(len(cand_q), np.int32)
-        qi = cand_q[rep].astype(np.int64)
-        pj = cand_p[rep].astype(np.int64)
-        offsets, rows = _csr_take(c_off, c_rows, rep)
-        n = len(qi)
+        qi, pj, size, offsets, rows = _representatives(cand_q, cand_p, c_off, point_buffer[: c_off[-1]], plane,
+                                                       cand_map, neighbourhood, plateau_clustering)
         t2 = cycles()
-        on_line = np.zeros(n, np.uint8)
-        if rz_enabled and n:
+        on_line = np.zeros(len(qi), np.uint8)
+        if rz_enabled and len(qi):
             on_line = _rz_kernel(offsets, rows, c_layer, c_r, c_z, c_coarse, qpt_centres[qi], curvature, rz_z0_max,
                                  rz_z0_bins, rz_origin[s], rz_fine_width[s], rz_factors, rz_n_cots[s],
                                  rz_tolerances[0], rz_tolerances[1], rz_need[s])
             ok = np.flatnonzero(on_line >= rz_need[s])
-            if len(ok) < n:
+            if len(ok) < len(qi):
                 qi, pj, size, on_line = qi[ok], pj[ok], size[ok], on_line[ok]
                 offsets, rows = _csr_take(offsets, rows, ok)
-                n = len(qi)
         t3 = cycles()
-        # the ridge's representative: most layers on an r-z line, then the highest
-        height = np.empty(n, np.uint8)
-        rank = np.empty(n, np.int64)
-        for k in range(n):
-            height[k] = plane[qi[k], pj[k]]
-            rank[k] = np.int64(on_line[k]) * 256 + height[k]
-        into = np.full(n, -1, np.int64)
-        if ridges_enabled and n >= 2:
-            into = _merge_kernel(qi, pj, rank, offsets, rows, cand_map, ridge_rows[0], ridge_rows[1],
-                                 ridge_phi_bins, ridge_min_shared, ridge_mode, on_line, c_layer)
+        height, into = _ridge_owners(qi, pj, on_line, offsets, rows, plane, cand_map, ridges_enabled, ridge_rows,
+                                     ridge_phi_bins, ridge_min_shared, ridge_mode, c_layer)
         t4 = cycles()
         # every maximum gives a seed; those merged into a ridge are its fallbacks
-        for k in range(n):
-            m = offsets[k + 1] - offsets[k]
-            if m > max_peak_points:
-                oversized += 1
-                largest = max(largest, m)
+        big, most = _oversized(offsets, seed_par[-1])
+        oversized += big
+        largest = max(largest, most)
         s_off, s_rows, s_peak = _build_seeds_kernel(offsets, rows, qpt_centres[qi], phi_centres[pj], columns,
                                                     seed_par)
-        new_index = np.empty(n, np.int64)
-        kept = 0
-        for k in range(n):
-            new_index[k] = kept
-            kept += into[k] < 0
         keep = np.flatnonzero(into < 0)
-        if len(keep) < n:
+        if len(keep) < len(qi):
             offsets, rows = _csr_take(offsets, rows, keep)
-        # append the slice's peaks
-        peak_slice = _room(peak_slice, n_out, n_out + kept)
-        out_q = _room(out_q, n_out, n_out + kept)
-        out_p = _room(out_p, n_out, n_out + kept)
-        out_layers = _room(out_layers, n_out, n_out + kept)
-        out_size = _room(out_size, n_out, n_out + kept)
-        peak_offsets = _room(peak_offsets, n_out + 1, n_out + kept + 1)
-        base = peak_offsets[n_out]
-        peak_rows = _room(peak_rows, base, base + len(rows))
-        for t in range(kept):
-            k = keep[t]
-            peak_slice[n_out + t] = s
-            out_q[n_out + t] = qi[k]
-            out_p[n_out + t] = pj[k]
-            out_layers[n_out + t] = height[k]
-            out_size[n_out + t] = size[k]
-            peak_offsets[n_out + t + 1] = base + offsets[t + 1]
-        peak_rows[base: base + len(rows)] = rows
-        # append its seeds, each pointing at its ridge's peak
-        ns = len(s_peak)
-        seed_offsets = _room(seed_offsets, n_seeds + 1, n_seeds + ns + 1)
-        seed_peak = _room(seed_peak, n_seeds, n_seeds + ns)
-        seed_fallback = _room(seed_fallback, n_seeds, n_seeds + ns)
-        sbase = seed_offsets[n_seeds]
-        seed_rows = _room(seed_rows, sbase, sbase + len(s_rows))
-        for t in range(ns):
-            k = s_peak[t]
-            owner = k if into[k] < 0 else into[k]
-            seed_peak[n_seeds + t] = n_out + new_index[owner]
-            seed_fallback[n_seeds + t] = into[k] >= 0
-            seed_offsets[n_seeds + t + 1] = sbase + s_off[t + 1]
-        seed_rows[sbase: sbase + len(s_rows)] = s_rows
+        peaks = _append_peaks(peaks, n_out, s, keep, qi, pj, height, size, offsets, rows)
+        seeds = _append_seeds(seeds, n_seeds, n_out, into, s_off, s_rows, s_peak)
         t5 = cycles()
-        # the windows of the peaks that need one
         if windows_for != 0:
-            want = np.zeros(kept, np.bool_)
-            if windows_for == 2:
-                want[:] = True
-            else:
-                for t in range(ns):
-                    want[seed_peak[n_seeds + t] - n_out] = True
-            which = np.flatnonzero(want)
+            which = _window_peaks(windows_for, len(keep), seeds[2][n_seeds: n_seeds + len(s_peak)] - n_out)
             windows = _room3(windows, n_win, n_win + len(which))
             window_peak = _room(window_peak, n_win, n_win + len(which))
-            wq = np.empty(len(which), np.int64)
-            wp = np.empty(len(which), np.int64)
-            for t in range(len(which)):
-                wq[t] = qi[keep[which[t]]]
-                wp[t] = pj[keep[which[t]]]
-                window_peak[n_win + t] = n_out + which[t]
-            _crop_kernel(plane, wq, wp, window_size, windows[n_win: n_win + len(which)])
+            window_peak[n_win: n_win + len(which)] = n_out + which
+            _crop_kernel(plane, qi[keep[which]], pj[keep[which]], window_size, windows[n_win: n_win + len(which)])
             n_win += len(which)
-        n_out += kept
-        n_seeds += ns
+        n_out += len(keep)
+        n_seeds += len(s_peak)
         t6 = cycles()
-        ticks[0] += t1 - t0
-        ticks[1] += t2 - t1
-        ticks[2] += t3 - t2
-        ticks[3] += t4 - t3
-        ticks[4] += t5 - t4
-        ticks[5] += t6 - t5
+        for k, (t_a, t_b) in enumerate(((t0, t1), (t1, t2), (t2, t3), (t3, t4), (t4, t5), (t5, t6))):
+            ticks[k] += t_b - t_a
+    peak_slice, out_q, out_p, out_layers, out_size, peak_offsets, peak_rows = peaks
+    seed_offsets, seed_rows, seed_peak, seed_fallback = seeds
     return (peak_slice[:n_out].copy(), out_q[:n_out].copy(), out_p[:n_out].copy(), out_layers[:n_out].copy(),
             out_size[:n_out].copy(), peak_offsets[: n_out + 1].copy(), peak_rows[: peak_offsets[n_out]].copy(),
             seed_offsets[: n_seeds + 1].copy(), seed_rows[: seed_offsets[n_seeds]].copy(),
@@ -360,39 +258,46 @@ def _slices_kernel(slices, start, pad, phi, r, bit, spread_bit, lane_masks, sour
             window_peak[:n_win].copy(), oversized, largest, ticks), point_buffer
 
 
-@numba.njit(inline="always")
-def _room3(a, n, need):
-    if need <= a.shape[0]:
-        return a
-    b = np.empty((max(need, 2 * a.shape[0]), a.shape[1], a.shape[2]), dtype=a.dtype)
-    b[:n] = a[:n]
-    return b
+@numba.njit(cache=True)
+def _representatives(cand_q, cand_p, c_off, c_rows, plane, cand_map, neighbourhood, plateau_clustering):
+    """The plateaux' representatives of one slice's maxima: (q/pT bin, phi bin, plateau
+    size, and their points as CSR)."""
+    if plateau_clustering and len(cand_q):
+        rep, size = _cluster_plateaux(plane, cand_q, cand_p, cand_map, neighbourhood)
+    else:
+        rep = np.arange(len(cand_q))
+        size = np.ones(len(cand_q), np.int32)
+    offsets, rows = _csr_take(c_off, c_rows, rep)
+    return cand_q[rep].astype(np.int64), cand_p[rep].astype(np.int64), size, offsets, rows
 
 
-def empty_outputs(window_size: int) -> SliceOutputs:
-    """SliceOutputs of no slice."""
-    z = np.zeros(0, np.int64)
-    return SliceOutputs(np.zeros(0, np.int16), np.zeros(0, np.int32), np.zeros(0, np.int32), np.zeros(0, np.uint8),
-                        np.zeros(0, np.int32), np.zeros(1, np.int64), z, np.zeros(1, np.int64), z, z,
-                        np.zeros(0, bool), np.zeros((0, window_size, window_size), np.uint8), z, 0, 0,
-                        np.zeros(len(TIMED_STAGES), np.int64))
+@numba.njit(cache=True)
+def _ridge_owners(qi, pj, on_line, offsets, rows, plane, cand_map, enabled, ridge_rows, phi_bins, min_shared,
+                  mode, point_layer):
+    """(each peak's height, the peak it merges into: -1 for a ridge's own)."""
+    n = len(qi)
+    # the ridge's representative: most layers on an r-z line, then the highest
+    height = np.empty(n, np.uint8)
+    rank = np.empty(n, np.int64)
+    for k in range(n):
+        height[k] = plane[qi[k], pj[k]]
+        rank[k] = np.int64(on_line[k]) * 256 + height[k]
+    if not enabled or n < 2:
+        return height, np.full(n, -1, np.int64)
+    return height, _merge_kernel(qi, pj, rank, offsets, rows, cand_map, ridge_rows[0], ridge_rows[1], phi_bins,
+                                 min_shared, mode, on_line, point_layer)
 
 
-def join_outputs(parts) -> SliceOutputs:
-    """SliceOutputs of consecutive groups of slices, end to end."""
-    first_peak = np.cumsum([0] + [len(p.qpt_bin) for p in parts[:-1]])
+@numba.njit(cache=True)
+def _oversized(offsets, max_peak_points):
+    """(peaks with more points than the seed stage takes, the most points of one)."""
+    count = 0
+    most = 0
+    for k in range(len(offsets) - 1):
+        m = offsets[k + 1] - offsets[k]
+        if m > max_peak_points:
+            count += 1
+            most = max(most, m)
+    return count, most
 
-    def offsets(name):
-        ends = [getattr(p, name)[1:] + base for p, base in
-                zip(parts, np.cumsum([0] + [getattr(q, name)[-1] for q in parts[:-1]]), strict=True)]
-        return np.concatenate([np.zeros(1, np.int64)] + ends)
 
-    def cat(name):
-        return np.concatenate([getattr(p, name) for p in parts])
-
-    return SliceOutputs(
-        cat("peak_slice"), cat("qpt_bin"), cat("phi_bin"), cat("n_layers"), cat("plateau_size"),
-        offsets("peak_offsets"), cat("peak_rows"), offsets("seed_offsets"), cat("seed_rows"),
-        np.concatenate([p.seed_peak + f for p, f in zip(parts, first_peak, strict=True)]), cat("seed_fallback"),
-        cat("windows"), np.concatenate([p.window_peak + f for p, f in zip(parts, first_peak, strict=True)]),
-        sum(p.oversized for p in parts), max(p.largest for p in parts), sum(p.ticks for p in parts))

@@ -99,6 +99,10 @@ def curve_phi(phi_s, r, qpt, config: AccumulatorConfig):
     return np.asarray(phi_s) + (np.arcsin(x) if config.exact else x)
 
 
+#: An unreachable curve position (|r A q/pT| >= 1) as an integer bin.
+NO_BIN = -(1 << 30)
+
+
 @numba.njit(inline="always")
 def _curve_offset(x, exact):
     """asin(x) (exact) or x; NaN-free: returns 2.0 (impossible) when |x| >= 1."""

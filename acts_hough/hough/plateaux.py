@@ -108,7 +108,14 @@ def wrap_phi_bin(j, n_phi):
 
 @numba.njit(nogil=True, cache=True)
 def _cluster_plateaux(plane, qi, pj, cand_map, w):
-    """Union touching equal-height candidates; return representatives and sizes.
+    """Union touching equal-height candidates; return representatives and sizes."""
+    return _plateau_representatives(_union_touching(plane, qi, pj, cand_map, w), qi, pj, plane.shape[1])
+
+
+@numba.njit(inline="always")
+def _union_touching(plane, qi, pj, cand_map, w):
+    """The union-find parents of the candidates, equal-height neighbours joined (a
+    set's root is its first member in scan order).
 
     The candidates come in scan order (by row, then phi bin). A candidate only joins
     later ones, which lie in its own row or the w rows after it: ``cand_map``'s first
@@ -153,6 +160,14 @@ def _cluster_plateaux(plane, qi, pj, cand_map, w):
                                 parent[ra] = rb
         for c in range(row_start[i], row_start[i + 1]):  # row i leaves the ring
             cand_map[i % ring, pj[c]] = -1
+    return parent
+
+
+@numba.njit(inline="always")
+def _plateau_representatives(parent, qi, pj, n_phi):
+    """Per plateau (in scan order of its first member): the member nearest to its
+    centroid, and its size."""
+    n = len(qi)
     # centroid per root, phi unwrapped relative to the root member
     root = np.empty(n, dtype=np.int64)
     size = np.zeros(n, dtype=np.int64)

@@ -67,10 +67,10 @@ class RzCheckConfig:
 
 
 @numba.njit(inline="always")
-def _cells_top(u_hi, u_step, u_tol, bits, m, n_z0, n_cot, cells, n_layers):
+def _cells_top(u_hi, u_step, u_tol, slot, m, n_z0, n_cot, cells, n_layers):
     """The most distinct layers in one (z0 range, cot theta) cell: point t covers, over
     z0 range iz, the cot bins from u_hi - (iz + 1) u_step - u_tol to u_hi - iz u_step +
-    u_tol (in bins), and marks its layer's bit there."""
+    u_tol (in bins), and marks its layer's bit there (slots of more than 128 cells)."""
     top = 0
     for iz in range(n_z0):
         lo = n_cot
@@ -85,7 +85,7 @@ def _cells_top(u_hi, u_step, u_tol, bits, m, n_z0, n_cot, cells, n_layers):
             j2 = min(int(math.floor(c2)), n_cot - 1)
             lo = min(lo, j1)
             hi = max(hi, j2)
-            b = bits[t]
+            b = np.uint64(1) << np.uint64(slot[t])
             for j in range(j1, j2 + 1):
                 cells[np.uint64(j)] |= b  # unsigned: no negative-index wrap-around
         for j in range(lo, hi + 1):
@@ -188,6 +188,48 @@ def _series_arc_ratio(x):
     return ratio, 0.0174 * x12 / (1.0 - x2) + 1.0e-12
 
 
+@numba.njit(inline="always")
+def _series_arc_lengths(rows, a, m, r, z, coarse, aq, z0_max, tol, coarse_tol, inv_s, excess):
+    """1 / s of a peak's points from the asin series (``inv_s``), and how far off
+    (z - z0) / s and the tolerance, in cot theta, its error may put them (``excess``)."""
+    for t in range(m):
+        p = rows[a + t]
+        x = r[p] * aq
+        ratio, err = _series_arc_ratio(min(abs(x), 0.59))
+        if abs(x) >= 0.59:  # beyond the series: no saving, take asin with no error
+            ratio = math.asin(min(abs(x), 1.0)) / abs(x)
+            err = 1.0e-12
+        inv_s[t] = 1.0 / (r[p] * ratio)
+        tol_p = coarse_tol if coarse[p] else tol
+        excess[t] = (abs(z[p]) + z0_max + tol_p) * err * inv_s[t] + 1.0e-9
+
+
+@numba.njit(inline="always")
+def _pass_intervals(exact, rows, a, m, r, z, coarse, aq, z0_max, n_z0, cot_lo, width, tol, coarse_tol, inv_s,
+                    excess, u_hi, u_step, u_tol):
+    """Each point's cot interval over the first z0 range of a pass, and its step per
+    range, in cells of ``width``: from the series, widened by its error, or (``exact``,
+    the fine pass) with math.asin."""
+    inv_w = 1.0 / width
+    dz0 = 2.0 * z0_max / n_z0
+    for t in range(m):
+        p = rows[a + t]
+        tol_p = coarse_tol if coarse[p] else tol
+        if exact:  # exactly the arithmetic of the fine pass
+            x = r[p] * aq
+            s = r[p]
+            if abs(x) > 1e-6:
+                s = math.asin(min(max(x, -1.0), 1.0)) / aq
+            exact_inv = inv_w / s
+            u_hi[t] = (z[p] + z0_max - cot_lo * s) * exact_inv
+            u_step[t] = dz0 * exact_inv
+            u_tol[t] = tol_p * exact_inv
+        else:
+            u_hi[t] = ((z[p] + z0_max) * inv_s[t] - cot_lo) * inv_w
+            u_step[t] = dz0 * inv_s[t] * inv_w
+            u_tol[t] = (tol_p * inv_s[t] + excess[t]) * inv_w
+
+
 @numba.njit(nogil=True, cache=True)
 def _rz_kernel(offsets, rows, layer, r, z, coarse, qpt, curvature, z0_max, n_z0, cot_lo, fine_width, factors,
                n_cots, tol, coarse_tol, threshold):
@@ -219,7 +261,6 @@ def _rz_kernel(offsets, rows, layer, r, z, coarse, qpt, curvature, z0_max, n_z0,
     u_hi = np.empty(cap)
     u_step = np.empty(cap)
     u_tol = np.empty(cap)
-    bits = np.empty(cap, dtype=np.uint64)
     slot = np.empty(cap, dtype=np.int64)  # the point's layer, numbered within its peak
     slot_of = np.full(64, -1, dtype=np.int64)
     low = np.zeros(64, dtype=np.uint64)  # per layer slot: its cells 0-63
@@ -230,53 +271,21 @@ def _rz_kernel(offsets, rows, layer, r, z, coarse, qpt, curvature, z0_max, n_z0,
         m = offsets[k + 1] - a
         if m < threshold:
             continue
-        all_bits = np.uint64(0)
-        for t in range(m):
-            b = np.uint64(1) << np.uint64(layer[rows[a + t]] & 63)  # layers told apart modulo 64
-            bits[t] = b
-            all_bits |= b
-        n_layers = popcount(all_bits)
+        n_layers = _number_slots(layer, rows, a, m, slot, slot_of)  # layers told apart modulo 64
         if n_layers < threshold:
             continue
-        n_slots = _number_slots(layer, rows, a, m, slot, slot_of)
         aq = curvature * qpt[k]
-        for t in range(m):
-            p = rows[a + t]
-            x = r[p] * aq
-            ratio, err = _series_arc_ratio(min(abs(x), 0.59))
-            if abs(x) >= 0.59:  # beyond the series: no saving, take asin with no error
-                ratio = math.asin(min(abs(x), 1.0)) / abs(x)
-                err = 1.0e-12
-            inv_s[t] = 1.0 / (r[p] * ratio)
-            tol_p = coarse_tol if coarse[p] else tol
-            excess[t] = (abs(z[p]) + z0_max + tol_p) * err * inv_s[t] + 1.0e-9
+        _series_arc_lengths(rows, a, m, r, z, coarse, aq, z0_max, tol, coarse_tol, inv_s, excess)
         top = 0
         for f in range(len(factors)):
-            width = fine_width * factors[f]
-            inv_w = 1.0 / width
             n_z0_f = n_z0 // factors[f]
-            dz0 = 2.0 * z0_max / n_z0_f
-            for t in range(m):
-                p = rows[a + t]
-                tol_p = coarse_tol if coarse[p] else tol
-                if f == last:  # exactly the arithmetic of the fine pass
-                    x = r[p] * aq
-                    s = r[p]
-                    if abs(x) > 1e-6:
-                        s = math.asin(min(max(x, -1.0), 1.0)) / aq
-                    exact_inv = inv_w / s
-                    u_hi[t] = (z[p] + z0_max - cot_lo * s) * exact_inv
-                    u_step[t] = dz0 * exact_inv
-                    u_tol[t] = tol_p * exact_inv
-                else:
-                    u_hi[t] = ((z[p] + z0_max) * inv_s[t] - cot_lo) * inv_w
-                    u_step[t] = dz0 * inv_s[t] * inv_w
-                    u_tol[t] = (tol_p * inv_s[t] + excess[t]) * inv_w
+            _pass_intervals(f == last, rows, a, m, r, z, coarse, aq, z0_max, n_z0_f, cot_lo, fine_width * factors[f],
+                            tol, coarse_tol, inv_s, excess, u_hi, u_step, u_tol)
             if n_cots[f] <= 128:
-                top = _cells_top_words(u_hi, u_step, u_tol, slot, m, n_slots, n_z0_f, n_cots[f], low, high,
+                top = _cells_top_words(u_hi, u_step, u_tol, slot, m, n_layers, n_z0_f, n_cots[f], low, high,
                                        n_layers)
             else:
-                top = _cells_top(u_hi, u_step, u_tol, bits, m, n_z0_f, n_cots[f], cells, n_layers)
+                top = _cells_top(u_hi, u_step, u_tol, slot, m, n_z0_f, n_cots[f], cells, n_layers)
             if top < threshold:
                 break
         best[k] = top

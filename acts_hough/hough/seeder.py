@@ -27,14 +27,16 @@ from acts_hough.edm import Peaks, PointColumns, Seeds, SpacePoints, WindowBatch,
 from acts_hough.hough.config import DerivedConfig, HoughConfig
 from acts_hough.hough.features import peak_features
 from acts_hough.hough.fill import fill_and_find_maxima
-from acts_hough.hough.pipeline import (
-    TIMED_STAGES,
+from acts_hough.hough.gather import (
     WINDOWS_ALL,
     WINDOWS_NONE,
     WINDOWS_SEEDED,
-    SliceCache,
     SliceOutputs,
     join_outputs,
+)
+from acts_hough.hough.pipeline import (
+    TIMED_STAGES,
+    SliceCache,
     run_slices,
     slice_inputs,
     slice_params,
