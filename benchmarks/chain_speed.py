@@ -138,6 +138,8 @@ def main(argv=None):
             print_figures(f)
             print()
     if args.jobs_scaling:
+        # one event first, so that no job of the comparison compiles the engine's kernels
+        run_chain(out / "warm_up", 1, args.pileup, args.model, args.seed, args.detector, seeding="hough")
         wall = {j: run_chain(out / f"hough_j{j}", args.events, args.pileup, args.model, args.seed, args.detector,
                              seeding="hough", jobs=j) for j in (1, args.jobs_scaling)}
         ratio = wall[1]["wall_s"] / wall[args.jobs_scaling]["wall_s"]
