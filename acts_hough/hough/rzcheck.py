@@ -67,10 +67,11 @@ class RzCheckConfig:
 
 
 @numba.njit(inline="always")
-def _cells_top(u_hi, u_step, u_tol, slot, m, n_z0, n_cot, cells, n_layers):
-    """The most distinct layers in one (z0 range, cot theta) cell: point t covers, over
-    z0 range iz, the cot bins from u_hi - (iz + 1) u_step - u_tol to u_hi - iz u_step +
-    u_tol (in bins), and marks its layer's bit there (slots of more than 128 cells)."""
+def _cells_top(u_hi, u_step, u_tol, slot, m, n_z0, n_cot, cells, enough):
+    """The most distinct layers in one (z0 range, cot theta) cell, or the first count of
+    at least ``enough``: point t covers, over z0 range iz, the cot bins from
+    u_hi - (iz + 1) u_step - u_tol to u_hi - iz u_step + u_tol (in bins), and marks its
+    layer's bit there (slots of more than 128 cells)."""
     top = 0
     for iz in range(n_z0):
         lo = n_cot
@@ -91,17 +92,17 @@ def _cells_top(u_hi, u_step, u_tol, slot, m, n_z0, n_cot, cells, n_layers):
         for j in range(lo, hi + 1):
             top = max(top, popcount(cells[np.uint64(j)]))
             cells[np.uint64(j)] = 0
-        if top == n_layers:  # every layer lines up: no cell can hold more
+        if top >= enough:  # no need to look further (see _rz_kernel)
             break
     return top
 
 
 @numba.njit(inline="always")
-def _cells_top_words(u_hi, u_step, u_tol, slot, m, n_slots, n_z0, n_cot, low, high, n_layers):
-    """_cells_top for at most 128 cot cells: each layer's cells are a bit mask of two
-    words (``low``, ``high``: cells 0-63, 64-127, per layer slot), so that a point costs
-    one mask whatever its width, and the layers per cell are counted bit-sliced
-    (_most_layers) instead of cell by cell."""
+def _cells_top_words(u_hi, u_step, u_tol, slot, m, n_slots, n_z0, n_cot, low, high, enough):
+    """_cells_top (up to ``enough``) for at most 128 cot cells: each layer's cells are a
+    bit mask of two words (``low``, ``high``: cells 0-63, 64-127, per layer slot), so
+    that a point costs one mask whatever its width, and the layers per cell are counted
+    bit-sliced (_most_layers) instead of cell by cell."""
     top = 0
     for iz in range(n_z0):
         for q in range(n_slots):
@@ -123,7 +124,7 @@ def _cells_top_words(u_hi, u_step, u_tol, slot, m, n_slots, n_z0, n_cot, low, hi
         top = max(top, _most_layers(low, n_slots))
         if n_cot > 64:
             top = max(top, _most_layers(high, n_slots))
-        if top == n_layers:  # every layer lines up: no cell can hold more
+        if top >= enough:  # no need to look further (see _rz_kernel)
             break
     return top
 
@@ -281,11 +282,14 @@ def _rz_kernel(offsets, rows, layer, r, z, coarse, qpt, curvature, z0_max, n_z0,
             n_z0_f = n_z0 // factors[f]
             _pass_intervals(f == last, rows, a, m, r, z, coarse, aq, z0_max, n_z0_f, cot_lo, fine_width * factors[f],
                             tol, coarse_tol, inv_s, excess, u_hi, u_step, u_tol)
+            # a coarse pass only decides whether the peak goes on: it may stop at the
+            # threshold; the fine pass counts on until every layer lines up
+            enough = n_layers if f == last else threshold
             if n_cots[f] <= 128:
                 top = _cells_top_words(u_hi, u_step, u_tol, slot, m, n_layers, n_z0_f, n_cots[f], low, high,
-                                       n_layers)
+                                       enough)
             else:
-                top = _cells_top(u_hi, u_step, u_tol, slot, m, n_z0_f, n_cots[f], cells, n_layers)
+                top = _cells_top(u_hi, u_step, u_tol, slot, m, n_z0_f, n_cots[f], cells, enough)
             if top < threshold:
                 break
         best[k] = top
