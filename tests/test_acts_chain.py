@@ -210,6 +210,8 @@ def test_ttbar_pu200_both_seeders_summary(tmp_path, cache_dir):
         (["-j", "0"], "--jobs"),
         (["--cnn-threads", "100000"], "must be at most 256"),  # issue 28: 16 GB, then killed
         (["--gun-pt-range", "1", "inf"], "must be a finite number, got inf"),
+        # issue 27: a --set field was overwritten by the detector's, without a word
+        (["--set", "accumulator.bfield_tesla=3.0"], "the seeder's field must be the chain's (2 T"),
     ],
 )
 def test_bad_options_clear_message(argv, message, tmp_path):

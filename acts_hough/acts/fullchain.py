@@ -281,10 +281,19 @@ def _houghConfig(args, setup):
     from acts_hough import ClassifierConfig, HoughConfig
     from acts_hough.dataset.settings import apply_settings
 
+    from acts_hough.acts.detector import OptionError
+
     cnn = ClassifierConfig(model=None if args.model is None else str(args.model),
                            threshold=args.cnn_threshold, n_threads=args.cnn_threads)
     config = HoughConfig(detector=setup.profile, classifier=cnn, classify=args.classify)
-    return apply_settings(config, args.settings).with_field(setup.bfieldT)
+    # --set last, as in process: a field given there is checked, not overwritten
+    config = apply_settings(config.with_field(setup.bfieldT), args.settings)
+    field = config.accumulator.bfield_tesla
+    if abs(field - setup.bfieldT) > 0.01 * setup.bfieldT:
+        raise OptionError(f"--set accumulator.bfield_tesla={field:g}: the seeder's field must be the chain's "
+                          f"({setup.bfieldT:g} T, the {setup.name} detector's); in another field it looks "
+                          "for other curves")
+    return config
 
 
 def main(argv=None, prog: str = "full_chain_odd.py") -> int:
@@ -294,11 +303,16 @@ def main(argv=None, prog: str = "full_chain_odd.py") -> int:
 
     logging.basicConfig(level=logging.INFO, format="%(asctime)s %(name)s %(levelname)s %(message)s")
     args = parse_args(argv, prog)
+    from acts_hough.acts.detector import OptionError
+
     try:
         run(args)
     except SeedingError as exc:
         print(f"{prog}: {exc}", file=sys.stderr)
         return 1
+    except OptionError as exc:  # found once the detector is built: its field
+        print(f"{prog}: {exc}", file=sys.stderr)
+        return 2
     return 0
 
 
