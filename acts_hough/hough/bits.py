@@ -31,7 +31,8 @@ def mask_dtype(n_bits: int):
     for dtype in (np.uint16, np.uint32, np.uint64):
         if n_bits <= np.iinfo(dtype).bits:
             return dtype
-    raise ValueError(f"{n_bits} distinct layers do not fit a 64-bit layer mask")
+    raise ValueError(f"{n_bits} distinct layers in one eta slice do not fit the fill's 64-bit layer mask "
+                     "(a detector with more needs narrower slices)")
 
 
 @intrinsic

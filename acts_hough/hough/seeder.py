@@ -18,6 +18,7 @@ from __future__ import annotations
 import threading
 import time
 import warnings
+import weakref
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 
@@ -228,8 +229,10 @@ class HoughSeeder:
             # one task per slice, the largest first (slices differ in cost several times
             # over: contiguous groups leave a thread idle), joined back in slice order
             order = np.argsort(-np.diff(inputs.start), kind="stable")
-            if self._pool is None or self._pool._max_workers != n_threads:
-                self._pool = ThreadPoolExecutor(n_threads)
+            if self._pool is None:
+                # kept from event to event (each thread keeps its buffers), ended with the seeder
+                self._pool = ThreadPoolExecutor(n_threads, thread_name_prefix="hough-slices")
+                weakref.finalize(self, self._pool.shutdown, wait=False)
             by_slice = dict(zip(order.tolist(), self._pool.map(work, [[s] for s in order]), strict=True))
             results = [by_slice[s] for s in range(n_slices)]
         else:
