@@ -279,9 +279,8 @@ def _houghConfig(args, setup):
     """The Hough seeder of the options: the detector's profile and field, the classifier,
     then the --set settings."""
     from acts_hough import ClassifierConfig, HoughConfig
-    from acts_hough.dataset.settings import apply_settings
-
     from acts_hough.acts.detector import OptionError
+    from acts_hough.dataset.settings import apply_settings
 
     cnn = ClassifierConfig(model=None if args.model is None else str(args.model),
                            threshold=args.cnn_threshold, n_threads=args.cnn_threads)

@@ -24,7 +24,13 @@ import numpy as np
 
 from acts_hough.hough.bits import load_word, mask_dtype, popcount, store_word
 from acts_hough.hough.maxima import _expand_hits, _row_hits, _row_maxima
-from acts_hough.hough.plane import NO_BIN, AccumulatorConfig, _curve_position, _qpt_samples
+from acts_hough.hough.plane import (
+    NO_BIN,
+    AccumulatorConfig,
+    _curve_position,
+    _qpt_samples,
+    asin_series,
+)
 
 
 @numba.njit(inline="always")
@@ -52,16 +58,7 @@ def _row_positions(phi, r_a, qpt, exact, inv_dphi, pad, out):
     """
     if exact and _series_holds(r_a, qpt):
         for p in range(len(phi)):
-            x = r_a[p] * qpt
-            x2 = x * x
-            off = x * (
-                1.0
-                + x2
-                * (
-                    1.0 / 6.0
-                    + x2 * (3.0 / 40.0 + x2 * (5.0 / 112.0 + x2 * (35.0 / 1152.0 + x2 * (63.0 / 2816.0))))
-                )
-            )
+            off = asin_series(r_a[p] * qpt)
             out[p] = (phi[p] + math.pi + off) * inv_dphi + pad
     else:
         for p in range(len(phi)):
@@ -130,16 +127,7 @@ def _row_bins(phi, r_a, qpt, exact, inv_dphi, pad, ext, width, position, out):
     if exact and _series_holds(r_a, qpt):
         # _row_positions' branch-free series, fused with the conversion: one vector loop
         for p in range(len(phi)):
-            x = r_a[p] * qpt
-            x2 = x * x
-            off = x * (
-                1.0
-                + x2
-                * (
-                    1.0 / 6.0
-                    + x2 * (3.0 / 40.0 + x2 * (5.0 / 112.0 + x2 * (35.0 / 1152.0 + x2 * (63.0 / 2816.0))))
-                )
-            )
+            off = asin_series(r_a[p] * qpt)
             out[p] = min(max(np.int32((phi[p] + math.pi + off) * inv_dphi + pad), np.int32(ext)), np.int32(top))
         return False
     _row_positions(phi, r_a, qpt, exact, inv_dphi, pad, position)

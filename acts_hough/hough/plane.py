@@ -104,6 +104,21 @@ NO_BIN = -(1 << 30)
 
 
 @numba.njit(inline="always")
+def asin_series(x):
+    """The Taylor series of asin(x) to x^11 (the one expression every kernel uses, so
+    that their curve positions agree bit for bit)."""
+    x2 = x * x
+    return x * (
+        1.0
+        + x2
+        * (
+            1.0 / 6.0
+            + x2 * (3.0 / 40.0 + x2 * (5.0 / 112.0 + x2 * (35.0 / 1152.0 + x2 * (63.0 / 2816.0))))
+        )
+    )
+
+
+@numba.njit(inline="always")
 def _curve_offset(x, exact):
     """asin(x) (exact) or x; NaN-free: returns 2.0 (impossible) when |x| >= 1."""
     if not exact:
@@ -112,15 +127,7 @@ def _curve_offset(x, exact):
     if ax < 0.6:
         # Taylor series of asin to x^11: error < 3e-6 rad at |x| = 0.6, far below
         # a phi bin (9e-4 rad), and several times cheaper than asin itself.
-        x2 = x * x
-        return x * (
-            1.0
-            + x2
-            * (
-                1.0 / 6.0
-                + x2 * (3.0 / 40.0 + x2 * (5.0 / 112.0 + x2 * (35.0 / 1152.0 + x2 * (63.0 / 2816.0))))
-            )
-        )
+        return asin_series(x)
     if ax < 1.0:
         return math.asin(x)
     return 2.0 * math.pi * 10.0

@@ -67,6 +67,18 @@ class RzCheckConfig:
 
 
 @numba.njit(inline="always")
+def _cells_of(u_hi, u_step, u_tol, iz, n_cot):
+    """The cot cells (j1, j2; j1 > j2: none) a point covers over z0 range iz: over z0
+    in [z0a, z0a + dz0] it covers (z - z0a - dz0) / s ... (z - z0a) / s, widened by the
+    tolerance."""
+    c2 = u_hi - iz * u_step + u_tol
+    c1 = c2 - u_step - 2.0 * u_tol
+    if c2 < 0.0 or c1 >= n_cot:
+        return 1, 0
+    return max(int(math.floor(c1)), 0), min(int(math.floor(c2)), n_cot - 1)
+
+
+@numba.njit(inline="always")
 def _cells_top(u_hi, u_step, u_tol, slot, m, n_z0, n_cot, cells, enough):
     """The most distinct layers in one (z0 range, cot theta) cell, or the first count of
     at least ``enough``: point t covers, over z0 range iz, the cot bins from
@@ -77,13 +89,9 @@ def _cells_top(u_hi, u_step, u_tol, slot, m, n_z0, n_cot, cells, enough):
         lo = n_cot
         hi = -1
         for t in range(m):
-            # over z0 in [z0a, z0a + dz0] the point covers (z - z0a - dz0)/s ... (z - z0a)/s
-            c2 = u_hi[t] - iz * u_step[t] + u_tol[t]
-            c1 = c2 - u_step[t] - 2.0 * u_tol[t]
-            if c2 < 0.0 or c1 >= n_cot:
+            j1, j2 = _cells_of(u_hi[t], u_step[t], u_tol[t], iz, n_cot)
+            if j1 > j2:
                 continue
-            j1 = max(int(math.floor(c1)), 0)
-            j2 = min(int(math.floor(c2)), n_cot - 1)
             lo = min(lo, j1)
             hi = max(hi, j2)
             b = np.uint64(1) << np.uint64(slot[t])
@@ -109,13 +117,9 @@ def _cells_top_words(u_hi, u_step, u_tol, slot, m, n_slots, n_z0, n_cot, low, hi
             low[q] = 0
             high[q] = 0
         for t in range(m):
-            # over z0 in [z0a, z0a + dz0] the point covers (z - z0a - dz0)/s ... (z - z0a)/s
-            c2 = u_hi[t] - iz * u_step[t] + u_tol[t]
-            c1 = c2 - u_step[t] - 2.0 * u_tol[t]
-            if c2 < 0.0 or c1 >= n_cot:
+            j1, j2 = _cells_of(u_hi[t], u_step[t], u_tol[t], iz, n_cot)
+            if j1 > j2:
                 continue
-            j1 = max(int(math.floor(c1)), 0)
-            j2 = min(int(math.floor(c2)), n_cot - 1)
             q = slot[t]
             if j1 < 64:
                 low[q] |= _bits_between(j1, min(j2, 63))
