@@ -23,6 +23,7 @@ import numba
 import numpy as np
 
 from acts_hough.hough.bits import load_word, mask_dtype, popcount, store_word
+from acts_hough.hough.buffers import room
 from acts_hough.hough.maxima import _expand_hits, _row_hits, _row_maxima
 from acts_hough.hough.plane import (
     NO_BIN,
@@ -34,49 +35,11 @@ from acts_hough.hough.plane import (
 
 
 @numba.njit(inline="always")
-def _series_holds(r_a, qpt):
-    """Is every |r A q/pT| < 0.6, where _curve_offset takes its series branch?"""
-    # rounding is monotonic: max |r_a q| is max |r_a| times |q|, exactly
-    return _abs_max(r_a) * abs(qpt) < 0.6
-
-
-@numba.njit(inline="always")
 def _abs_max(values):
     top = 0.0
     for v in values:
         top = max(top, abs(v))
     return top
-
-
-@numba.njit(nogil=True, cache=True)
-def _row_positions(phi, r_a, qpt, exact, inv_dphi, pad, out):
-    """_curve_position for all points, branch-free when every |r A q/pT| < 0.6.
-
-    The series branch of _curve_offset is then always taken; writing it without
-    the branch lets LLVM vectorize the loop. The arithmetic is the same
-    expression, so the positions are bit-identical to _curve_position's.
-    """
-    if exact and _series_holds(r_a, qpt):
-        for p in range(len(phi)):
-            off = asin_series(r_a[p] * qpt)
-            out[p] = (phi[p] + math.pi + off) * inv_dphi + pad
-    else:
-        for p in range(len(phi)):
-            out[p] = _curve_position(phi[p], r_a[p], qpt, exact, inv_dphi, pad)
-
-
-@numba.njit(inline="always")
-def _span(a, b, ext, width):
-    """Bins [jlo, jhi] of the padded plane between positions a and b (jlo > jhi: none).
-
-    Positions below 0 truncate towards 0 and land in the left pad, never in the
-    plane proper, so int() can stand in for floor() here.
-    """
-    if a < -1.0e8 or b < -1.0e8:
-        return 1, 0
-    jlo = max(int(min(a, b)) - ext, 0)
-    jhi = min(int(max(a, b)) + ext, width - 1)
-    return jlo, jhi
 
 
 def _wrap_padding(config, r_max):
@@ -112,28 +75,28 @@ def _with_wrap_copies(phi, r, layer, config):
 
 
 @numba.njit(inline="always")
-def _row_bins(phi, r_a, qpt, exact, inv_dphi, pad, ext, width, position, out):
+def _row_bins(phi, r_a, ra_max, qpt, exact, inv_dphi, pad, ext, width, out):
     """The padded phi bin of every point's curve at ``qpt``, clamped to
     [ext, width - 1 - ext] (NO_BIN: unreachable); returns whether any is NO_BIN.
 
-    int() truncates, and a reachable position is > -1 (it lies in the plane or its
-    padding), so int() is floor() here, as in _span. The clamp keeps every span,
-    widened by ``ext``, inside the padded row, so the fill needs no bounds test;
-    what it moves lies in the padding, whose bins are neither counted nor
-    collected (the wrap copies stand in for them). Positions are those of
-    _row_positions, bit for bit.
+    The positions are _curve_position's, bit for bit; where every |r A q/pT| < 0.6
+    (``ra_max``: the largest |r A|; rounding is monotonic, so max |r A q| is
+    ``ra_max`` |q| exactly) its series branch is always taken, and writing it without
+    the branch lets LLVM vectorize the loop. int() truncates, and a reachable position
+    is > -1 (it lies in the plane or its padding), so int() is floor() here. The clamp
+    keeps every span, widened by ``ext``, inside the padded row, so the fill needs no
+    bounds test; what it moves lies in the padding, whose bins are neither counted nor
+    collected (the wrap copies stand in for them).
     """
     top = width - 1 - ext
-    if exact and _series_holds(r_a, qpt):
-        # _row_positions' branch-free series, fused with the conversion: one vector loop
+    if exact and ra_max * abs(qpt) < 0.6:
         for p in range(len(phi)):
             off = asin_series(r_a[p] * qpt)
             out[p] = min(max(np.int32((phi[p] + math.pi + off) * inv_dphi + pad), np.int32(ext)), np.int32(top))
         return False
-    _row_positions(phi, r_a, qpt, exact, inv_dphi, pad, position)
     unreachable = False
-    for p in range(len(position)):
-        x = position[p]
+    for p in range(len(phi)):
+        x = _curve_position(phi[p], r_a[p], qpt, exact, inv_dphi, pad)
         if x > -1.0e8:
             out[p] = min(max(int(x), ext), top)
         else:
@@ -211,7 +174,7 @@ def _fill_kernel(phi, r, bit, spread_bit, lane_masks, source, qpt_samples, curva
     inv_dphi = n_phi / (2.0 * math.pi)
     r_a = r * curvature
     ring = w + 2
-    position = np.empty(n)
+    ra_max = _abs_max(r_a)
     bins = np.empty((ring, n), dtype=np.int32)
     row_bits = np.zeros(width + 8, dtype=bit.dtype)  # room for a word past the last bin
     cand_id = np.full(n_phi, -1, dtype=np.int32)
@@ -230,22 +193,21 @@ def _fill_kernel(phi, r, bit, spread_bit, lane_masks, source, qpt_samples, curva
     step = 0 if centre else 1
     unreachable = np.zeros(ring, dtype=np.bool_)
     if not centre:
-        unreachable[0] = _row_bins(phi, r_a, qpt_samples[0], exact, inv_dphi, pad, ext, width, position, bins[0])
+        unreachable[0] = _row_bins(phi, r_a, ra_max, qpt_samples[0], exact, inv_dphi, pad, ext, width, bins[0])
     for i in range(n_qpt + w):
         if i < n_qpt:
             k = i + step
-            unreachable[k % ring] = _row_bins(phi, r_a, qpt_samples[k], exact, inv_dphi, pad, ext, width,
-                                              position, bins[k % ring])
+            unreachable[k % ring] = _row_bins(phi, r_a, ra_max, qpt_samples[k], exact, inv_dphi, pad, ext,
+                                              width, bins[k % ring])
             _fill_row(row_bits, bins[i % ring], bins[k % ring], bit, spread_bit, lane_masks, ext,
                       unreachable[i % ring] or unreachable[k % ring])
             _count_row(row_bits, pad, plane[i])
         c = i - w
         if threshold <= 0 or c < 0:
             continue
-        if n_cand + n_phi > len(cand_q):
-            cand_q = _grown(cand_q, n_cand, n_cand + n_phi)
-            cand_p = _grown(cand_p, n_cand, n_cand + n_phi)
-            offsets = _grown(offsets, n_cand + 1, len(cand_q) + 1)
+        cand_q = room(cand_q, n_cand, n_cand + n_phi)
+        cand_p = room(cand_p, n_cand, n_cand + n_phi)
+        offsets = room(offsets, n_cand + 1, len(cand_q) + 1)
         first = n_cand
         n_cand = _row_maxima(plane, c, threshold, w, cand_q, cand_p, n_cand, cand_id, wrapped, window_max)
         if n_cand == first:
@@ -257,8 +219,7 @@ def _fill_kernel(phi, r, bit, spread_bit, lane_masks, source, qpt_samples, curva
         gaps = unreachable[c % ring] or unreachable[(c + step) % ring]
         n_hit, n_new = _row_hits(lower, upper, gaps, ext, cand_byte, pad, n_phi, hit_point, hit_bits)
         n_rows = offsets[first]
-        if n_rows + n_new > len(rows):
-            rows = _grown(rows, n_rows, n_rows + n_new)
+        rows = room(rows, n_rows, n_rows + n_new)
         _expand_hits(n_hit, hit_point, hit_bits, lower, upper, ext, pad, n_phi, source, cand_id, first, n_cand,
                      offsets, rows)
         for k in range(first, n_cand):
@@ -266,13 +227,6 @@ def _fill_kernel(phi, r, bit, spread_bit, lane_masks, source, qpt_samples, curva
             cand_id[j] = -1
             cand_byte[j] = 0
     return cand_q[:n_cand].copy(), cand_p[:n_cand].copy(), offsets[: n_cand + 1].copy(), rows
-
-
-@numba.njit(inline="always")
-def _grown(a, n, at_least=0):
-    b = np.empty(max(2 * len(a), at_least), dtype=a.dtype)
-    b[:n] = a[:n]
-    return b
 
 
 def layer_bits(layer: np.ndarray) -> np.ndarray:

@@ -9,6 +9,8 @@ from typing import NamedTuple
 import numba
 import numpy as np
 
+from acts_hough.hough.buffers import room
+
 #: windows: of no peak, of the peaks with a seed, of every peak
 WINDOWS_NONE, WINDOWS_SEEDED, WINDOWS_ALL = 0, 1, 2
 
@@ -34,38 +36,19 @@ class SliceOutputs(NamedTuple):
     ticks: np.ndarray  # time stamp counter ticks per TIMED_STAGES entry
 
 
-@numba.njit(inline="always")
-def _room(a, n, need):
-    """``a`` with room for ``need`` entries, its first ``n`` kept."""
-    if need <= len(a):
-        return a
-    b = np.empty(max(need, 2 * len(a)), dtype=a.dtype)
-    b[:n] = a[:n]
-    return b
-
-
-@numba.njit(inline="always")
-def _room3(a, n, need):
-    if need <= a.shape[0]:
-        return a
-    b = np.empty((max(need, 2 * a.shape[0]), a.shape[1], a.shape[2]), dtype=a.dtype)
-    b[:n] = a[:n]
-    return b
-
-
 @numba.njit(cache=True)
 def _append_peaks(peaks, n_out, s, keep, qi, pj, height, size, offsets, rows):
     """The event's peak arrays with slice s's kept peaks after the first ``n_out``."""
     peak_slice, out_q, out_p, out_layers, out_size, peak_offsets, peak_rows = peaks
     kept = len(keep)
-    peak_slice = _room(peak_slice, n_out, n_out + kept)
-    out_q = _room(out_q, n_out, n_out + kept)
-    out_p = _room(out_p, n_out, n_out + kept)
-    out_layers = _room(out_layers, n_out, n_out + kept)
-    out_size = _room(out_size, n_out, n_out + kept)
-    peak_offsets = _room(peak_offsets, n_out + 1, n_out + kept + 1)
+    peak_slice = room(peak_slice, n_out, n_out + kept)
+    out_q = room(out_q, n_out, n_out + kept)
+    out_p = room(out_p, n_out, n_out + kept)
+    out_layers = room(out_layers, n_out, n_out + kept)
+    out_size = room(out_size, n_out, n_out + kept)
+    peak_offsets = room(peak_offsets, n_out + 1, n_out + kept + 1)
     base = peak_offsets[n_out]
-    peak_rows = _room(peak_rows, base, base + len(rows))
+    peak_rows = room(peak_rows, base, base + len(rows))
     for t in range(kept):
         k = keep[t]
         peak_slice[n_out + t] = s
@@ -86,11 +69,11 @@ def _append_seeds(seeds, n_seeds, n_out, into, s_off, s_rows, s_peak):
     seed_offsets, seed_rows, seed_peak, seed_fallback = seeds
     new_index = np.cumsum(into < 0) - 1  # a kept peak's index among the kept
     ns = len(s_peak)
-    seed_offsets = _room(seed_offsets, n_seeds + 1, n_seeds + ns + 1)
-    seed_peak = _room(seed_peak, n_seeds, n_seeds + ns)
-    seed_fallback = _room(seed_fallback, n_seeds, n_seeds + ns)
+    seed_offsets = room(seed_offsets, n_seeds + 1, n_seeds + ns + 1)
+    seed_peak = room(seed_peak, n_seeds, n_seeds + ns)
+    seed_fallback = room(seed_fallback, n_seeds, n_seeds + ns)
     sbase = seed_offsets[n_seeds]
-    seed_rows = _room(seed_rows, sbase, sbase + len(s_rows))
+    seed_rows = room(seed_rows, sbase, sbase + len(s_rows))
     for t in range(ns):
         k = s_peak[t]
         owner = k if into[k] < 0 else into[k]

@@ -18,6 +18,7 @@ import numba
 import numpy as np
 
 from acts_hough.hough.bits import cycles, mask_dtype
+from acts_hough.hough.buffers import room, room3
 from acts_hough.hough.fill import (
     _fill_kernel,
     _with_wrap_copies,
@@ -29,8 +30,6 @@ from acts_hough.hough.gather import (
     SliceOutputs,
     _append_peaks,
     _append_seeds,
-    _room,
-    _room3,
     _window_peaks,
 )
 from acts_hough.hough.plateaux import _cluster_plateaux
@@ -239,8 +238,8 @@ def _slices_kernel(slices, start, pad, phi, r, bit, spread_bit, lane_masks, sour
         t5 = cycles()
         if windows_for != 0:
             which = _window_peaks(windows_for, len(keep), seeds[2][n_seeds: n_seeds + len(s_peak)] - n_out)
-            windows = _room3(windows, n_win, n_win + len(which))
-            window_peak = _room(window_peak, n_win, n_win + len(which))
+            windows = room3(windows, n_win, n_win + len(which))
+            window_peak = room(window_peak, n_win, n_win + len(which))
             window_peak[n_win: n_win + len(which)] = n_out + which
             _crop_kernel(plane, qi[keep[which]], pj[keep[which]], window_size, windows[n_win: n_win + len(which)])
             n_win += len(which)

@@ -9,9 +9,23 @@ import math
 import numba
 import numpy as np
 
-from acts_hough.hough.fill import _span, _with_wrap_copies, curve_arguments
+from acts_hough.hough.fill import _with_wrap_copies, curve_arguments
 from acts_hough.hough.plane import AccumulatorConfig, _curve_offset, _curve_position
 from acts_hough.hough.plateaux import PeakFinderConfig, cluster_plateaux, is_local_max
+
+
+@numba.njit(inline="always")
+def _span(a, b, ext, width):
+    """Bins [jlo, jhi] of the padded plane between positions a and b (jlo > jhi: none).
+
+    Positions below 0 truncate towards 0 and land in the left pad, never in the
+    plane proper, so int() can stand in for floor() here.
+    """
+    if a < -1.0e8 or b < -1.0e8:
+        return 1, 0
+    jlo = max(int(min(a, b)) - ext, 0)
+    jhi = min(int(max(a, b)) + ext, width - 1)
+    return jlo, jhi
 
 
 def fill_layer_count_plane(
@@ -24,7 +38,8 @@ def fill_layer_count_plane(
     """The (n_qpt, n_phi) uint8 plane of distinct-layer counts for these points.
 
     ``layer`` is a dense layer index. Independent of the fill's kernel: every
-    point's curve position from _curve_position, its span from _span, and a bin
+    point's curve position from _curve_position, its span from _span (the fill's rule,
+    from its curve bins), and a bin
     counts a layer when its stamp (the last layer counted there) differs, with
     the points taken in layer order.
     """

@@ -217,7 +217,6 @@ class HoughSeeder:
         n_slices = self.config.slices.n_slices
         size = self.config.windows.size
         col = columns.as_tuple()
-        col = (col[0], col[1], col[2], col[3], col[4])
 
         def work(group):
             t0 = time.perf_counter()

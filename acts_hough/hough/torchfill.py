@@ -44,7 +44,7 @@ class TorchAccumulator:
         self.device = device or default_device()
 
     def _positions(self, phi, r_a, qpt, pad, inv_dphi):
-        """(n, n_samples) phi-bin coordinates, as _curve_position / _row_positions."""
+        """(n, n_samples) phi-bin coordinates, as _curve_position / fill._row_bins."""
         torch = _torch()
         x = r_a[:, None] * qpt[None, :]
         if self.config.exact:
