@@ -345,6 +345,47 @@ def test_add_hough_seeding_as_custom_seeder_of_add_seeding(tmp_path, cache_dir):
     assert math.isclose(alg.config.accumulator.bfield_tesla, 2.0)
 
 
+def test_add_hough_seeding_learns_the_detector_and_field_from_add_seeding(tmp_path, cache_dir):
+    """The drop-in (issue 26): no seeder config at all on the Generic detector. The seeder
+    finds the Generic detector's layers in the geometry addSeeding passes, takes the field
+    it is given, and runs without the network, which was trained on the ODD."""
+    import functools
+
+    from acts.examples.reconstruction import SeedingAlgorithm, addSeeding
+
+    from acts_hough.acts import HoughRunRecord, addHoughSeeding
+    from acts_hough.acts.detector import houghVolumes
+    from acts_hough.acts.digitization import writeGeometrySelection
+
+    s, setup, _ = _seeding_sequence(tmp_path, cache_dir, 1, n_events=2, gun=True)
+    selection = writeGeometrySelection(tmp_path / "hough-selection.json", houghVolumes(setup)[0])
+    record = HoughRunRecord()
+    addSeeding(
+        s, setup.trackingGeometry, setup.field,
+        geoSelectionConfigFile=selection,
+        seedingAlgorithm=SeedingAlgorithm.PythonCallable,
+        customSeeder=functools.partial(addHoughSeeding, record=record, field=setup.field),
+    )
+    rec = SeedRecorder("estimatedseeds")
+    s.addAlgorithm(rec)
+    s.run()
+    info = record.seeder
+    assert info.profile.name == "generic"  # the preset with the geometry's layers
+    assert math.isclose(info.config.accumulator.bfield_tesla, setup.bfieldT)
+    assert not info.network["runs"] and "trained on 'odd'" in info.network["reason"]
+    assert all(len(rec.seeds[ev]) >= 10 for ev in (0, 1))
+
+
+def test_a_config_in_another_field_than_the_chains_is_refused():
+    from acts_hough import HoughConfig
+    from acts_hough.acts import addHoughSeeding
+
+    s = acts.examples.Sequencer(events=1, numThreads=1, logLevel=acts.logging.WARNING)
+    field = acts.ConstantBField(acts.Vector3(0.0, 0.0, 3.0 * acts.UnitConstants.T))
+    with pytest.raises(ValueError, match=r"field \(2 T, accumulator.bfield_tesla\) is not the chain's \(3 T"):
+        addHoughSeeding(s, config=HoughConfig(), field=field)
+
+
 def test_a_model_giving_nan_stops_the_chain_at_the_first_event(tmp_path, cache_dir, capsys):
     """Before, the FPE monitor caught it only at the end of the run, and nothing was written.
     (NaN only on windows with hits: a model giving NaN on any window is refused at start-up.)"""

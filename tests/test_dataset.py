@@ -237,17 +237,34 @@ def test_real_colliderml_events(tmp_path):
                           & (ev.hits["z"][m] <= lay["sensor_z_max_mm"] + 1))
 
 
-def test_real_colliderml_events_through_the_shipped_cnn(tmp_path):
-    """Real Geant4 events at 3 T, which no training sample resembles (2 T, Fatras): the
-    default network, on in the seeder's config, keeps every particle that has a seed."""
+def test_real_colliderml_events_run_without_a_network_trained_elsewhere(tmp_path):
+    """Real Geant4 events at 3 T: the shipped network was trained at 2 T on the ODD, so
+    the seeder runs without it, and the summary says so and why."""
+    files = sorted(DISPLAY.glob("event_*.json"))
+    config = build_config("colliderml")
+    assert config.classifier.model == "default"
+    with pytest.warns(UserWarning, match="not trained here .field 3 T, trained at 2 T"):
+        assert HoughSeeder(config).classifier is None
+    summary = run(files, tmp_path / "out", ProcessOptions(config, batch_events=2), jobs=1, progress=False)
+    network = summary["options"]["network"]
+    assert not network["runs"] and "field 3 T" in network["reason"] and network["model"].endswith(".onnx")
+    finding, filtering = summary["metrics"]["finding"], summary["metrics"]["filtering"]
+    assert filtering["peaks_per_event"] == finding["peaks_per_event"]
+
+
+def test_real_colliderml_events_through_the_shipped_cnn_forced(tmp_path):
+    """Forced to run at 3 T, which no training sample resembles (2 T, Fatras): the
+    default network keeps every particle that has a seed."""
     from acts_hough.hough.metrics import evaluate_peak_selections
     from acts_hough.io.event_display import read_event_display
     from acts_hough.io.events import event_space_points
 
     files = sorted(DISPLAY.glob("event_*.json"))
-    config = build_config("colliderml")
-    assert config.classifier.model == "default"
+    config = build_config("colliderml", settings=["classifier.force=true"])
+    with pytest.warns(UserWarning, match="forced to run where it was not trained"):
+        assert HoughSeeder(config).classifier is not None
     summary = run(files, tmp_path / "out", ProcessOptions(config, batch_events=2), jobs=1, progress=False)
+    assert summary["options"]["network"]["runs"]
     finding, filtering = summary["metrics"]["finding"], summary["metrics"]["filtering"]
     assert filtering["peaks_per_event"] < finding["peaks_per_event"]
     assert filtering["fake_rate"] <= finding["fake_rate"]

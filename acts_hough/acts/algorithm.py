@@ -69,7 +69,7 @@ class HoughSeedingAlgorithm(acts.examples.IAlgorithm):
         if record is not None:
             record.attachSeeder(SeederInfo(self.config, self.seeder.profile,
                                            getattr(self.seeder.classifier, "threshold", None),
-                                           self.seeder.classify))
+                                           self.seeder.classify, self.seeder.network))
         self.inputSpacePoints = inputSpacePoints
         self.outputSeeds = outputSeeds
         self._sp = acts.examples.ReadDataHandle(self, acts.SpacePointContainer, "InputSpacePoints")

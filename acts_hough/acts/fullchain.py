@@ -67,6 +67,9 @@ def build_parser(prog: str = "full_chain_odd.py") -> argparse.ArgumentParser:
                    help="classifier of the Hough seeder's peaks: a shipped network (default: the "
                         "default one; nominal, medium, small, fast), an .onnx path, or none (peak "
                         "finding only)")
+    p.add_argument("--force-model", action="store_true",
+                   help="run the network even on a detector or field other than the one its card "
+                        "was trained on (the same as --set classifier.force=true)")
     p.add_argument("--classify", choices=("auto", "all", "seeded"), default="auto",
                    help="peaks the classifier sees: all (the paper), only those that gave a seed "
                         "(the cascade, a fraction of the inference cost) or auto (default): what the "
@@ -145,6 +148,8 @@ def parse_args(argv=None, prog: str = "full_chain_odd.py") -> argparse.Namespace
             p.error(f"--model: {exc}")
     if args.seed < 0:
         p.error(f"--seed must be >= 0, got {args.seed}")
+    if args.force_model:
+        args.settings.append("classifier.force=true")
     if args.settings:
         from acts_hough import HoughConfig
         from acts_hough.dataset.settings import apply_settings

@@ -32,6 +32,7 @@ class SeederInfo:
     profile: object  # acts_hough.hough.layers.DetectorProfile
     classifierThreshold: float | None
     classify: str
+    network: dict | None = None  # which network runs and why (HoughSeeder.network)
 
 
 @dataclass

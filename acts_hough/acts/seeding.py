@@ -45,35 +45,71 @@ def addHoughSeeding(
     record: HoughRunRecord | None = None,
     logLevel: acts.logging.Level | None = None,
     trackingGeometry=None,
+    field=None,
+    forceModel: bool = False,
     name: str = "HoughSeedingAlgorithm",
 ) -> str:
     """Add the Hough seeder to ``s``; returns the output seeds key.
 
-    ``config``: the seeder's HoughConfig (None: the default one, the ODD's);
-    ``model`` overrides its classifier's model (None keeps the config's, "none"
-    switches it off); ``record`` gets every event's figures (see
-    :class:`~acts_hough.acts.record.HoughRunRecord`).
+    ``config``: the seeder's HoughConfig (None: the default one); ``model`` overrides its
+    classifier's model (None keeps the config's, "none" switches it off); ``record`` gets
+    every event's figures (see :class:`~acts_hough.acts.record.HoughRunRecord`).
+
+    ``trackingGeometry``: the seeder learns its detector from it
+    (acts_hough.acts.geometry.profile_for_geometry): the config's profile where the
+    geometry has its layers, else the profile derived from the geometry. ``field``: an
+    ``acts.MagneticFieldProvider`` or tesla; without a config the seeder takes its z
+    component at the origin, and a config whose field differs by more than 1% is
+    refused. The network runs only on the detector and field its card was trained on
+    (``forceModel``: anyway, with a warning).
 
     Also the ``customSeeder`` of ``acts.examples.reconstruction.addSeeding`` with
-    ``seedingAlgorithm=SeedingAlgorithm.PythonCallable``: ``customSeederConfig`` is the
-    HoughConfig (``functools.partial`` gives the model or a record), and the
-    ``trackingGeometry`` addSeeding passes is not used.
+    ``seedingAlgorithm=SeedingAlgorithm.PythonCallable`` (``customSeederConfig``: the
+    HoughConfig; ``functools.partial`` gives the field, the model or a record).
     """
     if isinstance(config, dict) and not config:  # addSeeding without customSeederConfig
         config = None
     if config is not None and not isinstance(config, HoughConfig):
         raise TypeError(f"addHoughSeeding: config must be a HoughConfig, got {config!r}")
+    level = acts.examples.defaultLogging(s, logLevel)()
+    config = _config_for(config, trackingGeometry, field, forceModel, acts.getDefaultLogger("addHoughSeeding", level))
     alg = HoughSeedingAlgorithm(
         inputSpacePoints=spacePoints,
         outputSeeds=outputSeeds,
         config=config,
         model=model,
-        level=acts.examples.defaultLogging(s, logLevel)(),
+        level=level,
         record=record,
         name=name,
     )
     s.addAlgorithm(alg)
     return alg.outputSeeds
+
+
+def _config_for(config, trackingGeometry, field, force_model: bool, logger) -> HoughConfig:
+    """The seeder's config on this geometry and in this field."""
+    from dataclasses import replace
+
+    from acts_hough.acts.geometry import field_tesla, profile_for_geometry
+    from acts_hough.hough.provenance import FIELD_TOLERANCE
+
+    given = config is not None
+    config = config if given else HoughConfig()
+    if trackingGeometry is not None:
+        profile = profile_for_geometry(config.profile, trackingGeometry, logger)
+        if profile is not config.profile:
+            config = replace(config, detector=profile.name if profile.name != "derived" else profile)
+    if field is not None:
+        bz = field_tesla(field)
+        if not given:
+            config = config.with_field(bz)
+        elif abs(config.accumulator.bfield_tesla - bz) > FIELD_TOLERANCE * abs(bz):
+            raise ValueError(f"addHoughSeeding: the seeder's field ({config.accumulator.bfield_tesla:g} T, "
+                             f"accumulator.bfield_tesla) is not the chain's ({bz:g} T at the origin): "
+                             "set it with HoughConfig.with_field or leave the config out")
+    if force_model:
+        config = replace(config, classifier=replace(config.classifier, force=True))
+    return config
 
 
 #: GridTriplet seed-finder settings by name; missing values are ACTS's defaults.

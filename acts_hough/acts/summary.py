@@ -87,6 +87,8 @@ def _addHough(entry: dict, record, model, n: int) -> None:
     """The Hough seeder's own figures: from the run record."""
     recs = record.seeding()
     collected = record.collected().values()
+    if record.seeder.network is not None and not record.seeder.network["runs"]:
+        model = None  # configured, but not trained on this detector or field
     entry["seeding"]["seeds_written_per_event"] = sum(r.n_seeds for r in recs) / n
     entry["engine"] = {
         "space_points_per_event": sum(r.n_space_points for r in recs) / n,
@@ -99,6 +101,8 @@ def _addHough(entry: dict, record, model, n: int) -> None:
         "classifier": str(model) if model else None,
         "classifier_threshold": record.seeder.classifierThreshold,
         "classify": record.seeder.classify if model else None,
+        "network": record.seeder.network,
+        "detector": {"profile": record.seeder.profile.name, "layers_fingerprint": record.seeder.profile.fingerprint},
     }
     entry["peaks"] = outputs.peak_summary(record.peakPerformance())
 

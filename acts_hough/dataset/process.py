@@ -125,6 +125,9 @@ def add_arguments(ap):
                     help="CNN peak filter: a shipped network (default: the default one; nominal, "
                          "medium, small, fast), an .onnx path, or none (peak finding only); "
                          "the same as --set classifier.model=...")
+    ap.add_argument("--force-model", action="store_true",
+                    help="run the network even on a detector or field other than the one its card was "
+                         "trained on (the same as --set classifier.force=true)")
     ap.add_argument("--long-strips", default="auto", choices=[m.value for m in LongStripMode],
                     help="end-cap long-strip hits: stereo crossing of the two sides (auto: for "
                          "measurements, not for space points) or strip centre")
@@ -151,6 +154,8 @@ def main(args) -> int:
     settings = list(args.settings)
     if getattr(args, "model", None) is not None:
         settings.append(f"classifier.model={args.model}")
+    if getattr(args, "force_model", False):
+        settings.append("classifier.force=true")
     try:
         cfg = build_config(args.preset, args.bfield, args.detector, args.threads, settings)
     except ValueError as e:

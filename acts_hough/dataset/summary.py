@@ -64,7 +64,8 @@ def summarize(shards, reports, out_dir, options, wall, n_workers, scheduler) -> 
         "options": {"fingerprint": options.fingerprint(), "long_strips": options.long_strips,
                     "bfield_tesla": options.config.accumulator.bfield_tesla,
                     "detector": options.config.profile.name, "preset": options.preset,
-                    "settings": list(options.settings), "config": repr(options.config)},
+                    "settings": list(options.settings), "config": repr(options.config),
+                    "network": _network(options.config)},
         "shards": {"total": len(shards), **status},
         "failed_shards": failed,
         "failed_events": failed_events,
@@ -74,6 +75,17 @@ def summarize(shards, reports, out_dir, options, wall, n_workers, scheduler) -> 
         "metrics": metrics,
         "throughput": throughput,
     }
+
+
+def _network(config) -> dict:
+    """Which network the workers ran and why (their seeders warned where it was not trained)."""
+    import warnings
+
+    from acts_hough.hough.seeder import network_where_trained
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        return network_where_trained(config, config.classifier.build())[1]
 
 
 def format_summary(s, path) -> str:

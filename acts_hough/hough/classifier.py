@@ -101,6 +101,9 @@ class ClassifierConfig:
     #: peaks below the working point whose points no kept seed claims are kept
     #: (acts_hough.hough.selection)
     second_chance: SecondChanceConfig = SecondChanceConfig()
+    #: run the network even on a detector or field other than its card's (the seeder
+    #: otherwise runs without it, with a warning)
+    force: bool = False
 
     def __post_init__(self):
         if isinstance(self.model, str) and self.model.strip().lower() in NO_MODEL:

@@ -9,6 +9,7 @@ which registers them by name (``HoughConfig(detector="odd")``).
 
 from __future__ import annotations
 
+import hashlib
 from dataclasses import dataclass
 from enum import IntEnum
 from functools import cached_property
@@ -62,6 +63,14 @@ class DetectorProfile:
     def layer_keys(self) -> np.ndarray:
         """The (volume, layer) key of each layer, in the profile's order."""
         return np.array([layer_key(s.volume_id, s.layer_id) for s in self.layers], dtype=np.int64)
+
+    @cached_property
+    def fingerprint(self) -> str:
+        """A digest of the layer table (ids, sub-detector, barrel or end-cap): equal for
+        two profiles of the same layers, whatever their names; a model card records the
+        one it was trained on."""
+        rows = sorted((s.volume_id, s.layer_id, int(s.subdetector), int(s.barrel)) for s in self.layers)
+        return hashlib.sha256(";".join(",".join(map(str, r)) for r in rows).encode()).hexdigest()[:16]
 
     def has_layer(self, volume_id, layer_id) -> np.ndarray:
         """Per (volume, layer): is it one of the profile's layers?"""
@@ -128,6 +137,14 @@ PROFILES: dict[str, DetectorProfile] = {}
 def register_profile(profile: DetectorProfile) -> DetectorProfile:
     PROFILES[profile.name] = profile
     return profile
+
+
+def preset_named_for(profile: DetectorProfile) -> DetectorProfile | None:
+    """The registered profile with the same layer table, if any."""
+    for known in PROFILES.values():
+        if known.fingerprint == profile.fingerprint:
+            return known
+    return None
 
 
 def get_profile(profile: str | DetectorProfile) -> DetectorProfile:

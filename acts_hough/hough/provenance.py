@@ -42,3 +42,32 @@ def engine_differences(card_engine: dict, config) -> list[str]:
             if k in was and was[k] != v:
                 diffs.append(f"{section}.{k}: {was[k]!r} -> {v!r}")
     return diffs
+
+
+#: a field this far (relative) from the card's is another field
+FIELD_TOLERANCE = 0.01
+
+
+def trained_on(config) -> dict:
+    """Where a network is trained when the windows come from a seeder with ``config``:
+    the detector (its profile's name and layer-table fingerprint) and the field."""
+    profile = config.profile
+    return {"detector": profile.name, "layers_fingerprint": profile.fingerprint,
+            "bfield_tesla": float(config.accumulator.bfield_tesla)}
+
+
+def trained_elsewhere(card: dict, config) -> list[str]:
+    """How the seeder's detector and field differ from those the card's network was
+    trained on (empty: the same, or a card that does not say)."""
+    was = card.get("trained_on")
+    if not isinstance(was, dict):
+        return []
+    now = trained_on(config)
+    out = []
+    if "layers_fingerprint" in was and was["layers_fingerprint"] != now["layers_fingerprint"]:
+        out.append(f"detector {now['detector']!r} (layers {now['layers_fingerprint']}), trained on "
+                   f"{was.get('detector')!r} (layers {was['layers_fingerprint']})")
+    field = was.get("bfield_tesla")
+    if field is not None and abs(now["bfield_tesla"] - field) > FIELD_TOLERANCE * abs(field):
+        out.append(f"field {now['bfield_tesla']:g} T, trained at {field:g} T")
+    return out

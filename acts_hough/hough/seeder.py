@@ -21,6 +21,7 @@ import warnings
 import weakref
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
+from pathlib import Path
 
 import numpy as np
 
@@ -42,7 +43,7 @@ from acts_hough.hough.pipeline import (
     slice_inputs,
     slice_params,
 )
-from acts_hough.hough.provenance import engine_differences
+from acts_hough.hough.provenance import engine_differences, trained_elsewhere
 from acts_hough.hough.selection import seeded_peaks, select_peaks
 from acts_hough.hough.slicing import eta_slice_mask, slice_members
 
@@ -72,6 +73,32 @@ class EventResult:
 
 
 
+def network_where_trained(config: HoughConfig, classifier):
+    """(the classifier, or None where it was not trained; which network runs and why).
+
+    A network only runs on the detector and field its card was trained on: on another
+    one the seeder runs without it, with one warning, unless ``classifier.force``."""
+    if classifier is None:
+        return None, {"model": None, "runs": False, "reason": "no model configured"}
+    card = getattr(classifier, "card", None)
+    path = getattr(classifier, "path", None)
+    model = None if path is None else str(path)
+    if not isinstance(card, dict):
+        return classifier, {"model": model, "runs": True, "reason": "a classifier without a card"}
+    where = trained_elsewhere(card, config)
+    if not where:
+        why = "trained on this detector and field" if "trained_on" in card else "its card does not say where it was trained"
+        return classifier, {"model": model, "runs": True, "reason": why}
+    shown = "; ".join(where)
+    name = "the classifier" if path is None else f"{path} (card {Path(path).with_suffix('.json').name})"
+    if config.classifier.force:
+        warnings.warn(f"{name}: forced to run where it was not trained ({shown})", UserWarning, stacklevel=3)
+        return classifier, {"model": model, "runs": True, "reason": f"forced: {shown}"}
+    warnings.warn(f"{name} was not trained here ({shown}): the seeder runs without a network "
+                  "(classifier.force, --force-model, runs it anyway)", UserWarning, stacklevel=3)
+    return None, {"model": model, "runs": False, "reason": f"not trained here: {shown}"}
+
+
 class HoughSeeder:
     """Runs the Hough seeding of one event at a time.
 
@@ -83,7 +110,9 @@ class HoughSeeder:
 
     def __init__(self, config: HoughConfig = HoughConfig(), classifier=None):
         self.config = config
-        self.classifier = classifier if classifier is not None else config.classifier.build()
+        classifier = classifier if classifier is not None else config.classifier.build()
+        #: which network runs and why (summaries quote it)
+        self.classifier, self.network = network_where_trained(config, classifier)
         self.classify = config.classify
         if self.classify == "auto":
             self.classify = getattr(self.classifier, "peaks", "all")

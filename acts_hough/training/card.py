@@ -11,7 +11,7 @@ import numpy as np
 from acts_hough.edm import WindowBatch
 from acts_hough.training.config import TrainConfig
 from acts_hough.training.metrics import confusion, plot_roc_and_confusion, roc_auc
-from acts_hough.training.windows import built_from
+from acts_hough.training.windows import built_from, windows_trained_on
 
 LABEL_TEXT = {"bin": "true: the paper's 50% rule on the peak's points",
               "bin_or_seed": "true: the paper's 50% rule, or a first seed at least {purity:g} from one particle"}
@@ -50,6 +50,9 @@ def model_card(name: str, file: str, cfg: TrainConfig, ws, info: dict, threshold
         # the engine that made the training windows: a seeder whose peak finder or
         # cleaning differs gets a warning (acts_hough.hough.classifier.check_engine)
         "engine": engine_signature(),
+        # the detector and field of the training windows: elsewhere the seeder runs
+        # without this network (acts_hough.hough.provenance.trained_elsewhere)
+        "trained_on": windows_trained_on(windows_file),
         # the peaks it was trained on and is meant for: "all", or "seeded" (the cascade:
         # the peaks that give a seed after the cot(theta) cleaning); classify="auto" follows it
         "peaks": ws.peak_set,
@@ -65,6 +68,8 @@ def model_card(name: str, file: str, cfg: TrainConfig, ws, info: dict, threshold
         "training_sample": {**ws.summary(), **built_from(windows_file)},
         "versions": versions,
     }
+    if card["trained_on"] is None:
+        del card["trained_on"]
     if input_side != 32:
         card["inputs"]["image"].update(shape=["N", 1, input_side, input_side], content=(
             f"layer counts of the central {input_side}x{input_side} bins of the 32x32 window around "
