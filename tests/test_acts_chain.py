@@ -313,12 +313,14 @@ def test_identical_seeds_with_one_and_two_threads(tmp_path, cache_dir):
         assert results[1][ev] == results[2][ev]
 
 
-def test_add_hough_seeding_as_custom_seeder_of_add_seeding(tmp_path, cache_dir):
+def _through_add_seeding(tmp_path, cache_dir, **custom):
+    """Two gun events on the Generic detector seeded by ACTS's addSeeding with the Hough
+    seeder as its custom seeder (``custom``: addSeeding's or addHoughSeeding's arguments):
+    (the run record, the seeds per event, the detector)."""
     import functools
 
     from acts.examples.reconstruction import SeedingAlgorithm, addSeeding
 
-    from acts_hough import HoughConfig
     from acts_hough.acts import HoughRunRecord, addHoughSeeding
     from acts_hough.acts.detector import houghVolumes
     from acts_hough.acts.digitization import writeGeometrySelection
@@ -326,22 +328,31 @@ def test_add_hough_seeding_as_custom_seeder_of_add_seeding(tmp_path, cache_dir):
     s, setup, _ = _seeding_sequence(tmp_path, cache_dir, 1, n_events=2, gun=True)
     selection = writeGeometrySelection(tmp_path / "hough-selection.json", houghVolumes(setup)[0])
     record = HoughRunRecord()
+    seeder_config = custom.pop("customSeederConfig", None)
+    field = setup.field if custom.pop("field", False) else None
     addSeeding(
         s, setup.trackingGeometry, setup.field,
         geoSelectionConfigFile=selection,
         seedingAlgorithm=SeedingAlgorithm.PythonCallable,
-        customSeeder=functools.partial(addHoughSeeding, record=record),
-        customSeederConfig=HoughConfig(detector="generic").with_field(2.0),
+        customSeeder=functools.partial(addHoughSeeding, record=record, field=field),
+        **({} if seeder_config is None else {"customSeederConfig": seeder_config}),
     )
     rec = SeedRecorder("estimatedseeds")
     s.addAlgorithm(rec)
     s.run()
+    return record, rec.seeds, setup
+
+
+def test_add_hough_seeding_as_custom_seeder_of_add_seeding(tmp_path, cache_dir):
+    from acts_hough import HoughConfig
+
+    record, seeds, _ = _through_add_seeding(tmp_path, cache_dir,
+                                            customSeederConfig=HoughConfig(detector="generic").with_field(2.0))
     alg = record.seeder
     assert alg is not None and len(record.seeding()) == 2
     for ev in (0, 1):
-        seeds = rec.seeds[ev]
-        assert len(seeds) >= 10  # 10 muons, about 2 seeds each
-        assert all(len(sd) >= 3 for sd in seeds)
+        assert len(seeds[ev]) >= 10  # 10 muons, about 2 seeds each
+        assert all(len(sd) >= 3 for sd in seeds[ev])
     assert math.isclose(alg.config.accumulator.bfield_tesla, 2.0)
 
 
@@ -349,31 +360,12 @@ def test_add_hough_seeding_learns_the_detector_and_field_from_add_seeding(tmp_pa
     """The drop-in (issue 26): no seeder config at all on the Generic detector. The seeder
     finds the Generic detector's layers in the geometry addSeeding passes, takes the field
     it is given, and runs without the network, which was trained on the ODD."""
-    import functools
-
-    from acts.examples.reconstruction import SeedingAlgorithm, addSeeding
-
-    from acts_hough.acts import HoughRunRecord, addHoughSeeding
-    from acts_hough.acts.detector import houghVolumes
-    from acts_hough.acts.digitization import writeGeometrySelection
-
-    s, setup, _ = _seeding_sequence(tmp_path, cache_dir, 1, n_events=2, gun=True)
-    selection = writeGeometrySelection(tmp_path / "hough-selection.json", houghVolumes(setup)[0])
-    record = HoughRunRecord()
-    addSeeding(
-        s, setup.trackingGeometry, setup.field,
-        geoSelectionConfigFile=selection,
-        seedingAlgorithm=SeedingAlgorithm.PythonCallable,
-        customSeeder=functools.partial(addHoughSeeding, record=record, field=setup.field),
-    )
-    rec = SeedRecorder("estimatedseeds")
-    s.addAlgorithm(rec)
-    s.run()
+    record, seeds, setup = _through_add_seeding(tmp_path, cache_dir, field=True)
     info = record.seeder
     assert info.profile.name == "generic"  # the preset with the geometry's layers
     assert math.isclose(info.config.accumulator.bfield_tesla, setup.bfieldT)
     assert not info.network["runs"] and "trained on 'odd'" in info.network["reason"]
-    assert all(len(rec.seeds[ev]) >= 10 for ev in (0, 1))
+    assert all(len(seeds[ev]) >= 10 for ev in (0, 1))
 
 
 def test_a_config_in_another_field_than_the_chains_is_refused():
@@ -452,6 +444,22 @@ def test_show_on_a_chain_run_reproduces_its_peaks(tmp_path, cache_dir):
         assert c["true"] + c["duplicate"] == per_event["true_peaks_by_slice"][k][rec["slice"]]
         for f in (rec["files"]["plane"], rec["files"]["gallery"], *rec["files"]["peaks"]):
             assert Path(f).stat().st_size > 5000
+
+
+def test_a_chain_on_a_geometry_no_preset_describes(tmp_path, cache_dir):
+    """The ODD with its strips moved and renumbered (issue 26): the seeder derives its
+    profile from the geometry, runs without the ODD's network, and finds the muons."""
+    from acts_hough.detectors import ODD
+
+    summary = _run_chain(["-n", "3", "--gun-particles", "10", "--detector", "odd-moved", "-j", "1", "-q",
+                          "-o", str(tmp_path / "out"), "--cache-dir", str(cache_dir), "--seed", "12"])
+    engine = summary["seeders"]["hough"]["engine"]
+    assert engine["detector"]["profile"] == "odd-moved"
+    assert engine["detector"]["layers_fingerprint"] != ODD.fingerprint
+    assert not engine["network"]["runs"] and "trained on 'odd'" in engine["network"]["reason"]
+    assert engine["classifier"] is None
+    hough, triplet = (summary["seeders"][k]["tracking"]["efficiency"] for k in ("hough", "triplet"))
+    assert hough >= 0.9 and hough >= triplet - 0.05
 
 
 # ------------------------------------------------------------ particle guns

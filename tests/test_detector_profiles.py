@@ -134,3 +134,19 @@ def test_profile_for_geometry_prefers_the_named_preset(generic_geometry, odd_geo
 
     assert profile_for_geometry(ODD, odd_geometry.trackingGeometry) is ODD
     assert profile_for_geometry(ODD, generic_geometry[1]).name == "generic"
+
+
+def test_windows_record_where_they_were_made_and_mixed_ones_are_refused(tmp_path):
+    import json
+
+    from acts_hough.training.windows import sidecar, windows_trained_on
+
+    files = []
+    for name, config in (("a", HoughConfig()), ("b", HoughConfig()), ("c", HoughConfig().with_field(3.0))):
+        f = tmp_path / f"{name}.npz"
+        sidecar(f).write_text(json.dumps({"trained_on": trained_on(config)}))
+        files.append(f)
+    assert windows_trained_on(files[:2]) == trained_on(HoughConfig())
+    assert windows_trained_on(None) is None
+    with pytest.raises(ValueError, match="different detectors or fields"):
+        windows_trained_on(files)

@@ -69,7 +69,8 @@ def addSeedingBranch(
     prefix = seeder.prefix
     if seeder is Seeder.Hough:
         seeds = seeding.addHoughSeeding(s, spacePoints, f"{prefix}seeds", config=houghConfig, model=model,
-                                        record=record, logLevel=logLevel)
+                                        record=record, logLevel=logLevel,
+                                        trackingGeometry=setup.trackingGeometry, field=setup.field)
     else:
         seeds = seeding.addTripletSeeding(s, setup, spacePoints, prefix, logLevel=logLevel, config=tripletConfig)
     params, _ = seeding.addParamsEstimation(s, setup, seeds, prefix, particleHypothesis=particleHypothesis,

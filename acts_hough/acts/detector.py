@@ -23,7 +23,7 @@ DetectorSetup = namedtuple(
         "decorators",
         "field",
         "bfieldT",  # the constant field in T (the Hough seeder's and the triplet seeder's too)
-        "profile",  # acts_hough detector profile name
+        "profile",  # acts_hough detector profile name; None: derived from the tracking geometry
         "volumes",  # dict: pixel / short_strip / long_strip -> volume ids
         "tripletSelection",  # (volume, layer) of the triplet seeder's space points
         "stereoLayers",  # (volume, layer) of the double-sided strips (stereo pairs); () none

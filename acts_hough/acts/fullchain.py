@@ -82,7 +82,8 @@ def build_parser(prog: str = "full_chain_odd.py") -> argparse.ArgumentParser:
                    help="Hough seeder option, e.g. peaks.threshold=6 or ridges.enabled=false (repeatable)")
     p.add_argument("--detector", choices=detectorNames(), default="odd",
                    help="detector (default odd: the ODD built in Python; odd-dd4hep: the real ODD "
-                        "through DD4hep; generic: ACTS's Generic detector)")
+                        "through DD4hep; generic: ACTS's Generic detector; odd-moved: the ODD with its strips moved and "
+                        "renumbered, which the seeder knows only from its geometry)")
     p.add_argument("--cache-dir", type=Path, default=None,
                    help="generated HepMC3 files (default $ACTS_HOUGH_CACHE or OUTPUT/generated)")
     p.add_argument("--ambiguity", action=argparse.BooleanOptionalAction, default=True,
@@ -289,7 +290,12 @@ def _houghConfig(args, setup):
 
     cnn = ClassifierConfig(model=None if args.model is None else str(args.model),
                            threshold=args.cnn_threshold, n_threads=args.cnn_threads)
-    config = HoughConfig(detector=setup.profile, classifier=cnn, classify=args.classify)
+    detector = setup.profile
+    if detector is None:  # no preset: the profile of its tracking geometry
+        from acts_hough.acts.geometry import profile_from_tracking_geometry
+
+        detector = profile_from_tracking_geometry(setup.trackingGeometry, setup.name)
+    config = HoughConfig(detector=detector, classifier=cnn, classify=args.classify)
     # --set last, as in process: a field given there is checked, not overwritten
     config = apply_settings(config.with_field(setup.bfieldT), args.settings)
     field = config.accumulator.bfield_tesla

@@ -22,18 +22,19 @@ from acts_hough.detectors.odd.profile import ODD, ODD_BARRELS, ODD_DISKS  # noqa
 OddSetup = namedtuple("OddSetup", ["detector", "trackingGeometry", "field"])
 
 
-def build_odd(bfield_tesla: float = BFIELD_DEFAULT_T, logLevel=None) -> OddSetup:
+def build_odd(bfield_tesla: float = BFIELD_DEFAULT_T, logLevel=None, layers=None) -> OddSetup:
     """The ODD replica: (detector handle, tracking geometry, constant field).
 
     ``detector`` owns the detector elements the sensitive surfaces point at: keep the
     returned tuple (or ``detector``) alive as long as the geometry is used.
-    ``bfield_tesla``: 2 T (ODD up to v5, the paper) by default, 3 T for ColliderML.
+    ``bfield_tesla``: 2 T (ODD up to v5, the paper) by default, 3 T for ColliderML;
+    ``layers``: other sensitive layers in the ODD's volumes (None: the ODD's).
     The chains' whole ACTS setup (digitization, selections) is :mod:`.setup`'s.
     """
     import acts
 
     from acts_hough.detectors.odd import builder
 
-    geo = builder.build_odd_geometry(logLevel=logLevel)
+    geo = builder.build_odd_geometry(logLevel=logLevel, layers=layers)
     field = acts.ConstantBField(acts.Vector3(0.0, 0.0, bfield_tesla * acts.UnitConstants.T))
     return OddSetup(geo, geo.trackingGeometry, field)

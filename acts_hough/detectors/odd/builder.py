@@ -249,14 +249,15 @@ _SUBDETECTORS = (
 )
 
 
-def build_odd_geometry(logLevel=None, envelope=1.0) -> OddGeometry:
-    """The ODD tracker as an ``acts.TrackingGeometry`` with the ODD's ids."""
+def build_odd_geometry(logLevel=None, envelope=1.0, layers=None) -> OddGeometry:
+    """The ODD tracker as an ``acts.TrackingGeometry`` with the ODD's ids (``layers``:
+    other sensitive layers in the ODD's volumes, e.g. :func:`.moved.moved_layers`)."""
     import acts
     import acts.json as acts_json
 
     level = logLevel if logLevel is not None else acts.logging.WARNING
     t0 = time.perf_counter()
-    made = _Made([], [], {})
+    made = _Made([], [], {}, L.LAYERS if layers is None else tuple(layers))
     cfg = acts.Blueprint.Config()
     cfg.envelope = acts.ExtentEnvelope(r=[0, 10], z=[10, 10])
     root = acts.Blueprint(cfg)
@@ -297,6 +298,7 @@ class _Made:
     elements: list
     passives: list
     modules: dict
+    layers: tuple  # the sensitive layers to build
 
 
 def _add_passive_layer(acts, container, name, surfaces):
@@ -318,7 +320,7 @@ def _add_volume(acts, acts_json, tmp, sub, name, vid, side, envelopes, made: _Ma
         f"{name}{side}", acts.AxisDirection.AxisR if barrel else acts.AxisDirection.AxisZ
     )
     entries_by_layer = []
-    for lay in sorted(L.layers(vid), key=lambda l_: l_.layer_id):
+    for lay in sorted((l_ for l_ in made.layers if l_.volume_id == vid), key=lambda l_: l_.layer_id):
         mods = layer_modules(lay)
         els = _read_elements(
             acts_json, tmp, f"v{vid}_l{lay.layer_id}", [_module_json(m) for m in mods],

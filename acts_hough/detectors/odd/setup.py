@@ -11,7 +11,7 @@ from __future__ import annotations
 from acts_hough.detectors.odd import digitization
 from acts_hough.detectors.odd import layout as L
 
-NAMES = ("odd", "odd-dd4hep")
+NAMES = ("odd", "odd-dd4hep", "odd-moved")
 
 #: the usual pixel selection of the triplet seeder (ACTS's ODD seeding config): the
 #: barrel and the four innermost disks of each pixel end-cap
@@ -24,6 +24,8 @@ TRIPLET_SELECTION = (
 NOTES = {
     "odd": "Open Data Detector tracker built in Python without DD4hep (acts_hough.detectors.odd)",
     "odd-dd4hep": "Open Data Detector (DD4hep)",
+    "odd-moved": "the ODD built in Python with its strip layers moved and renumbered (no preset: the seeder "
+                 "derives its profile from the geometry; acts_hough.detectors.odd.moved)",
 }
 
 
@@ -33,11 +35,15 @@ def getDetector(name: str = "odd"):
 
     from acts_hough.acts.detector import DetectorSetup
 
-    if name == "odd":
+    profile, stereo = "odd", digitization.strip_layers()
+    if name in ("odd", "odd-moved"):
         from acts_hough.detectors.odd import build_odd
+        from acts_hough.detectors.odd.moved import moved_layers
 
-        odd = build_odd(bfield_tesla=L.BFIELD_DEFAULT_T)
+        odd = build_odd(bfield_tesla=L.BFIELD_DEFAULT_T, layers=moved_layers() if name == "odd-moved" else None)
         detector, geometry, decorators, field = odd.detector, odd.trackingGeometry, [], odd.field
+        if name == "odd-moved":  # no preset, and no stereo pairs under the new ids
+            profile, stereo = None, ()
     elif name == "odd-dd4hep":
         detector = _dd4hep_odd()
         geometry, decorators = detector.trackingGeometry(), detector.contextDecorators()
@@ -46,8 +52,8 @@ def getDetector(name: str = "odd"):
         raise ValueError(f"not an ODD: {name!r}; use one of {NAMES}")
     return DetectorSetup(
         name=name, requested=name, detector=detector, trackingGeometry=geometry,
-        decorators=decorators, field=field, bfieldT=L.BFIELD_DEFAULT_T, profile="odd", volumes=L.VOLUMES,
-        tripletSelection=TRIPLET_SELECTION, stereoLayers=digitization.strip_layers(),
+        decorators=decorators, field=field, bfieldT=L.BFIELD_DEFAULT_T, profile=profile, volumes=L.VOLUMES,
+        tripletSelection=TRIPLET_SELECTION, stereoLayers=stereo,
         digiConfig=digitization.smearing_config(L.VOLUMES), digitization=digitization.describe(),
         note=NOTES[name],
     )
