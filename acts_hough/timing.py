@@ -20,24 +20,36 @@ def read_timing(path) -> list[tuple[str, float]]:
         return [(r["identifier"], float(r["time_perevent_s"])) for r in csv.DictReader(f)]
 
 
-def branch_labels(identifiers) -> list[str]:
-    """The branch ('common', 'hough' or 'triplet') of each of the Sequencer's algorithms.
+#: the seeding algorithm that opens each branch of the chains, by the branch's seeder
+SEEDING_ALGORITHMS = {"hough": "HoughSeedingAlgorithm", "triplet": "GridTripletSeedingAlgorithm",
+                      "orthogonal": "OrthogonalTripletSeedingAlgorithm",
+                      "adaptive-hough": "AdaptiveHoughTransformSeeder", "truth": "TruthSeedingAlgorithm"}
+
+
+def branch_labels(identifiers, branches=None) -> list[str]:
+    """The branch ('common' or a branch's name) of each of the Sequencer's algorithms.
 
     The chain adds generation/simulation first, then each seeding branch (its space
     points, seeder, parameter estimation, seed and track performance, CKF); the space
     point maker right before a seeder belongs to it; the Hough event collector (truth
-    and peak metrics) to the Hough branch.
+    and peak metrics) to the Hough branch. ``branches``: (name, seeder) of the chain's
+    branches in their order (None: hough then triplet, as the chain's default).
     """
+    order = list(branches) if branches is not None else [("hough", "hough"), ("triplet", "triplet")]
+    opening = [(name, f"Algorithm:{SEEDING_ALGORITHMS[kind]}") for name, kind in order]
     labels = []
     branch = "common"
     pending = []  # space point makers waiting for the seeder that follows them
     for k, ident in enumerate(identifiers):
-        if "HoughSeedingAlgorithm" in ident or "HoughEventCollector" in ident:
+        new = None
+        if "HoughEventCollector" in ident:
             new = "hough"
-        elif "TripletSeeding" in ident or "SeedingAlgorithm" in ident:
-            new = "triplet"
         else:
-            new = None
+            for j, (name, alg) in enumerate(opening):
+                if ident == alg:
+                    new = name
+                    del opening[j]
+                    break
         labels.append(branch)
         if ident.endswith("SpacePointMaker"):
             pending.append(k)
@@ -54,9 +66,10 @@ def branch_labels(identifiers) -> list[str]:
     return labels
 
 
-def timing_by_branch(rows):
-    """The Sequencer's (identifier, seconds) rows split into 'common', 'hough' and 'triplet'."""
+def timing_by_branch(rows, branches=None):
+    """The Sequencer's (identifier, seconds) rows split into 'common' and the branches
+    ('hough' and 'triplet' always there; ``branches`` as for branch_labels)."""
     out = {"common": [], "hough": [], "triplet": []}
-    for row, branch in zip(rows, branch_labels([ident for ident, _ in rows]), strict=True):
-        out[branch].append(row)
+    for row, branch in zip(rows, branch_labels([ident for ident, _ in rows], branches), strict=True):
+        out.setdefault(branch, []).append(row)
     return out

@@ -199,7 +199,7 @@ def test_ttbar_pu200_both_seeders_summary(tmp_path, cache_dir):
 @pytest.mark.parametrize(
     "argv, message",
     [
-        (["--seeding", "cnn"], "invalid choice: 'cnn'"),
+        (["--seeding", "cnn"], "cnn: use a comma-separated list of hough, triplet"),
         (["-n", "0"], "must be at least 1"),
         (["--gun-pt-range", "10", "1"], "--gun-pt-range"),
         (["--gun-eta-range", "2", "-2"], "--gun-eta-range"),

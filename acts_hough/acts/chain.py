@@ -20,29 +20,30 @@ from acts.examples.reconstruction import AmbiguityResolutionConfig, CkfConfig, T
 
 from acts_hough import HoughConfig
 from acts_hough import histograms as H
-from acts_hough.acts import digitization, performance, seeding, simulation, tracking
+from acts_hough.acts import digitization, performance, seeding, simulation, stock_seeders, tracking
 from acts_hough.acts.collect import EventCollector
 from acts_hough.acts.detector import DetectorSetup, OptionError, houghVolumes
 from acts_hough.acts.record import HoughRunRecord
-from acts_hough.acts.seeding import Seeder
+from acts_hough.acts.seeding import BranchSpec, Seeder
 
 #: what addSeedingBranch made: the seeder, the whiteboard keys of the branch
 #: (``resolvedTracks`` None without ambiguity resolution) and its performance writers
 #: (``{"seed": w, "track": w[, "resolved": w]}``, PythonPatternRecognitionPerformanceWriter)
-Branch = namedtuple("Branch", ["seeder", "spacePoints", "seeds", "trackParameters", "tracks",
+Branch = namedtuple("Branch", ["spec", "spacePoints", "seeds", "trackParameters", "tracks",
                                "resolvedTracks", "writers"])
 
 #: what addFullChain made: the detector, the events (a GenerationConfig and what
 #: addGeneration made, in generation_s seconds), the branches by seeder name, the run
 #: record of the Hough seeder and the collector, the ambiguity resolution's config
+#: and the branches that could not be set up, by name, with the reason
 ChainRun = namedtuple("ChainRun", ["setup", "events", "generation", "generated", "generation_s", "branches",
-                                   "record", "ambiguity"])
+                                   "record", "ambiguity", "failed"], defaults=({},))
 
 
 def addSeedingBranch(
     s: acts.examples.Sequencer,
     setup: DetectorSetup,
-    seeder: Seeder | str,
+    seeder: BranchSpec | Seeder | str,
     spacePoints: str,
     houghConfig: HoughConfig | None = None,
     model=None,
@@ -54,27 +55,32 @@ def addSeedingBranch(
     tripletConfig: str = "default",
     logLevel=None,
 ) -> Branch:
-    """One seeding branch (keys prefixed ``hough_`` or ``triplet_``): seeds, parameter
-    estimation, CKF (``ckf`` None: :func:`~acts_hough.acts.tracking.ckfConfig`), the
-    greedy ambiguity resolution (None: none) and their performance writers.
+    """One seeding branch (keys prefixed by its name: ``hough_``, ``triplet_``, ...): seeds,
+    parameter estimation, CKF (``ckf`` None: :func:`~acts_hough.acts.tracking.ckfConfig`),
+    the greedy ambiguity resolution (None: none) and their performance writers.
 
-    ``houghConfig``, ``model`` and ``record`` are the Hough seeder's
-    (:func:`~acts_hough.acts.seeding.addHoughSeeding`), ``tripletConfig`` the triplet
-    seeder's settings by name (:data:`~acts_hough.acts.seeding.TRIPLET_CONFIGS`).
+    ``seeder``: a :class:`~acts_hough.acts.seeding.BranchSpec`, or a seeder's name with
+    ``tripletConfig`` its settings. ``houghConfig``, ``model`` and ``record`` are the
+    Hough seeder's (:func:`~acts_hough.acts.seeding.addHoughSeeding`).
     """
-    try:
-        seeder = Seeder(seeder)
-    except ValueError:
-        raise OptionError(f"unknown seeder {seeder!r}; use hough or triplet") from None
-    prefix = seeder.prefix
-    if seeder is Seeder.Hough:
+    spec = _spec(seeder, tripletConfig)
+    prefix, kind = spec.prefix, spec.seeder
+    if kind is Seeder.Hough:
         seeds = seeding.addHoughSeeding(s, spacePoints, f"{prefix}seeds", config=houghConfig, model=model,
                                         record=record, logLevel=logLevel,
                                         trackingGeometry=setup.trackingGeometry, field=setup.field)
+    elif kind.takesTripletConfig:
+        seeds = stock_seeders.addTripletSeeding(s, setup, spacePoints, prefix, logLevel=logLevel,
+                                                config=spec.tripletConfig, kind=kind.value)
+    elif kind is Seeder.Truth:
+        seeds = stock_seeders.addTruthSeeding(s, spacePoints, prefix, particleHypothesis, logLevel=logLevel)
     else:
-        seeds = seeding.addTripletSeeding(s, setup, spacePoints, prefix, logLevel=logLevel, config=tripletConfig)
+        seeds = stock_seeders.addAdaptiveHoughSeeding(s, setup, spacePoints, prefix, logLevel=logLevel)
+    # a truth seed holds all of its particle's points, two of them often on one layer's
+    # overlapping modules: the first three give no direction, a spread triplet does
+    points = acts.examples.SeedSpacePointSelection.SpreadTriplet if kind is Seeder.Truth else None
     params, _ = seeding.addParamsEstimation(s, setup, seeds, prefix, particleHypothesis=particleHypothesis,
-                                            logLevel=logLevel)
+                                            spacePointSelection=points, logLevel=logLevel)
     writers = {H.SEED: performance.addSeedPerformance(s, setup, prefix, logLevel=logLevel)}
     tracks = tracking.addCkf(s, setup, prefix, ckf, selection, logLevel=logLevel)
     writers[H.TRACK] = performance.addTrackPerformance(s, tracks, f"{prefix}ckf", H.TRACK, logLevel)
@@ -83,7 +89,17 @@ def addSeedingBranch(
         resolved = tracking.addAmbiguityResolution(s, prefix, ambiguity, logLevel=logLevel)
         writers[H.RESOLVED] = performance.addTrackPerformance(s, resolved, f"{prefix}ambi", H.RESOLVED,
                                                               logLevel)
-    return Branch(seeder, spacePoints, seeds, params, tracks, resolved, writers)
+    return Branch(spec, spacePoints, seeds, params, tracks, resolved, writers)
+
+
+def _spec(seeder, tripletConfig: str) -> BranchSpec:
+    if isinstance(seeder, BranchSpec):
+        return seeder
+    try:
+        kind = Seeder(seeder)
+    except ValueError:
+        raise OptionError(f"unknown seeder {seeder!r}; use one of {', '.join(x.value for x in Seeder)}") from None
+    return BranchSpec(kind.value, kind, tripletConfig if kind.takesTripletConfig else None)
 
 
 def addFullChain(
@@ -93,7 +109,7 @@ def addFullChain(
     generation: simulation.GenerationConfig,
     cacheDir,
     outputDir,
-    seeders=(Seeder.Hough, Seeder.Triplet),
+    seeders=("hough", "triplet"),
     houghConfig: HoughConfig | None = None,
     ambiguity: AmbiguityResolutionConfig | None = tracking.ODD_AMBIGUITY,
     keepDataset: bool = True,
@@ -101,11 +117,13 @@ def addFullChain(
     tripletConfig: str = "default",
     logLevel=None,
 ) -> ChainRun:
-    """Generation, simulation, digitization, the branches of ``seeders`` (the Hough
-    seeder's space points on every tracker layer, the triplet seeder's on the
-    detector's pixel selection) and the EventCollector (``keepDataset``: the dataset's
-    rows; ``progress`` is called once per event). The Hough seeder runs ``houghConfig``,
-    the triplet seeder the settings named ``tripletConfig``."""
+    """Generation, simulation, digitization, the branches of ``seeders`` (BranchSpecs or
+    seeders' names; the Hough seeders' space points on every tracker layer, the
+    triplet and truth seeders' on the detector's pixel selection) and the EventCollector (``keepDataset``:
+    the dataset's rows; ``progress`` is called once per event). The Hough seeder runs
+    ``houghConfig``, a triplet seeder named without a BranchSpec the settings named
+    ``tripletConfig``. A branch that cannot be set up (a missing configuration, an
+    ACTS error) is left out and named in ``failed`` with the reason; the others run."""
     rnd = acts.examples.RandomNumbers(seed=generation.seed)
     t0 = time.perf_counter()
     generated = simulation.addGeneration(s, rnd, cacheDir, nEvents, generation, logLevel=logLevel)
@@ -117,20 +135,28 @@ def addFullChain(
                                                    logLevel=logLevel)
     record = HoughRunRecord(keepEngineOutput=True)
     hypothesis = None if generation.ttbar else simulation.particleHypothesis(generation.gunSpecies)
-    branches = {}
-    for seeder in map(Seeder, seeders):
-        if seeder is Seeder.Hough:
+    branches, failed = {}, {}
+    pixelSpacePoints = None
+    for spec in (_spec(x, tripletConfig) for x in seeders):
+        if spec.seeder in (Seeder.Hough, Seeder.AdaptiveHough):  # both want every tracker layer
             sp = houghSpacePoints
         else:
-            sp = digitization.addSpacePoints(s, setup, setup.tripletSelection, "triplet_spacepoints",
-                                             logLevel=logLevel)
-        branches[seeder.value] = addSeedingBranch(
-            s, setup, seeder, sp, houghConfig=houghConfig, record=record, ambiguity=ambiguity,
-            particleHypothesis=hypothesis, tripletConfig=tripletConfig, logLevel=logLevel,
-        )
+            if pixelSpacePoints is None:
+                pixelSpacePoints = digitization.addSpacePoints(s, setup, setup.tripletSelection,
+                                                               "triplet_spacepoints", logLevel=logLevel)
+            sp = pixelSpacePoints
+        try:
+            branches[spec.name] = addSeedingBranch(
+                s, setup, spec, sp, houghConfig=houghConfig, record=record, ambiguity=ambiguity,
+                particleHypothesis=hypothesis, logLevel=logLevel,
+            )
+        except (RuntimeError, ValueError, TypeError, AttributeError) as exc:
+            if spec.seeder is Seeder.Hough:
+                raise  # the seeder under test: its errors are the user's to see
+            failed[spec.name] = f"{type(exc).__name__}: {exc}"
     s.addAlgorithm(EventCollector(
         record, keepDataset=keepDataset,
         inputSpacePoints=None if Seeder.Hough.value in branches else houghSpacePoints,
         level=acts.examples.defaultLogging(s, logLevel)(), progress=progress,
     ))
-    return ChainRun(setup, nEvents, generation, generated, generation_s, branches, record, ambiguity)
+    return ChainRun(setup, nEvents, generation, generated, generation_s, branches, record, ambiguity, failed)

@@ -24,7 +24,19 @@ TRIPLET_CONFIG_NAMES = ("default", "physmon", "retuned")
 
 log = logging.getLogger("full_chain_odd")
 
-SEEDERS = ("hough", "triplet")
+#: the seeders of ``--seeding`` (acts_hough.acts.seeding.Seeder's names)
+SEEDERS = ("hough", "triplet", "orthogonal", "adaptive-hough", "truth")
+
+
+def seeder_list(text: str) -> tuple[str, ...]:
+    """``--seeding``'s comma-separated seeders ("both": hough and triplet)."""
+    names = [x.strip() for x in text.split(",") if x.strip()]
+    names = [n for x in names for n in (("hough", "triplet") if x == "both" else (x,))]
+    bad = [n for n in names if n not in SEEDERS]
+    if bad or not names:
+        raise argparse.ArgumentTypeError(f"{', '.join(bad) or 'nothing'}: use a comma-separated list of "
+                                         f"{', '.join(SEEDERS)} (or both)")
+    return tuple(dict.fromkeys(names))
 
 
 def build_parser(prog: str = "full_chain_odd.py") -> argparse.ArgumentParser:
@@ -57,12 +69,15 @@ def build_parser(prog: str = "full_chain_odd.py") -> argparse.ArgumentParser:
                    help="muon eta range (default -3 3)")
     p.add_argument("--gun-pu", type=_non_negative_float, default=0.0,
                    help="mean pile-up under the gun (default 0)")
-    p.add_argument("--seeding", choices=("hough", "triplet", "both"), default="both",
-                   help="seeder(s) to run (default both)")
-    p.add_argument("--triplet-config", choices=TRIPLET_CONFIG_NAMES, default="default",
-                   help="the GridTriplet seed finder's settings: default (ACTS's, as its "
-                        "full_chain_odd.py), physmon (ACTS's physmon ttbar PU200 workflow) or retuned "
-                        "(those as acts PR #6132 retunes them)")
+    p.add_argument("--seeding", type=seeder_list, default=("hough", "triplet"),
+                   help="seeders to run on the same events, comma-separated: hough, triplet "
+                        "(GridTriplet), orthogonal (OrthogonalTriplet), adaptive-hough (ACTS's "
+                        "AdaptiveHoughTransformSeeder), truth (TruthEstimated, the upper bound); "
+                        "both: hough,triplet (the default)")
+    p.add_argument("--triplet-config", choices=TRIPLET_CONFIG_NAMES, nargs="+", default=["default"],
+                   help="the triplet seed finders' settings, one branch each (triplet_NAME when "
+                        "several): default (ACTS's, as its full_chain_odd.py), physmon (ACTS's "
+                        "physmon ttbar PU200 workflow), retuned (those as acts PR #6132 retunes them)")
     p.add_argument("--model", default=None,
                    help="classifier of the Hough seeder's peaks: a shipped network (default: the "
                         "default one; nominal, medium, small, fast), an .onnx path, or none (peak "
@@ -129,9 +144,9 @@ def parse_args(argv=None, prog: str = "full_chain_odd.py") -> argparse.Namespace
     explicit = args.model is not None
     if explicit and str(args.model).strip().lower() in NO_MODEL:
         args.model = None
-    elif args.seeding == "triplet":
+    elif "hough" not in args.seeding:
         if explicit:
-            p.error("--model is for the Hough seeder; it has no effect with --seeding triplet")
+            p.error(f"--model is for the Hough seeder; it has no effect with --seeding {','.join(args.seeding)}")
         args.model = None
     elif not explicit or str(args.model) in ("default", *MODEL_NAMES):
         args.model = resolve_model(args.model or "default")  # a shipped model: models/peak_cnn_NAME.onnx
@@ -183,6 +198,7 @@ def run(args) -> dict:
     from acts_hough.acts import outputs, summary
     from acts_hough.acts.chain import addFullChain
     from acts_hough.acts.detector import getDetector
+    from acts_hough.acts.seeding import branchSpecs
     from acts_hough.acts.tracking import ODD_AMBIGUITY
     from acts_hough.io.dataset import write_dataset
     from acts_hough.timing import FILE_NAME as TIMING_FILE
@@ -199,10 +215,10 @@ def run(args) -> dict:
     try:
         chain = addFullChain(
             s, setup, args.events, _generationConfig(args), _cacheDir(args, out), out,
-            seeders=SEEDERS if args.seeding == "both" else (args.seeding,),
-            houghConfig=_houghConfig(args, setup) if args.seeding != "triplet" else None,
+            seeders=branchSpecs(args.seeding, tuple(args.triplet_config)),
+            houghConfig=_houghConfig(args, setup) if "hough" in args.seeding else None,
             ambiguity=ODD_AMBIGUITY if getattr(args, "ambiguity", True) else None,
-            keepDataset=args.dataset, progress=bar.update, tripletConfig=args.triplet_config, logLevel=level,
+            keepDataset=args.dataset, progress=bar.update, logLevel=level,
         )
         t0 = time.perf_counter()
         _run_interruptibly(s)
@@ -212,11 +228,10 @@ def run(args) -> dict:
     del s
 
     timing = read_timing(out / TIMING_FILE)
-    outputs.label_timing_branches(out / TIMING_FILE)
+    outputs.label_timing_branches(out / TIMING_FILE,
+                                  [(name, b.spec.seeder.value) for name, b in chain.branches.items()])
     result = summary.buildSummary(chain, timing, wall, seed=args.seed, threads=args.jobs,
                                   settings=args.settings, model=args.model)
-    if "triplet" in result["seeders"]:
-        result["seeders"]["triplet"]["config"] = args.triplet_config
     result["histograms"] = str(outputs.write_root(out / histograms.FILE_NAME, summary.histograms(chain)).name)
     if args.dataset:
         result["dataset"] = {

@@ -33,8 +33,9 @@ PEAK_BINS = {
 # ------------------------------------------------------------------------ timing
 
 
-def label_timing_branches(path) -> None:
-    """Add a ``branch`` column (common, hough, triplet) to the Sequencer's timing.csv."""
+def label_timing_branches(path, branches=None) -> None:
+    """Add a ``branch`` column (common or the branch's name) to the Sequencer's timing.csv;
+    ``branches``: (name, seeder) of the chain's branches in order (see branch_labels)."""
     path = Path(path)
     if not path.is_file():
         return
@@ -44,7 +45,7 @@ def label_timing_branches(path) -> None:
         rows = list(reader)
     if "branch" in fields or not rows:
         return
-    for r, branch in zip(rows, branch_labels([r["identifier"] for r in rows]), strict=True):
+    for r, branch in zip(rows, branch_labels([r["identifier"] for r in rows], branches), strict=True):
         r["branch"] = branch
     with atomic_output(path, suffix=".csv") as tmp, open(tmp, "w", newline="") as f:
         writer = csv.DictWriter(f, fieldnames=[*fields, "branch"])

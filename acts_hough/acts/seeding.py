@@ -7,6 +7,7 @@ Every whiteboard key of a seeding branch carries its prefix (``hough_``,
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from enum import Enum
 from pathlib import Path
 
@@ -16,24 +17,64 @@ import acts.examples
 from acts_hough import HoughConfig
 from acts_hough.acts.algorithm import HoughSeedingAlgorithm
 from acts_hough.acts.record import HoughRunRecord
-
-u = acts.UnitConstants
-
+from acts_hough.acts.stock_seeders import TRIPLET_CONFIGS, addTripletSeeding  # noqa: F401 (their home before)
 
 class Seeder(Enum):
-    """The seeder of a branch; its value names the branch and prefixes its keys."""
+    """The seeder of a branch (``--seeding``'s names)."""
 
     Hough = "hough"
     Triplet = "triplet"
+    Orthogonal = "orthogonal"
+    AdaptiveHough = "adaptive-hough"
+    Truth = "truth"
 
     @property
     def prefix(self) -> str:
-        return f"{self.value}_"
+        return f"{self.value.replace('-', '_')}_"
 
     @property
     def algorithmName(self) -> str:
         """The seeding algorithm's name (as timing.csv gives it)."""
-        return {Seeder.Hough: "HoughSeedingAlgorithm", Seeder.Triplet: "GridTripletSeedingAlgorithm"}[self]
+        return {Seeder.Hough: "HoughSeedingAlgorithm", Seeder.Triplet: "GridTripletSeedingAlgorithm",
+                Seeder.Orthogonal: "OrthogonalTripletSeedingAlgorithm",
+                Seeder.AdaptiveHough: "AdaptiveHoughTransformSeeder", Seeder.Truth: "TruthSeedingAlgorithm"}[self]
+
+    @property
+    def takesTripletConfig(self) -> bool:
+        return self in (Seeder.Triplet, Seeder.Orthogonal)
+
+
+@dataclass(frozen=True)
+class BranchSpec:
+    """One seeding branch of a chain: its name (the summary's key; its whiteboard keys
+    carry it as a prefix), its seeder and, for the triplet seeders, the settings' name."""
+
+    name: str
+    seeder: Seeder
+    tripletConfig: str | None = None
+
+    @property
+    def prefix(self) -> str:
+        return f"{self.name.replace('-', '_')}_"
+
+
+def branchSpecs(seeders, tripletConfigs=("default",)) -> tuple[BranchSpec, ...]:
+    """The branches of ``seeders`` (names, in order; "both": hough and triplet): a
+    triplet seeder runs once per configuration, as ``triplet`` for one and
+    ``triplet_NAME`` for several."""
+    if isinstance(seeders, str):
+        seeders = [x.strip() for x in seeders.split(",") if x.strip()]
+    names = [n for x in seeders for n in (("hough", "triplet") if x == "both" else (x,))]
+    out = []
+    for name in dict.fromkeys(names):
+        seeder = Seeder(name)
+        if not seeder.takesTripletConfig:
+            out.append(BranchSpec(name, seeder))
+        elif len(tripletConfigs) == 1:
+            out.append(BranchSpec(name, seeder, tripletConfigs[0]))
+        else:
+            out += [BranchSpec(f"{name}_{c}", seeder, c) for c in dict.fromkeys(tripletConfigs)]
+    return tuple(out)
 
 
 def addHoughSeeding(
@@ -112,44 +153,6 @@ def _config_for(config, trackingGeometry, field, force_model: bool, logger) -> H
     return config
 
 
-#: GridTriplet seed-finder settings by name; missing values are ACTS's defaults.
-#: "physmon": ACTS's physmon ttbar PU200 ODD workflow
-#: (CI/physmon/workflows/physmon_trackfinding_ttbar_pu200.py); "retuned": those as acts
-#: PR #6132 retunes them from the ColliderML seeding survey (deltaR 20-80 mm, impactMax
-#: 5 mm, sigmaScattering 3, radLengthPerSeed 0.05, |deltaZ| <= 350 mm). Neither was
-#: tuned on this project's ODD and field (see ../shared/reference/anchors.md).
-TRIPLET_CONFIGS = {
-    "default": {},
-    "physmon": dict(rMin=33 * u.mm, rMax=200 * u.mm, deltaRMin=1 * u.mm, deltaRMax=200 * u.mm,
-                    collisionRegionMin=-250 * u.mm, collisionRegionMax=250 * u.mm, zMin=-2000 * u.mm,
-                    zMax=2000 * u.mm, maxSeedsPerSpM=1, sigmaScattering=5, radLengthPerSeed=0.1,
-                    minPt=0.5 * u.GeV, impactMax=3 * u.mm),
-}
-TRIPLET_CONFIGS["retuned"] = dict(TRIPLET_CONFIGS["physmon"], deltaRMin=20 * u.mm, deltaRMax=80 * u.mm,
-                                  impactMax=5 * u.mm, sigmaScattering=3, radLengthPerSeed=0.05,
-                                  deltaZMin=-350 * u.mm, deltaZMax=350 * u.mm)
-
-
-def addTripletSeeding(
-    s: acts.examples.Sequencer, setup, spacePoints: str, prefix: str = "triplet_", logLevel=None,
-    config: str = "default",
-) -> str:
-    """ACTS's GridTriplet seeding in the detector's field, with the seed-finder settings
-    ``config`` names in TRIPLET_CONFIGS ("default": ACTS's defaults, as ACTS's
-    full_chain_odd.py)."""
-    if config not in TRIPLET_CONFIGS:
-        raise ValueError(f"unknown triplet configuration {config!r}; use one of {', '.join(TRIPLET_CONFIGS)}")
-    alg = acts.examples.GridTripletSeedingAlgorithm(
-        level=acts.examples.defaultLogging(s, logLevel)(),
-        inputSpacePoints=spacePoints,
-        outputSeeds=f"{prefix}seeds",
-        bFieldInZ=setup.bfieldT * u.T,
-        **TRIPLET_CONFIGS[config],
-    )
-    s.addAlgorithm(alg)
-    return alg.config.outputSeeds
-
-
 def addParamsEstimation(
     s: acts.examples.Sequencer,
     setup,
@@ -160,12 +163,14 @@ def addParamsEstimation(
     initialSigmaQoverPt: float | None = None,
     initialSigmaPtRel: float | None = None,
     initialVarInflation: list | None = None,
+    spacePointSelection=None,
     logLevel=None,
 ) -> tuple[str, str]:
     """Track parameters of the seeds (``PREFIXestimatedparameters``, and the seeds that
     have them, ``PREFIXestimatedseeds``), as ACTS's full_chain_odd.py estimates them:
     the muon hypothesis unless one is given (the CKF's brem-aware finder follows an
-    electron's), the initial covariance ACTS's (None: its default)."""
+    electron's), the initial covariance ACTS's (None: its default); ``spacePointSelection``
+    (an ``acts.examples.SeedSpacePointSelection``; None: ACTS's, the first three points)."""
     alg = acts.examples.TrackParamsEstimationAlgorithm(
         level=acts.examples.defaultLogging(s, logLevel)(),
         inputSeeds=seeds,
@@ -179,6 +184,7 @@ def addParamsEstimation(
             initialSigmaQoverPt=initialSigmaQoverPt,
             initialSigmaPtRel=initialSigmaPtRel,
             initialVarInflation=initialVarInflation,
+            spacePointSelection=spacePointSelection,
         ),
     )
     s.addAlgorithm(alg)

@@ -44,9 +44,14 @@ def buildSummary(run, timing, wall_s: float, seed: int, threads: int, settings=(
         "selected_particles_per_event": sum(n_selected) / max(len(n_selected), 1),
         "seeders": {},
     }
+    seen = []  # the seeding algorithms so far: a branch's is its n-th one in timing.csv
     for i, (name, branch) in enumerate(run.branches.items()):
         hough = (run.record, model) if name == H.HOUGH else None
-        summary["seeders"][name] = _seederEntry(branch, i, n, timing, ambiguity, hough)
+        algorithm = branch.spec.seeder.algorithmName
+        summary["seeders"][name] = _seederEntry(branch, i, seen.count(algorithm), n, timing, ambiguity, hough)
+        seen.append(algorithm)
+    for name, why in getattr(run, "failed", {}).items():
+        summary["seeders"][name] = {"error": why}
     return summary
 
 
@@ -56,20 +61,23 @@ def _figures(stats: dict, n: int, tracks_key: str) -> dict:
     return out
 
 
-def _seederEntry(branch, i: int, n: int, timing, ambiguity, hough=None) -> dict:
-    """The figures of a branch, the ``i``-th of the run (its place in timing.csv);
-    ``hough``: (run record, classifier model) of the Hough seeder's branch."""
+def _seederEntry(branch, i: int, same: int, n: int, timing, ambiguity, hough=None) -> dict:
+    """The figures of a branch, the ``i``-th of the run and the ``same``-th with its
+    seeding algorithm (their places in timing.csv); ``hough``: (run record, classifier
+    model) of the Hough seeder's branch."""
     stats = {label: w.stats() for label, w in branch.writers.items()}
     seeding = _figures(stats[H.SEED], n, "seeds_per_event")
     # seeds matched to no particle (ACTS's seed matching: all points one particle's)
     seeding["fake_seeds_per_event"] = stats[H.SEED].get("nTotalTracks", 0) * (seeding["fake_ratio"] or 0.0) / n
-    seeding["time_per_event_s"] = outputs.nth_time(timing, f"Algorithm:{branch.seeder.algorithmName}", 0)
+    seeding["time_per_event_s"] = outputs.nth_time(timing, f"Algorithm:{branch.spec.seeder.algorithmName}", same)
     seeding["param_estimation_time_per_event_s"] = outputs.nth_time(
         timing, "Algorithm:TrackParamsEstimationAlgorithm", i
     )
     tracking = _figures(stats[H.TRACK], n, "tracks_per_event")
     tracking["time_per_event_s"] = outputs.nth_time(timing, "Algorithm:TrackFindingAlgorithm", i)
-    entry = {"seeding": seeding, "tracking": tracking}
+    entry = {"seeder": branch.spec.seeder.value, "seeding": seeding, "tracking": tracking}
+    if branch.spec.tripletConfig is not None:
+        entry["config"] = branch.spec.tripletConfig
     if H.RESOLVED in stats:
         resolved = _figures(stats[H.RESOLVED], n, "tracks_per_event")
         resolved["time_per_event_s"] = outputs.nth_time(timing, "Algorithm:GreedyAmbiguityResolutionAlgorithm", i)
@@ -119,17 +127,23 @@ def histograms(run) -> dict:
     return outputs.root_histograms({name: b.writers for name, b in run.branches.items()}, peaks)
 
 
+ALGORITHM_LABELS = {"triplet": "GridTriplet", "orthogonal": "OrthogonalTriplet"}
+
+
 def logTable(summary: dict) -> None:
     """One line per seeder: seeds, efficiencies, fake and duplicate ratios, times."""
     for name, e in summary["seeders"].items():
+        if "error" in e:
+            log.warning("%s: not run (%s)", name, e["error"])
+            continue
         sd, tr = e["seeding"], e["tracking"]
         label = name
         if name == "hough":
             model = e.get("engine", {}).get("classifier")
             label = f"hough (CNN {Path(model).stem}, threshold {e['engine']['classifier_threshold']:.3g})" \
                 if model else "hough (no CNN)"
-        elif name == "triplet":
-            label = "triplet (GridTriplet)"
+        elif "config" in e:
+            label = f"{name} ({ALGORITHM_LABELS.get(e.get('seeder'), e.get('seeder'))}, {e['config']})"
         row = (
             f"{label}: seeds/ev {sd['seeds_per_event']:.1f}  seed eff {_f(sd['efficiency'])}  "
             f"seed t/ev {format_duration(sd['time_per_event_s'])} | track eff {_f(tr['efficiency'])}  "

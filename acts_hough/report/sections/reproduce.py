@@ -42,8 +42,11 @@ def reproduce_command(run) -> str:
         if run.pileup:
             args.append(f"--gun-pu {run.pileup:g}")
     args.append(f"-n {run.events}")
-    seeders = list(run.seeders)
-    args.append("--seeding " + ("both" if len(seeders) == 2 else (seeders[0] if seeders else "both")))
+    kinds = list(dict.fromkeys(e.get("seeder", name) for name, e in run.seeders.items()))
+    configs = list(dict.fromkeys(e["config"] for e in run.seeders.values() if "config" in e))
+    args.append("--seeding " + (",".join(kinds) if kinds else "both"))
+    if configs and configs != ["default"]:
+        args.append("--triplet-config " + " ".join(configs))
     if s.get("threads") is not None:
         args.append(f"-j {s['threads']}")
     if s.get("seed") is not None and s.get("seed") != 42:  # the chain's default seed
