@@ -84,6 +84,7 @@ def main(argv=None) -> int:
         "hough_seeder": {"profile": info.profile.name, "layers_fingerprint": info.profile.fingerprint,
                          "bfield_tesla": info.config.accumulator.bfield_tesla, "network": info.network},
         "ckf": {name: writer_figures(w.stats()) for name, w in writers.items()},
+        "acts_writer_stats": {name: w.stats() for name, w in writers.items()},
     }
     path = write_json(args.output / "dropin.json", json_safe(out))
     for name, st in out["ckf"].items():
