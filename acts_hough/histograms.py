@@ -50,6 +50,12 @@ def peak_histogram(stage: str, quantity: str, variable: str) -> str:
     return f"{HOUGH}/peaks_{stage}/{quantity}_vs_{variable}"
 
 
+def vertexing_histogram(branch: str) -> str:
+    """``BRANCH/vertexing/hseff_vs_hsparticles``: the hard-scatter vertex efficiency vs
+    the hard-scatter vertex's selected particles."""
+    return f"{branch}/vertexing/hseff_vs_hsparticles"
+
+
 def writer_histogram(branch: str, label: str, name: str) -> str:
     """``BRANCH/LABEL/NAME``: the histogram NAME of ACTS's LABEL writer in BRANCH."""
     return f"{branch}/{label}/{name}"

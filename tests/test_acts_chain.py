@@ -435,6 +435,10 @@ def test_show_on_a_chain_run_reproduces_its_peaks(tmp_path, cache_dir):
     out = tmp_path / "run"
     summary = _run_chain(["-n", "2", "--gun-particles", "10", "--gun-pu", "20", "--seeding", "hough", "-j", "1",
                           "-o", str(out), "--cache-dir", str(cache_dir), "--seed", "11", "-q"])
+    vtx = summary["seeders"]["hough"]["vertexing"]  # AMVF on the resolved tracks (issue 25)
+    assert vtx["hard_scatter_events"] == 2 and vtx["hard_scatter_efficiency"] == 1.0
+    assert vtx["reco_vertices_per_event"] > 3 and vtx["truth_vertices_per_event"] > 3
+    assert 0 < vtx["z_resolution_mm"] < 0.5 and vtx["time_per_event_s"] > 0
     per_event = summary["seeders"]["hough"]["peaks"]["finding"]["per_event"]
     k = per_event["event"].index(1)
     for s in (None, 6):

@@ -25,12 +25,14 @@ from acts_hough.acts.collect import EventCollector
 from acts_hough.acts.detector import DetectorSetup, OptionError, houghVolumes
 from acts_hough.acts.record import HoughRunRecord
 from acts_hough.acts.seeding import BranchSpec, Seeder
+from acts_hough.acts.vertexing import addVertexing
 
 #: what addSeedingBranch made: the seeder, the whiteboard keys of the branch
 #: (``resolvedTracks`` None without ambiguity resolution) and its performance writers
 #: (``{"seed": w, "track": w[, "resolved": w]}``, PythonPatternRecognitionPerformanceWriter)
+#: (and ``vertices``: the folder of its vertices' CSV files, None without vertexing)
 Branch = namedtuple("Branch", ["spec", "spacePoints", "seeds", "trackParameters", "tracks",
-                               "resolvedTracks", "writers"])
+                               "resolvedTracks", "writers", "vertices"], defaults=(None,))
 
 #: what addFullChain made: the detector, the events (a GenerationConfig and what
 #: addGeneration made, in generation_s seconds), the branches by seeder name, the run
@@ -115,6 +117,7 @@ def addFullChain(
     keepDataset: bool = True,
     progress=None,
     tripletConfig: str = "default",
+    vertexing: bool = True,
     logLevel=None,
 ) -> ChainRun:
     """Generation, simulation, digitization, the branches of ``seeders`` (BranchSpecs or
@@ -122,7 +125,8 @@ def addFullChain(
     triplet and truth seeders' on the detector's pixel selection) and the EventCollector (``keepDataset``:
     the dataset's rows; ``progress`` is called once per event). The Hough seeder runs
     ``houghConfig``, a triplet seeder named without a BranchSpec the settings named
-    ``tripletConfig``. A branch that cannot be set up (a missing configuration, an
+    ``tripletConfig``. ``vertexing``: the AMVF on each branch's resolved (else CKF)
+    tracks (acts_hough.acts.vertexing). A branch that cannot be set up (a missing configuration, an
     ACTS error) is left out and named in ``failed`` with the reason; the others run."""
     rnd = acts.examples.RandomNumbers(seed=generation.seed)
     t0 = time.perf_counter()
@@ -146,10 +150,15 @@ def addFullChain(
                                                                "triplet_spacepoints", logLevel=logLevel)
             sp = pixelSpacePoints
         try:
-            branches[spec.name] = addSeedingBranch(
+            branch = addSeedingBranch(
                 s, setup, spec, sp, houghConfig=houghConfig, record=record, ambiguity=ambiguity,
                 particleHypothesis=hypothesis, logLevel=logLevel,
             )
+            if vertexing:
+                tracks = branch.resolvedTracks or branch.tracks
+                branch = branch._replace(vertices=addVertexing(s, setup, spec.prefix, tracks, outputDir,
+                                                               logLevel=logLevel))
+            branches[spec.name] = branch
         except (RuntimeError, ValueError, TypeError, AttributeError) as exc:
             if spec.seeder is Seeder.Hough:
                 raise  # the seeder under test: its errors are the user's to see

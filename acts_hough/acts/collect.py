@@ -20,6 +20,7 @@ import numpy as np
 from acts_hough import SpacePoints
 from acts_hough.acts.convert import barcode_id, measurement_particles
 from acts_hough.acts.record import CollectedEvent, HoughRunRecord
+from acts_hough.acts.vertexing import truth_vertices
 from acts_hough.io.schema import particles_from_columns
 
 
@@ -151,6 +152,7 @@ class EventCollector(acts.examples.IAlgorithm):
         self.record.addCollected(event, CollectedEvent(
             truth_s=t_truth, n_selected=n_sel, peak_performance=perf,
             dataset_rows=(columns, hits) if self.keepDataset else None,
+            truth_vertices=truth_vertices(columns["particle_id"], columns["vz"], columns["primary"], selected),
         ))
         if self.progress is not None:
             with self._progress_lock:

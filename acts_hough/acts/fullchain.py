@@ -104,6 +104,9 @@ def build_parser(prog: str = "full_chain_odd.py") -> argparse.ArgumentParser:
     p.add_argument("--ambiguity", action=argparse.BooleanOptionalAction, default=True,
                    help="ACTS's greedy ambiguity resolution after the CKF, as its ODD chain "
                         "(maximumSharedHits 3, nMeasurementsMin 7; default on)")
+    p.add_argument("--vertexing", action=argparse.BooleanOptionalAction, default=True,
+                   help="ACTS's adaptive multi-vertex finder on each branch's resolved tracks, as its "
+                        "ODD chain, with the hard-scatter vertex efficiency (default on)")
     p.add_argument("--dataset", action=argparse.BooleanOptionalAction, default=True,
                    help="write the Parquet dataset (default on)")
     p.add_argument("--loglevel", choices=("VERBOSE", "DEBUG", "INFO", "WARNING", "ERROR"), default="WARNING",
@@ -218,7 +221,8 @@ def run(args) -> dict:
             seeders=branchSpecs(args.seeding, tuple(args.triplet_config)),
             houghConfig=_houghConfig(args, setup) if "hough" in args.seeding else None,
             ambiguity=ODD_AMBIGUITY if getattr(args, "ambiguity", True) else None,
-            keepDataset=args.dataset, progress=bar.update, logLevel=level,
+            keepDataset=args.dataset, progress=bar.update, vertexing=getattr(args, "vertexing", True),
+            logLevel=level,
         )
         t0 = time.perf_counter()
         _run_interruptibly(s)
@@ -338,6 +342,11 @@ def main(argv=None, prog: str = "full_chain_odd.py") -> int:
     except OptionError as exc:  # found once the detector is built: its field
         print(f"{prog}: {exc}", file=sys.stderr)
         return 2
+    except KeyboardInterrupt as stop:  # Ctrl-C while the chain is set up (the run itself: _run_interruptibly)
+        from acts_hough.signals import exit_code
+
+        print(f"\n{prog}: interrupted; no output written", file=sys.stderr, flush=True)
+        return exit_code(stop)
     return 0
 
 

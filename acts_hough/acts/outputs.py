@@ -176,6 +176,12 @@ def _ratio_family(out, base, num, den, edges, what, x_title, sumsq=None):
                                               f"{title} (sum of squares)", x_title, "entries")
 
 
+def add_ratio(out: dict, base: str, num, den, edges, what: str, x_title: str) -> None:
+    """An efficiency histogram with its _passed / _total parts into ``out`` (the
+    histograms of root_histograms)."""
+    _ratio_family(out, base, num, den, np.asarray(edges, np.float64), what, x_title)
+
+
 def root_histograms(writers: dict, peaks: dict | None = None) -> dict:
     """{path: RootHist} of the 1D efficiency, fake and duplicate histograms.
 

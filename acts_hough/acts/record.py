@@ -64,6 +64,7 @@ class CollectedEvent:
     n_selected: int | None  # selected (reconstructable) particles
     peak_performance: dict | None  # {"finding": PeakPerformance, "filtering": ...}
     dataset_rows: tuple | None  # (particle columns, hit columns or None)
+    truth_vertices: dict | None = None  # acts_hough.acts.vertexing.truth_vertices
 
 
 class HoughRunRecord:

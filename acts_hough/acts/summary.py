@@ -10,7 +10,7 @@ import logging
 from pathlib import Path
 
 from acts_hough import histograms as H
-from acts_hough.acts import outputs
+from acts_hough.acts import outputs, vertexing
 from acts_hough.acts.simulation import particleHypothesisName
 
 log = logging.getLogger("full_chain_odd")
@@ -45,14 +45,24 @@ def buildSummary(run, timing, wall_s: float, seed: int, threads: int, settings=(
         "seeders": {},
     }
     seen = []  # the seeding algorithms so far: a branch's is its n-th one in timing.csv
+    truth = _truthVertices(run)
     for i, (name, branch) in enumerate(run.branches.items()):
         hough = (run.record, model) if name == H.HOUGH else None
         algorithm = branch.spec.seeder.algorithmName
-        summary["seeders"][name] = _seederEntry(branch, i, seen.count(algorithm), n, timing, ambiguity, hough)
+        entry = summary["seeders"][name] = _seederEntry(branch, i, seen.count(algorithm), n, timing, ambiguity,
+                                                        hough)
         seen.append(algorithm)
+        if branch.vertices is not None:
+            t = outputs.nth_time(timing, "Algorithm:AdaptiveMultiVertexFinder", i)
+            entry["vertexing"] = vertexing.vertexing_figures(branch.vertices, branch.spec.prefix, truth, t)[0]
     for name, why in getattr(run, "failed", {}).items():
         summary["seeders"][name] = {"error": why}
     return summary
+
+
+def _truthVertices(run) -> dict:
+    """{event: truth vertices} the collector kept."""
+    return {e: c.truth_vertices for e, c in run.record.collected().items() if c.truth_vertices is not None}
 
 
 def _figures(stats: dict, n: int, tracks_key: str) -> dict:
@@ -124,7 +134,14 @@ def histograms(run) -> dict:
 
         peaks = {stage: PeakPerformance.concatenate(v[stage] for v in perf.values())
                  for stage in (H.FINDING, H.FILTERING)}
-    return outputs.root_histograms({name: b.writers for name, b in run.branches.items()}, peaks)
+    out = outputs.root_histograms({name: b.writers for name, b in run.branches.items()}, peaks)
+    truth = _truthVertices(run)
+    for name, b in run.branches.items():
+        if b.vertices is not None:
+            passed, total = vertexing.vertexing_figures(b.vertices, b.spec.prefix, truth, None)[1]
+            outputs.add_ratio(out, H.vertexing_histogram(name), passed, total, vertexing.HS_TRACK_BINS,
+                              f"{name} hard-scatter vertices", "selected hard-scatter particles")
+    return out
 
 
 ALGORITHM_LABELS = {"triplet": "GridTriplet", "orthogonal": "OrthogonalTriplet"}
