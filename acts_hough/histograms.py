@@ -22,7 +22,7 @@ HOUGH, TRIPLET = "hough", "triplet"
 
 #: labels of ACTS's performance writers (the second level): seeds, CKF tracks, resolved
 #: tracks; ACTS names each writer's efficiency histogram LABELeff_vs_VARIABLE
-SEED, TRACK, RESOLVED = "seed", "track", "resolved"
+SEED, TRACK, RESOLVED, HARD_SCATTER = "seed", "track", "resolved", "hard_scatter"
 #: the variables of the writers' 1D histograms
 WRITER_VARIABLES = ("eta", "pT", "phi", "LogPt")
 

@@ -120,7 +120,12 @@ def test_a_model_from_another_peak_finder_gets_a_warning(tmp_path):
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         HoughSeeder(cfg)  # the same engine: silent
-        HoughSeeder(cfg.with_field(3.0))  # the field does not change the peaks it sees
+    # the field is no engine setting, but the network was trained at 2 T (its card's trained_on)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        HoughSeeder(cfg.with_field(3.0))
+    assert [str(w.message) for w in caught if "another peak finder" in str(w.message)] == []
+    assert any("not trained here (field 3 T, trained at 2 T)" in str(w.message) for w in caught)
     other = replace(cfg, seeds=replace(cfg.seeds, theta_tolerance=0.002))
     with pytest.warns(UserWarning, match=r"another peak finder or cleaning \(seeds.theta_tolerance: 0.0015 -> 0.002\)"):
         HoughSeeder(other)

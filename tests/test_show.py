@@ -50,7 +50,10 @@ def test_show_on_a_real_colliderml_event_agrees_with_process(tmp_path):
 
 def test_show_with_the_cnn_labels_kept_and_rejected(tmp_path):
     (hits, _), = _shards(tmp_path / "in", n=1, events=2, n_pileup=200)
-    rec = make_pictures(hits, tmp_path / "pics", event=1, model="small", per_group=5)
+    # a ColliderML-style shard (3 T): the network, trained at 2 T, runs only when forced
+    with pytest.warns(UserWarning, match="forced to run where it was not trained"):
+        rec = make_pictures(hits, tmp_path / "pics", event=1, model="small", per_group=5,
+                            settings=["classifier.force=true"])
     c = rec["counts"]
     assert rec["event"] == 1 and rec["classifier"] == "small"
     assert c["kept"] + c["rejected"] == c["peaks"]

@@ -55,6 +55,7 @@ def addSeedingBranch(
     ambiguity: AmbiguityResolutionConfig | None = tracking.ODD_AMBIGUITY,
     particleHypothesis=None,
     tripletConfig: str = "default",
+    hardScatter: bool = False,
     logLevel=None,
 ) -> Branch:
     """One seeding branch (keys prefixed by its name: ``hough_``, ``triplet_``, ...): seeds,
@@ -63,7 +64,9 @@ def addSeedingBranch(
 
     ``seeder``: a :class:`~acts_hough.acts.seeding.BranchSpec`, or a seeder's name with
     ``tripletConfig`` its settings. ``houghConfig``, ``model`` and ``record`` are the
-    Hough seeder's (:func:`~acts_hough.acts.seeding.addHoughSeeding`).
+    Hough seeder's (:func:`~acts_hough.acts.seeding.addHoughSeeding`). ``hardScatter``:
+    also the resolved (else CKF) tracks' performance on the hard-scatter particles
+    alone (:func:`~acts_hough.acts.performance.addHardScatterSelection` made them).
     """
     spec = _spec(seeder, tripletConfig)
     prefix, kind = spec.prefix, spec.seeder
@@ -91,6 +94,10 @@ def addSeedingBranch(
         resolved = tracking.addAmbiguityResolution(s, prefix, ambiguity, logLevel=logLevel)
         writers[H.RESOLVED] = performance.addTrackPerformance(s, resolved, f"{prefix}ambi", H.RESOLVED,
                                                               logLevel)
+    if hardScatter:
+        writers[H.HARD_SCATTER] = performance.addTrackPerformance(
+            s, resolved or tracks, f"{prefix}hs", H.HARD_SCATTER, logLevel,
+            particles=performance.HARD_SCATTER_PARTICLES)
     return Branch(spec, spacePoints, seeds, params, tracks, resolved, writers)
 
 
@@ -134,11 +141,15 @@ def addFullChain(
     generation_s = time.perf_counter() - t0
     simulation.addSimulation(s, setup, rnd, logLevel=logLevel)
     digitization.addDigitization(s, setup, rnd, outputDir, logLevel=logLevel)
+    hardScatter = generation.pileup > 0  # the hard scatter's own figures beside all particles'
+    if hardScatter:
+        performance.addHardScatterSelection(s, logLevel=logLevel)
     single, stereo = houghVolumes(setup)
     houghSpacePoints = digitization.addSpacePoints(s, setup, single, "hough_spacepoints", stripVolumes=stereo,
                                                    logLevel=logLevel)
     record = HoughRunRecord(keepEngineOutput=True)
-    hypothesis = None if generation.ttbar else simulation.particleHypothesis(generation.gunSpecies)
+    hypothesis = None if generation.ttbar else simulation.particleHypothesis(generation.gunSpecies,
+                                                                              generation.pileup)
     branches, failed = {}, {}
     pixelSpacePoints = None
     for spec in (_spec(x, tripletConfig) for x in seeders):
@@ -152,7 +163,7 @@ def addFullChain(
         try:
             branch = addSeedingBranch(
                 s, setup, spec, sp, houghConfig=houghConfig, record=record, ambiguity=ambiguity,
-                particleHypothesis=hypothesis, logLevel=logLevel,
+                particleHypothesis=hypothesis, hardScatter=hardScatter, logLevel=logLevel,
             )
             if vertexing:
                 tracks = branch.resolvedTracks or branch.tracks

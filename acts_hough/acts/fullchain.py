@@ -119,6 +119,7 @@ def build_parser(prog: str = "full_chain_odd.py") -> argparse.ArgumentParser:
 def parse_args(argv=None, prog: str = "full_chain_odd.py") -> argparse.Namespace:
     p = build_parser(prog)
     args = p.parse_args(argv)
+    args.argv = list(sys.argv[1:] if argv is None else argv)  # for the branches run apart
     lo, hi = args.gun_pt_range
     if not (0 < lo < hi):
         p.error(f"--gun-pt-range: need 0 < MIN < MAX, got {lo:g} {hi:g}")
@@ -201,6 +202,7 @@ def run(args) -> dict:
     from acts_hough.acts import outputs, summary
     from acts_hough.acts.chain import addFullChain
     from acts_hough.acts.detector import getDetector
+    from acts_hough.acts.isolated import run_isolated, split_isolated
     from acts_hough.acts.seeding import branchSpecs
     from acts_hough.acts.tracking import ODD_AMBIGUITY
     from acts_hough.io.dataset import write_dataset
@@ -215,10 +217,11 @@ def run(args) -> dict:
     s = acts.examples.Sequencer(events=args.events, numThreads=args.jobs, outputDir=str(out), logLevel=level)
     bar = tqdm(total=args.events, desc="events", unit="event", disable=getattr(args, "quiet", False),
                file=sys.stderr)
+    main_seeders, apart = split_isolated(args.seeding)
     try:
         chain = addFullChain(
             s, setup, args.events, _generationConfig(args), _cacheDir(args, out), out,
-            seeders=branchSpecs(args.seeding, tuple(args.triplet_config)),
+            seeders=branchSpecs(main_seeders, tuple(args.triplet_config)),
             houghConfig=_houghConfig(args, setup) if "hough" in args.seeding else None,
             ambiguity=ODD_AMBIGUITY if getattr(args, "ambiguity", True) else None,
             keepDataset=args.dataset, progress=bar.update, vertexing=getattr(args, "vertexing", True),
@@ -236,6 +239,8 @@ def run(args) -> dict:
                                   [(name, b.spec.seeder.value) for name, b in chain.branches.items()])
     result = summary.buildSummary(chain, timing, wall, seed=args.seed, threads=args.jobs,
                                   settings=args.settings, model=args.model)
+    for name in apart:
+        result["seeders"][name] = run_isolated(getattr(args, "argv", []), name, out, _cacheDir(args, out))
     result["histograms"] = str(outputs.write_root(out / histograms.FILE_NAME, summary.histograms(chain)).name)
     if args.dataset:
         result["dataset"] = {

@@ -38,14 +38,19 @@ GenerationConfig = namedtuple(
 Generated = namedtuple("Generated", ["particles", "vertices", "label", "files"])
 
 
-def particleHypothesisName(species) -> str:
-    """The hypothesis of the track parameters: "electron" for an electron gun (so that
-    the CKF's brem-aware finder runs), else "muon", as ACTS's ODD chain."""
-    return "electron" if species and all(sp.startswith("e") for sp in species) else "muon"
+def particleHypothesisName(species, pileup: float = 0.0) -> str:
+    """The hypothesis of every seed's track parameters: "electron" for an electron gun
+    without pile-up (so that the CKF's brem-aware finder runs), else "muon", as ACTS's
+    ODD chain. Under pile-up the electron hypothesis would send every pile-up pion's
+    seed through the brem-aware finder: tracks with non-positive covariances, and
+    floating-point exceptions in the CKF and the vertex finder that stopped the chain
+    (issue 25); the seeds carry no particle identity to pick the electrons' out."""
+    electrons = bool(species) and all(sp.startswith("e") for sp in species)
+    return "electron" if electrons and pileup <= 0 else "muon"
 
 
-def particleHypothesis(species) -> acts.ParticleHypothesis:
-    return getattr(acts.ParticleHypothesis, particleHypothesisName(species))
+def particleHypothesis(species, pileup: float = 0.0) -> acts.ParticleHypothesis:
+    return getattr(acts.ParticleHypothesis, particleHypothesisName(species, pileup))
 
 
 def generationInputs(cacheDir, nEvents: int, cfg: GenerationConfig):

@@ -31,7 +31,7 @@ def buildSummary(run, timing, wall_s: float, seed: int, threads: int, settings=(
         "events": n,
         "sample": run.generated.label,
         "gun_species": None if gen.ttbar else list(gen.gunSpecies),
-        "particle_hypothesis": "muon" if gen.ttbar else particleHypothesisName(gen.gunSpecies),
+        "particle_hypothesis": "muon" if gen.ttbar else particleHypothesisName(gen.gunSpecies, gen.pileup),
         "ambiguity_resolution": ambiguity,
         "seed": seed,
         "threads": threads,
@@ -93,6 +93,14 @@ def _seederEntry(branch, i: int, same: int, n: int, timing, ambiguity, hough=Non
         resolved["time_per_event_s"] = outputs.nth_time(timing, "Algorithm:GreedyAmbiguityResolutionAlgorithm", i)
         resolved["config"] = ambiguity
         entry["resolved"] = resolved
+    if H.HARD_SCATTER in stats:  # the tracks' figures on the hard scatter's particles alone
+        hs = stats[H.HARD_SCATTER]
+        eff, m = hs.get("efficiencyParticles"), hs.get("nTotalParticles", 0)
+        entry["hard_scatter"] = {
+            "efficiency": eff, "efficiency_error": (eff * (1 - eff) / m) ** 0.5 if m and eff is not None else None,
+            "particles_per_event": m / n, "duplicate_ratio": hs.get("duplicateRatioParticles"),
+            "tracks": "resolved" if H.RESOLVED in stats else "tracking",
+        }
     if hough is not None:
         _addHough(entry, *hough, n)
     entry["acts_writer_stats"] = {"seeding": stats[H.SEED], "tracking": stats[H.TRACK]}

@@ -11,6 +11,7 @@ from pathlib import Path
 from acts_hough.report import figures as F
 from acts_hough.report.document import Doc
 from acts_hough.report.inputs import Inputs, load_inputs
+from acts_hough.report.sections.comparison import add_comparison_section
 from acts_hough.report.sections.inside import add_inside_section
 from acts_hough.report.sections.intro import add_intro_section
 from acts_hough.report.sections.models import add_models_section
@@ -52,6 +53,12 @@ class Report:
         self.written["figures"].append(png)
         return png
 
+    def pareto(self, name, *args, **kw) -> Path:
+        """A Pareto plot (figures.pareto_plot) as figure ``name``; its PNG path."""
+        png = F.pareto_plot(self.fig(name), *args, **kw)
+        self.written["figures"].append(png)
+        return png
+
     def bar_chart(self, name, *args, **kw) -> Path:
         """A bar chart (figures.bar_chart) as figure ``name``; its PNG path."""
         png = F.bar_chart(self.fig(name), *args, **kw)
@@ -75,6 +82,7 @@ class Report:
         add_models_section(self)
         add_tracking_section(self)
         add_resolved_section(self)
+        add_comparison_section(self)
         add_timing_section(self)
         add_side_by_side_section(self)
         add_reproduce_section(self)

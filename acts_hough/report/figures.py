@@ -199,6 +199,37 @@ def bar_chart(path, labels, groups, *, xlabel, title="", info="", log=False):
     return save(fig, path)
 
 
+def pareto_plot(path, points, *, xlabel, ylabel, info=""):
+    """Efficiency against time, one labelled point per (label, time, value, error), the
+    Pareto front (no other point both faster and more efficient) joined by a line."""
+    style()
+    import matplotlib.pyplot as plt
+    from matplotlib.ticker import NullFormatter
+
+    fig, ax = plt.subplots(figsize=(7.5, 5.6))
+    pts = [(lab, float(x), float(y), float(e or 0.0)) for lab, x, y, e in points
+           if x is not None and y is not None and x > 0]
+    colours = plt.get_cmap("tab10")
+    markers = "osv^Dph*<>"
+    for j, (lab, x, y, e) in enumerate(pts):
+        ax.errorbar([x], [y], yerr=[e], fmt=markers[j % len(markers)], color=colours(j % 10), markersize=8,
+                    capsize=0, label=lab)
+        ax.annotate(lab, (x, y), textcoords="offset points", xytext=(6, 4), fontsize=9, color=colours(j % 10))
+    front = sorted((x, y) for _, x, y, _ in pts if not any(x2 <= x and y2 >= y and (x2, y2) != (x, y)
+                                                            for _, x2, y2, _ in pts))
+    if len(front) > 1:
+        ax.plot(*zip(*front, strict=True), color="0.5", lw=1, ls="--", zorder=0, label="Pareto front")
+    ax.set_xscale("log")
+    ax.xaxis.set_minor_formatter(NullFormatter())
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+    ax.legend(loc="lower left", fontsize=9)
+    if info:
+        ax.set_title(info, fontsize=11, loc="left")
+    fig.tight_layout()
+    return save(fig, path)
+
+
 def save(fig, path, pdf: bool = True) -> Path:
     """``path``.png (and .pdf), each written atomically; the figure is closed."""
     import matplotlib.pyplot as plt

@@ -24,9 +24,12 @@ class Inputs:
 
     def with_both_seeders(self) -> Run | None:
         """The ttbar run when it ran both seeders, else the first run that did."""
-        if self.ttbar is not None and len(self.ttbar.seeders) == 2:
+        def both(r):
+            return r is not None and {"hough", "triplet"} <= set(r.seeders)
+
+        if both(self.ttbar):
             return self.ttbar
-        cands = [r for r in [self.ttbar, self.muon, *self.others] if r and len(r.seeders) == 2]
+        cands = [r for r in [self.ttbar, self.muon, *self.others] if both(r)]
         return cands[0] if cands else None
 
     def set_others(self, runs) -> None:

@@ -63,7 +63,7 @@ def open_event(path, event: int | None = None, *, preset: str = "colliderml", se
         config = build_config(preset, bfield, None, 1, settings)
         long_strips, kind, coarse_z = "auto", "shard", preset_coarse_z(preset)
     if model is not None:
-        config = replace(config, classifier=ClassifierConfig(model=None if model == "none" else model))
+        config = replace(config, classifier=replace(config.classifier, model=None if model == "none" else model))
     ev = _read_event(shard, event)
     from acts_hough.io.events import event_space_points
 
