@@ -19,7 +19,7 @@ import time
 import numpy as np
 
 from acts_hough import HoughSeeder
-from acts_hough.dataset.settings import build_config
+from acts_hough.cli_options import add_bfield_option, add_set_option
 from acts_hough.hough.metrics import (
     PeakPerformance,
     associate,
@@ -27,6 +27,7 @@ from acts_hough.hough.metrics import (
     hit_counts,
 )
 from acts_hough.hough.seeder import STAGES
+from acts_hough.seeder_config import build_config
 from acts_hough.training.data import read_events
 
 #: the levers of NOTES.md's table, each one added to the previous ones
@@ -39,9 +40,13 @@ LEVERS = {
 }
 
 
-def measure(events, settings, detector):
-    cfg = build_config("none", detector=detector, settings=settings)
-    seeder = HoughSeeder(cfg)
+def lever_config(settings, detector, bfield):
+    """The seeder of one configuration: the defaults, the chain's detector and field, ``settings``."""
+    return build_config(preset_name="none", named={"detector": detector, "bfield": bfield}, settings=settings)
+
+
+def measure(events, settings, detector, bfield):
+    seeder = HoughSeeder(lever_config(settings, detector, bfield))
     seeder.run(events[0][1])  # numba: compile or load from the cache
     finding, seeded, times, stages, n_seeds, seeded_sel = [], [], [], [], [], []
     for _, points, particles in events:
@@ -89,26 +94,25 @@ def main(argv=None):
     ap.add_argument("dataset", help="a chain output folder or its dataset/ folder")
     ap.add_argument("-n", "--events", type=int, default=10)
     ap.add_argument("--detector", default="odd")
-    ap.add_argument("--bfield", type=float, default=2.0, help="the chain's field in T (default 2)")
-    ap.add_argument("--set", dest="settings", action="append", default=[], metavar="SECTION.FIELD=VALUE",
-                    help="one configuration to compare with the default one (repeatable)")
+    add_bfield_option(ap, help="the chain's field in T (default 2)")
+    add_set_option(ap, help="one configuration to compare with the default one (repeatable)")
     ap.add_argument("--levers", action="store_true", help="the cumulative levers of NOTES.md")
     ap.add_argument("--json", help="write the figures here")
     args = ap.parse_args(argv)
     events = list(read_events(args.dataset, args.events))
-    field = f"accumulator.bfield_tesla={args.bfield}"
-    configs = {"default": [field]}
+    bfield = getattr(args, "bfield", 2.0)
+    configs = {"default": []}
     if args.settings:
-        configs["with --set"] = [field, *args.settings]
+        configs["with --set"] = list(args.settings)
     if args.levers:
         configs = {}
-        acc = [field]
+        acc = []
         for name, extra in LEVERS.items():
             acc = acc + extra
             configs[name] = list(acc)
     rows = {}
     for name, settings in configs.items():
-        rows[name] = r = measure(events, settings, args.detector)
+        rows[name] = r = measure(events, settings, args.detector, bfield)
         base = next(iter(rows.values()))
         print(f"{name}:\n  peaks/event {r['peaks_per_event']:9.0f}  peaks/particle {r['peaks_per_particle']:.2f}  "
               f"finding eff {r['finding_efficiency']:.4f}  dup {r['duplicate_rate']:.3f}  fake {r['fake_rate']:.3f}  "

@@ -34,3 +34,9 @@ def layered_points(rng, n, n_layers, pitch_mm, spread_mm, n_at_pi=0):
     phi = rng.uniform(-np.pi, np.pi, n)
     phi[:n_at_pi] = rng.uniform(np.pi - 0.02, np.pi, n_at_pi)
     return r, phi, layer
+
+
+def other_engine_warning():
+    """The seeder's warning for a model whose card records other engine settings (or
+    none): expected where a test changes them on purpose (warnings are errors)."""
+    return pytest.warns(UserWarning, match="was trained on windows of another|its card does not say")

@@ -22,6 +22,8 @@ pytest.importorskip("pyhepmc")
 
 import acts.examples  # noqa: E402
 
+from .conftest import other_engine_warning  # noqa: E402
+
 pytestmark = pytest.mark.acts
 
 REPO = Path(__file__).resolve().parent.parent
@@ -46,6 +48,7 @@ def _in_unit(x):
 # ------------------------------------------------------------------ muon gun, pu 0
 
 
+@pytest.mark.chain
 def test_muon_gun_hough_chain_efficiency(tmp_path, cache_dir):
     out = tmp_path / "gun"
     summary = _run_chain(
@@ -85,6 +88,7 @@ def test_muon_gun_hough_chain_efficiency(tmp_path, cache_dir):
         assert np.allclose(h.errors()[ok], np.sqrt(e[ok] * (1 - e[ok]) / n[ok]))
 
 
+@pytest.mark.chain
 def test_muon_gun_chain_with_a_shipped_cnn(tmp_path, cache_dir):
     from acts_hough.hough.classifier import default_model_path, read_card
 
@@ -127,6 +131,7 @@ TRACKING_KEYS = {"efficiency", "fake_ratio", "duplicate_ratio", "time_per_event_
 PEAK_KEYS = {"technical_efficiency", "duplicate_rate", "fake_rate", "peaks_per_event", "true_peaks_per_event"}
 
 
+@pytest.mark.chain
 def test_ttbar_pu200_both_seeders_summary(tmp_path, cache_dir):
     out = tmp_path / "ttbar"
     _run_chain(
@@ -226,35 +231,39 @@ def test_bad_options_clear_message(argv, message, tmp_path):
 
 
 def test_the_cnn_is_on_by_default_and_model_none_turns_it_off(tmp_path):
-    from acts_hough.acts.fullchain import parse_args
+    from acts_hough.acts.fullchain import hough_config, parse_args
     from acts_hough.hough.classifier import default_model_path
 
     out = ["-o", str(tmp_path / "out")]
-    assert parse_args(out).model == default_model_path()  # the shipped default network
-    assert parse_args([*out, "--model", "small"]).model == default_model_path("small")
+
+    def model(*argv):
+        return hough_config(parse_args([*out, *argv])).classifier.model
+
+    assert model() == str(default_model_path())  # the shipped default network
+    assert model("--model", "small") == str(default_model_path("small"))
     for off in ("none", "None", "off"):
-        assert parse_args([*out, "--model", off]).model is None
-    assert parse_args([*out, "--seeding", "triplet"]).model is None  # no Hough seeder, no CNN
+        assert model("--model", off) is None
+    assert hough_config(parse_args([*out, "--seeding", "triplet"])) is None  # no Hough seeder, no CNN
     with pytest.raises(SystemExit):
         parse_args([*out, "--seeding", "triplet", "--model", "small"])
-    # addHoughSeeding / HoughSeedingAlgorithm: model=None keeps the config's (the default
-    # network), "none" turns it off
-    from acts_hough import HoughConfig
-    from acts_hough.acts.algorithm import _with_model
+    # HoughSeedingAlgorithm (addHoughSeeding): the config's model, resolved to its file
+    from acts_hough import ClassifierConfig, HoughConfig
+    from acts_hough.acts.algorithm import HoughSeedingAlgorithm
 
-    assert _with_model(HoughConfig(), None).classifier.model == "default"
-    assert _with_model(HoughConfig(), "none").classifier.model is None
+    assert HoughSeedingAlgorithm(config=HoughConfig()).config.classifier.model == str(default_model_path())
+    no_cnn = HoughConfig(classifier=ClassifierConfig(model=None))
+    assert HoughSeedingAlgorithm(config=no_cnn).seeder.classifier is None
 
 
 def test_odd_is_the_python_built_odd():
-    from acts_hough.acts.detector import getDetector, houghVolumes
+    from acts_hough.acts.detector import getDetector, hough_volumes
 
     setup = getDetector("odd")
     assert setup.name == "odd" and setup.profile == "odd"
     assert sorted(v for vols in setup.volumes.values() for v in vols) == [16, 17, 18, 23, 24, 25, 28, 29, 30]
-    single, stereo = houghVolumes(setup, stereo=True)
+    single, stereo = hough_volumes(setup, stereo=True)
     assert {v for v, _ in stereo} == {28, 29, 30} and not set(single) & {v for v, _ in stereo}
-    assert houghVolumes(setup)[1] == ()
+    assert hough_volumes(setup)[1] == ()
 
 
 # -------------------------------------------------------- threads and addSeeding
@@ -292,16 +301,17 @@ def _seeding_sequence(out, cache_dir, n_threads, n_events=2, gun=False):
     return s, setup, HoughConfig(detector="generic")
 
 
+@pytest.mark.chain
 def test_identical_seeds_with_one_and_two_threads(tmp_path, cache_dir):
     from acts_hough.acts import addHoughSeeding
-    from acts_hough.acts.detector import houghVolumes
+    from acts_hough.acts.detector import hough_volumes
     from acts_hough.acts.digitization import addSpacePoints
 
     results = {}
     for n_threads in (1, 2):
         out = tmp_path / f"t{n_threads}"
         s, setup, hcfg = _seeding_sequence(out, cache_dir, n_threads)
-        sp = addSpacePoints(s, setup, *houghVolumes(setup)[:1], "spacepoints")
+        sp = addSpacePoints(s, setup, *hough_volumes(setup)[:1], "spacepoints")
         key = addHoughSeeding(s, spacePoints=sp, outputSeeds="seeds", config=hcfg)
         rec = SeedRecorder(key)
         s.addAlgorithm(rec)
@@ -313,6 +323,7 @@ def test_identical_seeds_with_one_and_two_threads(tmp_path, cache_dir):
         assert results[1][ev] == results[2][ev]
 
 
+@pytest.mark.chain
 def test_add_hough_seeding_as_custom_seeder_of_add_seeding(tmp_path, cache_dir):
     import functools
 
@@ -320,11 +331,11 @@ def test_add_hough_seeding_as_custom_seeder_of_add_seeding(tmp_path, cache_dir):
 
     from acts_hough import HoughConfig
     from acts_hough.acts import HoughRunRecord, addHoughSeeding
-    from acts_hough.acts.detector import houghVolumes
-    from acts_hough.acts.digitization import writeGeometrySelection
+    from acts_hough.acts.detector import hough_volumes
+    from acts_hough.acts.digitization import write_geometry_selection
 
     s, setup, _ = _seeding_sequence(tmp_path, cache_dir, 1, n_events=2, gun=True)
-    selection = writeGeometrySelection(tmp_path / "hough-selection.json", houghVolumes(setup)[0])
+    selection = write_geometry_selection(tmp_path / "hough-selection.json", hough_volumes(setup)[0])
     record = HoughRunRecord()
     addSeeding(
         s, setup.trackingGeometry, setup.field,
@@ -345,14 +356,16 @@ def test_add_hough_seeding_as_custom_seeder_of_add_seeding(tmp_path, cache_dir):
     assert math.isclose(alg.config.accumulator.bfield_tesla, 2.0)
 
 
+@pytest.mark.chain
 def test_a_model_giving_nan_stops_the_chain_at_the_first_event(tmp_path, cache_dir, capsys):
     """Before, the FPE monitor caught it only at the end of the run, and nothing was written.
     (NaN only on windows with hits: a model giving NaN on any window is refused at start-up.)"""
-    from acts_hough.acts.fullchain import main
+    from acts_hough.cli import main
 
     model = REPO / "tests" / "data" / "broken_models" / "nan_on_hits.onnx"
-    rc = main(["-n", "3", "--seeding", "hough", "-j", "1", "-q", "-o", str(tmp_path / "out"),
-               "--cache-dir", str(cache_dir), "--model", str(model)])
+    with other_engine_warning():
+        rc = main(["chain", "-n", "3", "--seeding", "hough", "-j", "1", "-q", "-o", str(tmp_path / "out"),
+                   "--cache-dir", str(cache_dir), "--model", str(model)])
     assert rc == 1
     err = capsys.readouterr().err
     assert "Hough seeding failed on event 0" in err and "NaN or infinite outputs" in err
@@ -369,7 +382,7 @@ def test_a_broken_card_stops_the_chain_before_generating(tmp_path):
     assert "Traceback" not in proc.stderr
 
 
-@pytest.mark.slow
+@pytest.mark.chain
 def test_ctrl_c_stops_the_chain_at_once(tmp_path):
     """Issue 28: the Sequencer reported the KeyboardInterrupt as its algorithm's failure,
     a FATAL line and a Python stack, after the events in flight."""
@@ -395,9 +408,10 @@ def test_ctrl_c_stops_the_chain_at_once(tmp_path):
     assert not (tmp_path / "out" / "summary.json").exists()
 
 
+@pytest.mark.chain
 def test_show_on_a_chain_run_reproduces_its_peaks(tmp_path, cache_dir):
     """acts-hough show reruns the engine on the chain's dataset: the same peaks, slice by slice."""
-    from acts_hough.show.cli import make_pictures
+    from acts_hough.show.cli import Drawing, make_pictures
 
     out = tmp_path / "run"
     summary = _run_chain(["-n", "2", "--gun-particles", "10", "--gun-pu", "20", "--seeding", "hough", "-j", "1",
@@ -405,7 +419,7 @@ def test_show_on_a_chain_run_reproduces_its_peaks(tmp_path, cache_dir):
     per_event = summary["seeders"]["hough"]["peaks"]["finding"]["per_event"]
     k = per_event["event"].index(1)
     for s in (None, 6):
-        rec = make_pictures(out, tmp_path / "pics", event=1, slice_index=s, per_group=4)
+        rec = make_pictures(out, tmp_path / "pics", Drawing(event=1, slice_index=s, per_group=4))
         c = rec["counts"]
         assert c["peaks"] == per_event["peaks_by_slice"][k][rec["slice"]] > 0
         assert c["true"] + c["duplicate"] == per_event["true_peaks_by_slice"][k][rec["slice"]]
@@ -443,6 +457,7 @@ def test_the_gun_draws_its_species_with_the_pdg_charge_convention(tmp_path):
     assert g.gun_species(["11", "-211", "e"]) == ("e-", "pi-", "e")
 
 
+@pytest.mark.chain
 def test_an_electron_gun_runs_with_the_electron_hypothesis(tmp_path, cache_dir):
     summary = _run_chain(["-n", "3", "--gun-particles", "4", "--gun-pdg", "e-", "e+", "-j", "1", "-q",
                           "-o", str(tmp_path / "e"), "--cache-dir", str(cache_dir), "--seed", "5"])

@@ -13,18 +13,18 @@ from acts_hough import HoughSeeder, SpacePoints
 from acts_hough.dataset.options import ProcessOptions
 from acts_hough.dataset.outputs import shard_paths
 from acts_hough.dataset.process import run
-from acts_hough.dataset.settings import build_config
 from acts_hough.dataset.worker import process_shard
 from acts_hough.hough.metrics import PeakPerformance, evaluate_peaks
 from acts_hough.io.colliderml import coarse_z_layers
 from acts_hough.io.shards import discover_shards, read_shard
 from acts_hough.io.strips import STEREO_HALF_ANGLE, strip_crossing
 from acts_hough.io.synthetic import write_toy_shard
+from acts_hough.seeder_config import build_config
 
 from .conftest import EVENT_DISPLAY as DISPLAY
-from .conftest import GEOMETRY_JSON, NEEDS_DASK
+from .conftest import GEOMETRY_JSON, NEEDS_DASK, other_engine_warning
 
-OPTIONS = ProcessOptions(build_config("colliderml"), batch_events=2)
+OPTIONS = ProcessOptions(build_config(preset_name="colliderml"), batch_events=2)
 
 
 def _shards(folder, n=2, events=3, **kw):
@@ -123,8 +123,9 @@ def test_resume_after_an_interrupted_run(tmp_path):
         assert t.equals(reference[k])
     assert again["metrics"]["finding"] == first["metrics"]["finding"]
     # other options: nothing is skipped
-    other = ProcessOptions(build_config("colliderml", settings=["peaks.threshold=7"]))
-    assert all(process_shard(s, out, other)["status"] == "done" for s in shards[:1])
+    other = ProcessOptions(build_config(preset_name="colliderml", settings=["peaks.threshold=7"]))
+    with other_engine_warning():
+        assert all(process_shard(s, out, other)["status"] == "done" for s in shards[:1])
 
 
 def test_resume_redoes_shards_after_an_engine_or_model_change(tmp_path, monkeypatch):
@@ -138,7 +139,7 @@ def test_resume_redoes_shards_after_an_engine_or_model_change(tmp_path, monkeypa
     # the same options with another classifier model file: another fingerprint
     model = tmp_path / "m.onnx"
     model.write_bytes(b"one")
-    with_model = ProcessOptions(build_config("colliderml", settings=[f"classifier.model={model}"]))
+    with_model = ProcessOptions(build_config(preset_name="colliderml", settings=[f"classifier.model={model}"]))
     before = with_model.fingerprint()
     model.write_bytes(b"two")
     assert with_model.fingerprint() != before
@@ -199,17 +200,6 @@ def test_strip_crossing_recovers_the_point():
     np.testing.assert_allclose(y, true[1], atol=1e-6)
 
 
-def test_settings_and_presets():
-    cfg = build_config("colliderml", settings=["peaks.threshold=7", "slices.z0_max_mm=200"])
-    assert cfg.peaks.threshold == 7 and cfg.slices.z0_max_mm == 200
-    assert cfg.accumulator.bfield_tesla == 3.0
-    assert build_config("none", bfield=2.0).accumulator.bfield_tesla == 2.0
-    with pytest.raises(ValueError, match="no field"):
-        build_config("colliderml", settings=["peaks.nope=1"])
-    with pytest.raises(ValueError, match="unknown detector"):
-        build_config("colliderml", detector="atlas")
-
-
 def test_real_colliderml_events(tmp_path):
     """The seeder finds the particles above 1 GeV of three real ODD ttbar events (3 T)."""
     files = sorted(DISPLAY.glob("event_*.json"))
@@ -245,8 +235,10 @@ def test_real_colliderml_events_through_the_shipped_cnn(tmp_path):
     from acts_hough.io.events import event_space_points
 
     files = sorted(DISPLAY.glob("event_*.json"))
-    config = build_config("colliderml")
-    assert config.classifier.model == "default"
+    config = build_config(preset_name="colliderml")
+    from acts_hough.hough.classifier import default_model_path
+
+    assert config.classifier.model == str(default_model_path())  # the one the engine loads
     summary = run(files, tmp_path / "out", ProcessOptions(config, batch_events=2), jobs=1, progress=False)
     finding, filtering = summary["metrics"]["finding"], summary["metrics"]["filtering"]
     assert filtering["peaks_per_event"] < finding["peaks_per_event"]

@@ -112,3 +112,59 @@ def test_readme_engine_table_names_every_engine_module():
     assert engine <= named, f"engine modules missing from the README's table: {sorted(engine - named)}"
     for name in named:
         assert (PACKAGE / "hough" / name).resolve().is_file(), f"README's engine table names {name}, not in the code"
+
+
+#: the package's layers, lowest first: a module imports its own part of the package
+#: and the layers below it, never one above nor a sibling of its layer (lazy imports
+#: included). The adapters (dataset, acts, training) know nothing of each other; show
+#: and report draw with figure_style; report shows the seeder's insides with show.
+LAYERS = (
+    {"edm", "numba_cache", "atomic", "extras", "signals", "timing", "histograms"},
+    {"figure_style"},  # the look and the writing of every figure
+    {"hough"},
+    {"detectors"},  # data: layouts, layer tables, digitization; no acts
+    {""},  # acts_hough/__init__.py: the API (HoughConfig, HoughSeeder, SpacePoints, ...)
+    {"io"},
+    {"argtypes", "seeder_config"},
+    {"cli_options"},
+    {"dataset", "acts", "training"},  # the adapters
+    {"show"},
+    {"report"},
+    {"cli", "demo"},
+)
+
+
+def _part(module: str) -> str:
+    """The top-level part of the package a module belongs to ("" for the package itself)."""
+    parts = module.split(".")
+    return parts[1] if len(parts) > 1 else ""
+
+
+def _imported_modules(path: Path, known) -> set[str]:
+    """The package's modules ``path`` imports at any depth (``from acts_hough import x``:
+    the module x where x is one)."""
+    return {i for i in _imports(path) if i in known} | {
+        i.rsplit(".", 1)[0] for i in _imports(path) if i not in known and i.rsplit(".", 1)[0] in known}
+
+
+def test_dependencies_point_one_way():
+    layer_of = {part: k for k, parts in enumerate(LAYERS) for part in parts}
+    known = {_name(p): p for p in _modules()}
+    assert {_part(m) for m in known} <= set(layer_of), \
+        f"parts of the package in no layer: {sorted({_part(m) for m in known} - set(layer_of))}"
+    wrong = []
+    for m, p in known.items():
+        for i in _imported_modules(p, known):
+            a, b = _part(m), _part(i)
+            if a != b and layer_of[b] >= layer_of[a]:
+                wrong.append(f"{m} -> {i}")
+    assert not wrong, "imports against the layers (edm -> hough -> detectors -> io -> adapters -> " \
+                      "show -> report -> cli): " + ", ".join(sorted(wrong))
+
+
+def test_the_detectors_data_know_no_acts():
+    for p in sorted((PACKAGE / "detectors").rglob("*.py")):
+        tree = ast.parse(p.read_text())
+        names = {a.name for n in ast.walk(tree) if isinstance(n, ast.Import) for a in n.names}
+        names |= {n.module for n in ast.walk(tree) if isinstance(n, ast.ImportFrom) and n.module}
+        assert not {n for n in names if n == "acts" or n.startswith("acts.")}, f"{_name(p)} imports acts"

@@ -113,7 +113,7 @@ def test_material_at_eta0_near_the_reference():
 def odd():
     pytest.importorskip("acts")
     pytest.importorskip("acts.json")
-    from acts_hough.detectors.odd import build_odd
+    from acts_hough.acts.odd_setup import build_odd
 
     return build_odd(bfield_tesla=2.0)
 
@@ -149,7 +149,7 @@ def test_geometry_builds_with_odd_ids(odd):
 def _muon_layers(odd, eta, tmp_path, phi=0.3):
     import acts
 
-    from acts_hough.detectors.odd.muons import muon_gun_sequence
+    from acts_hough.acts.odd_muons import muon_gun_sequence
 
     s = muon_gun_sequence(odd, tmp_path, pt_gev=(10.0, 10.0), eta=(eta, eta + 1e-6),
                           phi=(phi, phi + 1e-6), randomize_charge=False, interactions=False)

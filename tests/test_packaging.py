@@ -102,10 +102,10 @@ def test_a_missing_extra_names_its_install_line(monkeypatch, module, extra):
 
 
 def test_training_without_torch_says_which_extra(monkeypatch, capsys):
-    from acts_hough.training import cli
+    from acts_hough.cli import main
 
     monkeypatch.setitem(sys.modules, "torch", None)
-    assert cli.main(["train", "--windows", "w.npz", "--arch", "small"]) == 2
+    assert main(["train", "train", "--windows", "w.npz", "--arch", "small"]) == 2
     err = capsys.readouterr().err
     assert "acts-hough[train]" in err and "download.pytorch.org/whl/cpu" in err
 
@@ -128,15 +128,24 @@ def test_demo_rejects_zero_events_cleanly():
     assert "must be at least 1" in res.stderr and "Traceback" not in res.stderr
 
 
-def test_every_demo_option_has_help():
+def test_every_command_is_one_parser_and_every_option_has_help():
     import argparse
 
-    from acts_hough.cli import build_parser
+    from acts_hough.cli import COMMANDS, build_parser
 
-    sub = next(a for a in build_parser()._actions if isinstance(a, argparse._SubParsersAction))
-    actions = sub.choices["demo"]._actions
-    assert len(actions) >= 8
-    assert all(a.help for a in actions), [a.dest for a in actions if not a.help]
+    for name, _, _ in COMMANDS:
+        sub = next(a for a in build_parser([name])._actions if isinstance(a, argparse._SubParsersAction))
+        parser = sub.choices[name]
+        assert parser.get_default("func") is not None, name  # its module's main(args)
+        actions = [a for a in parser._actions if not isinstance(a, argparse._SubParsersAction)]
+        assert len(actions) >= 1, name
+        assert all(a.help for a in actions), (name, [a.dest for a in actions if not a.help])
+    # the seeder's shared options, defined once (acts_hough.cli_options), in every command that seeds
+    for name, options in (("chain", {"--set", "--model", "--detector"}),
+                          ("process", {"--set", "--model", "--detector", "--bfield"}),
+                          ("show", {"--set", "--model", "--detector", "--bfield"})):
+        sub = next(a for a in build_parser([name])._actions if isinstance(a, argparse._SubParsersAction))
+        assert options <= set(sub.choices[name]._option_string_actions), name
 
 
 def test_an_output_below_a_file_is_a_clear_error(tmp_path):

@@ -28,7 +28,7 @@ from acts_hough.dataset.resume import LOCK_NAME, FolderLock
 from acts_hough.io.schema import ShardError
 from acts_hough.io.shards import discover_shards, read_shard
 
-from .conftest import DATA, EVENT_DISPLAY
+from .conftest import DATA, EVENT_DISPLAY, other_engine_warning
 from .test_dataset import OPTIONS, _shards, _tables
 
 
@@ -321,8 +321,9 @@ def test_a_broken_model_or_card_stops_before_any_shard_naming_the_file(model, ca
 def test_a_model_giving_nan_on_real_windows_fails_its_events_with_the_reason(tmp_path):
     """It passes the start-up check (NaN only where a window has hits): each event is
     checked still."""
-    rc = _process(EVENT_DISPLAY / "event_1.json", "-o", tmp_path / "out",
-                  "--set", f'classifier.model="{DATA / "broken_models" / "nan_on_hits.onnx"}"')
+    with other_engine_warning():
+        rc = _process(EVENT_DISPLAY / "event_1.json", "-o", tmp_path / "out",
+                      "--set", f'classifier.model="{DATA / "broken_models" / "nan_on_hits.onnx"}"')
     assert rc == 1
     (failed,) = _summary(tmp_path / "out")["failed_shards"]
     assert "NaN or infinite outputs" in failed["reason"]

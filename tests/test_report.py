@@ -1,9 +1,11 @@
 """The performance report (acts_hough.report): statistics, tables and a build from real runs.
 
-The statistics tests are pure numpy. The build tests run the real ACTS chain
-(scripts/full_chain_odd.py's ``run``) once per session on two tiny samples: 2 muon-gun
-events (<mu> = 0) and 1 ttbar event at <mu> = 3, both seeders; then they build the report
-from those folders and check its tables against summary.json.
+The statistics tests are pure numpy. The build tests read two tiny runs of the real
+ACTS chain committed in tests/data/chain_runs/ (2 muon-gun events at <mu> = 0 and 1
+ttbar event at <mu> = 3, both seeders; made by its make_chain_runs.py), build the report
+from those folders and check its tables against summary.json. One chain test makes a
+run anew and checks that the chain still writes what the report reads, in the form
+of the committed runs.
 """
 
 from __future__ import annotations
@@ -123,21 +125,13 @@ def test_timing_split_by_branch():
 # ------------------------------------------------------------- real chain runs
 
 
+CHAIN_RUNS = Path(__file__).resolve().parent / "data" / "chain_runs"
+
+
 @pytest.fixture(scope="session")
 def chain_runs(tmp_path_factory):
-    pytest.importorskip("acts")
-    pytest.importorskip("acts.examples.hepmc3")
-    pytest.importorskip("pythia8mc")
-    from acts_hough.acts.fullchain import parse_args, run
-
-    base = tmp_path_factory.mktemp("report_runs")
-    cache = base / "cache"
-    common = ["--seeding", "both", "-j", "1", "--cache-dir", str(cache)]
-    run(parse_args(["--gun-particles", "2", "-n", "2", "--seed", "3", "-o", str(base / "gun"), "--no-dataset",
-                    *common]))
-    # with its dataset: the report's pictures of the plane rerun the engine on it
-    run(parse_args(["--ttbar", "--ttbar-pu", "3", "-n", "1", "--seed", "5", "-o", str(base / "ttbar"), *common]))
-    return {"gun": base / "gun", "ttbar": base / "ttbar", "base": base}
+    """The committed runs (read only) and a folder for what the tests write."""
+    return {"gun": CHAIN_RUNS / "gun", "ttbar": CHAIN_RUNS / "ttbar", "base": tmp_path_factory.mktemp("report")}
 
 
 @pytest.fixture(scope="session")
@@ -154,7 +148,6 @@ def _summary(path):
     return json.loads((Path(path) / "summary.json").read_text())
 
 
-@pytest.mark.acts
 def test_report_builds_every_section(full_report):
     out, res = full_report
     md = (out / "report.md").read_text()
@@ -188,7 +181,6 @@ def test_report_builds_every_section(full_report):
     assert "## Missing or skipped" not in md
 
 
-@pytest.mark.acts
 def test_table3_agrees_with_summary(full_report, chain_runs):
     out, _ = full_report
     s = _summary(chain_runs["ttbar"])
@@ -216,7 +208,6 @@ def test_table3_agrees_with_summary(full_report, chain_runs):
     assert f"{total:.1f} ± {math.sqrt(total * n_ev) / n_ev:.1f}" in md
 
 
-@pytest.mark.acts
 def test_report_numbers_agree_with_summary(full_report, chain_runs):
     out, res = full_report
     md = (out / "report.md").read_text()
@@ -245,7 +236,6 @@ def test_report_numbers_agree_with_summary(full_report, chain_runs):
     assert row["difference"].startswith(f"{tot - 73676.1:+.1f}")
 
 
-@pytest.mark.acts
 def test_report_cli_and_missing_inputs(chain_runs, tmp_path):
     """Only a muon run: the ttbar sections are skipped with a note; bad folders fail cleanly."""
     from acts_hough.cli import main
@@ -286,26 +276,57 @@ def test_hist_rebin_and_coarse():
     assert len(_coarse(odd)[0].total) == 7  # 14 bins: by 2 at most
 
 
-@pytest.mark.acts
-def test_chain_writes_what_the_report_reads(chain_runs):
+def _check_what_the_report_reads(path):
     """Peaks-per-particle histograms and per-event counts (added for the report) match the totals."""
     from acts_hough.report.runs import Run
 
-    for key in ("gun", "ttbar"):
-        run = Run.load(chain_runs[key])
-        for stage in ("finding", "filtering"):
-            s = run.peaks[stage]
-            for var in ("eta", "pt"):
-                h = run.hist(f"hough/peaks_{stage}/peaksperparticle_vs_{var}")
-                assert h is not None and h.sumsq is not None
-                assert h.passed.sum() / h.total.sum() == pytest.approx(s["peaks_per_particle"])
-                assert np.all(h.sumsq >= h.passed)  # integer counts: n^2 >= n
-            pe = s["per_event"]
-            assert len(pe["event"]) == run.events
-            n = s["reconstructable_particles"]
-            assert sum(pe["reconstructable_particles"]) == n
-            assert sum(pe["found_particles"]) == round(s["technical_efficiency"] * n)
-            assert np.sum(pe["peaks_by_slice"]) == round(s["peaks_per_event"] * run.events)
-            assert np.sum(pe["true_peaks_by_slice"]) == round(s["true_peaks_per_event"] * run.events)
-        assert run.hist("hough/track/trackeff_vs_LogPt") is not None
-        assert run.hist("triplet/track/trackeff_vs_LogPt") is not None
+    run = Run.load(path)
+    for stage in ("finding", "filtering"):
+        s = run.peaks[stage]
+        for var in ("eta", "pt"):
+            h = run.hist(f"hough/peaks_{stage}/peaksperparticle_vs_{var}")
+            assert h is not None and h.sumsq is not None
+            assert h.passed.sum() / h.total.sum() == pytest.approx(s["peaks_per_particle"])
+            assert np.all(h.sumsq >= h.passed)  # integer counts: n^2 >= n
+        pe = s["per_event"]
+        assert len(pe["event"]) == run.events
+        n = s["reconstructable_particles"]
+        assert sum(pe["reconstructable_particles"]) == n
+        assert sum(pe["found_particles"]) == round(s["technical_efficiency"] * n)
+        assert np.sum(pe["peaks_by_slice"]) == round(s["peaks_per_event"] * run.events)
+        assert np.sum(pe["true_peaks_by_slice"]) == round(s["true_peaks_per_event"] * run.events)
+    assert run.hist("hough/track/trackeff_vs_LogPt") is not None
+    assert run.hist("triplet/track/trackeff_vs_LogPt") is not None
+
+
+@pytest.mark.parametrize("name", ["gun", "ttbar"])
+def test_committed_runs_hold_what_the_report_reads(chain_runs, name):
+    _check_what_the_report_reads(chain_runs[name])
+
+
+def _keys(value, prefix=""):
+    """The nested keys of a summary (lists of records by their first element's)."""
+    if isinstance(value, dict):
+        return {k for key, v in value.items() for k in {f"{prefix}{key}"} | _keys(v, f"{prefix}{key}.")}
+    return set()
+
+
+@pytest.mark.acts
+@pytest.mark.chain
+def test_chain_writes_what_the_report_reads(tmp_path):
+    """A run made now: what the report reads, and the form of the committed runs (a
+    chain that writes other keys makes them stale: make_chain_runs.py remakes them)."""
+    pytest.importorskip("pythia8mc")
+    from acts_hough.cli import main
+
+    out = tmp_path / "gun"
+    assert main(["chain", "--gun-particles", "2", "-n", "2", "--seed", "3", "--no-dataset", "--seeding", "both",
+                 "-j", "1", "-q", "-o", str(out), "--cache-dir", str(tmp_path / "cache")]) == 0
+    _check_what_the_report_reads(out)
+    fresh, committed = (json.loads((p / "summary.json").read_text()) for p in (out, CHAIN_RUNS / "gun"))
+    assert _keys(fresh) == _keys(committed), "tests/data/chain_runs/ is stale: rerun make_chain_runs.py"
+    # the same events and seeds: the same figures (the times apart)
+    for name in ("hough", "triplet"):
+        assert fresh["seeders"][name]["seeding"]["seeds_per_event"] == \
+            committed["seeders"][name]["seeding"]["seeds_per_event"]
+        assert fresh["seeders"][name]["tracking"]["efficiency"] == committed["seeders"][name]["tracking"]["efficiency"]

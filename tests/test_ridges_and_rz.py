@@ -16,6 +16,8 @@ from acts_hough.hough.plateaux import PeakFinderConfig
 from acts_hough.hough.ridges import RidgeMergeConfig, merge_ridges
 from acts_hough.hough.rzcheck import RzCheckConfig, rz_consistent, rz_layers
 
+from .conftest import other_engine_warning
+
 EDGES = qpt_bin_edges()
 
 # ------------------------------------------------------------------ r-z test
@@ -163,19 +165,23 @@ def test_bad_ridge_config():
 
 def test_the_detector_table_on_request_and_its_replacements():
     assert HoughSeeder(HoughConfig()).thresholds.tolist() == [5] * 13  # the default
-    seeder = HoughSeeder(HoughConfig(peaks=PeakFinderConfig(slice_thresholds="detector")))
+    with other_engine_warning():
+        seeder = HoughSeeder(HoughConfig(peaks=PeakFinderConfig(slice_thresholds="detector")))
     assert seeder.thresholds.tolist() == list(ODD_SLICE_THRESHOLDS)
     # a slicing the table was not made for falls back to the single threshold
     from acts_hough.hough.slicing import EtaSliceConfig
 
     other = HoughConfig(peaks=PeakFinderConfig(slice_thresholds="detector"),
                         slices=EtaSliceConfig(centres=(-1.0, 0.0, 1.0), half_width=0.5))
-    assert HoughSeeder(other).thresholds.tolist() == [5] * 3
+    with other_engine_warning():
+        assert HoughSeeder(other).thresholds.tolist() == [5] * 3
     assert GENERIC.slice_thresholds == ODD.slice_thresholds
     flat = HoughSeeder(HoughConfig(peaks=PeakFinderConfig(threshold=5, slice_thresholds=None)))
     assert flat.thresholds.tolist() == [5] * 13
     mine = tuple(range(4, 17))
-    assert HoughSeeder(HoughConfig(peaks=PeakFinderConfig(slice_thresholds=mine))).thresholds.tolist() == list(mine)
+    with other_engine_warning():
+        assert HoughSeeder(HoughConfig(peaks=PeakFinderConfig(slice_thresholds=mine))).thresholds.tolist() \
+            == list(mine)
 
 
 def test_bad_slice_thresholds_are_clear_errors():
@@ -191,11 +197,13 @@ def test_per_slice_thresholds_drop_only_the_low_peaks_of_their_slice(rng):
     from acts_hough.detectors.toy import pileup_like
 
     ev = make_event(pileup_like(1500, rng), rng, n_noise=1500)
-    flat = HoughSeeder(HoughConfig(peaks=PeakFinderConfig(slice_thresholds=None),
-                                   rz=RzCheckConfig(enabled=False), ridges=RidgeMergeConfig(enabled=False)))
+    with other_engine_warning():
+        flat = HoughSeeder(HoughConfig(peaks=PeakFinderConfig(slice_thresholds=None),
+                                       rz=RzCheckConfig(enabled=False), ridges=RidgeMergeConfig(enabled=False)))
     table = (5,) * 6 + (8,) + (5,) * 6
-    high = HoughSeeder(HoughConfig(peaks=PeakFinderConfig(slice_thresholds=table),
-                                   rz=RzCheckConfig(enabled=False), ridges=RidgeMergeConfig(enabled=False)))
+    with other_engine_warning():
+        high = HoughSeeder(HoughConfig(peaks=PeakFinderConfig(slice_thresholds=table),
+                                       rz=RzCheckConfig(enabled=False), ridges=RidgeMergeConfig(enabled=False)))
     a, b = flat.run(ev.points).peaks, high.run(ev.points).peaks
     expect = (a.slice != 6) | (a.n_layers >= 8)
     assert np.array_equal(a.qpt_bin[expect], b.qpt_bin) and np.array_equal(a.slice[expect], b.slice)

@@ -8,7 +8,8 @@ import numpy as np
 import pytest
 
 from acts_hough.cli import main
-from acts_hough.show.cli import make_pictures
+from acts_hough.hough.classifier import default_model_path
+from acts_hough.show.cli import Drawing, make_pictures
 
 from .conftest import EVENT_DISPLAY
 from .test_dataset import _shards
@@ -30,7 +31,7 @@ def test_show_on_a_real_colliderml_event_agrees_with_process(tmp_path):
     assert main(["process", str(src), "-o", str(tmp_path / "proc"), "-q"]) == 0
     metrics = json.loads((tmp_path / "proc" / "summary.json").read_text())["metrics"]["finding"]
     for source in (src, tmp_path / "proc"):  # the shard itself, and the process run that read it
-        rec = make_pictures(source, tmp_path / "pics", per_group=4)
+        rec = make_pictures(source, tmp_path / "pics", Drawing(per_group=4))
         s, c = rec["slice"], rec["counts"]
         assert c["peaks"] == round(metrics["peaks_per_event_by_slice"][s]) > 0
         # as many true peaks drawn (true + their duplicates) as the metrics count
@@ -42,17 +43,17 @@ def test_show_on_a_real_colliderml_event_agrees_with_process(tmp_path):
         assert s == int(np.argmax(metrics["peaks_per_event_by_slice"]))  # the busiest by default
         _pngs_ok(rec)
     # another slice, zoomed, a chosen peak, without the gallery
-    rec = make_pictures(src, tmp_path / "zoom", slice_index=3, peaks=[0], phi_range=(-1, 1),
-                        qpt_range=(-0.5, 0.5), per_group=0)
+    rec = make_pictures(src, tmp_path / "zoom", Drawing(slice_index=3, peaks=(0,), phi_range=(-1, 1),
+                                                        qpt_range=(-0.5, 0.5), per_group=0))
     assert rec["slice"] == 3 and rec["peaks_drawn"][0]["peak"] == 0 and "gallery" not in rec["files"]
     assert c["peaks"] and rec["counts"]["peaks"] == round(metrics["peaks_per_event_by_slice"][3])
 
 
 def test_show_with_the_cnn_labels_kept_and_rejected(tmp_path):
     (hits, _), = _shards(tmp_path / "in", n=1, events=2, n_pileup=200)
-    rec = make_pictures(hits, tmp_path / "pics", event=1, model="small", per_group=5)
+    rec = make_pictures(hits, tmp_path / "pics", Drawing(event=1, per_group=5), named={"model": "small"})
     c = rec["counts"]
-    assert rec["event"] == 1 and rec["classifier"] == "small"
+    assert rec["event"] == 1 and rec["classifier"] == str(default_model_path("small"))
     assert c["kept"] + c["rejected"] == c["peaks"]
     assert set(rec["gallery"]) == {"true, kept", "true, rejected", "fake, kept", "fake, rejected"}
     assert sum(len(v) for v in rec["gallery"].values()) > 0

@@ -14,8 +14,6 @@ deduplication expect.
 from __future__ import annotations
 
 import time
-from dataclasses import replace
-from pathlib import Path
 
 import acts
 import acts.examples
@@ -24,6 +22,7 @@ import numpy as np
 from acts_hough import HoughConfig, HoughSeeder, SpacePoints
 from acts_hough.acts.convert import SpacePointConverter
 from acts_hough.acts.record import EngineOutput, HoughRunRecord, SeederInfo, SeedingRecord
+from acts_hough.seeder_config import resolved
 
 #: the most space points ACTS's SeedContainer stores per seed (uint8 counts)
 MAX_SEED_SIZE = 255
@@ -39,11 +38,10 @@ class HoughSeedingAlgorithm(acts.examples.IAlgorithm):
     Parameters
     ----------
     inputSpacePoints, outputSeeds : whiteboard keys
-    config : acts_hough.HoughConfig (detector profile, field, ...); None: the default
-        one (the ODD)
-    model : a classifier model (path or shipped name), overriding
-        ``config.classifier.model``; None keeps the config's (peak finding only
-        when it has none), "none" switches it off
+    config : acts_hough.HoughConfig (detector profile, field, classifier, ...); None:
+        the default one (the ODD, the shipped default network). Its model is resolved
+        to the file it names (acts_hough.seeder_config.resolved): the algorithm's
+        ``config`` is the one the engine runs
     record : the :class:`~acts_hough.acts.record.HoughRunRecord` that gets every
         event's figures (and, if it keeps them, the engine's input and result for the
         ``EventCollector``); None: nothing is recorded
@@ -55,19 +53,18 @@ class HoughSeedingAlgorithm(acts.examples.IAlgorithm):
         inputSpacePoints: str = "spacepoints",
         outputSeeds: str = "seeds",
         config: HoughConfig | None = None,
-        model: str | Path | None = None,
         level: acts.logging.Level = acts.logging.INFO,
         record: HoughRunRecord | None = None,
         conversion: str = "bisect",
         name: str = "HoughSeedingAlgorithm",
     ):
         super().__init__(name, level)
-        self.config = _with_model(config if config is not None else HoughConfig(), model)
+        self.config = resolved(config if config is not None else HoughConfig())
         self.seeder = HoughSeeder(self.config)
         self.converter = SpacePointConverter(conversion)
         self.record = record
         if record is not None:
-            record.attachSeeder(SeederInfo(self.config, self.seeder.profile,
+            record.attach_seeder(SeederInfo(self.config, self.seeder.profile,
                                            getattr(self.seeder.classifier, "threshold", None),
                                            self.seeder.classify))
         self.inputSpacePoints = inputSpacePoints
@@ -106,7 +103,7 @@ class HoughSeedingAlgorithm(acts.examples.IAlgorithm):
         del seeds
         t3 = time.perf_counter()
         if self.record is not None:
-            self.record.addSeeding(
+            self.record.add_seeding(
                 int(ctx.eventNumber),
                 SeedingRecord(n_space_points=len(points), n_seeds=n_seeds, n_peaks=len(res.peaks),
                               timings=dict(res.timings, engine=t2 - t1), convert_s=t1 - t0,
@@ -159,19 +156,3 @@ def warm_up(seeder: HoughSeeder, n_particles: int = 20) -> None:
     known = {(sp.volume_id, sp.layer_id) for sp in seeder.profile.layers}
     keep = np.array([(int(v), int(l_)) in known for v, l_ in zip(vol, lay, strict=True)], dtype=bool)
     seeder.run(SpacePoints(pts.x[keep], pts.y[keep], pts.z[keep], vol[keep], lay[keep]))
-
-
-def _with_model(config: HoughConfig, model) -> HoughConfig:
-    """``config`` with its classifier's model set to ``model`` (a path or a shipped
-    model's name), checked to exist; unchanged for None; "none" switches it off."""
-    if model is None:
-        return config
-    from acts_hough.hough.classifier import NO_MODEL, resolve_model
-
-    if str(model).strip().lower() in NO_MODEL:
-        return replace(config, classifier=replace(config.classifier, model=None))
-
-    path = resolve_model(model)  # a path, "default" or a shipped model's name
-    if not path.is_file():
-        raise FileNotFoundError(f"Hough classifier model not found: {path}")
-    return replace(config, classifier=replace(config.classifier, model=str(path)))

@@ -22,7 +22,7 @@ from acts_hough import HoughConfig
 from acts_hough import histograms as H
 from acts_hough.acts import digitization, performance, seeding, simulation, tracking
 from acts_hough.acts.collect import EventCollector
-from acts_hough.acts.detector import DetectorSetup, OptionError, houghVolumes
+from acts_hough.acts.detector import DetectorSetup, OptionError, hough_volumes
 from acts_hough.acts.record import HoughRunRecord
 from acts_hough.acts.seeding import Seeder
 
@@ -45,7 +45,6 @@ def addSeedingBranch(
     seeder: Seeder | str,
     spacePoints: str,
     houghConfig: HoughConfig | None = None,
-    model=None,
     record: HoughRunRecord | None = None,
     ckf: CkfConfig | None = None,
     selection: TrackSelectorConfig | None = tracking.TRACK_SELECTION,
@@ -55,10 +54,10 @@ def addSeedingBranch(
     logLevel=None,
 ) -> Branch:
     """One seeding branch (keys prefixed ``hough_`` or ``triplet_``): seeds, parameter
-    estimation, CKF (``ckf`` None: :func:`~acts_hough.acts.tracking.ckfConfig`), the
+    estimation, CKF (``ckf`` None: :func:`~acts_hough.acts.tracking.ckf_config`), the
     greedy ambiguity resolution (None: none) and their performance writers.
 
-    ``houghConfig``, ``model`` and ``record`` are the Hough seeder's
+    ``houghConfig`` and ``record`` are the Hough seeder's
     (:func:`~acts_hough.acts.seeding.addHoughSeeding`), ``tripletConfig`` the triplet
     seeder's settings by name (:data:`~acts_hough.acts.seeding.TRIPLET_CONFIGS`).
     """
@@ -68,7 +67,7 @@ def addSeedingBranch(
         raise OptionError(f"unknown seeder {seeder!r}; use hough or triplet") from None
     prefix = seeder.prefix
     if seeder is Seeder.Hough:
-        seeds = seeding.addHoughSeeding(s, spacePoints, f"{prefix}seeds", config=houghConfig, model=model,
+        seeds = seeding.addHoughSeeding(s, spacePoints, f"{prefix}seeds", config=houghConfig,
                                         record=record, logLevel=logLevel)
     else:
         seeds = seeding.addTripletSeeding(s, setup, spacePoints, prefix, logLevel=logLevel, config=tripletConfig)
@@ -111,11 +110,11 @@ def addFullChain(
     generation_s = time.perf_counter() - t0
     simulation.addSimulation(s, setup, rnd, logLevel=logLevel)
     digitization.addDigitization(s, setup, rnd, outputDir, logLevel=logLevel)
-    single, stereo = houghVolumes(setup)
+    single, stereo = hough_volumes(setup)
     houghSpacePoints = digitization.addSpacePoints(s, setup, single, "hough_spacepoints", stripVolumes=stereo,
                                                    logLevel=logLevel)
-    record = HoughRunRecord(keepEngineOutput=True)
-    hypothesis = None if generation.ttbar else simulation.particleHypothesis(generation.gunSpecies)
+    record = HoughRunRecord(keep_engine_output=True)
+    hypothesis = None if generation.ttbar else simulation.particle_hypothesis(generation.gunSpecies)
     branches = {}
     for seeder in map(Seeder, seeders):
         if seeder is Seeder.Hough:

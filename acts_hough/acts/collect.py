@@ -68,7 +68,7 @@ class EventCollector(acts.examples.IAlgorithm):
     ``record``.
 
     The Hough seeder's points and peaks come from ``record`` (its seeding algorithm
-    keeps them: ``HoughRunRecord(keepEngineOutput=True)``); without a Hough seeder,
+    keeps them: ``HoughRunRecord(keep_engine_output=True)``); without a Hough seeder,
     ``inputSpacePoints`` gives the dataset's hits. ``progress`` is called once per
     event collected.
     """
@@ -134,7 +134,7 @@ class EventCollector(acts.examples.IAlgorithm):
                 "particle_id": _lookup(mp, meas), "volume_id": vol, "layer_id": lay,
                 "space_point_index": np.arange(len(x), dtype=np.int64),
             }
-        elif (out := self.record.takeEngineOutput(event)) is not None:
+        elif (out := self.record.take_engine_output(event)) is not None:
             pts = _with_truth(out.points, out.measurement_index, mp)
             perf = self._evaluate(out.result, pts, particles)
             # float64, as the seeder saw them: a rerun on the dataset (acts-hough
@@ -148,7 +148,7 @@ class EventCollector(acts.examples.IAlgorithm):
                 "layer_id": pts.layer_id.astype(np.int32),
                 "space_point_index": pts.source_index,
             }
-        self.record.addCollected(event, CollectedEvent(
+        self.record.add_collected(event, CollectedEvent(
             truth_s=t_truth, n_selected=n_sel, peak_performance=perf,
             dataset_rows=(columns, hits) if self.keepDataset else None,
         ))

@@ -1,66 +1,39 @@
 """The detector of a chain, asked for by name.
 
-Every package of :mod:`acts_hough.detectors` with a ``setup`` module is a detector of
-the chains: the module names what it provides (``NAMES``) and builds it
-(``getDetector(name)`` -> :class:`DetectorSetup`), with everything the chain needs to
-know of it: tracking geometry, field, volumes, digitization, space-point selections.
-Adding a detector touches its own package only.
+Every module of ``SETUPS`` is a detector of the chains: it names what it provides
+(``NAMES``) and builds it (``getDetector(name)`` -> :class:`DetectorSetup`), with
+everything the chain needs to know of it: tracking geometry, field, volumes,
+digitization, space-point selections. Its data (layout, layer table, digitization)
+lie in its package of :mod:`acts_hough.detectors`, which knows no acts.
 """
 
 from __future__ import annotations
 
-import importlib
-from collections import namedtuple
-from pathlib import Path
+from acts_hough.acts import generic_setup, odd_setup
+from acts_hough.acts.detector_setup import DetectorSetup, OptionError
 
-DetectorSetup = namedtuple(
-    "DetectorSetup",
-    [
-        "name",  # what runs: "odd", "odd-dd4hep", "generic"
-        "requested",  # what the user asked for
-        "detector",  # the handle that owns the detector elements: keep it alive
-        "trackingGeometry",
-        "decorators",
-        "field",
-        "bfieldT",  # the constant field in T (the Hough seeder's and the triplet seeder's too)
-        "profile",  # acts_hough detector profile name
-        "volumes",  # dict: pixel / short_strip / long_strip -> volume ids
-        "tripletSelection",  # (volume, layer) of the triplet seeder's space points
-        "stereoLayers",  # (volume, layer) of the double-sided strips (stereo pairs); () none
-        "digiConfig",  # the smearing digitization, ACTS's JSON format (a dict)
-        "digitization",  # its description for the summary
-        "note",
-    ],
-)
+__all__ = ["SETUPS", "DetectorSetup", "OptionError", "detector_names", "getDetector", "hough_volumes"]
+
+#: the detectors of the chains: each module names what it provides (``NAMES``) and
+#: builds it (``getDetector(name)``)
+SETUPS = (odd_setup, generic_setup)
 
 
-class OptionError(ValueError):
-    """A bad option (the CLI turns it into an argparse error)."""
-
-
-def _setupModules():
-    """The ``setup`` module of every detector package, in the order of their names."""
-    import acts_hough.detectors as package
-
-    for folder in sorted({d for p in package.__path__ for d in Path(p).iterdir() if (d / "setup.py").is_file()}):
-        yield importlib.import_module(f"{package.__name__}.{folder.name}.setup")
-
-
-def detectorNames() -> tuple[str, ...]:
+def detector_names() -> tuple[str, ...]:
     """The detectors of the chains (the default, "odd", first)."""
-    names = [n for m in _setupModules() for n in m.NAMES]
+    names = [n for m in SETUPS for n in m.NAMES]
     return tuple(sorted(names, key=lambda n: (n != "odd", n)))
 
 
 def getDetector(name: str = "odd") -> DetectorSetup:
-    """The detector ``name`` (see :func:`detectorNames`), built."""
-    for module in _setupModules():
+    """The detector ``name`` (see :func:`detector_names`), built."""
+    for module in SETUPS:
         if name in module.NAMES:
             return module.getDetector(name)
-    raise OptionError(f"unknown detector {name!r}; use {', '.join(detectorNames())}")
+    raise OptionError(f"unknown detector {name!r}; use {', '.join(detector_names())}")
 
 
-def houghVolumes(setup: DetectorSetup, stereo: bool = False):
+def hough_volumes(setup: DetectorSetup, stereo: bool = False):
     """(volumes with one point per measurement, layers with stereo strip pairs) of the
     Hough seeder, which uses every tracker layer.
 

@@ -57,7 +57,7 @@ def addDigitization(
     return "measurement_subset"
 
 
-def geometrySelection(selection):
+def geometry_selection(selection):
     """GeometryIdentifiers of ``selection`` (volume ids or (volume, layer) pairs), sorted."""
     keys = sorted(
         {(int(v), 0) if not isinstance(v, (tuple, list)) else (int(v[0]), int(v[1])) for v in selection}
@@ -83,17 +83,17 @@ def addSpacePoints(
         inputMeasurements="measurement_subset",
         outputSpacePoints=outputSpacePoints,
         trackingGeometry=setup.trackingGeometry,
-        geometrySelection=geometrySelection(volumes),
-        stripGeometrySelection=geometrySelection(stripVolumes) if stripVolumes else [],
+        geometrySelection=geometry_selection(volumes),
+        stripGeometrySelection=geometry_selection(stripVolumes) if stripVolumes else [],
     )
     s.addAlgorithm(alg)
     return alg.config.outputSpacePoints
 
 
-def writeGeometrySelection(path, selection) -> Path:
+def write_geometry_selection(path, selection) -> Path:
     """A JSON geometry selection (as ``addSeeding``'s ``geoSelectionConfigFile`` reads)."""
     entries = []
-    for g in geometrySelection(selection):
+    for g in geometry_selection(selection):
         e = {"volume": g.volume}
         if g.layer:
             e["layer"] = g.layer

@@ -18,6 +18,8 @@ from acts_hough.argtypes import finite_float as _finite_float
 from acts_hough.argtypes import non_negative_float as _non_negative_float
 from acts_hough.argtypes import pool_size as _pool_size
 from acts_hough.argtypes import positive_int as _positive_int
+from acts_hough.cli_options import add_detector_option, add_model_options, add_set_option
+from acts_hough.seeder_config import build_config, named_options
 
 # the names of acts_hough.acts.seeding.TRIPLET_CONFIGS, here without importing acts
 TRIPLET_CONFIG_NAMES = ("default", "physmon", "retuned")
@@ -27,17 +29,21 @@ log = logging.getLogger("full_chain_odd")
 SEEDERS = ("hough", "triplet")
 
 
-def build_parser(prog: str = "full_chain_odd.py") -> argparse.ArgumentParser:
-    from acts_hough.acts.detector import detectorNames
+DESCRIPTION = ("Full ACTS chain (Pythia8/muon gun -> Fatras -> smearing digitization -> space "
+               "points -> Hough and/or GridTriplet seeding -> parameter estimation -> CKF) with "
+               "the performance of both seeders on the same events.")
 
-    p = argparse.ArgumentParser(
-        prog=prog,
-        description=(
-            "Full ACTS chain (Pythia8/muon gun -> Fatras -> smearing digitization -> space "
-            "points -> Hough and/or GridTriplet seeding -> parameter estimation -> CKF) with "
-            "the performance of both seeders on the same events."
-        ),
-    )
+
+def build_parser(prog: str = "acts-hough chain") -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog=prog, description=DESCRIPTION)
+    add_arguments(p)
+    return p
+
+
+def add_arguments(p) -> None:
+    """The options of ``acts-hough chain`` (and scripts/full_chain_odd.py)."""
+    from acts_hough.acts.detector import detector_names
+
     p.add_argument("-n", "--events", type=_positive_int, default=100, help="number of events (default 100)")
     p.add_argument("-o", "--output", type=Path, default=Path.cwd() / "odd_output",
                    help="output folder (default ./odd_output)")
@@ -63,23 +69,12 @@ def build_parser(prog: str = "full_chain_odd.py") -> argparse.ArgumentParser:
                    help="the GridTriplet seed finder's settings: default (ACTS's, as its "
                         "full_chain_odd.py), physmon (ACTS's physmon ttbar PU200 workflow) or retuned "
                         "(those as acts PR #6132 retunes them)")
-    p.add_argument("--model", default=None,
-                   help="classifier of the Hough seeder's peaks: a shipped network (default: the "
-                        "default one; nominal, medium, small, fast), an .onnx path, or none (peak "
-                        "finding only)")
-    p.add_argument("--classify", choices=("auto", "all", "seeded"), default="auto",
-                   help="peaks the classifier sees: all (the paper), only those that gave a seed "
-                        "(the cascade, a fraction of the inference cost) or auto (default): what the "
-                        "model was trained on, from its card")
-    p.add_argument("--cnn-threshold", type=float, default=None,
-                   help="classifier working point on P(true) (default: the model card's)")
-    p.add_argument("--cnn-threads", type=_pool_size, default=1,
-                   help="onnxruntime threads of the classifier (default 1)")
-    p.add_argument("--set", dest="settings", action="append", default=[], metavar="SECTION.FIELD=VALUE",
-                   help="Hough seeder option, e.g. peaks.threshold=6 or ridges.enabled=false (repeatable)")
-    p.add_argument("--detector", choices=detectorNames(), default="odd",
-                   help="detector (default odd: the ODD built in Python; odd-dd4hep: the real ODD "
-                        "through DD4hep; generic: ACTS's Generic detector)")
+    add_model_options(p, default="the shipped default network (fast)", classifier=True)
+    add_set_option(p, help="Hough seeder option, e.g. peaks.threshold=6 or ridges.enabled=false "
+                           "(repeatable; over every other option)")
+    add_detector_option(p, detector_names(), default="odd",
+                        help="detector (default odd: the ODD built in Python; odd-dd4hep: the real ODD "
+                             "through DD4hep; generic: ACTS's Generic detector)")
     p.add_argument("--cache-dir", type=Path, default=None,
                    help="generated HepMC3 files (default $ACTS_HOUGH_CACHE or OUTPUT/generated)")
     p.add_argument("--ambiguity", action=argparse.BooleanOptionalAction, default=True,
@@ -91,80 +86,83 @@ def build_parser(prog: str = "full_chain_odd.py") -> argparse.ArgumentParser:
                    help="ACTS log level (default WARNING; INFO shows the Sequencer's and every "
                         "algorithm's configuration and statistics)")
     p.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
-    return p
 
 
-def parse_args(argv=None, prog: str = "full_chain_odd.py") -> argparse.Namespace:
+def parse_args(argv=None, prog: str = "acts-hough chain") -> argparse.Namespace:
+    """The checked options of ``argv`` (argparse's exit 2 for a bad one)."""
     p = build_parser(prog)
     args = p.parse_args(argv)
+    if (problem := check_args(args)) is not None:
+        p.error(problem)
+    return args
+
+
+def check_args(args) -> str | None:
+    """The first problem of the parsed options, before any work, or None."""
+    for check in (_check_gun, _check_jobs, _check_seeder, _check_output):
+        if (problem := check(args)) is not None:
+            return problem
+    return None
+
+
+def _check_gun(args) -> str | None:
     lo, hi = args.gun_pt_range
     if not (0 < lo < hi):
-        p.error(f"--gun-pt-range: need 0 < MIN < MAX, got {lo:g} {hi:g}")
+        return f"--gun-pt-range: need 0 < MIN < MAX, got {lo:g} {hi:g}"
     lo, hi = args.gun_eta_range
     if not (lo < hi):
-        p.error(f"--gun-eta-range: need MIN < MAX, got {lo:g} {hi:g}")
+        return f"--gun-eta-range: need MIN < MAX, got {lo:g} {hi:g}"
     if max(abs(lo), abs(hi)) > 4.0:
-        p.error(f"--gun-eta-range: |eta| beyond 4 is outside the tracker, got {lo:g} {hi:g}")
+        return f"--gun-eta-range: |eta| beyond 4 is outside the tracker, got {lo:g} {hi:g}"
     from acts_hough.acts.generation import gun_species
 
     try:
         args.gun_pdg = list(gun_species(args.gun_pdg))
     except ValueError as exc:
-        p.error(f"--gun-pdg: {exc}")
+        return f"--gun-pdg: {exc}"
     if args.ttbar and args.gun_pdg != ["mu"]:
-        p.error("--gun-pdg is for the particle gun; it has no effect with --ttbar")
+        return "--gun-pdg is for the particle gun; it has no effect with --ttbar"
+    if args.seed < 0:
+        return f"--seed must be >= 0, got {args.seed}"
+    return None
+
+
+def _check_jobs(args) -> str | None:
     if args.jobs != -1:
         try:
             _pool_size(str(args.jobs))
         except argparse.ArgumentTypeError as exc:
-            p.error(f"--jobs: -1 (all cores) or a number of threads: {exc}")
-    if args.cnn_threshold is not None and not 0.0 <= args.cnn_threshold <= 1.0:
-        p.error(f"--cnn-threshold must lie in [0, 1], got {args.cnn_threshold:g}")
-    from acts_hough.hough.classifier import MODEL_NAMES, NO_MODEL, resolve_model
+            return f"--jobs: -1 (all cores) or a number of threads: {exc}"
+    return None
 
-    explicit = args.model is not None
-    if explicit and str(args.model).strip().lower() in NO_MODEL:
-        args.model = None
-    elif args.seeding == "triplet":
-        if explicit:
-            p.error("--model is for the Hough seeder; it has no effect with --seeding triplet")
-        args.model = None
-    elif not explicit or str(args.model) in ("default", *MODEL_NAMES):
-        args.model = resolve_model(args.model or "default")  # a shipped model: models/peak_cnn_NAME.onnx
-    else:
-        args.model = Path(args.model)
-    if args.model is not None:
-        if not args.model.is_file():
-            p.error(f"--model: no such file: {args.model}; a shipped model is one of "
-                    f"default, {', '.join(MODEL_NAMES)}, or give the path of an .onnx file")
-        from acts_hough.hough.classifier import OnnxPeakClassifier
 
-        try:  # a truncated file or a broken card fails here, before any event is generated
-            OnnxPeakClassifier(args.model, args.cnn_threshold)
-        except ValueError as exc:
-            p.error(f"--model: {exc}")
-    if args.seed < 0:
-        p.error(f"--seed must be >= 0, got {args.seed}")
-    if args.settings:
-        from acts_hough import HoughConfig
-        from acts_hough.dataset.settings import apply_settings
+def _check_seeder(args) -> str | None:
+    """The Hough seeder's options, the model loaded and tried, before any event is
+    generated (the detector's field is checked once the detector is built)."""
+    named = named_options(args)
+    if args.seeding == "triplet":
+        given = [f"--{d.replace('_', '-')}" for d in named] + (["--set"] if args.settings else [])
+        return f"{', '.join(given)}: for the Hough seeder; no effect with --seeding triplet" if given else None
+    try:
+        hough_config(args).classifier.build()  # a truncated file or a broken card fails here
+    except ValueError as exc:
+        return str(exc)
+    return None
 
-        try:
-            apply_settings(HoughConfig(), args.settings)
-        except ValueError as exc:
-            p.error(str(exc))
+
+def _check_output(args) -> str | None:
     from acts_hough.atomic import output_folder_problem
 
     if (problem := output_folder_problem(args.output)) is not None:
-        p.error(f"--output: {problem}")
+        return f"--output: {problem}"
     if args.detector == "odd-dd4hep":
         from acts_hough.acts.detector import OptionError, getDetector
 
         try:
             args._setup = getDetector("odd-dd4hep")
         except OptionError as exc:
-            p.error(str(exc))
-    return args
+            return str(exc)
+    return None
 
 
 def run(args) -> dict:
@@ -192,9 +190,9 @@ def run(args) -> dict:
                file=sys.stderr)
     try:
         chain = addFullChain(
-            s, setup, args.events, _generationConfig(args), _cacheDir(args, out), out,
+            s, setup, args.events, _generation_config(args), _cache_dir(args, out), out,
             seeders=SEEDERS if args.seeding == "both" else (args.seeding,),
-            houghConfig=_houghConfig(args, setup) if args.seeding != "triplet" else None,
+            houghConfig=hough_config(args, setup),
             ambiguity=ODD_AMBIGUITY if getattr(args, "ambiguity", True) else None,
             keepDataset=args.dataset, progress=bar.update, tripletConfig=args.triplet_config, logLevel=level,
         )
@@ -207,19 +205,19 @@ def run(args) -> dict:
 
     timing = read_timing(out / TIMING_FILE)
     outputs.label_timing_branches(out / TIMING_FILE)
-    result = summary.buildSummary(chain, timing, wall, seed=args.seed, threads=args.jobs,
-                                  settings=args.settings, model=args.model)
+    result = summary.build_summary(chain, timing, wall, seed=args.seed, threads=args.jobs,
+                                   settings=args.settings)
     if "triplet" in result["seeders"]:
         result["seeders"]["triplet"]["config"] = args.triplet_config
     result["histograms"] = str(outputs.write_root(out / histograms.FILE_NAME, summary.histograms(chain)).name)
     if args.dataset:
         result["dataset"] = {
             k: str(Path(v).relative_to(out))
-            for k, v in write_dataset(out / "dataset", chain.record.datasetRows()).items()
+            for k, v in write_dataset(out / "dataset", chain.record.dataset_rows()).items()
         }
     outputs.write_json(out / "summary.json", result)
     log.info("wrote %s", out / "summary.json")
-    summary.logTable(result)
+    summary.log_table(result)
     return result
 
 
@@ -254,14 +252,14 @@ def _run_interruptibly(s) -> None:
         raise failure[0]
 
 
-def _cacheDir(args, out: Path) -> Path:
+def _cache_dir(args, out: Path) -> Path:
     """The generated HepMC3 files: --cache-dir, $ACTS_HOUGH_CACHE or OUTPUT/generated."""
     if args.cache_dir:
         return args.cache_dir
     return Path(os.environ["ACTS_HOUGH_CACHE"]) if os.environ.get("ACTS_HOUGH_CACHE") else out / "generated"
 
 
-def _generationConfig(args):
+def _generation_config(args):
     from acts_hough.acts.simulation import GenerationConfig
 
     return GenerationConfig(
@@ -275,45 +273,40 @@ def _generationConfig(args):
     )
 
 
-def _houghConfig(args, setup):
-    """The Hough seeder of the options: the detector's profile and field, the classifier,
-    then the --set settings."""
-    from acts_hough import ClassifierConfig, HoughConfig
-    from acts_hough.acts.detector import OptionError
-    from acts_hough.dataset.settings import apply_settings
-
-    cnn = ClassifierConfig(model=None if args.model is None else str(args.model),
-                           threshold=args.cnn_threshold, n_threads=args.cnn_threads)
-    config = HoughConfig(detector=setup.profile, classifier=cnn, classify=args.classify)
-    # --set last, as in process: a field given there is checked, not overwritten
-    config = apply_settings(config.with_field(setup.bfieldT), args.settings)
+def hough_config(args, setup=None):
+    """The Hough seeder of the chain's options (acts_hough.seeder_config's order): the
+    detector's layer table and field, the classifier's options, then --set; None for
+    a triplet-only chain. OptionError when a --set field is not the detector's."""
+    if args.seeding == "triplet":
+        return None
+    detector = None if setup is None else (setup.profile, setup.bfieldT)
+    config = build_config(detector=detector, named=named_options(args), settings=args.settings)
     field = config.accumulator.bfield_tesla
-    if abs(field - setup.bfieldT) > 0.01 * setup.bfieldT:
+    if setup is not None and abs(field - setup.bfieldT) > 0.01 * setup.bfieldT:
+        from acts_hough.acts.detector import OptionError
+
         raise OptionError(f"--set accumulator.bfield_tesla={field:g}: the seeder's field must be the chain's "
                           f"({setup.bfieldT:g} T, the {setup.name} detector's); in another field it looks "
                           "for other curves")
     return config
 
 
-def main(argv=None, prog: str = "full_chain_odd.py") -> int:
-    """0 when the chain ran; 1 when it stopped on an event the seeder refused; 2 (from
-    argparse) for bad options."""
+def main(args) -> int:
+    """``acts-hough chain``: 0 when the chain ran; 1 when it stopped on an event the
+    seeder refused; 2 for bad options (also those found once the detector is built)."""
     from acts_hough.acts.algorithm import SeedingError
-
-    logging.basicConfig(level=logging.INFO, format="%(asctime)s %(name)s %(levelname)s %(message)s")
-    args = parse_args(argv, prog)
     from acts_hough.acts.detector import OptionError
 
+    logging.basicConfig(level=logging.INFO, format="%(asctime)s %(name)s %(levelname)s %(message)s")
+    if (problem := check_args(args)) is not None:
+        print(f"acts-hough chain: error: {problem}", file=sys.stderr)
+        return 2
     try:
         run(args)
     except SeedingError as exc:
-        print(f"{prog}: {exc}", file=sys.stderr)
+        print(f"acts-hough chain: {exc}", file=sys.stderr)
         return 1
     except OptionError as exc:  # found once the detector is built: its field
-        print(f"{prog}: {exc}", file=sys.stderr)
+        print(f"acts-hough chain: {exc}", file=sys.stderr)
         return 2
     return 0
-
-
-if __name__ == "__main__":
-    sys.exit(main())

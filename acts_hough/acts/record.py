@@ -3,12 +3,12 @@
 One :class:`HoughRunRecord`, created by the caller, is given to the
 ``HoughSeedingAlgorithm`` and to the ``EventCollector``:
 
-- the seeding algorithm attaches its seeder (:meth:`attachSeeder`) and adds, per
-  event, its figures and, with ``keepEngineOutput``, the engine's input and result
-  (:meth:`addSeeding`);
-- the collector takes that output (:meth:`takeEngineOutput`, once: the bulky peaks
+- the seeding algorithm attaches its seeder (:meth:`attach_seeder`) and adds, per
+  event, its figures and, with ``keep_engine_output``, the engine's input and result
+  (:meth:`add_seeding`);
+- the collector takes that output (:meth:`take_engine_output`, once: the bulky peaks
   go when evaluated) and adds what it computed from it and from the truth
-  (:meth:`addCollected`);
+  (:meth:`add_collected`);
 - the summary reads the records once the Sequencer has run.
 
 All methods are thread safe (the Sequencer runs events on several threads).
@@ -30,7 +30,7 @@ class SeederInfo:
 
     config: object  # acts_hough.HoughConfig
     profile: object  # acts_hough.hough.layers.DetectorProfile
-    classifierThreshold: float | None
+    classifier_threshold: float | None
     classify: str
 
 
@@ -68,33 +68,33 @@ class CollectedEvent:
 class HoughRunRecord:
     """Per-event records of the run, keyed by event number (thread safe)."""
 
-    def __init__(self, keepEngineOutput: bool = False):
-        """``keepEngineOutput``: the seeding algorithm hands on every event's engine
-        input and result, until :meth:`takeEngineOutput` takes them (the collector)."""
-        self.keepEngineOutput = keepEngineOutput
+    def __init__(self, keep_engine_output: bool = False):
+        """``keep_engine_output``: the seeding algorithm hands on every event's engine
+        input and result, until :meth:`take_engine_output` takes them (the collector)."""
+        self.keep_engine_output = keep_engine_output
         self.seeder: SeederInfo | None = None
         self._lock = threading.Lock()
         self._seeding: dict[int, SeedingRecord] = {}
         self._engine: dict[int, EngineOutput] = {}
         self._collected: dict[int, CollectedEvent] = {}
 
-    def attachSeeder(self, info: SeederInfo) -> None:
+    def attach_seeder(self, info: SeederInfo) -> None:
         with self._lock:
             if self.seeder is not None:
                 raise ValueError("this HoughRunRecord already records a Hough seeder: one record per seeder")
             self.seeder = info
 
-    def addSeeding(self, event: int, record: SeedingRecord, output: EngineOutput | None = None) -> None:
+    def add_seeding(self, event: int, record: SeedingRecord, output: EngineOutput | None = None) -> None:
         with self._lock:
             self._seeding[event] = record
-            if output is not None and self.keepEngineOutput:
+            if output is not None and self.keep_engine_output:
                 self._engine[event] = output
 
-    def takeEngineOutput(self, event: int) -> EngineOutput | None:
+    def take_engine_output(self, event: int) -> EngineOutput | None:
         with self._lock:
             return self._engine.pop(event, None)
 
-    def addCollected(self, event: int, collected: CollectedEvent) -> None:
+    def add_collected(self, event: int, collected: CollectedEvent) -> None:
         with self._lock:
             self._collected[event] = collected
 
@@ -110,10 +110,10 @@ class HoughRunRecord:
         with self._lock:
             return {e: self._collected[e] for e in sorted(self._collected)}
 
-    def peakPerformance(self) -> dict:
+    def peak_performance(self) -> dict:
         """{event: {"finding": PeakPerformance, "filtering": ...}} of the events with peaks."""
         return {e: c.peak_performance for e, c in self.collected().items() if c.peak_performance is not None}
 
-    def datasetRows(self) -> dict:
+    def dataset_rows(self) -> dict:
         """{event: (particle columns, hit columns or None)} of the events kept for the dataset."""
         return {e: c.dataset_rows for e, c in self.collected().items() if c.dataset_rows is not None}

@@ -8,7 +8,6 @@ Every whiteboard key of a seeding branch carries its prefix (``hough_``,
 from __future__ import annotations
 
 from enum import Enum
-from pathlib import Path
 
 import acts
 import acts.examples
@@ -31,7 +30,7 @@ class Seeder(Enum):
         return f"{self.value}_"
 
     @property
-    def algorithmName(self) -> str:
+    def algorithm_name(self) -> str:
         """The seeding algorithm's name (as timing.csv gives it)."""
         return {Seeder.Hough: "HoughSeedingAlgorithm", Seeder.Triplet: "GridTripletSeedingAlgorithm"}[self]
 
@@ -41,7 +40,6 @@ def addHoughSeeding(
     spacePoints: str = "spacepoints",
     outputSeeds: str = "seeds",
     config: HoughConfig | None = None,
-    model: str | Path | None = None,
     record: HoughRunRecord | None = None,
     logLevel: acts.logging.Level | None = None,
     trackingGeometry=None,
@@ -49,14 +47,14 @@ def addHoughSeeding(
 ) -> str:
     """Add the Hough seeder to ``s``; returns the output seeds key.
 
-    ``config``: the seeder's HoughConfig (None: the default one, the ODD's);
-    ``model`` overrides its classifier's model (None keeps the config's, "none"
-    switches it off); ``record`` gets every event's figures (see
-    :class:`~acts_hough.acts.record.HoughRunRecord`).
+    ``config``: the seeder's HoughConfig, its classifier's model included (None: the
+    default one, the ODD's; the commands build it with
+    :func:`acts_hough.seeder_config.build_config`); ``record`` gets every event's
+    figures (see :class:`~acts_hough.acts.record.HoughRunRecord`).
 
     Also the ``customSeeder`` of ``acts.examples.reconstruction.addSeeding`` with
     ``seedingAlgorithm=SeedingAlgorithm.PythonCallable``: ``customSeederConfig`` is the
-    HoughConfig (``functools.partial`` gives the model or a record), and the
+    HoughConfig (``functools.partial`` gives a record), and the
     ``trackingGeometry`` addSeeding passes is not used.
     """
     if isinstance(config, dict) and not config:  # addSeeding without customSeederConfig
@@ -67,7 +65,6 @@ def addHoughSeeding(
         inputSpacePoints=spacePoints,
         outputSeeds=outputSeeds,
         config=config,
-        model=model,
         level=acts.examples.defaultLogging(s, logLevel)(),
         record=record,
         name=name,

@@ -38,17 +38,17 @@ GenerationConfig = namedtuple(
 Generated = namedtuple("Generated", ["particles", "vertices", "label", "files"])
 
 
-def particleHypothesisName(species) -> str:
+def particle_hypothesis_name(species) -> str:
     """The hypothesis of the track parameters: "electron" for an electron gun (so that
     the CKF's brem-aware finder runs), else "muon", as ACTS's ODD chain."""
     return "electron" if species and all(sp.startswith("e") for sp in species) else "muon"
 
 
-def particleHypothesis(species) -> acts.ParticleHypothesis:
-    return getattr(acts.ParticleHypothesis, particleHypothesisName(species))
+def particle_hypothesis(species) -> acts.ParticleHypothesis:
+    return getattr(acts.ParticleHypothesis, particle_hypothesis_name(species))
 
 
-def generationInputs(cacheDir, nEvents: int, cfg: GenerationConfig):
+def generation_inputs(cacheDir, nEvents: int, cfg: GenerationConfig):
     """HepMC3 files (generated or cached) and HepMC3Reader inputs for ``cfg``."""
     import acts.examples.hepmc3 as hepmc3
 
@@ -85,7 +85,7 @@ def addGeneration(
 
     level = acts.examples.defaultLogging(s, logLevel)()
     cfg = cfg or GenerationConfig()
-    inputs, files, label = generationInputs(cacheDir, nEvents, cfg)
+    inputs, files, label = generation_inputs(cacheDir, nEvents, cfg)
     vtxGen = acts.examples.GaussianVertexGenerator(
         mean=acts.Vector4(0, 0, 0, 0),
         stddev=acts.Vector4(

@@ -11,15 +11,17 @@ from pathlib import Path
 
 from acts_hough import histograms as H
 from acts_hough.acts import outputs
-from acts_hough.acts.simulation import particleHypothesisName
+from acts_hough.acts.simulation import particle_hypothesis_name
+from acts_hough.seeder_config import config_dict
 
 log = logging.getLogger("full_chain_odd")
 
 
-def buildSummary(run, timing, wall_s: float, seed: int, threads: int, settings=(), model=None) -> dict:
+def build_summary(run, timing, wall_s: float, seed: int, threads: int, settings=()) -> dict:
     """summary.json of ``run`` (an ``acts_hough.acts.chain.ChainRun``); ``timing``: the
-    rows of :func:`acts_hough.timing.read_timing`; ``model``: the Hough seeder's
-    classifier (None: none)."""
+    rows of :func:`acts_hough.timing.read_timing`; ``settings``: the --set strings.
+    ``hough_config`` is the HoughConfig the Hough seeder ran with, in full (None
+    without one)."""
     setup, gen, n = run.setup, run.generation, run.events
     collected = run.record.collected().values()
     n_selected = [c.n_selected for c in collected if c.n_selected is not None]
@@ -31,13 +33,14 @@ def buildSummary(run, timing, wall_s: float, seed: int, threads: int, settings=(
         "events": n,
         "sample": run.generated.label,
         "gun_species": None if gen.ttbar else list(gen.gunSpecies),
-        "particle_hypothesis": "muon" if gen.ttbar else particleHypothesisName(gen.gunSpecies),
+        "particle_hypothesis": "muon" if gen.ttbar else particle_hypothesis_name(gen.gunSpecies),
         "ambiguity_resolution": ambiguity,
         "seed": seed,
         "threads": threads,
         "field_T": setup.bfieldT,
         "digitization": setup.digitization,
         "hough_settings": list(settings),
+        "hough_config": None if run.record.seeder is None else config_dict(run.record.seeder.config),
         "generated_files": {k: Path(v).name for k, v in run.generated.files.items()},
         "generation_s": run.generation_s,
         "wall_time_s": wall_s,
@@ -45,8 +48,8 @@ def buildSummary(run, timing, wall_s: float, seed: int, threads: int, settings=(
         "seeders": {},
     }
     for i, (name, branch) in enumerate(run.branches.items()):
-        hough = (run.record, model) if name == H.HOUGH else None
-        summary["seeders"][name] = _seederEntry(branch, i, n, timing, ambiguity, hough)
+        hough = run.record if name == H.HOUGH else None
+        summary["seeders"][name] = _seeder_entry(branch, i, n, timing, ambiguity, hough)
     return summary
 
 
@@ -56,14 +59,14 @@ def _figures(stats: dict, n: int, tracks_key: str) -> dict:
     return out
 
 
-def _seederEntry(branch, i: int, n: int, timing, ambiguity, hough=None) -> dict:
+def _seeder_entry(branch, i: int, n: int, timing, ambiguity, hough=None) -> dict:
     """The figures of a branch, the ``i``-th of the run (its place in timing.csv);
-    ``hough``: (run record, classifier model) of the Hough seeder's branch."""
+    ``hough``: the run record of the Hough seeder's branch."""
     stats = {label: w.stats() for label, w in branch.writers.items()}
     seeding = _figures(stats[H.SEED], n, "seeds_per_event")
     # seeds matched to no particle (ACTS's seed matching: all points one particle's)
     seeding["fake_seeds_per_event"] = stats[H.SEED].get("nTotalTracks", 0) * (seeding["fake_ratio"] or 0.0) / n
-    seeding["time_per_event_s"] = outputs.nth_time(timing, f"Algorithm:{branch.seeder.algorithmName}", 0)
+    seeding["time_per_event_s"] = outputs.nth_time(timing, f"Algorithm:{branch.seeder.algorithm_name}", 0)
     seeding["param_estimation_time_per_event_s"] = outputs.nth_time(
         timing, "Algorithm:TrackParamsEstimationAlgorithm", i
     )
@@ -76,15 +79,17 @@ def _seederEntry(branch, i: int, n: int, timing, ambiguity, hough=None) -> dict:
         resolved["config"] = ambiguity
         entry["resolved"] = resolved
     if hough is not None:
-        _addHough(entry, *hough, n)
+        _add_hough(entry, hough, n)
     entry["acts_writer_stats"] = {"seeding": stats[H.SEED], "tracking": stats[H.TRACK]}
     if H.RESOLVED in stats:
         entry["acts_writer_stats"]["resolved"] = stats[H.RESOLVED]
     return entry
 
 
-def _addHough(entry: dict, record, model, n: int) -> None:
-    """The Hough seeder's own figures: from the run record."""
+def _add_hough(entry: dict, record, n: int) -> None:
+    """The Hough seeder's own figures: from the run record (its classifier: the model
+    file the engine loaded, None without one)."""
+    model = record.seeder.config.classifier.model
     recs = record.seeding()
     collected = record.collected().values()
     entry["seeding"]["seeds_written_per_event"] = sum(r.n_seeds for r in recs) / n
@@ -96,16 +101,16 @@ def _addHough(entry: dict, record, model, n: int) -> None:
         "stage_s_per_event": {
             k: sum(r.timings.get(k, 0.0) for r in recs) / n for k in recs[0].timings
         } if recs else {},
-        "classifier": str(model) if model else None,
-        "classifier_threshold": record.seeder.classifierThreshold,
+        "classifier": model,
+        "classifier_threshold": record.seeder.classifier_threshold,
         "classify": record.seeder.classify if model else None,
     }
-    entry["peaks"] = outputs.peak_summary(record.peakPerformance())
+    entry["peaks"] = outputs.peak_summary(record.peak_performance())
 
 
 def histograms(run) -> dict:
     """{path: RootHist} of performance.root: the branches' writers and the Hough peaks."""
-    perf = run.record.peakPerformance()
+    perf = run.record.peak_performance()
     peaks = None
     if H.HOUGH in run.branches and perf:
         from acts_hough.hough.metrics import PeakPerformance
@@ -115,7 +120,7 @@ def histograms(run) -> dict:
     return outputs.root_histograms({name: b.writers for name, b in run.branches.items()}, peaks)
 
 
-def logTable(summary: dict) -> None:
+def log_table(summary: dict) -> None:
     """One line per seeder: seeds, efficiencies, fake and duplicate ratios, times."""
     for name, e in summary["seeders"].items():
         sd, tr = e["seeding"], e["tracking"]

@@ -31,7 +31,7 @@ TRACK_SELECTION = TrackSelectorConfig(
 ODD_AMBIGUITY = AmbiguityResolutionConfig(maximumSharedHits=3, maximumIterations=1000000, nMeasurementsMin=7)
 
 
-def ckfConfig(setup) -> CkfConfig:
+def ckf_config(setup) -> CkfConfig:
     """The CKF of ACTS's ODD chain (seed deduplication, stay on seed, at most 1 pixel
     and 2 strip holes; ACTS's chi2 cuts) on the detector's pixel and strip volumes."""
     v = setup.volumes
@@ -55,10 +55,10 @@ def addCkf(
 ) -> str:
     """CKF (``PREFIXckf_tracks``) from the branch's estimated parameters and seeds.
 
-    ``ckf``: None is :func:`ckfConfig`; ``selection``: None keeps every track.
+    ``ckf``: None is :func:`ckf_config`; ``selection``: None keeps every track.
     """
     level = acts.examples.defaultLogging(s, logLevel)()
-    ckf = ckf or ckfConfig(setup)
+    ckf = ckf or ckf_config(setup)
     finder = acts.examples.TrackFindingAlgorithm(
         level=level,
         measurementSelectorCfg=acts.MeasurementSelector.Config(

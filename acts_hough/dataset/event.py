@@ -8,7 +8,6 @@ import time
 import numpy as np
 
 from acts_hough.dataset.options import ProcessOptions
-from acts_hough.dataset.settings import preset_coarse_z
 from acts_hough.hough.metrics import associate, evaluate_peaks
 from acts_hough.hough.seeder import HoughSeeder
 from acts_hough.io.events import event_space_points
@@ -29,8 +28,7 @@ def process_event(ev, seeder: HoughSeeder, options: ProcessOptions):
     """({"seeds": row, "peaks": row}, {stage: PeakPerformance} or None, counts) of an
     EventData; ValueError when its hits are unusable."""
     profile = seeder.profile
-    points, n_pair, n_single = event_space_points(ev, profile, options.long_strips,
-                                                 preset_coarse_z(options.preset))
+    points, n_pair, n_single = event_space_points(ev, profile, options.long_strips, options.coarse_z)
     t0 = time.perf_counter()
     res = seeder.run(points)
     dt = time.perf_counter() - t0

@@ -8,7 +8,6 @@ import hashlib
 from dataclasses import dataclass
 from pathlib import Path
 
-from acts_hough.dataset.settings import preset_coarse_z
 from acts_hough.hough.config import HoughConfig
 from acts_hough.io.colliderml import colliderml_config
 from acts_hough.io.strips import LongStripMode
@@ -22,15 +21,17 @@ class ProcessOptions:
     config: HoughConfig = colliderml_config()
     long_strips: str = LongStripMode.AUTO.value
     batch_events: int = 16
-    #: how ``config`` was built (build_config), recorded in the summary so that a
-    #: run's seeder can be rebuilt (acts-hough show); it also says whether the data's
-    #: barrel long strips are coarse in z (settings.preset_coarse_z)
+    #: the preset and --set settings ``config`` was built from
+    #: (acts_hough.seeder_config.build_config), recorded in the summary
     preset: str = "colliderml"
     settings: tuple = ()
+    #: the data's barrel long-strip points carry z only to the strip centre (the
+    #: preset's data format: acts_hough.seeder_config.Preset.coarse_z)
+    coarse_z: bool = True
 
     def fingerprint(self) -> str:
         text = repr((FORMAT_VERSION, self.config, str(LongStripMode(self.long_strips).value),
-                     preset_coarse_z(self.preset),
+                     self.coarse_z,
                      engine_fingerprint(self.config)))
         return hashlib.sha1(text.encode()).hexdigest()[:16]
 

@@ -14,17 +14,18 @@ import sys
 import time
 from pathlib import Path
 
-from acts_hough.argtypes import pool_size, positive_float, positive_int
+from acts_hough.argtypes import pool_size, positive_int
 from acts_hough.atomic import output_folder_problem, write_json
+from acts_hough.cli_options import add_preset_option, add_seeder_options
 from acts_hough.dataset.cluster import run_dask
 from acts_hough.dataset.event import cached_seeder
 from acts_hough.dataset.options import ProcessOptions
 from acts_hough.dataset.pool import run_local
 from acts_hough.dataset.resume import LOCK_NAME, FolderLock, remove_stale_temporaries
-from acts_hough.dataset.settings import build_config
 from acts_hough.dataset.summary import format_summary, summarize
 from acts_hough.io.shards import discover_shards, schema_problem
 from acts_hough.io.strips import LongStripMode
+from acts_hough.seeder_config import build_config, named_options, preset
 
 DEFAULT_OPTIONS = ProcessOptions()
 
@@ -114,17 +115,8 @@ def add_arguments(ap):
                     help="Parquet shards (tracker_hits files, their particles beside them), "
                          "folders of them, or ColliderML event-display JSON files")
     ap.add_argument("-o", "--output", required=True, help="output folder")
-    ap.add_argument("--preset", default="colliderml", choices=("colliderml", "none"),
-                    help="colliderml: ODD ids, 3 T (default); none: HoughConfig() defaults (2 T)")
-    ap.add_argument("--bfield", type=positive_float, default=None,
-                    help="solenoid field in T (overrides the preset)")
-    ap.add_argument("--detector", default=None, help="detector profile: odd or generic")
-    ap.add_argument("--set", dest="settings", action="append", default=[], metavar="SECTION.FIELD=VALUE",
-                    help="seeder option, e.g. peaks.threshold=7 or slices.z0_max_mm=200 (repeatable)")
-    ap.add_argument("--model", default=None,
-                    help="CNN peak filter: a shipped network (default: the default one; nominal, "
-                         "medium, small, fast), an .onnx path, or none (peak finding only); "
-                         "the same as --set classifier.model=...")
+    add_preset_option(ap)
+    add_seeder_options(ap)
     ap.add_argument("--long-strips", default="auto", choices=[m.value for m in LongStripMode],
                     help="end-cap long-strip hits: stereo crossing of the two sides (auto: for "
                          "measurements, not for space points) or strip centre")
@@ -132,9 +124,15 @@ def add_arguments(ap):
                     help="local worker processes (default: cores)")
     ap.add_argument("--scheduler", default=None, metavar="ADDRESS",
                     help="Dask distributed scheduler (tcp://host:8786) instead of the local pool")
-    ap.add_argument("--threads", type=pool_size, default=1, help="threads per event (slices in parallel)")
     ap.add_argument("--batch-events", type=positive_int, default=16, help="events read and written at a time")
     ap.add_argument("-q", "--quiet", action="store_true", help="no progress bars")
+
+
+def options_of(args) -> ProcessOptions:
+    """The run's options from the command line; ValueError names a bad one."""
+    cfg = build_config(preset_name=args.preset, named=named_options(args), settings=args.settings)
+    return ProcessOptions(cfg, args.long_strips, args.batch_events, args.preset, tuple(args.settings),
+                          preset(args.preset).coarse_z)
 
 
 #: exit codes of ``acts-hough process`` (and 128 + the signal's number when stopped: acts_hough.signals)
@@ -148,16 +146,12 @@ def main(args) -> int:
         print(f"acts-hough process: {message}", file=sys.stderr)
         return EXIT_USAGE
 
-    settings = list(args.settings)
-    if getattr(args, "model", None) is not None:
-        settings.append(f"classifier.model={args.model}")
     try:
-        cfg = build_config(args.preset, args.bfield, args.detector, args.threads, settings)
+        options = options_of(args)
     except ValueError as e:
         return fail(e)
     if (problem := output_folder_problem(args.output)) is not None:
         return fail(f"--output: {problem}")
-    options = ProcessOptions(cfg, args.long_strips, args.batch_events, args.preset, tuple(settings))
     try:  # the seeder and its model (file, card, inputs, a test batch): here, not once per shard
         cached_seeder(options)
     except (OSError, ValueError) as e:

@@ -9,6 +9,7 @@ import numpy as np
 from acts_hough.dataset.options import FORMAT_VERSION
 from acts_hough.dataset.outputs import STAGES, new_stats, read_perf, shard_paths
 from acts_hough.hough.metrics import PeakPerformance
+from acts_hough.seeder_config import config_dict, resolved
 
 
 def summarize(shards, reports, out_dir, options, wall, n_workers, scheduler) -> dict:
@@ -64,7 +65,10 @@ def summarize(shards, reports, out_dir, options, wall, n_workers, scheduler) -> 
         "options": {"fingerprint": options.fingerprint(), "long_strips": options.long_strips,
                     "bfield_tesla": options.config.accumulator.bfield_tesla,
                     "detector": options.config.profile.name, "preset": options.preset,
-                    "settings": list(options.settings), "config": repr(options.config)},
+                    "settings": list(options.settings), "coarse_z": options.coarse_z,
+                    "config": repr(options.config)},
+        # the config the engine ran with, in full (acts_hough.seeder_config.config_dict)
+        "hough_config": config_dict(resolved(options.config)),
         "shards": {"total": len(shards), **status},
         "failed_shards": failed,
         "failed_events": failed_events,

@@ -48,6 +48,11 @@ MAX_THREADS = 256
 DEFAULT_WINDOW = 32
 
 
+class ModelNotFound(FileNotFoundError, ValueError):
+    """A model option that names no file: an OSError for the callers that open files,
+    a ValueError (a bad option) for the commands."""
+
+
 def models_dir() -> Path:
     """The shipped models' folder: ``$ACTS_HOUGH_MODELS``, else ``models/`` beside the
     package (a source checkout or an editable install), else the copy a wheel
@@ -67,20 +72,36 @@ def default_model_path(name: str = DEFAULT_MODEL) -> Path:
         raise ValueError(f"unknown shipped model {name!r}; choose from {MODEL_NAMES}")
     path = models_dir() / f"peak_cnn_{name}.onnx"
     if not path.is_file():
-        raise FileNotFoundError(
+        raise ModelNotFound(
             f"shipped model {name!r} not found at {path} (set ACTS_HOUGH_MODELS to the models folder)"
         )
     return path
 
 
-def resolve_model(model) -> Path:
-    """A model path from a path or a shipped model's name ("default" is DEFAULT_MODEL)."""
-    s = str(model)
+def is_no_model(model) -> bool:
+    """Whether a model option means no network: None, or "none" / "off" (any case)."""
+    return model is None or (isinstance(model, str) and model.strip().lower() in NO_MODEL)
+
+
+def resolve_model(model) -> Path | None:
+    """The one reading of a model option, for every command and config: the file it
+    names, or None for no network.
+
+    None, "none", "off": no network (None); "default": the shipped DEFAULT_MODEL; a
+    shipped model's name (unless a file of that name is here); else the path of an
+    .onnx file, which must exist (ModelNotFound)."""
+    if is_no_model(model):
+        return None
+    s = str(model).strip()
     if s == "default":
         return default_model_path()
     if s in MODEL_NAMES and not Path(s).exists():
         return default_model_path(s)
-    return Path(model)
+    path = Path(model)
+    if not path.is_file():
+        raise ModelNotFound(f"no such file: {path}; a shipped model is one of default, "
+                            f"{', '.join(MODEL_NAMES)}, or give the path of an .onnx file")
+    return path
 
 
 @dataclass(frozen=True)
@@ -103,7 +124,7 @@ class ClassifierConfig:
     second_chance: SecondChanceConfig = SecondChanceConfig()
 
     def __post_init__(self):
-        if isinstance(self.model, str) and self.model.strip().lower() in NO_MODEL:
+        if is_no_model(self.model):
             object.__setattr__(self, "model", None)
         if self.model is not None and not isinstance(self.model, (str, os.PathLike)):
             raise ValueError(f"classifier model must be a path, a shipped name or None, got {self.model!r}")
@@ -218,19 +239,21 @@ class OnnxPeakClassifier:
 
     Parameters
     ----------
-    path : the .onnx model, or "default" / a shipped model's name
+    path : the .onnx model, or "default" / a shipped model's name (resolve_model; an
+        OnnxPeakClassifier always has a network: no model is no classifier object)
     threshold : working point (default: the card's, else 0.5)
     n_threads : onnxruntime intra-op threads
     chunk : windows per onnxruntime call (bounds the memory of huge events)
     """
 
-    def __init__(self, path=None, threshold: float | None = None, n_threads: int = 1,
+    def __init__(self, path, threshold: float | None = None, n_threads: int = 1,
                  chunk: int = 1024):
         import onnxruntime as ort
 
-        self.path = resolve_model("default" if path is None else path)
-        if not self.path.is_file():
-            raise FileNotFoundError(f"classifier model not found: {self.path}")
+        self.path = resolve_model(path)
+        if self.path is None:
+            raise ValueError(f"OnnxPeakClassifier({path!r}): no network named; without one, "
+                             "the seeder runs no classifier (ClassifierConfig(model=None))")
         self.card = read_card(self.path)
         card_file = self.path.with_suffix(".json")
         self.image_scale = _card_number(self.card, self.path, "inputs", "image", "scale", default=1.0)

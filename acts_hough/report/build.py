@@ -8,6 +8,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from acts_hough import figure_style
 from acts_hough.report import figures as F
 from acts_hough.report.document import Doc
 from acts_hough.report.inputs import Inputs, load_inputs
@@ -64,7 +65,7 @@ class Report:
 
     # ---------------------------------------------------------------- build
     def build(self) -> dict:
-        F.style()
+        figure_style.style()
         d = self.doc
         d.h(1, "Hough transform + CNN seeding: the paper's Performance section, reproduced")
         add_intro_section(self)

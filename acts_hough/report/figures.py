@@ -3,10 +3,10 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
-from pathlib import Path
 
 import numpy as np
 
+from acts_hough.figure_style import save, style
 from acts_hough.report import stats
 
 FINDING = {"color": "#1f4e9c", "marker": "o"}  # blue circles
@@ -14,43 +14,6 @@ FILTERING = {"color": "#c0282d", "marker": "s", "open": True}  # red (open) squa
 THIRD = {"color": "#2a8a3a", "marker": "^", "open": True}  # green triangles
 PALETTE = (FINDING, FILTERING, THIRD, {"color": "#7a3fa0", "marker": "v", "open": True},
            {"color": "#d48a00", "marker": "D", "open": True})
-
-_STYLE = None
-
-
-def style() -> str:
-    """Apply mplhep's ROOT-like style when mplhep is installed, else a clean matplotlib one."""
-    global _STYLE
-    import matplotlib
-
-    matplotlib.use("Agg", force=False)
-    import matplotlib.pyplot as plt
-
-    if _STYLE is None:
-        try:
-            import mplhep
-
-            plt.style.use(mplhep.style.ROOT)
-            _STYLE = "mplhep ROOT"
-        except Exception:  # mplhep absent or broken: matplotlib only
-            plt.style.use("default")
-            _STYLE = "matplotlib"
-        plt.rcParams.update({
-            "figure.figsize": (7.0, 6.0),
-            "font.size": 14,
-            "axes.labelsize": 15,
-            "legend.fontsize": 12,
-            "legend.frameon": False,
-            "xtick.direction": "in",
-            "ytick.direction": "in",
-            "xtick.top": True,
-            "ytick.right": True,
-            "xtick.minor.visible": True,
-            "ytick.minor.visible": True,
-            "savefig.dpi": 110,
-        })
-    return _STYLE
-
 
 @dataclass
 class Series:
@@ -197,17 +160,3 @@ def bar_chart(path, labels, groups, *, xlabel, title="", info="", log=False):
         ax.set_title(info, fontsize=11, loc="left")
     fig.tight_layout()
     return save(fig, path)
-
-
-def save(fig, path, pdf: bool = True) -> Path:
-    """``path``.png (and .pdf), each written atomically; the figure is closed."""
-    import matplotlib.pyplot as plt
-
-    from acts_hough.atomic import atomic_output
-
-    path = Path(path)
-    for suffix in (".png", ".pdf") if pdf else (".png",):
-        with atomic_output(path.with_suffix(suffix), suffix=suffix) as tmp:
-            fig.savefig(tmp, bbox_inches="tight")
-    plt.close(fig)
-    return path.with_suffix(".png")

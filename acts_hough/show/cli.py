@@ -3,11 +3,14 @@
 from __future__ import annotations
 
 import sys
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
-from acts_hough.argtypes import finite_float, non_negative_int, positive_float
+from acts_hough.argtypes import finite_float, non_negative_int
+from acts_hough.cli_options import add_preset_option, add_seeder_options
+from acts_hough.seeder_config import named_options
 
 
 def add_arguments(ap):
@@ -25,31 +28,43 @@ def add_arguments(ap):
                     help="phi range of the plane in rad (default: all)")
     ap.add_argument("--qpt-range", type=finite_float, nargs=2, default=None, metavar=("MIN", "MAX"),
                     help="q/pT range of the plane in e/GeV (default: all)")
-    ap.add_argument("--model", default=None,
-                    help="classifier: a shipped name or .onnx path, or none (default: the run's)")
     ap.add_argument("--gallery", type=non_negative_int, default=8, help="windows per gallery row (default 8)")
-    ap.add_argument("--preset", default="colliderml", choices=("colliderml", "none"),
-                    help="seeder preset for a bare shard, as in process (default colliderml)")
-    ap.add_argument("--bfield", type=positive_float, default=None, help="field in T for a bare shard")
-    ap.add_argument("--set", dest="settings", action="append", default=[], metavar="SECTION.FIELD=VALUE",
-                    help="seeder option for a bare shard, as in process (repeatable)")
+    # the seeder: a run's own config, or for a bare shard the preset's (as in process);
+    # the named options and --set go over either
+    add_preset_option(ap)
+    add_seeder_options(ap, threads=False, model_default="the run's; for a bare shard the shipped default network")
 
 
-def make_pictures(source, out, event=None, slice_index=None, peaks=None, phi_range=None, qpt_range=None,
-                  model=None, per_group=8, preset="colliderml", bfield=None, settings=()) -> dict:
-    """Draw the pictures of one event; returns what was drawn (counts and files)."""
+@dataclass(frozen=True)
+class Drawing:
+    """What to draw of an event: the options of ``acts-hough show`` but the seeder's."""
+
+    event: int | None = None  # an event_id; None: the first
+    slice_index: int | None = None  # None: the slice with the most peaks
+    peaks: tuple = ()  # the peaks to draw in r-z and x-y; (): the worst fakes, the missed particles
+    phi_range: tuple | None = None
+    qpt_range: tuple | None = None
+    per_group: int = 8  # windows per gallery row; 0: no gallery
+
+
+def make_pictures(source, out, drawing: Drawing = Drawing(), *, preset_name: str = "colliderml",
+                  named=None, settings=()) -> dict:
+    """Draw the pictures of one event; returns what was drawn (counts and files).
+    ``preset_name``, ``named`` ({dest: value}) and ``settings`` configure the seeder
+    (acts_hough.show.source.open_event)."""
     from acts_hough.atomic import write_json
     from acts_hough.show import draw
     from acts_hough.show.scene import build_scene, check_peak
     from acts_hough.show.source import open_event
 
-    inp = open_event(source, event, preset=preset, settings=settings, bfield=bfield, model=model)
-    scene = build_scene(inp, slice_index)
-    for k in peaks or ():
+    inp = open_event(source, drawing.event, preset_name=preset_name, named=named, settings=settings)
+    scene = build_scene(inp, drawing.slice_index)
+    peaks, per_group = drawing.peaks, drawing.per_group
+    for k in peaks:
         check_peak(scene, k)
     out = Path(out)
     tag = f"e{inp.event_id}_s{scene.slice}"
-    files = {"plane": str(draw.plane_figure(scene, out / f"plane_{tag}", phi_range, qpt_range))}
+    files = {"plane": str(draw.plane_figure(scene, out / f"plane_{tag}", drawing.phi_range, drawing.qpt_range))}
     chosen = list(peaks) if peaks else [int(k) for k in scene.worst_fakes(3)]
     files["peaks"], drawn = _draw_peaks(scene, chosen, out)
     files["missed"] = [] if peaks else _draw_missed(scene, out)
@@ -118,8 +133,10 @@ def main(args) -> int:
             print(f"acts-hough show: {option}: need MIN < MAX, got {bounds[0]:g} {bounds[1]:g}", file=sys.stderr)
             return 2
     try:
-        rec = make_pictures(args.source, args.output, args.event, args.slice, args.peak, args.phi_range,
-                            args.qpt_range, args.model, args.gallery, args.preset, args.bfield, args.settings)
+        drawing = Drawing(args.event, args.slice, tuple(args.peak or ()), args.phi_range, args.qpt_range,
+                          args.gallery)
+        rec = make_pictures(args.source, args.output, drawing, preset_name=args.preset,
+                            named=named_options(args), settings=args.settings)
     except (SourceError, ValueError, FileNotFoundError) as e:
         print(f"acts-hough show: {e}", file=sys.stderr)
         return 2

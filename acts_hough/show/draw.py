@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from acts_hough.report import figures as F
+from acts_hough import figure_style as F
 from acts_hough.show.scene import DUPLICATE, FAKE, TRUE, EventScene, PeakDetail
 
 #: marker of each peak label; filled when the classifier kept the peak, open when it rejected it

@@ -1,9 +1,9 @@
 """One event to look at, from the outputs the project writes: no new format.
 
 * a chain output folder (``acts-hough chain``): its ``dataset/`` holds the space points
-  the seeder saw, ``summary.json`` the field, settings and model;
+  the seeder saw, ``summary.json`` the seeder's config (``hough_config``);
 * a ``process`` output folder: its shards' ``done.json`` name the input files,
-  ``summary.json`` the preset, field and settings;
+  ``summary.json`` the seeder's config and how the events were read;
 * a shard itself: a ``tracker_hits`` Parquet file (its particles beside it) or a
   ColliderML event-display JSON, seeded with the ``process`` options given.
 """
@@ -11,12 +11,12 @@
 from __future__ import annotations
 
 import json
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 from pathlib import Path
 
 from acts_hough.edm import SpacePoints
-from acts_hough.hough.classifier import ClassifierConfig
 from acts_hough.hough.config import HoughConfig
+from acts_hough.seeder_config import build_config, config_from_dict, preset
 
 
 class SourceError(ValueError):
@@ -33,43 +33,53 @@ class EventInput:
     source: Path
 
 
-def open_event(path, event: int | None = None, *, preset: str = "colliderml", settings=(),
-               bfield: float | None = None, model: str | None = None) -> EventInput:
+def open_event(path, event: int | None = None, *, preset_name: str = "colliderml", named=None,
+               settings=()) -> EventInput:
     """The event ``event`` (an event_id; None: the first) of a run folder or shard.
 
-    ``preset``, ``settings`` and ``bfield`` configure the seeder for a bare shard (as
-    ``acts-hough process`` would); a run folder brings its own. ``model`` overrides
-    the classifier ("none" turns it off).
+    The seeder is acts_hough.seeder_config.build_config's: for a run folder its
+    recorded config (summary.json's ``hough_config``) in place of the defaults, for a
+    bare shard the preset ``preset_name`` (as ``acts-hough process``); then the named
+    options ``named`` ({dest: value}, e.g. {"model": "none"}) and the --set ``settings``.
     """
-    from acts_hough.dataset.settings import build_config, preset_coarse_z
-
     path = Path(path)
     if not path.exists():
         raise SourceError(f"{path}: no such file or folder")
     if path.is_dir():
         summary = _summary(path)
+        base = _recorded_config(path, summary)
         if "seeders" in summary:
-            shard, config, long_strips, kind = _chain_run(path, summary)
-            coarse_z = False
+            shard, long_strips, coarse_z, kind = _chain_run(path, summary), "auto", False, "chain run"
         elif "shards" in summary and "options" in summary:
-            shards, config, long_strips = _process_run(path, summary)
-            coarse_z = preset_coarse_z(summary["options"].get("preset", "colliderml"))
-            shard = _shard_with(shards, event)
-            kind = "process run"
+            shards, long_strips, coarse_z = _process_run(path, summary)
+            shard, kind = _shard_with(shards, event), "process run"
         else:
             raise SourceError(f"{path}/summary.json is neither a chain's nor a process run's")
+        config = build_config(base=base, named=named, settings=settings)
     else:
         shard = _shard_of_file(path)
-        config = build_config(preset, bfield, None, 1, settings)
-        long_strips, kind, coarse_z = "auto", "shard", preset_coarse_z(preset)
-    if model is not None:
-        config = replace(config, classifier=ClassifierConfig(model=None if model == "none" else model))
+        config = build_config(preset_name=preset_name, named=named, settings=settings)
+        long_strips, kind, coarse_z = "auto", "shard", preset(preset_name).coarse_z
     ev = _read_event(shard, event)
     from acts_hough.io.events import event_space_points
 
     points, _, _ = event_space_points(ev, config.profile, long_strips, coarse_z)
     label = f"{Path(shard.hits).name} event {ev.event_id} ({kind})"
     return EventInput(points, ev.particles, config, ev.event_id, label, path)
+
+
+def _recorded_config(folder: Path, summary: dict) -> HoughConfig:
+    """The HoughConfig a run's seeder ran with, from its summary.json."""
+    recorded = summary.get("hough_config")
+    if recorded is None:
+        if "seeders" in summary and "hough" not in summary["seeders"]:
+            raise SourceError(f"{folder}: a triplet-only chain run; show needs the Hough seeder's run")
+        raise SourceError(f"{folder}/summary.json records no hough_config (an older acts-hough wrote "
+                          "it): rerun the run, or show its dataset's shard with the run's options")
+    try:
+        return config_from_dict(recorded)
+    except (TypeError, ValueError) as e:
+        raise SourceError(f"{folder}/summary.json: its hough_config is not a seeder's ({e})") from None
 
 
 def _summary(folder: Path) -> dict:
@@ -83,31 +93,20 @@ def _summary(folder: Path) -> dict:
 
 
 def _chain_run(folder: Path, summary: dict):
-    from acts_hough.dataset.settings import apply_settings
+    """The shard of a chain run's dataset."""
     from acts_hough.io.shards import discover_shards
 
     hits = folder / "dataset" / "tracker_hits.parquet"
     if not hits.is_file():
         raise SourceError(f"{folder}: the chain wrote no dataset (rerun it without --no-dataset)")
-    hough = summary["seeders"].get("hough")
-    if hough is None:
-        raise SourceError(f"{folder}: a triplet-only chain run; show needs the Hough seeder's run")
-    engine = hough.get("engine", {})
-    detector = "odd" if str(summary.get("detector", "odd")).startswith("odd") else summary["detector"]
-    model = engine.get("classifier")
-    cnn = ClassifierConfig(model=model, threshold=engine.get("classifier_threshold")) if model else ClassifierConfig()
-    config = HoughConfig(detector=detector, classifier=cnn, classify=engine.get("classify") or "auto")
-    config = apply_settings(config, summary.get("hough_settings", [])).with_field(float(summary["field_T"]))
-    return discover_shards([hits])[0], config, "auto", "chain run"
+    return discover_shards([hits])[0]
 
 
 def _process_run(folder: Path, summary: dict):
-    from acts_hough.dataset.settings import build_config
+    """The shards a process run read (those still there), how it read them."""
     from acts_hough.io.shards import discover_shards
 
     opts = summary["options"]
-    config = build_config(opts.get("preset", "colliderml"), opts.get("bfield_tesla"), opts.get("detector"), 1,
-                          opts.get("settings", []))
     files = []
     for done in sorted((folder / "shards").glob("*.done.json")):
         rec = json.loads(done.read_text())
@@ -115,7 +114,7 @@ def _process_run(folder: Path, summary: dict):
     shards = discover_shards([f for f in files if Path(f).exists()])
     if not shards:
         raise SourceError(f"{folder}: none of the input files its shards name is still there")
-    return shards, config, opts.get("long_strips", "auto")
+    return shards, opts.get("long_strips", "auto"), bool(opts["coarse_z"])
 
 
 def _shard_of_file(path: Path):

@@ -1,11 +1,11 @@
-"""``scripts/train_cnn.py``: windows from datasets, training + export, evaluation, search.
+"""``acts-hough train`` (``scripts/train_cnn.py``): windows from datasets, training + export, evaluation, search.
 
-    python scripts/train_cnn.py windows -o out/cnn/windows_train.npz \\
+    acts-hough train windows -o out/cnn/windows_train.npz \\
         ttbar_pu200=out/cnn/train_ttbar muon_pu200=out/cnn/train_mu
-    python scripts/train_cnn.py train --arch nominal --windows out/cnn/windows_train.npz \\
+    acts-hough train train --arch nominal --windows out/cnn/windows_train.npz \\
         --test-windows out/cnn/windows_test.npz --models models --workdir out/cnn/runs
-    python scripts/train_cnn.py evaluate --dataset out/cnn/test_ttbar models/peak_cnn_*.onnx
-    python scripts/train_cnn.py search --arch small --trials 8    # needs optuna
+    acts-hough train evaluate --dataset out/cnn/test_ttbar models/peak_cnn_*.onnx
+    acts-hough train search --arch small --trials 8    # needs optuna
 
 Each command is a function of a module of its own (``windows``, ``export``, ``evaluate``,
 ``working_point``, ``search``); this module holds the options and imports them when run.
@@ -206,26 +206,24 @@ def _add_search(sub):
     s.set_defaults(func=cmd_search)
 
 
-def build_parser() -> argparse.ArgumentParser:
-    ap = argparse.ArgumentParser(prog="train_cnn", description="CNN peak filter: data, training, evaluation")
-    sub = ap.add_subparsers(dest="command", required=True)
+def add_arguments(ap) -> None:
+    """``acts-hough train`` (and scripts/train_cnn.py): its subcommands."""
+    sub = ap.add_subparsers(dest="train_command", required=True, metavar="STEP")
     for add in (_add_windows, _add_train, _add_evaluate, _add_working_point, _add_search):
         add(sub)
-    return ap
 
 
 #: the commands that train, and so need the train extra (torch, onnx)
 TORCH_COMMANDS = ("train", "search")
 
 
-def main(argv=None) -> int:
+def main(args) -> int:
     from acts_hough.extras import MissingExtra, require
 
-    args = build_parser().parse_args(argv)
     try:
-        if args.command in TORCH_COMMANDS:
-            require("torch", f"train_cnn.py {args.command}")
-            require("onnx", f"train_cnn.py {args.command}")
+        if args.train_command in TORCH_COMMANDS:
+            require("torch", f"acts-hough train {args.train_command}")
+            require("onnx", f"acts-hough train {args.train_command}")
         return args.func(args)
     except MissingExtra as exc:
         print(f"error: {exc}", file=sys.stderr)
@@ -233,7 +231,3 @@ def main(argv=None) -> int:
     except ValueError as exc:  # a bad checkpoint, windows file or option value
         print(f"error: {exc}", file=sys.stderr)
         return 2
-
-
-if __name__ == "__main__":
-    sys.exit(main())

@@ -14,7 +14,7 @@ with, along the strip, the resolution a stereo pair gives,
 sigma_0 * sqrt(2) / sin(0.04) (2.5 mm): pyacts' SpacePointMaker pairs few of the
 replica's tilted barrel long-strip modules, and the Generic detector's strip
 modules are single-sided. ``long_strips_2d=False`` is the stereo route (with
-``houghVolumes(setup, stereo=True)``).
+``hough_volumes(setup, stereo=True)``).
 """
 
 from __future__ import annotations

@@ -12,11 +12,11 @@ def add_inside_section(report) -> None:
         d.note("skipped: the run has no dataset (the chain ran with --no-dataset).")
         report.missing.append("inside the seeder: no run with a dataset")
         return
-    from acts_hough.show.cli import make_pictures
+    from acts_hough.show.cli import Drawing, make_pictures
     from acts_hough.show.source import SourceError
 
     try:
-        rec = make_pictures(run.path, report.fig("inside"), per_group=6)
+        rec = make_pictures(run.path, report.fig("inside"), Drawing(per_group=6))
     except (SourceError, ValueError, FileNotFoundError) as e:
         d.note(f"skipped: {e}")
         report.missing.append(f"inside the seeder: {e}")

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from acts_hough.report import figures as F
+from acts_hough import figure_style
 from acts_hough.report import paper
 
 
@@ -33,6 +33,6 @@ def add_intro_section(report) -> None:
         "nested counts (particles kept among those found); other ratios: independent "
         "propagation; means: standard error; Table 3: √N / events (the paper's convention) "
         "and the spread across events.",
-        f"Plot style: {F.style()}; peak finding = blue circles, peak filtering = red squares "
+        f"Plot style: {figure_style.style()}; peak finding = blue circles, peak filtering = red squares "
         "(the paper's convention).",
     ])

@@ -7,10 +7,11 @@ there are no stereo pairs.
 
 from __future__ import annotations
 
+from acts_hough.acts import odd_setup
+from acts_hough.acts.detector_setup import DetectorSetup
 from acts_hough.detectors.generic import VOLUME_OF_ODD, from_odd_ids
 from acts_hough.detectors.odd import digitization
 from acts_hough.detectors.odd import layout as odd_layout
-from acts_hough.detectors.odd import setup as odd_setup
 
 NAMES = ("generic",)
 
@@ -29,8 +30,6 @@ def getDetector(name: str = "generic"):
     """The Generic detector as an ``acts_hough.acts.detector.DetectorSetup``."""
     import acts
     import acts.examples
-
-    from acts_hough.acts.detector import DetectorSetup
 
     if name not in NAMES:
         raise ValueError(f"not the Generic detector: {name!r}")

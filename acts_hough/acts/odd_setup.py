@@ -1,6 +1,7 @@
 """The ODD in the ACTS chains (:func:`acts_hough.acts.detector.getDetector`).
 
-``odd``: the ODD tracker built in Python without DD4hep (:mod:`.builder`), with the
+``odd``: the ODD tracker built in Python without DD4hep (:func:`build_odd`,
+:mod:`acts_hough.acts.odd_geometry`), with the
 ODD's volume and layer ids. ``odd-dd4hep``: the real ODD through DD4hep, where the
 installed acts has it (the pyacts wheel has not). Both in the constant field of
 ``layout.BFIELD_DEFAULT_T``.
@@ -8,8 +9,12 @@ installed acts has it (the pyacts wheel has not). Both in the constant field of
 
 from __future__ import annotations
 
+from collections import namedtuple
+
+from acts_hough.acts.detector_setup import DetectorSetup, OptionError
 from acts_hough.detectors.odd import digitization
 from acts_hough.detectors.odd import layout as L
+from acts_hough.detectors.odd.layout import BFIELD_DEFAULT_T
 
 NAMES = ("odd", "odd-dd4hep")
 
@@ -22,20 +27,36 @@ TRIPLET_SELECTION = (
 )
 
 NOTES = {
-    "odd": "Open Data Detector tracker built in Python without DD4hep (acts_hough.detectors.odd)",
+    "odd": "Open Data Detector tracker built in Python without DD4hep (acts_hough.acts.odd_geometry)",
     "odd-dd4hep": "Open Data Detector (DD4hep)",
 }
+
+
+OddSetup = namedtuple("OddSetup", ["detector", "trackingGeometry", "field"])
+
+
+def build_odd(bfield_tesla: float = BFIELD_DEFAULT_T, logLevel=None) -> OddSetup:
+    """The ODD replica: (detector handle, tracking geometry, constant field).
+
+    ``detector`` owns the detector elements the sensitive surfaces point at: keep the
+    returned tuple (or ``detector``) alive as long as the geometry is used.
+    ``bfield_tesla``: 2 T (ODD up to v5, the paper) by default, 3 T for ColliderML.
+    The chains' whole ACTS setup (digitization, selections) is :func:`getDetector`'s.
+    """
+    import acts
+
+    from acts_hough.acts.odd_geometry import build_odd_geometry
+
+    geo = build_odd_geometry(logLevel=logLevel)
+    field = acts.ConstantBField(acts.Vector3(0.0, 0.0, bfield_tesla * acts.UnitConstants.T))
+    return OddSetup(geo, geo.trackingGeometry, field)
 
 
 def getDetector(name: str = "odd"):
     """The ODD (``name``: one of :data:`NAMES`) as an ``acts_hough.acts.detector.DetectorSetup``."""
     import acts
 
-    from acts_hough.acts.detector import DetectorSetup
-
     if name == "odd":
-        from acts_hough.detectors.odd import build_odd
-
         odd = build_odd(bfield_tesla=L.BFIELD_DEFAULT_T)
         detector, geometry, decorators, field = odd.detector, odd.trackingGeometry, [], odd.field
     elif name == "odd-dd4hep":
@@ -54,8 +75,6 @@ def getDetector(name: str = "odd"):
 
 
 def _dd4hep_odd():
-    from acts_hough.acts.detector import OptionError
-
     try:
         import importlib
 

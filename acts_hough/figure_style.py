@@ -1,0 +1,57 @@
+"""The look of every figure of the package (the report's, ``acts-hough show``'s, the
+training's) and how they are written: below both report and show, so that neither
+imports the other for it."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+_STYLE = None
+
+
+def style() -> str:
+    """Apply mplhep's ROOT-like style when mplhep is installed, else a clean matplotlib one."""
+    global _STYLE
+    import matplotlib
+
+    matplotlib.use("Agg", force=False)
+    import matplotlib.pyplot as plt
+
+    if _STYLE is None:
+        try:
+            import mplhep
+
+            plt.style.use(mplhep.style.ROOT)
+            _STYLE = "mplhep ROOT"
+        except Exception:  # mplhep absent or broken: matplotlib only
+            plt.style.use("default")
+            _STYLE = "matplotlib"
+        plt.rcParams.update({
+            "figure.figsize": (7.0, 6.0),
+            "font.size": 14,
+            "axes.labelsize": 15,
+            "legend.fontsize": 12,
+            "legend.frameon": False,
+            "xtick.direction": "in",
+            "ytick.direction": "in",
+            "xtick.top": True,
+            "ytick.right": True,
+            "xtick.minor.visible": True,
+            "ytick.minor.visible": True,
+            "savefig.dpi": 110,
+        })
+    return _STYLE
+
+
+def save(fig, path, pdf: bool = True) -> Path:
+    """``path``.png (and .pdf), each written atomically; the figure is closed."""
+    import matplotlib.pyplot as plt
+
+    from acts_hough.atomic import atomic_output
+
+    path = Path(path)
+    for suffix in (".png", ".pdf") if pdf else (".png",):
+        with atomic_output(path.with_suffix(suffix), suffix=suffix) as tmp:
+            fig.savefig(tmp, bbox_inches="tight")
+    plt.close(fig)
+    return path.with_suffix(".png")
