@@ -99,10 +99,11 @@ def build_config(*, base: HoughConfig | None = None, detector: tuple[str, float]
         raise ModelNotFound(f"--model: {e}" if "model" in (named or {}) else f"classifier model: {e}") from None
 
 
-def named_options(args) -> dict:
+def named_options(args, skip=()) -> dict:
     """{dest: value} of the named options an argparse Namespace holds (the option
-    groups of acts_hough.cli_options leave an option not given out of it)."""
-    return {dest: getattr(args, dest) for dest in NAMED_OPTIONS if hasattr(args, dest)}
+    groups of acts_hough.cli_options leave an option not given out of it); ``skip``:
+    those the command reads otherwise (the chain's --detector is its detector)."""
+    return {dest: getattr(args, dest) for dest in NAMED_OPTIONS if hasattr(args, dest) and dest not in skip}
 
 
 def resolved(config: HoughConfig) -> HoughConfig:

@@ -465,7 +465,7 @@ def test_kill_at_random_points_then_resume_gives_identical_outputs(tmp_path):
         killed = first.poll() is None
         if killed:
             first.send_signal(signal.SIGKILL)
-        first.wait(timeout=30)
+        first.communicate(timeout=30)  # reads and closes its pipes
         again = run([tmp_path / "in"], out, OPTIONS, jobs=1, progress=False)
         assert again["shards"]["failed"] == 0 and again["shards"]["total"] == 8
         assert again["shards"]["done"] >= 1 or not killed  # the kill left work to do
@@ -485,7 +485,7 @@ def test_workers_end_when_their_parent_is_killed(tmp_path):
     workers = _children(proc.pid)
     time.sleep(1.0)
     proc.send_signal(signal.SIGKILL)
-    proc.wait(timeout=30)
+    proc.communicate(timeout=30)  # reads and closes its pipes
     _wait_for(lambda: not any(_alive(w) for w in workers), 30, "the workers to end")
 
 

@@ -325,6 +325,11 @@ def test_chain_writes_what_the_report_reads(tmp_path):
     _check_what_the_report_reads(out)
     fresh, committed = (json.loads((p / "summary.json").read_text()) for p in (out, CHAIN_RUNS / "gun"))
     assert _keys(fresh) == _keys(committed), "tests/data/chain_runs/ is stale: rerun make_chain_runs.py"
+    from acts_hough.seeder_config import config_from_dict, resolved
+
+    # the config the engine ran with, in full (the committed run names its model "fast")
+    assert config_from_dict(fresh["hough_config"]) == resolved(config_from_dict(committed["hough_config"]))
+    assert fresh["hough_config"]["accumulator"]["bfield_tesla"] == fresh["field_T"]
     # the same events and seeds: the same figures (the times apart)
     for name in ("hough", "triplet"):
         assert fresh["seeders"][name]["seeding"]["seeds_per_event"] == \

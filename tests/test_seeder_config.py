@@ -269,3 +269,26 @@ def test_config_dict_round_trip_is_json_and_nested():
     assert config_from_dict(recorded) == config
     with pytest.raises(ValueError, match="no field"):
         config_from_dict({"accumulator": {"nope": 1}})
+
+
+def test_process_summary_records_the_config_the_engine_ran_with(tmp_path):
+    from acts_hough.cli import main
+
+    out = tmp_path / "out"
+    assert main(["process", str(SHARD), "-o", str(out), "-q", "-j", "1", "--bfield", "2.5", "--model", "none",
+                 "--set", "peaks.threshold=6"]) == 0
+    summary = json.loads((out / "summary.json").read_text())
+    recorded = summary["hough_config"]
+    assert recorded["accumulator"]["bfield_tesla"] == 2.5 and recorded["peaks"]["threshold"] == 6
+    assert recorded["classifier"]["model"] is None and recorded["seeds"]["coarse_z_mm"] == 54.0  # the preset's
+    assert config_from_dict(recorded) == build_config(preset_name="colliderml", named={"bfield": 2.5, "model": "none"},
+                                                      settings=["peaks.threshold=6"])
+
+
+def test_chain_summary_records_the_config_the_engine_ran_with():
+    """The committed chain run (tests/data/chain_runs, made by the chain)."""
+    summary = json.loads((REPO / "tests" / "data" / "chain_runs" / "ttbar" / "summary.json").read_text())
+    config = resolved(config_from_dict(summary["hough_config"]))
+    assert config.accumulator.bfield_tesla == summary["field_T"]
+    assert config.classifier.model == str(default_model_path())  # written as its name, "fast"
+    assert config == build_config(detector=("odd", summary["field_T"]))  # the chain's defaults

@@ -28,6 +28,10 @@ log = logging.getLogger("full_chain_odd")
 
 SEEDERS = ("hough", "triplet")
 
+#: the chain's --detector names the detector it builds (acts_hough.acts.detector), whose
+#: layer table and field are the seeder's: the detector step, not a named option
+CHAIN_DETECTOR = ("detector",)
+
 
 DESCRIPTION = ("Full ACTS chain (Pythia8/muon gun -> Fatras -> smearing digitization -> space "
                "points -> Hough and/or GridTriplet seeding -> parameter estimation -> CKF) with "
@@ -139,7 +143,7 @@ def _check_jobs(args) -> str | None:
 def _check_seeder(args) -> str | None:
     """The Hough seeder's options, the model loaded and tried, before any event is
     generated (the detector's field is checked once the detector is built)."""
-    named = named_options(args)
+    named = named_options(args, skip=CHAIN_DETECTOR)
     if args.seeding == "triplet":
         given = [f"--{d.replace('_', '-')}" for d in named] + (["--set"] if args.settings else [])
         return f"{', '.join(given)}: for the Hough seeder; no effect with --seeding triplet" if given else None
@@ -280,7 +284,7 @@ def hough_config(args, setup=None):
     if args.seeding == "triplet":
         return None
     detector = None if setup is None else (setup.profile, setup.bfieldT)
-    config = build_config(detector=detector, named=named_options(args), settings=args.settings)
+    config = build_config(detector=detector, named=named_options(args, skip=CHAIN_DETECTOR), settings=args.settings)
     field = config.accumulator.bfield_tesla
     if setup is not None and abs(field - setup.bfieldT) > 0.01 * setup.bfieldT:
         from acts_hough.acts.detector import OptionError

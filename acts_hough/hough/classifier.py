@@ -99,8 +99,8 @@ def resolve_model(model) -> Path | None:
         return default_model_path(s)
     path = Path(model)
     if not path.is_file():
-        raise ModelNotFound(f"no such file: {path}; a shipped model is one of default, "
-                            f"{', '.join(MODEL_NAMES)}, or give the path of an .onnx file")
+        raise ModelNotFound(f"no such file: {path} (classifier model not found; a shipped model is one of "
+                            f"default, {', '.join(MODEL_NAMES)}, or give the path of an .onnx file)")
     return path
 
 

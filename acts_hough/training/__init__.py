@@ -24,7 +24,7 @@ The figures:
 - ``evaluate``: models on a dataset, and their inference cost;
 - ``working_point``: the card's threshold from a validation dataset.
 
-``cli`` is the ``scripts/train_cnn.py`` command. Only ``models``, ``train``,
+``cli`` is the ``acts-hough train`` command (``scripts/train_cnn.py``). Only ``models``, ``train``,
 ``export`` and ``search`` need torch (importing them without it raises
 ``acts_hough.extras.MissingExtra``, which names the extra).
 """

@@ -1,4 +1,4 @@
-"""``train_cnn.py evaluate``: peak metrics at finding, of the cascade's input and after
+"""``acts-hough train evaluate``: peak metrics at finding, of the cascade's input and after
 the filtering of each model on a dataset, and the inference cost per thread count."""
 
 from __future__ import annotations

@@ -18,7 +18,7 @@ from acts_hough.training.train import train
 
 def search(ws: WindowSet, base: TrainConfig, n_trials: int = 6, workdir=Path("out/cnn/search"),
            timeout_minutes: float = 30.0) -> dict:
-    optuna = require("optuna", "train_cnn.py search")
+    optuna = require("optuna", "acts-hough train search")
 
     workdir = Path(workdir)
     per_trial = max(timeout_minutes / max(n_trials, 1), 0.5)

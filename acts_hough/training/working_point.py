@@ -1,4 +1,4 @@
-"""``train_cnn.py working-point``: the card's threshold, chosen on a validation dataset
+"""``acts-hough train working-point``: the card's threshold, chosen on a validation dataset
 (not the test sample) from a scan of thresholds."""
 
 from __future__ import annotations
