@@ -24,8 +24,8 @@ from acts.examples.reconstruction import CkfConfig, SeedingAlgorithm, addCKFTrac
 from acts_hough.acts import addHoughSeeding, digitization, simulation
 from acts_hough.acts.outputs import writer_figures
 from acts_hough.atomic import json_safe, write_json
-from acts_hough.acts.detector import getDetector, houghVolumes
-from acts_hough.acts.digitization import writeGeometrySelection
+from acts_hough.acts.detector import getDetector, hough_volumes
+from acts_hough.acts.digitization import write_geometry_selection
 from acts_hough.acts.performance import addPerformanceWriter
 from acts_hough.acts.record import HoughRunRecord
 
@@ -58,8 +58,8 @@ def main(argv=None) -> int:
     for prefix in ("hough_", "triplet_"):  # each branch reads the digitization's measurements
         s.addWhiteboardAlias(f"{prefix}measurement_subset", "measurement_subset")
     record = HoughRunRecord()
-    hough_sel = writeGeometrySelection(args.output / "hough-selection.json", houghVolumes(setup)[0])
-    triplet_sel = writeGeometrySelection(args.output / "triplet-selection.json", setup.tripletSelection)
+    hough_sel = write_geometry_selection(args.output / "hough-selection.json", hough_volumes(setup)[0])
+    triplet_sel = write_geometry_selection(args.output / "triplet-selection.json", setup.tripletSelection)
     # the drop-in: no customSeederConfig; the field is the one thing addSeeding does not pass on
     addSeeding(s, tg, field, geoSelectionConfigFile=hough_sel, prefix="hough_",
                seedingAlgorithm=SeedingAlgorithm.PythonCallable,

@@ -29,17 +29,17 @@ def test_timing_rows_go_to_their_branch_in_order():
 
 @pytest.mark.acts
 def test_branches_are_named_by_seeder_and_configuration():
-    from acts_hough.acts.seeding import Seeder, branchSpecs
+    from acts_hough.acts.seeding import Seeder, branch_specs
 
-    one = branchSpecs("hough,triplet,truth", ("physmon",))
-    assert [(b.name, b.seeder, b.tripletConfig) for b in one] == [
+    one = branch_specs("hough,triplet,truth", ("physmon",))
+    assert [(b.name, b.seeder, b.triplet_config) for b in one] == [
         ("hough", Seeder.Hough, None), ("triplet", Seeder.Triplet, "physmon"), ("truth", Seeder.Truth, None)]
-    several = branchSpecs(["both", "orthogonal", "adaptive-hough"], ("default", "retuned"))
+    several = branch_specs(["both", "orthogonal", "adaptive-hough"], ("default", "retuned"))
     assert [b.name for b in several] == ["hough", "triplet_default", "triplet_retuned", "orthogonal_default",
                                          "orthogonal_retuned", "adaptive-hough"]
     assert several[-1].prefix == "adaptive_hough_"
     with pytest.raises(ValueError):
-        branchSpecs("cnn")
+        branch_specs("cnn")
 
 
 def test_the_report_compares_every_branch(tmp_path):

@@ -30,7 +30,7 @@ def generic_geometry():
 
 @pytest.fixture(scope="module")
 def odd_geometry():
-    from acts_hough.detectors.odd import build_odd
+    from acts_hough.acts.odd_setup import build_odd
 
     return build_odd()
 

@@ -15,6 +15,7 @@ from __future__ import annotations
 import time
 from collections import namedtuple
 
+import acts
 import acts.examples
 from acts.examples.reconstruction import AmbiguityResolutionConfig, CkfConfig, TrackSelectorConfig
 
@@ -22,7 +23,7 @@ from acts_hough import HoughConfig
 from acts_hough import histograms as H
 from acts_hough.acts import digitization, performance, seeding, simulation, stock_seeders, tracking
 from acts_hough.acts.collect import EventCollector
-from acts_hough.acts.detector import DetectorSetup, OptionError, houghVolumes
+from acts_hough.acts.detector import DetectorSetup, OptionError, hough_volumes
 from acts_hough.acts.record import HoughRunRecord
 from acts_hough.acts.seeding import BranchSpec, Seeder
 from acts_hough.acts.vertexing import addVertexing
@@ -48,7 +49,6 @@ def addSeedingBranch(
     seeder: BranchSpec | Seeder | str,
     spacePoints: str,
     houghConfig: HoughConfig | None = None,
-    model=None,
     record: HoughRunRecord | None = None,
     ckf: CkfConfig | None = None,
     selection: TrackSelectorConfig | None = tracking.TRACK_SELECTION,
@@ -59,11 +59,11 @@ def addSeedingBranch(
     logLevel=None,
 ) -> Branch:
     """One seeding branch (keys prefixed by its name: ``hough_``, ``triplet_``, ...): seeds,
-    parameter estimation, CKF (``ckf`` None: :func:`~acts_hough.acts.tracking.ckfConfig`),
+    parameter estimation, CKF (``ckf`` None: :func:`~acts_hough.acts.tracking.ckf_config`),
     the greedy ambiguity resolution (None: none) and their performance writers.
 
     ``seeder``: a :class:`~acts_hough.acts.seeding.BranchSpec`, or a seeder's name with
-    ``tripletConfig`` its settings. ``houghConfig``, ``model`` and ``record`` are the
+    ``tripletConfig`` its settings. ``houghConfig`` and ``record`` are the
     Hough seeder's (:func:`~acts_hough.acts.seeding.addHoughSeeding`). ``hardScatter``:
     also the resolved (else CKF) tracks' performance on the hard-scatter particles
     alone (:func:`~acts_hough.acts.performance.addHardScatterSelection` made them).
@@ -71,12 +71,12 @@ def addSeedingBranch(
     spec = _spec(seeder, tripletConfig)
     prefix, kind = spec.prefix, spec.seeder
     if kind is Seeder.Hough:
-        seeds = seeding.addHoughSeeding(s, spacePoints, f"{prefix}seeds", config=houghConfig, model=model,
+        seeds = seeding.addHoughSeeding(s, spacePoints, f"{prefix}seeds", config=houghConfig,
                                         record=record, logLevel=logLevel,
                                         trackingGeometry=setup.trackingGeometry, field=setup.field)
-    elif kind.takesTripletConfig:
+    elif kind.takes_triplet_config:
         seeds = stock_seeders.addTripletSeeding(s, setup, spacePoints, prefix, logLevel=logLevel,
-                                                config=spec.tripletConfig, kind=kind.value)
+                                                config=spec.triplet_config, kind=kind.value)
     elif kind is Seeder.Truth:
         seeds = stock_seeders.addTruthSeeding(s, spacePoints, prefix, particleHypothesis, logLevel=logLevel)
     else:
@@ -101,14 +101,14 @@ def addSeedingBranch(
     return Branch(spec, spacePoints, seeds, params, tracks, resolved, writers)
 
 
-def _spec(seeder, tripletConfig: str) -> BranchSpec:
+def _spec(seeder, triplet_config: str) -> BranchSpec:
     if isinstance(seeder, BranchSpec):
         return seeder
     try:
         kind = Seeder(seeder)
     except ValueError:
         raise OptionError(f"unknown seeder {seeder!r}; use one of {', '.join(x.value for x in Seeder)}") from None
-    return BranchSpec(kind.value, kind, tripletConfig if kind.takesTripletConfig else None)
+    return BranchSpec(kind.value, kind, triplet_config if kind.takes_triplet_config else None)
 
 
 def addFullChain(
@@ -133,7 +133,9 @@ def addFullChain(
     the dataset's rows; ``progress`` is called once per event). The Hough seeder runs
     ``houghConfig``, a triplet seeder named without a BranchSpec the settings named
     ``tripletConfig``. ``vertexing``: the AMVF on each branch's resolved (else CKF)
-    tracks (acts_hough.acts.vertexing). A branch that cannot be set up (a missing configuration, an
+    tracks (acts_hough.acts.vertexing), not on an electron gun's (without pile-up:
+    the brem-aware finder's tracks carry covariances the vertex fit cannot invert, and
+    its floating-point exceptions would stop the chain; the event has one vertex). A branch that cannot be set up (a missing configuration, an
     ACTS error) is left out and named in ``failed`` with the reason; the others run."""
     rnd = acts.examples.RandomNumbers(seed=generation.seed)
     t0 = time.perf_counter()
@@ -144,11 +146,11 @@ def addFullChain(
     hardScatter = generation.pileup > 0  # the hard scatter's own figures beside all particles'
     if hardScatter:
         performance.addHardScatterSelection(s, logLevel=logLevel)
-    single, stereo = houghVolumes(setup)
+    single, stereo = hough_volumes(setup)
     houghSpacePoints = digitization.addSpacePoints(s, setup, single, "hough_spacepoints", stripVolumes=stereo,
                                                    logLevel=logLevel)
-    record = HoughRunRecord(keepEngineOutput=True)
-    hypothesis = None if generation.ttbar else simulation.particleHypothesis(generation.gunSpecies,
+    record = HoughRunRecord(keep_engine_output=True)
+    hypothesis = None if generation.ttbar else simulation.particle_hypothesis(generation.gunSpecies,
                                                                               generation.pileup)
     branches, failed = {}, {}
     pixelSpacePoints = None
@@ -165,7 +167,7 @@ def addFullChain(
                 s, setup, spec, sp, houghConfig=houghConfig, record=record, ambiguity=ambiguity,
                 particleHypothesis=hypothesis, hardScatter=hardScatter, logLevel=logLevel,
             )
-            if vertexing:
+            if vertexing and hypothesis != acts.ParticleHypothesis.electron:
                 tracks = branch.resolvedTracks or branch.tracks
                 branch = branch._replace(vertices=addVertexing(s, setup, spec.prefix, tracks, outputDir,
                                                                logLevel=logLevel))

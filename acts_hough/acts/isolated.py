@@ -28,7 +28,7 @@ def run_isolated(argv, name: str, out: Path, cache_dir: Path) -> dict:
     """The summary entry of branch ``name`` from a child chain (``argv``: the parent's
     options, overridden), or {"error": ...} with the way it ended."""
     folder = Path(out) / "isolated" / name
-    cmd = [sys.executable, "-m", "acts_hough.acts.fullchain", *argv, "--seeding", name, "-o", str(folder),
+    cmd = [sys.executable, "-m", "acts_hough.cli", "chain", *argv, "--seeding", name, "-o", str(folder),
            "--cache-dir", str(cache_dir), "--no-dataset", "-q"]
     proc = subprocess.run(cmd, capture_output=True, text=True)
     summary = folder / "summary.json"

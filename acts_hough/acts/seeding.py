@@ -9,7 +9,6 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from enum import Enum
-from pathlib import Path
 
 import acts
 import acts.examples
@@ -33,14 +32,14 @@ class Seeder(Enum):
         return f"{self.value.replace('-', '_')}_"
 
     @property
-    def algorithmName(self) -> str:
+    def algorithm_name(self) -> str:
         """The seeding algorithm's name (as timing.csv gives it)."""
         return {Seeder.Hough: "HoughSeedingAlgorithm", Seeder.Triplet: "GridTripletSeedingAlgorithm",
                 Seeder.Orthogonal: "OrthogonalTripletSeedingAlgorithm",
                 Seeder.AdaptiveHough: "AdaptiveHoughTransformSeeder", Seeder.Truth: "TruthSeedingAlgorithm"}[self]
 
     @property
-    def takesTripletConfig(self) -> bool:
+    def takes_triplet_config(self) -> bool:
         return self in (Seeder.Triplet, Seeder.Orthogonal)
 
 
@@ -51,14 +50,14 @@ class BranchSpec:
 
     name: str
     seeder: Seeder
-    tripletConfig: str | None = None
+    triplet_config: str | None = None
 
     @property
     def prefix(self) -> str:
         return f"{self.name.replace('-', '_')}_"
 
 
-def branchSpecs(seeders, tripletConfigs=("default",)) -> tuple[BranchSpec, ...]:
+def branch_specs(seeders, triplet_configs=("default",)) -> tuple[BranchSpec, ...]:
     """The branches of ``seeders`` (names, in order; "both": hough and triplet): a
     triplet seeder runs once per configuration, as ``triplet`` for one and
     ``triplet_NAME`` for several."""
@@ -68,12 +67,12 @@ def branchSpecs(seeders, tripletConfigs=("default",)) -> tuple[BranchSpec, ...]:
     out = []
     for name in dict.fromkeys(names):
         seeder = Seeder(name)
-        if not seeder.takesTripletConfig:
+        if not seeder.takes_triplet_config:
             out.append(BranchSpec(name, seeder))
-        elif len(tripletConfigs) == 1:
-            out.append(BranchSpec(name, seeder, tripletConfigs[0]))
+        elif len(triplet_configs) == 1:
+            out.append(BranchSpec(name, seeder, triplet_configs[0]))
         else:
-            out += [BranchSpec(f"{name}_{c}", seeder, c) for c in dict.fromkeys(tripletConfigs)]
+            out += [BranchSpec(f"{name}_{c}", seeder, c) for c in dict.fromkeys(triplet_configs)]
     return tuple(out)
 
 
@@ -82,7 +81,6 @@ def addHoughSeeding(
     spacePoints: str = "spacepoints",
     outputSeeds: str = "seeds",
     config: HoughConfig | None = None,
-    model: str | Path | None = None,
     record: HoughRunRecord | None = None,
     logLevel: acts.logging.Level | None = None,
     trackingGeometry=None,
@@ -92,9 +90,9 @@ def addHoughSeeding(
 ) -> str:
     """Add the Hough seeder to ``s``; returns the output seeds key.
 
-    ``config``: the seeder's HoughConfig (None: the default one); ``model`` overrides its
-    classifier's model (None keeps the config's, "none" switches it off); ``record`` gets
-    every event's figures (see :class:`~acts_hough.acts.record.HoughRunRecord`).
+    ``config``: the seeder's HoughConfig, its classifier's model included (None: the
+    default one; the commands build it with :func:`acts_hough.seeder_config.build_config`);
+    ``record`` gets every event's figures (see :class:`~acts_hough.acts.record.HoughRunRecord`).
 
     ``trackingGeometry``: the seeder learns its detector from it
     (acts_hough.acts.geometry.profile_for_geometry): the config's profile where the
@@ -106,7 +104,7 @@ def addHoughSeeding(
 
     Also the ``customSeeder`` of ``acts.examples.reconstruction.addSeeding`` with
     ``seedingAlgorithm=SeedingAlgorithm.PythonCallable`` (``customSeederConfig``: the
-    HoughConfig; ``functools.partial`` gives the field, the model or a record).
+    HoughConfig; ``functools.partial`` gives the field or a record).
     """
     if isinstance(config, dict) and not config:  # addSeeding without customSeederConfig
         config = None
@@ -118,7 +116,6 @@ def addHoughSeeding(
         inputSpacePoints=spacePoints,
         outputSeeds=outputSeeds,
         config=config,
-        model=model,
         level=level,
         record=record,
         name=name,

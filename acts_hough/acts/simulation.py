@@ -38,7 +38,7 @@ GenerationConfig = namedtuple(
 Generated = namedtuple("Generated", ["particles", "vertices", "label", "files"])
 
 
-def particleHypothesisName(species, pileup: float = 0.0) -> str:
+def particle_hypothesis_name(species, pileup: float = 0.0) -> str:
     """The hypothesis of every seed's track parameters: "electron" for an electron gun
     without pile-up (so that the CKF's brem-aware finder runs), else "muon", as ACTS's
     ODD chain. Under pile-up the electron hypothesis would send every pile-up pion's
@@ -49,11 +49,11 @@ def particleHypothesisName(species, pileup: float = 0.0) -> str:
     return "electron" if electrons and pileup <= 0 else "muon"
 
 
-def particleHypothesis(species, pileup: float = 0.0) -> acts.ParticleHypothesis:
-    return getattr(acts.ParticleHypothesis, particleHypothesisName(species, pileup))
+def particle_hypothesis(species, pileup: float = 0.0) -> acts.ParticleHypothesis:
+    return getattr(acts.ParticleHypothesis, particle_hypothesis_name(species, pileup))
 
 
-def generationInputs(cacheDir, nEvents: int, cfg: GenerationConfig):
+def generation_inputs(cacheDir, nEvents: int, cfg: GenerationConfig):
     """HepMC3 files (generated or cached) and HepMC3Reader inputs for ``cfg``."""
     import acts.examples.hepmc3 as hepmc3
 
@@ -90,7 +90,7 @@ def addGeneration(
 
     level = acts.examples.defaultLogging(s, logLevel)()
     cfg = cfg or GenerationConfig()
-    inputs, files, label = generationInputs(cacheDir, nEvents, cfg)
+    inputs, files, label = generation_inputs(cacheDir, nEvents, cfg)
     vtxGen = acts.examples.GaussianVertexGenerator(
         mean=acts.Vector4(0, 0, 0, 0),
         stddev=acts.Vector4(
