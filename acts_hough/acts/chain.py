@@ -15,7 +15,6 @@ from __future__ import annotations
 import time
 from collections import namedtuple
 
-import acts
 import acts.examples
 from acts.examples.reconstruction import AmbiguityResolutionConfig, CkfConfig, TrackSelectorConfig
 
@@ -152,6 +151,8 @@ def addFullChain(
     record = HoughRunRecord(keep_engine_output=True)
     hypothesis = None if generation.ttbar else simulation.particle_hypothesis(generation.gunSpecies,
                                                                               generation.pileup)
+    electrons = not generation.ttbar and simulation.particle_hypothesis_name(generation.gunSpecies,
+                                                                              generation.pileup) == "electron"
     branches, failed = {}, {}
     pixelSpacePoints = None
     for spec in (_spec(x, tripletConfig) for x in seeders):
@@ -167,7 +168,7 @@ def addFullChain(
                 s, setup, spec, sp, houghConfig=houghConfig, record=record, ambiguity=ambiguity,
                 particleHypothesis=hypothesis, hardScatter=hardScatter, logLevel=logLevel,
             )
-            if vertexing and hypothesis != acts.ParticleHypothesis.electron:
+            if vertexing and not electrons:
                 tracks = branch.resolvedTracks or branch.tracks
                 branch = branch._replace(vertices=addVertexing(s, setup, spec.prefix, tracks, outputDir,
                                                                logLevel=logLevel))
