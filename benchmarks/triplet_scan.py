@@ -28,6 +28,8 @@ CHANGES = {
     "dr60": {"deltaRMax": 60 * MM},
     "dr120": {"deltaRMax": 120 * MM},
     "drmin10": {"deltaRMin": 10 * MM},
+    "drmin5": {"deltaRMin": 5 * MM},
+    "drmin1": {"deltaRMin": 1 * MM},
     "ip3": {"impactMax": 3 * MM},
     "ip8": {"impactMax": 8 * MM},
     "ms5": {"sigmaScattering": 5},

@@ -38,5 +38,8 @@ def layered_points(rng, n, n_layers, pitch_mm, spread_mm, n_at_pi=0):
 
 def other_engine_warning():
     """The seeder's warning for a model whose card records other engine settings (or
-    none): expected where a test changes them on purpose (warnings are errors)."""
-    return pytest.warns(UserWarning, match="was trained on windows of another|its card does not say")
+    none): expected where a test changes them on purpose (warnings are errors). On a
+    detector or field the network was not trained on (ColliderML's 3 T) the seeder says
+    that instead, and runs without it."""
+    return pytest.warns(UserWarning, match="was trained on windows of another|its card does not say"
+                                           "|was not trained here")

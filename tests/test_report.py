@@ -165,7 +165,9 @@ def test_report_builds_every_section(full_report):
                 "models_peakeff_vs_eta", "models_peakeff_vs_pt", "models_peakfake_vs_phi", "models_peakfake_vs_pt",
                 "tracking_trackeff_vs_eta", "tracking_trackeff_vs_logpt",
                 "resolved_eff_vs_eta", "resolved_eff_vs_logpt",
-                "timing_hough_stages", "timing_chains"]
+                "timing_hough_stages", "timing_chains",
+                # every branch side by side (issue 25): a Pareto plot per run with several seeders
+                "comparison_ttbar_pareto", "comparison_gun_pareto"]
     for name in expected:
         for ext in (".png", ".pdf"):
             f = out / "figures" / f"{name}{ext}"

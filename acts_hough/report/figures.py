@@ -83,7 +83,8 @@ def ratio_plot(path, series, *, xlabel, ylabel, ratio_label, logx=False, info=""
             r, rlo, rhi = stats.ratio(s.y, s.lo, s.hi, base.y, base.lo, base.hi)
         _points(rax, s, r, rlo, rhi, logx)
         ok = np.isfinite(r)
-        rvals.append(np.concatenate([r[ok], (r - rlo)[ok & np.isfinite(rlo)], (r + rhi)[ok & np.isfinite(rhi)]]))
+        with np.errstate(invalid="ignore"):  # empty bins: NaN, masked out
+            rvals.append(np.concatenate([r[ok], (r - rlo)[ok & np.isfinite(rlo)], (r + rhi)[ok & np.isfinite(rhi)]]))
     if logx:
         ax.set_xscale("log")
     edges = np.asarray(base.edges, float)

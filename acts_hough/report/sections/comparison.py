@@ -110,5 +110,7 @@ def add_comparison_section(report) -> None:
         png = report.pareto(f"comparison_{run.path.name}_pareto", _pareto_points(run),
                             xlabel="seeding + CKF time per event [s]", ylabel="resolved-track efficiency",
                             info=info)
+        # the overlays of two branches are the tracking section's
+        overlays = _overlays(report, run, info) if len(run.seeders) > 2 else []
         d.figures([(png, "efficiency against seeding + CKF time, one point per seeder and configuration"),
-                   *_overlays(report, run, info)])
+                   *overlays])
