@@ -346,4 +346,11 @@ def main(args) -> int:
     except OptionError as exc:  # found once the detector is built: its field
         print(f"acts-hough chain: {exc}", file=sys.stderr)
         return 2
+    except RuntimeError as exc:  # ACTS stopped the run: its own log above says why
+        if "Sequencer terminated abnormally" not in str(exc):
+            raise
+        print("acts-hough chain: ACTS stopped the run (an algorithm failed or floating-point exceptions "
+              "were counted: see ACTS's messages above; --loglevel INFO names the algorithm and "
+              "the stack); no output written", file=sys.stderr)
+        return 1
     return 0
