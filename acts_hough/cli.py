@@ -6,6 +6,7 @@ One parser; each command is a module with ``add_arguments(parser)`` and ``main(a
 from __future__ import annotations
 
 import argparse
+import importlib
 import sys
 
 #: the commands: (name, module, help); each module has ``add_arguments(parser)`` and
@@ -23,12 +24,6 @@ COMMANDS = (
 )
 
 
-def _command(module: str):
-    import importlib
-
-    return importlib.import_module(module)
-
-
 def build_parser(argv=()) -> argparse.ArgumentParser:
     """The parser of every command; only the module of the command in ``argv`` is
     imported (the others' options are not needed to parse it)."""
@@ -38,7 +33,8 @@ def build_parser(argv=()) -> argparse.ArgumentParser:
     for name, module, text in COMMANDS:
         parser = sub.add_parser(name, help=text, description=text)
         if chosen == name:
-            command = _command(module)
+            command = importlib.import_module(module)
+            parser.description = getattr(command, "DESCRIPTION", text)
             command.add_arguments(parser)
             parser.set_defaults(func=command.main)
     return ap

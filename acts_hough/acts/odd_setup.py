@@ -27,7 +27,7 @@ TRIPLET_SELECTION = (
 )
 
 NOTES = {
-    "odd": "Open Data Detector tracker built in Python without DD4hep (acts_hough.acts.odd_geometry)",
+    "odd": "Open Data Detector tracker built in Python without DD4hep (acts_hough.detectors.odd)",
     "odd-dd4hep": "Open Data Detector (DD4hep)",
 }
 
