@@ -19,6 +19,7 @@ from acts_hough.argtypes import non_negative_float as _non_negative_float
 from acts_hough.argtypes import pool_size as _pool_size
 from acts_hough.argtypes import positive_int as _positive_int
 from acts_hough.cli_options import add_detector_option, add_model_options, add_set_option
+from acts_hough.hough.classifier import is_no_model
 from acts_hough.seeder_config import build_config, named_options
 
 # the names of acts_hough.acts.seeding.TRIPLET_CONFIGS, here without importing acts
@@ -144,8 +145,9 @@ def _check_seeder(args) -> str | None:
     """The Hough seeder's options, the model loaded and tried, before any event is
     generated (the detector's field is checked once the detector is built)."""
     named = named_options(args, skip=CHAIN_DETECTOR)
-    if args.seeding == "triplet":
-        given = [f"--{d.replace('_', '-')}" for d in named] + (["--set"] if args.settings else [])
+    if args.seeding == "triplet":  # "--model none" says what the triplet chain does anyway
+        given = [f"--{d.replace('_', '-')}" for d, v in named.items() if not (d == "model" and is_no_model(v))]
+        given += ["--set"] if args.settings else []
         return f"{', '.join(given)}: for the Hough seeder; no effect with --seeding triplet" if given else None
     try:
         hough_config(args).classifier.build()  # a truncated file or a broken card fails here
