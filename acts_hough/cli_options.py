@@ -17,7 +17,14 @@ from acts_hough.argtypes import pool_size, positive_float
 NOT_GIVEN = argparse.SUPPRESS
 
 
-def add_detector_option(ap, choices, help: str, default=NOT_GIVEN):
+def add_detector_option(ap, choices=None, help: str = "the detector's layer table (over the preset's)",
+                        default=NOT_GIVEN):
+    """``--detector``: one of ``choices`` (None: the layer tables the engine knows)."""
+    if choices is None:
+        import acts_hough.detectors  # noqa: F401 - registers the detectors' layer tables
+        from acts_hough.hough.layers import PROFILES
+
+        choices = sorted(PROFILES)
     ap.add_argument("--detector", choices=choices, default=default, help=help)
 
 
@@ -25,8 +32,8 @@ def add_bfield_option(ap, help: str = "solenoid field in T (over the preset's)",
     ap.add_argument("--bfield", type=positive_float, default=default, help=help)
 
 
-def add_threads_option(ap):
-    ap.add_argument("--threads", type=pool_size, default=NOT_GIVEN,
+def add_threads_option(ap, default=NOT_GIVEN):
+    ap.add_argument("--threads", type=pool_size, default=default,
                     help="threads per event, slices in parallel (default 1)")
 
 
@@ -72,10 +79,7 @@ def add_preset_option(ap):
 def add_seeder_options(ap, threads: bool = True, model_default: str = "the shipped default network"):
     """The seeder's options of a command that reads events (process, show): detector
     profile, field, model, threads, --set."""
-    import acts_hough.detectors  # noqa: F401 - registers the detectors' layer tables
-    from acts_hough.hough.layers import PROFILES
-
-    add_detector_option(ap, choices=sorted(PROFILES), help="the detector's layer table (over the preset's)")
+    add_detector_option(ap)
     add_bfield_option(ap)
     add_model_options(ap, default=model_default)
     if threads:

@@ -5,8 +5,8 @@ from __future__ import annotations
 import json
 import time
 
-from acts_hough.argtypes import non_negative_int, pool_size, positive_int
-from acts_hough.cli_options import add_bfield_option
+from acts_hough.argtypes import non_negative_int, positive_int
+from acts_hough.cli_options import add_bfield_option, add_threads_option
 
 
 def add_arguments(demo) -> None:
@@ -19,8 +19,7 @@ def add_arguments(demo) -> None:
     demo.add_argument("--pileup", type=non_negative_int, default=0,
                       help="soft pile-up-like particles added per event (default 0)")
     add_bfield_option(demo, help="solenoid field in T (default 2)", default=2.0)
-    demo.add_argument("--threads", type=pool_size, default=1,
-                      help="threads per event, slices in parallel (default 1)")
+    add_threads_option(demo, default=1)
     demo.add_argument("--seed", type=non_negative_int, default=1, help="random seed (default 1)")
     demo.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
 
@@ -43,12 +42,12 @@ def main(args) -> int:
     import numpy as np
     from tqdm import tqdm
 
-    from acts_hough.hough.config import HoughConfig
     from acts_hough.hough.metrics import PeakPerformance, evaluate_peaks
     from acts_hough.hough.seeder import HoughSeeder
+    from acts_hough.seeder_config import build_config
 
     rng = np.random.default_rng(args.seed)
-    config = HoughConfig(n_threads=args.threads).with_field(args.bfield)
+    config = build_config(named={"threads": args.threads, "bfield": args.bfield})
     seeder = HoughSeeder(config)
     # the numba kernels compile on their first call (or load from the cache): one
     # warm-up event of its own random stream keeps that out of the event times

@@ -19,7 +19,7 @@ import time
 import numpy as np
 
 from acts_hough import HoughSeeder
-from acts_hough.cli_options import add_bfield_option, add_set_option
+from acts_hough.cli_options import add_bfield_option, add_detector_option, add_set_option
 from acts_hough.hough.metrics import (
     PeakPerformance,
     associate,
@@ -93,7 +93,7 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("dataset", help="a chain output folder or its dataset/ folder")
     ap.add_argument("-n", "--events", type=int, default=10)
-    ap.add_argument("--detector", default="odd")
+    add_detector_option(ap, help="the chain's detector profile (default odd)", default="odd")
     add_bfield_option(ap, help="the chain's field in T (default 2)")
     add_set_option(ap, help="one configuration to compare with the default one (repeatable)")
     ap.add_argument("--levers", action="store_true", help="the cumulative levers of NOTES.md")

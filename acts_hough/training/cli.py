@@ -19,6 +19,7 @@ import sys
 from pathlib import Path
 
 from acts_hough.argtypes import named_folder
+from acts_hough.cli_options import add_detector_option
 
 
 def cmd_windows(args) -> int:
@@ -135,7 +136,7 @@ def _add_windows(sub):
     w.add_argument("datasets", nargs="+", type=named_folder, help="NAME=FOLDER (full_chain_odd.py output)")
     w.add_argument("-o", "--output", type=Path, required=True)
     w.add_argument("--max-events", type=int, default=None)
-    w.add_argument("--detector", default="odd", help="detector profile of the datasets (default odd)")
+    add_detector_option(w, help="detector profile of the datasets (default odd)", default="odd")
     w.add_argument("--fake-fraction", type=float, default=1.0,
                    help="keep this fraction of the fake windows (their weight is 1/fraction)")
     w.add_argument("--seed", type=int, default=0)
@@ -167,7 +168,7 @@ def _add_evaluate(sub):
     e.add_argument("--threshold", type=float, default=None, help="working point (default: the card's)")
     e.add_argument("--scan", type=float, nargs="*", default=[],
                    help="also report the filtering metrics at these thresholds")
-    e.add_argument("--detector", default="odd")
+    add_detector_option(e, help="detector profile of the dataset (default odd)", default="odd")
     e.add_argument("--timing-events", type=int, default=None,
                    help="events timed for the thread counts after the first (default all)")
     e.add_argument("-o", "--output", type=Path, default=None)
@@ -190,7 +191,7 @@ def _add_working_point(sub):
                          "(e.g. 0.05), within --max-loss of peak finding")
     wp.add_argument("--step", type=float, default=0.02, help="threshold grid step (default 0.02)")
     wp.add_argument("--max-events", type=int, default=None)
-    wp.add_argument("--detector", default="odd")
+    add_detector_option(wp, help="detector profile of the datasets (default odd)", default="odd")
     wp.add_argument("--write", action="store_true", help="write the threshold into the model card")
     wp.add_argument("--test-windows", type=Path, default=None,
                     help="with --write: redo the card's confusion matrix and ROC plot at the threshold")
