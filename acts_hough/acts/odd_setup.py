@@ -27,7 +27,7 @@ TRIPLET_SELECTION = (
 )
 
 NOTES = {
-    "odd": "Open Data Detector tracker built in Python without DD4hep (acts_hough.acts.odd_geometry)",
+    "odd": "Open Data Detector tracker built in Python without DD4hep (acts_hough.detectors.odd)",
     "odd-dd4hep": "Open Data Detector (DD4hep)",
     "odd-moved": "the ODD built in Python with its strip layers moved and renumbered (no preset: the seeder "
                  "derives its profile from the geometry; acts_hough.detectors.odd.moved)",
