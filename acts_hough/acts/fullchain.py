@@ -23,7 +23,7 @@ from acts_hough.hough.classifier import is_no_model
 from acts_hough.seeder_config import build_config, named_options
 
 # the names of acts_hough.acts.seeding.TRIPLET_CONFIGS, here without importing acts
-TRIPLET_CONFIG_NAMES = ("default", "physmon", "retuned")
+TRIPLET_CONFIG_NAMES = ("default", "physmon", "retuned", "tuned")
 
 log = logging.getLogger("full_chain_odd")
 
@@ -88,7 +88,8 @@ def add_arguments(p) -> None:
     p.add_argument("--triplet-config", choices=TRIPLET_CONFIG_NAMES, nargs="+", default=["default"],
                    help="the triplet seed finders' settings, one branch each (triplet_NAME when "
                         "several): default (ACTS's, as its full_chain_odd.py), physmon (ACTS's "
-                        "physmon ttbar PU200 workflow), retuned (those as acts PR #6132 retunes them)")
+                        "physmon ttbar PU200 workflow), retuned (those as acts PR #6132 retunes them), tuned "
+                        "(this project's, from benchmarks/triplet_scan.py)")
     add_model_options(p, default="the shipped default network (fast)", classifier=True)
     add_set_option(p, help="Hough seeder option, e.g. peaks.threshold=6 or ridges.enabled=false "
                            "(repeatable; over every other option)")

@@ -26,6 +26,13 @@ TRIPLET_CONFIGS = {
 TRIPLET_CONFIGS["retuned"] = dict(TRIPLET_CONFIGS["physmon"], deltaRMin=20 * u.mm, deltaRMax=80 * u.mm,
                                   impactMax=5 * u.mm, sigmaScattering=3, radLengthPerSeed=0.05,
                                   deltaZMin=-350 * u.mm, deltaZMax=350 * u.mm)
+#: "tuned": this project's, for its ODD at 2 T, from benchmarks/triplet_scan.py on ttbar
+#: PU200 events of the training seeds 2501 (one change at a time from "retuned") and 2502
+#: (their combinations): deltaRMin 5 mm and no |deltaZ| cut win back what "retuned" loses
+#: (3 points of CKF efficiency), deltaRMax 120 mm another half point, minPt 0.7 GeV
+#: halves the CKF's time (NOTES.md has the tables)
+TRIPLET_CONFIGS["tuned"] = {k: v for k, v in TRIPLET_CONFIGS["retuned"].items() if k not in ("deltaZMin", "deltaZMax")}
+TRIPLET_CONFIGS["tuned"].update(deltaRMin=5 * u.mm, deltaRMax=120 * u.mm, minPt=0.7 * u.GeV)
 
 
 #: the triplet seeders by kind: GridTriplet, and OrthogonalTriplet (a k-d tree instead of
