@@ -55,6 +55,7 @@ def addSeedingBranch(
     particleHypothesis=None,
     tripletConfig: str = "default",
     hardScatter: bool = False,
+    paramEstimationSpacePoints=None,
     logLevel=None,
 ) -> Branch:
     """One seeding branch (keys prefixed by its name: ``hough_``, ``triplet_``, ...): seeds,
@@ -66,6 +67,9 @@ def addSeedingBranch(
     Hough seeder's (:func:`~acts_hough.acts.seeding.addHoughSeeding`). ``hardScatter``:
     also the resolved (else CKF) tracks' performance on the hard-scatter particles
     alone (:func:`~acts_hough.acts.performance.addHardScatterSelection` made them).
+    ``paramEstimationSpacePoints``: the seeds' points the parameters are estimated from
+    (an ``acts.examples.SeedSpacePointSelection``; None: ACTS's, the first three; a
+    truth seed always takes a spread triplet).
     """
     spec = _spec(seeder, tripletConfig)
     prefix, kind = spec.prefix, spec.seeder
@@ -82,7 +86,7 @@ def addSeedingBranch(
         seeds = stock_seeders.addAdaptiveHoughSeeding(s, setup, spacePoints, prefix, logLevel=logLevel)
     # a truth seed holds all of its particle's points, two of them often on one layer's
     # overlapping modules: the first three give no direction, a spread triplet does
-    points = acts.examples.SeedSpacePointSelection.SpreadTriplet if kind is Seeder.Truth else None
+    points = acts.examples.SeedSpacePointSelection.SpreadTriplet if kind is Seeder.Truth else paramEstimationSpacePoints
     params, _ = seeding.addParamsEstimation(s, setup, seeds, prefix, particleHypothesis=particleHypothesis,
                                             spacePointSelection=points, logLevel=logLevel)
     writers = {H.SEED: performance.addSeedPerformance(s, setup, prefix, logLevel=logLevel)}
@@ -167,8 +171,13 @@ def addFullChain(
             branch = addSeedingBranch(
                 s, setup, spec, sp, houghConfig=houghConfig, record=record, ambiguity=ambiguity,
                 particleHypothesis=hypothesis, hardScatter=hardScatter, logLevel=logLevel,
+                # the brem-aware finder's stepper divides by zero on some Hough seeds of
+                # electrons estimated from their first three points (issue 25): a spread
+                # triplet (the same three points for a triplet seed)
+                paramEstimationSpacePoints=acts.examples.SeedSpacePointSelection.SpreadTriplet
+                if electrons else None,
             )
-            if vertexing and not electrons:
+            if vertexing and not electrons:  # see addFullChain's docstring
                 tracks = branch.resolvedTracks or branch.tracks
                 branch = branch._replace(vertices=addVertexing(s, setup, spec.prefix, tracks, outputDir,
                                                                logLevel=logLevel))
