@@ -518,6 +518,8 @@ def test_an_electron_gun_runs_with_the_electron_hypothesis(tmp_path, cache_dir):
                           "-o", str(tmp_path / "e"), "--cache-dir", str(cache_dir), "--seed", "5"])
     assert summary["gun_species"] == ["e-", "e+"] and summary["particle_hypothesis"] == "electron"
     assert summary["sample"].startswith("e-/e+ gun")
+    # the vertex fit cannot invert the brem-aware finder's covariances: no vertexing here
+    assert "not invertible" in summary["seeders"]["hough"]["vertexing"]["skipped"]
     for name in ("hough", "triplet"):
         assert summary["seeders"][name]["resolved"]["efficiency"] > 0.7, name
     from acts_hough.acts.fullchain import parse_args
