@@ -38,6 +38,9 @@ def new_stats() -> dict:
     """The counts of a shard's done record (and of the summary's totals), all zero."""
     return dict(events=0, hits=0, hits_used=0, hits_dropped=0, seeds=0, peaks=0,
                 strips_paired=0, strips_unpaired=0, seed_s=0.0, truth_events=0,
+                # CPU time of the worker's process over the shard (time.process_time:
+                # reading, seeding, writing; every thread of the process)
+                cpu_s=0.0,
                 # events of a shard with a particles file that found no particles in it
                 events_without_particles=0)
 

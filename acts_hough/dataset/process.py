@@ -87,6 +87,9 @@ def _run_locked(shards, unusable, out_dir, options, jobs, scheduler, progress, l
             n_workers = run_dask(scheduler, usable, out_dir, options, finished, bars[1])
         else:
             run_local(usable, out_dir, options, n_workers, finished, bars[1])
+        # every shard has reported: what a killed worker (local or on the cluster) was
+        # writing when it died is no output of any shard (the lock is still ours)
+        remove_stale_temporaries(out_dir / "shards")
     except KeyboardInterrupt as stop:  # Ctrl-C, SIGTERM: the summary of what was done, then exit 128 + signal
         interrupted = stop
         remove_stale_temporaries(out_dir / "shards")  # the ended workers' (the lock is still ours)

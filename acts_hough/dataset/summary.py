@@ -49,6 +49,8 @@ def summarize(shards, reports, out_dir, options, wall, n_workers, scheduler) -> 
         for s in STAGES:
             metrics[s] = PeakPerformance.concatenate(perfs[s]).summary(n_slices)
     ev = max(totals["events"], 1)
+    new_cpu_s = sum(reports[sh.name]["stats"].get("cpu_s", 0.0) for sh in shards
+                    if reports.get(sh.name, {}).get("status") == "done")
     throughput = {
         "workers": n_workers,
         "scheduler": scheduler or "local process pool",
@@ -58,6 +60,7 @@ def summarize(shards, reports, out_dir, options, wall, n_workers, scheduler) -> 
         "events_per_s_per_worker": new_events / (wall * n_workers) if wall > 0 and n_workers else None,
         "events_per_worker_busy_s": new_events / worker_s if worker_s > 0 else None,
         "seeding_s_per_event": totals["seed_s"] / ev,
+        "cpu_s_per_event": new_cpu_s / new_events if new_events else None,
     }
     return {
         "format_version": FORMAT_VERSION,
@@ -73,6 +76,26 @@ def summarize(shards, reports, out_dir, options, wall, n_workers, scheduler) -> 
         "per_event": {k: totals[k] / ev for k in ("hits", "hits_used", "seeds", "peaks")},
         "metrics": metrics,
         "throughput": throughput,
+        "tracking_latency": tracking_latency(totals, new_events, new_cpu_s, wall, n_workers,
+                                             options.config.n_threads),
+    }
+
+
+def tracking_latency(totals, new_events, new_cpu_s, wall, n_workers, n_threads) -> dict:
+    """ColliderML's "tracking_latency" as far as ``process`` sees it: events per second
+    per core of the engine alone (HoughSeeder.run, from the events' seeding time) and of
+    the whole ``process`` (reading, seeding, writing), both by the wall clock over the
+    cores the run held and by the CPU time its workers spent. The chain's Hough branch
+    is measured by benchmarks/tracking_latency.py (the chain's own timing)."""
+    cores = n_workers * n_threads
+    return {
+        "cores": cores,
+        # the seeding time counts every event, those of earlier runs' shards too
+        "engine_events_per_s_per_core": (totals["events"] / (totals["seed_s"] * n_threads)
+                                         if totals["seed_s"] > 0 else None),
+        "process_events_per_s_per_core": new_events / (wall * cores) if wall > 0 and new_events else None,
+        "process_events_per_cpu_s": new_events / new_cpu_s if new_cpu_s > 0 else None,
+        "events_measured": new_events,
     }
 
 
@@ -103,6 +126,12 @@ def format_summary(s, path) -> str:
         f"throughput: {tp['events_processed_now']} events in {tp['wall_s']:.1f} s on {tp['workers']} "
         f"worker(s) = {_fmt(eps, 2)} events/s/worker (seeding {1e3 * tp['seeding_s_per_event']:.1f} ms/event)"
     )
+    lat = s.get("tracking_latency")
+    if lat and lat["process_events_per_s_per_core"]:
+        lines.append(
+            f"tracking_latency: engine {_fmt(lat['engine_events_per_s_per_core'], 2)} events/s/core, "
+            f"process end to end {_fmt(lat['process_events_per_s_per_core'], 2)} events/s/core "
+            f"({_fmt(lat['process_events_per_cpu_s'], 2)} events per CPU-second)")
     lines.append(f"summary: {path}")
     return "\n".join(lines)
 

@@ -33,6 +33,7 @@ def process_shard(shard: Shard, out_dir, options: ProcessOptions, progress=None)
     if rec is not None:
         return {**rec, "status": "skipped"}
     t_start = time.perf_counter()
+    cpu_start = time.process_time()
     paths = shard_paths(out_dir, shard.name)
     writers = {k: EventTableWriter(paths[k]) for k in ("seeds", "peaks")}
     tally = _Tally()
@@ -45,6 +46,7 @@ def process_shard(shard: Shard, out_dir, options: ProcessOptions, progress=None)
             write_perf(paths["perf"], tally.perfs)
         else:
             paths["perf"].unlink(missing_ok=True)
+        tally.stats["cpu_s"] = time.process_time() - cpu_start
         rec = done_record(shard, options, paths, tally.stats, tally.failed_events, t_start)
         write_json(paths["done"], rec)
     except ShardError as e:
@@ -53,7 +55,8 @@ def process_shard(shard: Shard, out_dir, options: ProcessOptions, progress=None)
                 "failed_events": tally.failed_events}
     except OSError as e:  # a full disk, a folder gone: this shard fails, the others are tried
         _abort(writers)
-        return {"status": "failed", "name": shard.name, "file": shard.hits,
+        # transient: another try (a Dask retry, on another worker) may succeed
+        return {"status": "failed", "name": shard.name, "file": shard.hits, "transient": True,
                 "reason": f"cannot write its outputs: {e.strerror or e} ({e.filename or paths['done'].parent})"}
     except Exception as e:  # a bug or an unexpected file: report it, keep the others going
         _abort(writers)

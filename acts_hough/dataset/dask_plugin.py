@@ -1,0 +1,103 @@
+"""What runs on the Dask workers of ``acts-hough process --scheduler`` (imported only
+with the ``dask`` extra installed): the worker plugin that readies each worker once,
+and the task of one shard.
+
+Where the Dask path lost its time (issue 30, ``distributed.performance_report``):
+not in scheduling or transfers (6 tasks, 28.0 s of compute in a 28.5 s run) but inside
+the tasks, which ran 15-25% slower than the same shards in the local pool. The
+nanny starts every worker with ``MALLOC_TRIM_THRESHOLD_=65536``
+(``distributed.nanny.pre-spawn-environ``), and setting any of glibc's malloc
+thresholds turns off its dynamic mmap threshold: every array above 128 KiB (most
+of the engine's per-event buffers) is then mmap'ed and unmapped again, each page
+faulted in and zeroed anew. ``restore_glibc_malloc`` gives the worker glibc's
+thresholds as they stand once grown (32 MiB mmap, 64 MiB trim).
+"""
+
+from __future__ import annotations
+
+import ctypes
+import ctypes.util
+import logging
+import os
+
+from distributed.diagnostics.plugin import WorkerPlugin
+
+from acts_hough.dataset.event import cached_seeder
+from acts_hough.dataset.worker import process_shard
+
+log = logging.getLogger(__name__)
+
+#: glibc's mallopt parameters (malloc.h)
+M_TRIM_THRESHOLD, M_MMAP_THRESHOLD = -1, -3
+#: where glibc's dynamic thresholds end up on 64-bit Linux (DEFAULT_MMAP_THRESHOLD_MAX,
+#: and twice it for the trim threshold)
+MMAP_THRESHOLD, TRIM_THRESHOLD = 32 << 20, 64 << 20
+#: the environment variables that fix glibc's thresholds (and so turn off their growth)
+MALLOC_VARIABLES = ("MALLOC_TRIM_THRESHOLD_", "MALLOC_MMAP_THRESHOLD_", "MALLOC_TOP_PAD_")
+
+#: the topic the tasks report their events on (Worker.log_event -> Client.subscribe_topic)
+PROGRESS_TOPIC = "acts-hough-process-events"
+
+
+def restore_glibc_malloc(force: bool = False) -> bool:
+    """Raise glibc's fixed mmap and trim thresholds to the values its own dynamic
+    ones reach, when an environment variable fixed them (Dask's nanny does) or
+    ``force``; True when it did. A no-op (False) off glibc."""
+    if not force and not any(os.environ.get(v) for v in MALLOC_VARIABLES):
+        return False
+    name = ctypes.util.find_library("c")
+    try:
+        libc = ctypes.CDLL(name or "libc.so.6")
+        mallopt = libc.mallopt
+    except (OSError, AttributeError):  # musl, macOS: no glibc thresholds to restore
+        return False
+    mallopt.argtypes = (ctypes.c_int, ctypes.c_int)
+    return bool(mallopt(M_MMAP_THRESHOLD, MMAP_THRESHOLD)) and bool(mallopt(M_TRIM_THRESHOLD, TRIM_THRESHOLD))
+
+
+class SeederPlugin(WorkerPlugin):
+    """Readies a worker once, when it joins (also the workers that join later, as a
+    batch system starts them): glibc's malloc restored, the seeder and its model built
+    (kept in acts_hough.dataset.event's per-process cache, which every shard's task
+    then reuses). A model that fails here fails again in each shard, where it is
+    reported per shard."""
+
+    def __init__(self, options):
+        self.options = options
+        self.name = f"acts-hough-seeder-{options.fingerprint()}"
+
+    def setup(self, worker):
+        restored = restore_glibc_malloc()
+        try:
+            cached_seeder(self.options)
+        except Exception as e:  # reported by each shard's task, with the shard's name
+            log.warning("acts-hough: the seeder could not be built on %s: %s", worker.address, e)
+        log.info("acts-hough: worker %s ready (malloc thresholds restored: %s)", worker.address, restored)
+
+
+class TransientShardFailure(Exception):
+    """A shard that failed for a reason another try may not meet (its outputs could
+    not be written): raised so that Dask retries the task; ``report`` is the failure
+    reported when no retry is left."""
+
+    def __init__(self, report):
+        super().__init__(report["reason"])
+        self.report = report
+
+
+def shard_task(shard, out_dir, options, run_token: str) -> dict:
+    """One shard on a worker: its report, events reported as they are written."""
+    from distributed import get_worker
+
+    restore_glibc_malloc()  # idempotent; also where the plugin did not run (a worker without a nanny)
+    worker = get_worker()
+    pid = os.getpid()
+
+    def progress(n):  # the process too: which worker a shard runs on, for a look (or a kill test)
+        worker.log_event(PROGRESS_TOPIC, {"run": run_token, "shard": shard.name, "events": int(n),
+                                          "pid": pid, "worker": worker.address})
+
+    rep = process_shard(shard, out_dir, options, progress=progress)
+    if rep["status"] == "failed" and rep.get("transient"):
+        raise TransientShardFailure(rep)
+    return rep

@@ -1,0 +1,120 @@
+"""``acts-hough process`` on the local pool and on Dask, side by side in one job.
+
+    python benchmarks/dask_speed.py DATASET... [--workers 1 2] [--repeat 2] [-o OUT]
+
+For each repetition, and within it for each width N (``--workers``), it runs the same
+command twice, back to back: ``acts-hough process DATASET... -j N`` and
+``acts-hough process DATASET... --scheduler ADDRESS`` on a fresh Dask LocalCluster of
+N worker processes with one thread each (started before the command, as a batch
+system's workers are; Dask's default configuration, its nanny included). Every run
+is a new process with a new output folder, so each pays its own start-up (the pool's
+workers and the Dask workers start cold alike). The command is the Python of this
+job with the ``PYTHONPATH`` it was given, so ``PYTHONPATH=/old/tree python
+benchmarks/dask_speed.py ...`` measures another version of the package.
+
+Printed: the median wall time of each (the run's own, from its summary.json), events
+per second, the CPU seconds per event its workers spent, Dask / pool at each width,
+and N workers / 1 worker on both paths; the figures go to OUT/dask_speed.json. On a
+shared machine the ratios, measured back to back, are the figures to read.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import shutil
+import statistics
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+REPO = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(REPO / "benchmarks"))
+from engine_speed import cpu_name  # noqa: E402
+
+
+def process(inputs, out: Path, extra: list[str]) -> dict:
+    shutil.rmtree(out, ignore_errors=True)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    cmd = [sys.executable, "-m", "acts_hough.cli", "process", *(str(Path(i).resolve()) for i in inputs), "-o", str(out.resolve()), "-q", *extra]
+    t0 = time.perf_counter()
+    # not run from the repository: ``-m`` puts the working folder first on sys.path,
+    # before the PYTHONPATH that picks the package's version
+    proc = subprocess.run(cmd, capture_output=True, text=True, cwd=out.parent)
+    command_s = time.perf_counter() - t0
+    if proc.returncode != 0:
+        sys.stderr.write(proc.stdout[-3000:] + proc.stderr[-3000:])
+        raise SystemExit(f"process failed (exit {proc.returncode}): {' '.join(cmd)}")
+    s = json.loads((out / "summary.json").read_text())
+    tp = s["throughput"]
+    return {"wall_s": tp["wall_s"], "command_s": command_s, "events": tp["events_processed_now"],
+            "cpu_s_per_event": tp.get("cpu_s_per_event"), "seeding_s_per_event": tp["seeding_s_per_event"]}
+
+
+def dask_run(inputs, out: Path, n: int) -> dict:
+    import distributed
+
+    with distributed.LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
+                                  dashboard_address=None) as cluster:
+        return process(inputs, out, ["--scheduler", cluster.scheduler_address])
+
+
+def _fmt(x) -> str:
+    return "n/a" if x is None else f"{x:.3f}"  # the CPU time: not in the summaries before issue 30
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("inputs", nargs="+", help="Parquet shards or folders of them (ttbar PU200)")
+    ap.add_argument("--workers", type=int, nargs="+", default=[1, 2], help="widths (default 1 2)")
+    ap.add_argument("--repeat", type=int, default=2, help="repetitions (default 2)")
+    ap.add_argument("-o", "--output", default="out/dask_speed", help="work folder")
+    args = ap.parse_args(argv)
+    out = Path(args.output)
+    import acts_hough
+
+    print(f"machine: {cpu_name()}, {os.cpu_count()} cores; package: {Path(acts_hough.__file__).parent}")
+    runs: dict[str, list[dict]] = {}
+    for r in range(args.repeat):
+        for n in args.workers:
+            for path in ("pool", "dask"):
+                name = f"{path} {n}"
+                res = process(args.inputs, out / "run", ["-j", str(n)]) if path == "pool" \
+                    else dask_run(args.inputs, out / "run", n)
+                runs.setdefault(name, []).append(res)
+                print(f"  rep {r + 1} {name:7s}: {res['wall_s']:6.1f} s, {res['events']} events, "
+                      f"{_fmt(res['cpu_s_per_event'])} CPU s/event", flush=True)
+    shutil.rmtree(out / "run", ignore_errors=True)
+    med = {k: statistics.median(x["wall_s"] for x in v) for k, v in runs.items()}
+    events = next(iter(runs.values()))[0]["events"]
+    print(f"\n{events} events; median of {args.repeat} (wall time of the run, from its summary)")
+    print(f"{'run':8s} {'wall s':>8s} {'events/s':>9s} {'CPU s/ev':>9s}")
+    for k, v in runs.items():
+        cpu = [x["cpu_s_per_event"] for x in v if x["cpu_s_per_event"] is not None]
+        print(f"{k:8s} {med[k]:8.1f} {events / med[k]:9.2f} {_fmt(statistics.median(cpu) if cpu else None):>9s}")
+    ratios = {}
+    for n in args.workers:
+        # per repetition, back to back, then the median of the ratios
+        r = statistics.median(p["wall_s"] / d["wall_s"] for p, d in zip(runs[f"pool {n}"], runs[f"dask {n}"], strict=True))
+        ratios[f"dask/pool speed at {n}"] = r
+    n1 = min(args.workers)
+    for n in args.workers:
+        if n == n1:
+            continue
+        for path in ("pool", "dask"):
+            ratios[f"{path} {n}/{n1} speed-up"] = statistics.median(
+                a["wall_s"] / b["wall_s"] for a, b in zip(runs[f"{path} {n1}"], runs[f"{path} {n}"], strict=True))
+    for k, v in ratios.items():
+        print(f"{k}: {v:.3f}")
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "dask_speed.json").write_text(json.dumps(
+        {"machine": cpu_name(), "cores": os.cpu_count(), "events": events, "runs": runs,
+         "median_wall_s": med, "ratios": ratios}, indent=2) + "\n")
+    print(f"figures: {out / 'dask_speed.json'}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
