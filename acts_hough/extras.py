@@ -18,6 +18,7 @@ EXTRA_OF = {
     "optuna": "search",
     "dask": "dask",
     "distributed": "dask",
+    "dask_jobqueue": "dask",
     "mplhep": "report",
 }
 

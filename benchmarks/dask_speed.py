@@ -13,9 +13,12 @@ job with the ``PYTHONPATH`` it was given, so ``PYTHONPATH=/old/tree python
 benchmarks/dask_speed.py ...`` measures another version of the package.
 
 Printed: the median wall time of each (the run's own, from its summary.json), events
-per second, the CPU seconds per event its workers spent, Dask / pool at each width,
-and N workers / 1 worker on both paths; the figures go to OUT/dask_speed.json. On a
-shared machine the ratios, measured back to back, are the figures to read.
+per second, the CPU seconds per event its workers spent (from the summary, where the
+version records it) and that the whole command spent (its process and the workers,
+by getrusage of the finished children: the pool's workers, the Dask workers and
+their nannies), Dask / pool at each width in speed and in CPU, and N workers / 1
+worker on both paths; the figures go to OUT/dask_speed.json. On a shared machine the
+ratios, measured back to back, are the figures to read, and the CPU ratios most.
 """
 
 from __future__ import annotations
@@ -23,6 +26,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import resource
 import shutil
 import statistics
 import subprocess
@@ -33,6 +37,11 @@ from pathlib import Path
 REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO / "benchmarks"))
 from engine_speed import cpu_name  # noqa: E402
+
+
+def _children_cpu() -> float:
+    r = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return r.ru_utime + r.ru_stime
 
 
 def process(inputs, out: Path, extra: list[str]) -> dict:
@@ -50,15 +59,28 @@ def process(inputs, out: Path, extra: list[str]) -> dict:
     s = json.loads((out / "summary.json").read_text())
     tp = s["throughput"]
     return {"wall_s": tp["wall_s"], "command_s": command_s, "events": tp["events_processed_now"],
+            "events_seeded": s["totals"]["events"],
             "cpu_s_per_event": tp.get("cpu_s_per_event"), "seeding_s_per_event": tp["seeding_s_per_event"]}
+
+
+def pool_run(inputs, out: Path, n: int) -> dict:
+    cpu = _children_cpu()
+    res = process(inputs, out, ["-j", str(n)])
+    res["command_cpu_s"] = _children_cpu() - cpu  # the command and its pool's workers
+    return res
 
 
 def dask_run(inputs, out: Path, n: int) -> dict:
     import distributed
 
+    cpu = _children_cpu()
     with distributed.LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
                                   dashboard_address=None) as cluster:
-        return process(inputs, out, ["--scheduler", cluster.scheduler_address])
+        res = process(inputs, out, ["--scheduler", cluster.scheduler_address])
+    # the command, and the workers and their nannies once the cluster has ended them
+    # (the scheduler, in this process, is left out)
+    res["command_cpu_s"] = _children_cpu() - cpu
+    return res
 
 
 def _fmt(x) -> str:
@@ -81,19 +103,22 @@ def main(argv=None) -> int:
         for n in args.workers:
             for path in ("pool", "dask"):
                 name = f"{path} {n}"
-                res = process(args.inputs, out / "run", ["-j", str(n)]) if path == "pool" \
+                res = pool_run(args.inputs, out / "run", n) if path == "pool" \
                     else dask_run(args.inputs, out / "run", n)
                 runs.setdefault(name, []).append(res)
                 print(f"  rep {r + 1} {name:7s}: {res['wall_s']:6.1f} s, {res['events']} events, "
-                      f"{_fmt(res['cpu_s_per_event'])} CPU s/event", flush=True)
+                      f"CPU s/event: workers {_fmt(res['cpu_s_per_event'])}, command "
+                      f"{res['command_cpu_s'] / res['events']:.3f}", flush=True)
     shutil.rmtree(out / "run", ignore_errors=True)
     med = {k: statistics.median(x["wall_s"] for x in v) for k, v in runs.items()}
     events = next(iter(runs.values()))[0]["events"]
     print(f"\n{events} events; median of {args.repeat} (wall time of the run, from its summary)")
-    print(f"{'run':8s} {'wall s':>8s} {'events/s':>9s} {'CPU s/ev':>9s}")
+    print(f"{'run':8s} {'wall s':>8s} {'events/s':>9s} {'worker CPU s/ev':>16s} {'command CPU s/ev':>17s}")
     for k, v in runs.items():
         cpu = [x["cpu_s_per_event"] for x in v if x["cpu_s_per_event"] is not None]
-        print(f"{k:8s} {med[k]:8.1f} {events / med[k]:9.2f} {_fmt(statistics.median(cpu) if cpu else None):>9s}")
+        command = statistics.median(x["command_cpu_s"] for x in v) / events
+        print(f"{k:8s} {med[k]:8.1f} {events / med[k]:9.2f} "
+              f"{_fmt(statistics.median(cpu) if cpu else None):>16s} {command:17.3f}")
     ratios = {}
     for n in args.workers:
         # per repetition, back to back, then the median of the ratios
@@ -106,6 +131,9 @@ def main(argv=None) -> int:
         for path in ("pool", "dask"):
             ratios[f"{path} {n}/{n1} speed-up"] = statistics.median(
                 a["wall_s"] / b["wall_s"] for a, b in zip(runs[f"{path} {n1}"], runs[f"{path} {n}"], strict=True))
+    for n in args.workers:  # what the CPU time says, which another user of the machine moves less
+        ratios[f"dask/pool CPU per event at {n}"] = statistics.median(
+            d["command_cpu_s"] / p["command_cpu_s"] for p, d in zip(runs[f"pool {n}"], runs[f"dask {n}"], strict=True))
     for k, v in ratios.items():
         print(f"{k}: {v:.3f}")
     out.mkdir(parents=True, exist_ok=True)

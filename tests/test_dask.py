@@ -133,3 +133,69 @@ def _faults_of_reused_block(nbytes):
         a = np.ones(nbytes // 8)
         del a
     return resource.getrusage(resource.RUSAGE_SELF).ru_minflt - before
+
+
+# ------------------------------------------------ the cluster recipe (docs/cluster.md)
+def _script(*argv, timeout=300):
+    import subprocess
+    import sys
+
+    from .conftest import REPO
+
+    return subprocess.run([sys.executable, str(REPO / "scripts" / "process_on_cluster.py"), *argv],
+                          capture_output=True, text=True, timeout=timeout)
+
+
+def test_the_slurm_job_script_runs_single_threaded_workers_from_the_venv():
+    pytest.importorskip("dask_jobqueue", reason=NEEDS_DASK)
+    res = _script("--system", "slurm", "--cores", "8", "--memory-per-worker-gb", "2", "--walltime-min", "240",
+                  "--venv", "/shared/venv", "--queue", "short", "--account", "hep", "--print-job-script")
+    assert res.returncode == 0, res.stderr
+    job = res.stdout
+    for line in ("#SBATCH -p short", "#SBATCH -A hep", "#SBATCH --cpus-per-task=8", "#SBATCH --mem=15G",
+                 "#SBATCH -t 04:00:00", "source /shared/venv/bin/activate",
+                 "export NUMBA_CACHE_DIR=$TMPDIR/acts-hough-numba"):
+        assert line in job.splitlines(), (line, job)
+    worker = next(w for w in job.splitlines() if "dask_worker" in w)
+    assert worker.startswith("python -m distributed.cli.dask_worker ")  # the venv's python
+    for arg in ("--nworkers 8", "--nthreads 1", "--memory-limit 1.86GiB", "--local-directory $TMPDIR",
+                "--lifetime 225m"):
+        assert arg in worker, (arg, worker)
+
+
+def test_the_htcondor_job_runs_the_workers_in_the_container():
+    pytest.importorskip("dask_jobqueue", reason=NEEDS_DASK)
+    res = _script("--system", "htcondor", "--cores", "4", "--container", "/cvmfs/img/acts-hough.sif",
+                  "--bind", "/shared", "--walltime-min", "120", "--print-job-script")
+    assert res.returncode == 0, res.stderr
+    job = res.stdout
+    for line in ("MY.DaskWorkerCores = 4", "MY.DaskWorkerMemory = 8000000000", "+MaxRuntime = 7200"):
+        assert line in job.splitlines(), (line, job)
+    assert "apptainer exec --bind /shared /cvmfs/img/acts-hough.sif python -m distributed.cli.dask_worker" in job
+    assert "--nworkers 4" in job and "--nthreads 1" in job and "--lifetime 105m" in job
+
+
+def test_bad_cluster_settings_are_refused_before_any_job():
+    from acts_hough.dataset.jobqueue import job_settings
+
+    with pytest.raises(ValueError, match="batch system 'pbs'"):
+        job_settings("pbs")
+    with pytest.raises(ValueError, match="not both"):
+        job_settings("slurm", venv="/v", container="/c.sif")
+    with pytest.raises(ValueError, match="wall time"):
+        job_settings("slurm", walltime_min=10)
+
+
+@pytest.mark.slow
+def test_the_local_stand_in_runs_process_end_to_end(tmp_path):
+    pytest.importorskip("distributed", reason=NEEDS_DASK)
+    import json
+
+    _shards(tmp_path / "in", n=2, events=2)
+    res = _script("--system", "local", "--cores", "2", "--", str(tmp_path / "in"), "-o", str(tmp_path / "out"),
+                  "-q", "--batch-events", "1")
+    assert res.returncode == 0, res.stderr[-3000:]
+    s = json.loads((tmp_path / "out" / "summary.json").read_text())
+    assert s["shards"]["done"] == 2 and s["throughput"]["workers"] == 2
+    assert s["throughput"]["scheduler"].startswith("tcp://")
+    assert s["tracking_latency"]["process_events_per_cpu_s"] > 0
