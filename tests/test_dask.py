@@ -94,7 +94,7 @@ def test_a_worker_killed_mid_run_every_shard_ends_once_outputs_identical(tmp_pat
     assert not list((out / "shards").glob(".*.tmp-*"))
 
 
-def test_the_worker_plugin_readies_every_worker_and_restores_malloc(tmp_path):
+def test_the_worker_plugin_readies_every_worker_restores_malloc_stops_the_profiler(tmp_path):
     distributed = pytest.importorskip("distributed", reason=NEEDS_DASK)
     from acts_hough.dataset.dask_plugin import MMAP_THRESHOLD
 
@@ -112,7 +112,13 @@ def test_the_worker_plugin_readies_every_worker_and_restores_malloc(tmp_path):
         built = client.run(_seeders)
         assert all(OPTIONS.fingerprint() in keys for keys in built.values()), built
         faults = client.run(_faults_of_reused_block, MMAP_THRESHOLD // 32)
+        # and its statistical profiler no longer samples the tasks' stacks
+        assert set(client.run(_profiler_running).values()) == {False}
     assert all(f < 16 for f in faults.values()), faults
+
+
+def _profiler_running(dask_worker):
+    return dask_worker.periodic_callbacks["profile"].is_running()
 
 
 def _seeders():

@@ -24,6 +24,9 @@ from acts_hough.dataset.pool import worker_failed
 #: retries of a shard task that raised (its outputs could not be written); a dead
 #: worker's task is rescheduled by the scheduler itself, independently of these
 RETRIES = 2
+#: how often the run asks the scheduler for its workers (the summary's rates are per
+#: the most worker threads seen), in s
+WORKERS_POLL_S = 5.0
 #: how long to wait for a first worker (a batch system may start them late), in s
 WORKER_WAIT_S = 600.0
 
@@ -59,6 +62,7 @@ def run_dask(address, shards, out_dir, options, finished, event_bar, retries=RET
             for sh in shards
         }
         todo = set(futures)
+        asked = time.monotonic()
         try:
             while todo:
                 done = {f for f in todo if f.done()}
@@ -66,7 +70,8 @@ def run_dask(address, shards, out_dir, options, finished, event_bar, retries=RET
                     time.sleep(0.2)
                 todo -= done
                 event_bar.update(ticks.take())
-                slots = max(slots, _threads(client))
+                if time.monotonic() - asked > WORKERS_POLL_S:  # a round trip to the scheduler
+                    slots, asked = max(slots, _threads(client)), time.monotonic()
                 for f in done:
                     sh = futures[f]
                     try:

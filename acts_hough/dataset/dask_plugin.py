@@ -55,9 +55,30 @@ def restore_glibc_malloc(force: bool = False) -> bool:
     return bool(mallopt(M_MMAP_THRESHOLD, MMAP_THRESHOLD)) and bool(mallopt(M_TRIM_THRESHOLD, TRIM_THRESHOLD))
 
 
+#: the worker's statistical profiler (for the dashboard's profile page): every 10 ms
+#: it takes the GIL and walks the task's stack, 2.4% of a core beside a seeding task
+#: (issue 30: the worker's event-loop thread spent 1.21 s of CPU on 20 events with
+#: it, 0.56 s without); ``ACTS_HOUGH_DASK_PROFILE=1`` keeps it
+PROFILER_CALLBACKS = ("profile", "profile-cycle")
+
+
+def stop_statistical_profiler(worker) -> bool:
+    """Stop the worker's profiler callbacks unless ACTS_HOUGH_DASK_PROFILE=1; True when stopped."""
+    if os.environ.get("ACTS_HOUGH_DASK_PROFILE") == "1":
+        return False
+    stopped = False
+    for name in PROFILER_CALLBACKS:
+        pc = getattr(worker, "periodic_callbacks", {}).get(name)
+        if pc is not None:
+            pc.stop()
+            stopped = True
+    return stopped
+
+
 class SeederPlugin(WorkerPlugin):
     """Readies a worker once, when it joins (also the workers that join later, as a
-    batch system starts them): glibc's malloc restored, the seeder and its model built
+    batch system starts them): glibc's malloc restored, the statistical profiler
+    stopped, the seeder and its model built
     (kept in acts_hough.dataset.event's per-process cache, which every shard's task
     then reuses). A model that fails here fails again in each shard, where it is
     reported per shard."""
@@ -68,6 +89,7 @@ class SeederPlugin(WorkerPlugin):
 
     def setup(self, worker):
         restored = restore_glibc_malloc()
+        stop_statistical_profiler(worker)
         try:
             cached_seeder(self.options)
         except Exception as e:  # reported by each shard's task, with the shard's name
