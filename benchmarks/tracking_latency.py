@@ -1,10 +1,12 @@
 """ColliderML's "tracking_latency" task for the Hough seeder: events per second per core
 on ttbar PU200, three ways, on the same events.
 
+    python benchmarks/tracking_latency.py --run-chain 10 [--seed 9401] [-o OUT]
     python benchmarks/tracking_latency.py CHAIN_OUTPUT... [-o OUT] [--max-events N]
 
 CHAIN_OUTPUT: folders written by ``scripts/full_chain_odd.py --ttbar --seeding hough
--j 1`` (each holds ``dataset/`` and the Sequencer's ``timing.csv``). On their events:
+-j 1`` (each holds ``dataset/`` and the Sequencer's ``timing.csv``); ``--run-chain N``
+runs that chain on N new events first, in this job. On their events:
 
 * **engine alone**: ``HoughSeeder.run`` on each event's space points, one thread, the
   points read beforehand (as ``process`` builds them), timed per event; wall and CPU;
@@ -16,8 +18,11 @@ CHAIN_OUTPUT: folders written by ``scripts/full_chain_odd.py --ttbar --seeding h
   Hough seeding algorithm) and the whole branch (seeding, parameter estimation, CKF,
   ambiguity resolution, the performance writers), weighted by the events.
 
-The chain's figures are those of the run that made the events (the machine as loaded
-then); the other two are measured now, back to back. The figures go to
+The chain's figures are those of the run that made the events (with ``--run-chain``:
+in this job, just before the other two; else the machine as it was then). The chain
+and ``process`` run different presets of the seeder: the chain its own configuration
+on its space points, ``process`` the ``colliderml`` preset (ColliderML's barrel long
+strips taken as coarse in z), so their seeding times differ by more than the I/O. The figures go to
 OUT/tracking_latency.json.
 """
 
@@ -103,14 +108,28 @@ def chain_branch(datasets):
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("chains", nargs="+", type=Path, help="chain output folders (-j 1, --seeding hough)")
+    ap.add_argument("chains", nargs="*", type=Path, help="chain output folders (-j 1, --seeding hough)")
+    ap.add_argument("--run-chain", type=int, default=0, metavar="N",
+                    help="run the chain on N new ttbar PU200 events first (-j 1, --seeding hough)")
+    ap.add_argument("--seed", type=int, default=9401, help="the chain's seed with --run-chain")
     ap.add_argument("-o", "--output", type=Path, default=Path("out/tracking_latency"))
     ap.add_argument("--max-events", type=int, default=50, help="events of the engine-alone timing")
     args = ap.parse_args(argv)
+    args.output.mkdir(parents=True, exist_ok=True)
+    if args.run_chain:
+        chain_out = args.output / f"chain_{args.seed}"
+        cmd = [sys.executable, str(REPO / "scripts" / "full_chain_odd.py"), "--ttbar", "-n", str(args.run_chain),
+               "--seed", str(args.seed), "--seeding", "hough", "-j", "1", "-q", "-o", str(chain_out)]
+        proc = subprocess.run(cmd, capture_output=True, text=True)
+        if proc.returncode != 0:
+            sys.stderr.write(proc.stdout[-3000:] + proc.stderr[-3000:])
+            raise SystemExit(f"the chain failed (exit {proc.returncode})")
+        args.chains = [*args.chains, chain_out]
+    if not args.chains:
+        ap.error("chain output folders, or --run-chain N")
     for d in args.chains:
         if not (d / "timing.csv").is_file() or not (d / "dataset").is_dir():
             raise SystemExit(f"{d}: no timing.csv and dataset/ (a full_chain_odd.py output folder?)")
-    args.output.mkdir(parents=True, exist_ok=True)
     print(f"machine: {cpu_name()}, {os.cpu_count()} cores")
     eng = engine_alone(args.chains, args.max_events)
     proc = process_end_to_end(args.chains, args.output / "process")

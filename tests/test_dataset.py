@@ -266,3 +266,22 @@ def test_real_colliderml_events_through_the_shipped_cnn(tmp_path):
     # the cleaning may leave a found particle without a seed; the network loses none that has one
     assert found["kept"] == found["seeded"] >= found["finding"] - 2
     assert found["seeded"] >= 45
+
+
+def test_the_run_summary_adds_shards_as_the_concatenated_metrics_would(tmp_path):
+    """summary.StageCounts (one shard's truth arrays at a time) gives exactly the
+    figures of PeakPerformance.concatenate(every shard).summary()."""
+    from acts_hough.dataset.outputs import STAGES, read_perf
+    from acts_hough.dataset.summary import StageCounts
+
+    _shards(tmp_path / "in", n=3, events=2)
+    summary = run([tmp_path / "in"], tmp_path / "out", OPTIONS, jobs=1, progress=False)
+    perfs = [read_perf(shard_paths(tmp_path / "out", sh.name)["perf"]) for sh in discover_shards([tmp_path / "in"])]
+    n_slices = OPTIONS.config.slices.n_slices
+    for stage in STAGES:
+        whole = PeakPerformance.concatenate(p[stage] for p in perfs).summary(n_slices)
+        counts = StageCounts(n_slices)
+        for p in perfs:
+            counts.add(p[stage])
+        assert counts.summary() == whole == summary["metrics"][stage]
+        assert whole["reconstructable_particles"] > 0 and whole["events"] == 6

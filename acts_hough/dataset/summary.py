@@ -14,7 +14,9 @@ from acts_hough.hough.metrics import PeakPerformance
 def summarize(shards, reports, out_dir, options, wall, n_workers, scheduler) -> dict:
     """The summary of the shards' reports ({name: report}; a shard without one failed)."""
     totals = new_stats()
-    perfs = {s: [] for s in STAGES}
+    n_slices = options.config.slices.n_slices
+    counts = {s: StageCounts(n_slices) for s in STAGES}
+    any_truth = False
     new_events = 0
     worker_s = 0.0
     failed, failed_events, truth_warnings = [], [], []
@@ -42,12 +44,9 @@ def summarize(shards, reports, out_dir, options, wall, n_workers, scheduler) -> 
             # is_done checked it against its checksum; it may only have gone since
             p = read_perf(shard_paths(out_dir, sh.name)["perf"])
             for s in STAGES:
-                perfs[s].append(p[s])
-    n_slices = options.config.slices.n_slices
-    metrics = {}
-    if perfs["finding"]:
-        for s in STAGES:
-            metrics[s] = PeakPerformance.concatenate(perfs[s]).summary(n_slices)
+                counts[s].add(p[s])
+            any_truth = True
+    metrics = {s: counts[s].summary() for s in STAGES} if any_truth else {}
     ev = max(totals["events"], 1)
     new_cpu_s = sum(reports[sh.name]["stats"].get("cpu_s", 0.0) for sh in shards
                     if reports.get(sh.name, {}).get("status") == "done")
@@ -79,6 +78,63 @@ def summarize(shards, reports, out_dir, options, wall, n_workers, scheduler) -> 
         "tracking_latency": tracking_latency(totals, new_events, new_cpu_s, wall, n_workers,
                                              options.config.n_threads),
     }
+
+
+class StageCounts:
+    """The sums that PeakPerformance.summary is made of, added one shard at a time: the
+    summary of a run holds one shard's truth arrays at a time, not the whole run's
+    (a concatenation of every shard's took 1.6 GB on the client for 1,000 ttbar PU200
+    events, and would take about 1.6 TB for a million). Every figure is a ratio of
+    these integer sums, so it equals the concatenated summary exactly
+    (tests/test_dataset.py holds the two to each other)."""
+
+    def __init__(self, n_slices: int):
+        self.n_slices = n_slices
+        self.particles = self.found = self.duplicated = self.peaks_of_found = 0
+        self.peaks = self.fakes = self.events = 0
+        self.by_slice = np.zeros(n_slices, np.int64)
+        self.true_by_slice = np.zeros(n_slices, np.int64)
+
+    def add(self, p: PeakPerformance):
+        n = np.asarray(p.particle_n_peaks)
+        found = n > 0
+        self.particles += len(n)
+        self.found += int(found.sum())
+        self.duplicated += int((n > 1).sum())
+        self.peaks_of_found += int(n[found].sum())
+        fake = np.asarray(p.peak_fake, bool)
+        self.peaks += len(fake)
+        self.fakes += int(fake.sum())
+        self.events += int(p.n_events)
+        self.by_slice = _added(self.by_slice, np.bincount(p.peak_slice, minlength=self.n_slices))
+        self.true_by_slice = _added(self.true_by_slice, np.bincount(p.peak_slice[~fake], minlength=self.n_slices))
+
+    def summary(self) -> dict:
+        """PeakPerformance.summary of the concatenated shards."""
+        ev = max(self.events, 1)
+        return {
+            "technical_efficiency": _ratio(self.found, self.particles),
+            "duplicate_rate": _ratio(self.duplicated, self.particles),
+            "fake_rate": _ratio(self.fakes, self.peaks),
+            "peaks_per_particle": _ratio(self.peaks_of_found, self.found),
+            "peaks_per_event": self.peaks / ev,
+            "true_peaks_per_event": (self.peaks - self.fakes) / ev,
+            "reconstructable_particles": int(self.particles),
+            "events": int(self.events),
+            "peaks_per_event_by_slice": (self.by_slice / ev).tolist(),
+            "true_peaks_per_event_by_slice": (self.true_by_slice / ev).tolist(),
+        }
+
+
+def _added(a, b):
+    if len(b) > len(a):  # a slice index beyond the config's (bincount grows): as concatenate's
+        a = np.concatenate([a, np.zeros(len(b) - len(a), a.dtype)])
+    a[: len(b)] += b
+    return a
+
+
+def _ratio(num, den) -> float:  # as acts_hough.hough.metrics._ratio
+    return float(num) / float(den) if den else float("nan")
 
 
 def tracking_latency(totals, new_events, new_cpu_s, wall, n_workers, n_threads) -> dict:
