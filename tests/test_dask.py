@@ -175,7 +175,7 @@ def test_the_htcondor_job_runs_the_workers_in_the_container():
                   "--bind", "/shared", "--walltime-min", "120", "--print-job-script")
     assert res.returncode == 0, res.stderr
     job = res.stdout
-    for line in ("MY.DaskWorkerCores = 4", "MY.DaskWorkerMemory = 8000000000", "+MaxRuntime = 7200"):
+    for line in ("MY.DaskWorkerCores = 4", "MY.DaskWorkerMemory = 16000000000", "+MaxRuntime = 7200"):
         assert line in job.splitlines(), (line, job)
     assert "apptainer exec --bind /shared /cvmfs/img/acts-hough.sif python -m distributed.cli.dask_worker" in job
     assert "--nworkers 4" in job and "--nthreads 1" in job and "--lifetime 105m" in job

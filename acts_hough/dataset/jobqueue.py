@@ -2,10 +2,10 @@
 ``acts-hough process --scheduler``, with the settings the seeder wants (docs/cluster.md).
 
 Each batch job runs ``cores`` worker processes of one thread each: an event is
-seeded on one core and the engine's kernels hold the GIL, so threads would only
-queue behind each other. Each worker process gets ``memory_per_worker`` (the run's
-peak per process, measured, with a margin). The workers find the package in a
-virtual environment on the shared file system (``venv``) or in a container image
+seeded on one core, and threads would queue for the GIL in its Python parts (about
+22 ms an event). Each worker process gets ``memory_per_worker`` (the peak per
+process, measured, with a margin). The workers find the package in a virtual
+environment on the shared file system (``venv``) or in a container image
 (``container``, run with apptainer); the outputs go to the shared file system
 (``process -o``), Dask's own scratch to the node (``local_directory``).
 """
@@ -17,9 +17,12 @@ import shlex
 from acts_hough.extras import require
 
 SYSTEMS = ("slurm", "htcondor")
-#: memory of one worker process on ttbar PU200 (peak resident set of ``process -j 1``
-#: over 25-event shards is about 1.1 GB, issue 30), with room for the busiest events
-MEMORY_PER_WORKER_GB = 2.0
+#: memory of one worker process on ttbar PU200: a worker keeps its shard's truth
+#: arrays until the shard's perf file is written, so its peak grows with the shard:
+#: 0.87 GB on a 25-event shard, 1.15 GB on a 125-event one (``process -j 1``, peak
+#: resident set, issue 30), about 2.9 MB an event, so about 3.7 GB on a shard of
+#: 1,000 events (a ColliderML file); 4 GB covers that
+MEMORY_PER_WORKER_GB = 4.0
 #: a worker retires this long before its job's wall time ends, handing its shard back
 #: to the scheduler instead of being killed in the middle of it
 RETIRE_BEFORE_END_MIN = 15
