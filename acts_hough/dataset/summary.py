@@ -15,7 +15,9 @@ from acts_hough.seeder_config import config_dict, resolved
 def summarize(shards, reports, out_dir, options, wall, n_workers, scheduler) -> dict:
     """The summary of the shards' reports ({name: report}; a shard without one failed)."""
     totals = new_stats()
-    perfs = {s: [] for s in STAGES}
+    n_slices = options.config.slices.n_slices
+    counts = {s: StageCounts(n_slices) for s in STAGES}
+    any_truth = False
     new_events = 0
     worker_s = 0.0
     failed, failed_events, truth_warnings = [], [], []
@@ -43,13 +45,12 @@ def summarize(shards, reports, out_dir, options, wall, n_workers, scheduler) -> 
             # is_done checked it against its checksum; it may only have gone since
             p = read_perf(shard_paths(out_dir, sh.name)["perf"])
             for s in STAGES:
-                perfs[s].append(p[s])
-    n_slices = options.config.slices.n_slices
-    metrics = {}
-    if perfs["finding"]:
-        for s in STAGES:
-            metrics[s] = PeakPerformance.concatenate(perfs[s]).summary(n_slices)
+                counts[s].add(p[s])
+            any_truth = True
+    metrics = {s: counts[s].summary() for s in STAGES} if any_truth else {}
     ev = max(totals["events"], 1)
+    new_cpu_s = sum(reports[sh.name]["stats"].get("cpu_s", 0.0) for sh in shards
+                    if reports.get(sh.name, {}).get("status") == "done")
     throughput = {
         "workers": n_workers,
         "scheduler": scheduler or "local process pool",
@@ -59,6 +60,7 @@ def summarize(shards, reports, out_dir, options, wall, n_workers, scheduler) -> 
         "events_per_s_per_worker": new_events / (wall * n_workers) if wall > 0 and n_workers else None,
         "events_per_worker_busy_s": new_events / worker_s if worker_s > 0 else None,
         "seeding_s_per_event": totals["seed_s"] / ev,
+        "cpu_s_per_event": new_cpu_s / new_events if new_events else None,
     }
     return {
         "format_version": FORMAT_VERSION,
@@ -77,6 +79,83 @@ def summarize(shards, reports, out_dir, options, wall, n_workers, scheduler) -> 
         "per_event": {k: totals[k] / ev for k in ("hits", "hits_used", "seeds", "peaks")},
         "metrics": metrics,
         "throughput": throughput,
+        "tracking_latency": tracking_latency(totals, new_events, new_cpu_s, wall, n_workers,
+                                             options.config.n_threads),
+    }
+
+
+class StageCounts:
+    """The sums that PeakPerformance.summary is made of, added one shard at a time: the
+    summary of a run holds one shard's truth arrays at a time, not the whole run's
+    (a concatenation of every shard's took 1.6 GB on the client for 1,000 ttbar PU200
+    events, and would take about 1.6 TB for a million). Every figure is a ratio of
+    these integer sums, so it equals the concatenated summary exactly
+    (tests/test_dataset.py holds the two to each other)."""
+
+    def __init__(self, n_slices: int):
+        self.n_slices = n_slices
+        self.particles = self.found = self.duplicated = self.peaks_of_found = 0
+        self.peaks = self.fakes = self.events = 0
+        self.by_slice = np.zeros(n_slices, np.int64)
+        self.true_by_slice = np.zeros(n_slices, np.int64)
+
+    def add(self, p: PeakPerformance):
+        n = np.asarray(p.particle_n_peaks)
+        found = n > 0
+        self.particles += len(n)
+        self.found += int(found.sum())
+        self.duplicated += int((n > 1).sum())
+        self.peaks_of_found += int(n[found].sum())
+        fake = np.asarray(p.peak_fake, bool)
+        self.peaks += len(fake)
+        self.fakes += int(fake.sum())
+        self.events += int(p.n_events)
+        self.by_slice = _added(self.by_slice, np.bincount(p.peak_slice, minlength=self.n_slices))
+        self.true_by_slice = _added(self.true_by_slice, np.bincount(p.peak_slice[~fake], minlength=self.n_slices))
+
+    def summary(self) -> dict:
+        """PeakPerformance.summary of the concatenated shards."""
+        ev = max(self.events, 1)
+        return {
+            "technical_efficiency": _ratio(self.found, self.particles),
+            "duplicate_rate": _ratio(self.duplicated, self.particles),
+            "fake_rate": _ratio(self.fakes, self.peaks),
+            "peaks_per_particle": _ratio(self.peaks_of_found, self.found),
+            "peaks_per_event": self.peaks / ev,
+            "true_peaks_per_event": (self.peaks - self.fakes) / ev,
+            "reconstructable_particles": int(self.particles),
+            "events": int(self.events),
+            "peaks_per_event_by_slice": (self.by_slice / ev).tolist(),
+            "true_peaks_per_event_by_slice": (self.true_by_slice / ev).tolist(),
+        }
+
+
+def _added(a, b):
+    if len(b) > len(a):  # a slice index beyond the config's (bincount grows): as concatenate's
+        a = np.concatenate([a, np.zeros(len(b) - len(a), a.dtype)])
+    a[: len(b)] += b
+    return a
+
+
+def _ratio(num, den) -> float:  # as acts_hough.hough.metrics._ratio
+    return float(num) / float(den) if den else float("nan")
+
+
+def tracking_latency(totals, new_events, new_cpu_s, wall, n_workers, n_threads) -> dict:
+    """ColliderML's "tracking_latency" as far as ``process`` sees it: events per second
+    per core of the engine alone (HoughSeeder.run, from the events' seeding time) and of
+    the whole ``process`` (reading, seeding, writing), both by the wall clock over the
+    cores the run held and by the CPU time its workers spent. The chain's Hough branch
+    is measured by benchmarks/tracking_latency.py (the chain's own timing)."""
+    cores = n_workers * n_threads
+    return {
+        "cores": cores,
+        # the seeding time counts every event, those of earlier runs' shards too
+        "engine_events_per_s_per_core": (totals["events"] / (totals["seed_s"] * n_threads)
+                                         if totals["seed_s"] > 0 else None),
+        "process_events_per_s_per_core": new_events / (wall * cores) if wall > 0 and new_events else None,
+        "process_events_per_cpu_s": new_events / new_cpu_s if new_cpu_s > 0 else None,
+        "events_measured": new_events,
     }
 
 
@@ -118,6 +197,12 @@ def format_summary(s, path) -> str:
         f"throughput: {tp['events_processed_now']} events in {tp['wall_s']:.1f} s on {tp['workers']} "
         f"worker(s) = {_fmt(eps, 2)} events/s/worker (seeding {1e3 * tp['seeding_s_per_event']:.1f} ms/event)"
     )
+    lat = s.get("tracking_latency")
+    if lat and lat["process_events_per_s_per_core"]:
+        lines.append(
+            f"tracking_latency: engine {_fmt(lat['engine_events_per_s_per_core'], 2)} events/s/core, "
+            f"process end to end {_fmt(lat['process_events_per_s_per_core'], 2)} events/s/core "
+            f"({_fmt(lat['process_events_per_cpu_s'], 2)} events per CPU-second)")
     lines.append(f"summary: {path}")
     return "\n".join(lines)
 
