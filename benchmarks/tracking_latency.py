@@ -50,16 +50,16 @@ SEEDING_ALGORITHMS = ("Algorithm:SpacePointMaker", "Algorithm:HoughSeedingAlgori
 def engine_alone(datasets, max_events):
     from acts_hough.dataset.event import cached_seeder
     from acts_hough.dataset.options import ProcessOptions
-    from acts_hough.dataset.settings import build_config, preset_coarse_z
+    from acts_hough.seeder_config import build_config, preset
     from acts_hough.io.events import event_space_points
     from acts_hough.io.shards import discover_shards, read_shard
 
-    options = ProcessOptions(build_config("colliderml"))
+    options = ProcessOptions(build_config(preset_name="colliderml"), coarse_z=preset("colliderml").coarse_z)
     seeder = cached_seeder(options)
     points = []
     for sh in discover_shards([d / "dataset" for d in datasets]):
         for ev in read_shard(sh, options.batch_events):
-            p, _, _ = event_space_points(ev, seeder.profile, options.long_strips, preset_coarse_z(options.preset))
+            p, _, _ = event_space_points(ev, seeder.profile, options.long_strips, options.coarse_z)
             points.append(p)
             if len(points) >= max_events:
                 break

@@ -13,7 +13,7 @@ import pytest
 from acts_hough.dataset.options import ProcessOptions
 from acts_hough.dataset.outputs import shard_paths
 from acts_hough.dataset.process import run
-from acts_hough.dataset.settings import build_config
+from acts_hough.seeder_config import build_config
 from acts_hough.io.shards import discover_shards
 from acts_hough.io.synthetic import write_toy_shard
 
@@ -22,7 +22,7 @@ from .conftest import NEEDS_DASK
 pytestmark = pytest.mark.extra
 
 #: one event per batch: a shard ticks after each event, so a worker can be caught mid-shard
-OPTIONS = ProcessOptions(build_config("colliderml"), batch_events=1)
+OPTIONS = ProcessOptions(build_config(preset_name="colliderml"), batch_events=1)
 
 
 def _shards(folder, n, events):
