@@ -26,6 +26,19 @@ SEEDING_ALGORITHMS = {"hough": "HoughSeedingAlgorithm", "triplet": "GridTripletS
                       "adaptive-hough": "AdaptiveHoughTransformSeeder", "truth": "TruthSeedingAlgorithm"}
 
 
+def seeder_names(seeders) -> tuple[str, ...]:
+    """The seeders of a comma-separated text or a list, "both" as hough and triplet, in
+    order, each once; ValueError naming an unknown one."""
+    if isinstance(seeders, str):
+        seeders = [x.strip() for x in seeders.split(",") if x.strip()]
+    names = [n for x in seeders for n in (("hough", "triplet") if x == "both" else (x,))]
+    bad = [n for n in names if n not in SEEDING_ALGORITHMS]
+    if bad or not names:
+        raise ValueError(f"{', '.join(bad) or 'nothing'}: use a comma-separated list of "
+                         f"{', '.join(SEEDING_ALGORITHMS)} (or both)")
+    return tuple(dict.fromkeys(names))
+
+
 def branch_labels(identifiers, branches=None) -> list[str]:
     """The branch ('common' or a branch's name) of each of the Sequencer's algorithms.
 

@@ -50,9 +50,9 @@ SEEDING_ALGORITHMS = ("Algorithm:SpacePointMaker", "Algorithm:HoughSeedingAlgori
 def engine_alone(datasets, max_events):
     from acts_hough.dataset.event import cached_seeder
     from acts_hough.dataset.options import ProcessOptions
-    from acts_hough.seeder_config import build_config, preset
     from acts_hough.io.events import event_space_points
     from acts_hough.io.shards import discover_shards, read_shard
+    from acts_hough.seeder_config import build_config, preset
 
     options = ProcessOptions(build_config(preset_name="colliderml"), coarse_z=preset("colliderml").coarse_z)
     seeder = cached_seeder(options)

@@ -12,7 +12,6 @@ from __future__ import annotations
 
 import argparse
 import functools
-import json
 import sys
 import time
 from pathlib import Path
@@ -22,12 +21,12 @@ import acts.examples
 from acts.examples.reconstruction import CkfConfig, SeedingAlgorithm, addCKFTracks, addSeeding
 
 from acts_hough.acts import addHoughSeeding, digitization, simulation
-from acts_hough.acts.outputs import writer_figures
-from acts_hough.atomic import json_safe, write_json
 from acts_hough.acts.detector import getDetector, hough_volumes
 from acts_hough.acts.digitization import write_geometry_selection
+from acts_hough.acts.outputs import writer_figures
 from acts_hough.acts.performance import addPerformanceWriter
 from acts_hough.acts.record import HoughRunRecord
+from acts_hough.atomic import json_safe, write_json
 
 
 def parse_args(argv=None):

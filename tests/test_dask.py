@@ -13,9 +13,9 @@ import pytest
 from acts_hough.dataset.options import ProcessOptions
 from acts_hough.dataset.outputs import shard_paths
 from acts_hough.dataset.process import run
-from acts_hough.seeder_config import build_config
 from acts_hough.io.shards import discover_shards
 from acts_hough.io.synthetic import write_toy_shard
+from acts_hough.seeder_config import build_config
 
 from .conftest import NEEDS_DASK
 

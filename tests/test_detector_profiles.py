@@ -46,7 +46,11 @@ def test_profile_of_the_generic_geometry_is_the_generic_preset(generic_geometry)
 
 def test_profile_of_the_odd_geometry_is_the_odd_preset(odd_geometry):
     """The passive layers a Gen3 geometry numbers (beam pipe, pixel end-plates) are left out."""
-    from acts_hough.acts.geometry import compare_profiles, layer_geometry, profile_from_tracking_geometry
+    from acts_hough.acts.geometry import (
+        compare_profiles,
+        layer_geometry,
+        profile_from_tracking_geometry,
+    )
 
     derived = profile_from_tracking_geometry(odd_geometry.trackingGeometry)
     assert compare_profiles(derived, "odd") == []

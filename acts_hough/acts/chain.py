@@ -15,6 +15,7 @@ from __future__ import annotations
 import time
 from collections import namedtuple
 
+import acts
 import acts.examples
 from acts.examples.reconstruction import AmbiguityResolutionConfig, CkfConfig, TrackSelectorConfig
 
@@ -37,9 +38,14 @@ Branch = namedtuple("Branch", ["spec", "spacePoints", "seeds", "trackParameters"
 #: what addFullChain made: the detector, the events (a GenerationConfig and what
 #: addGeneration made, in generation_s seconds), the branches by seeder name, the run
 #: record of the Hough seeder and the collector, the ambiguity resolution's config
-#: and the branches that could not be set up, by name, with the reason
+#: the branches that could not be set up, by name, with the reason, and why the
+#: vertexing was left out (None: it ran, or was not asked for)
 ChainRun = namedtuple("ChainRun", ["setup", "events", "generation", "generated", "generation_s", "branches",
-                                   "record", "ambiguity", "failed"], defaults=({},))
+                                   "record", "ambiguity", "failed", "vertexing_skipped"], defaults=({}, None))
+
+#: why an electron gun's branches have no vertexing
+ELECTRON_VERTEXING = ("electron hypothesis: the brem-aware finder's track covariances are not invertible for "
+                      "the vertex fit (one vertex per event)")
 
 
 def addSeedingBranch(
@@ -153,10 +159,11 @@ def addFullChain(
     houghSpacePoints = digitization.addSpacePoints(s, setup, single, "hough_spacepoints", stripVolumes=stereo,
                                                    logLevel=logLevel)
     record = HoughRunRecord(keep_engine_output=True)
-    hypothesis = None if generation.ttbar else simulation.particle_hypothesis(generation.gunSpecies,
-                                                                              generation.pileup)
-    electrons = not generation.ttbar and simulation.particle_hypothesis_name(generation.gunSpecies,
-                                                                              generation.pileup) == "electron"
+    hypothesis_name = "muon" if generation.ttbar else simulation.particle_hypothesis_name(generation.gunSpecies,
+                                                                                           generation.pileup)
+    hypothesis = None if generation.ttbar else getattr(acts.ParticleHypothesis, hypothesis_name)
+    electrons = hypothesis_name == "electron"
+    skipped = ELECTRON_VERTEXING if vertexing and electrons else None
     branches, failed = {}, {}
     pixelSpacePoints = None
     for spec in (_spec(x, tripletConfig) for x in seeders):
@@ -177,7 +184,7 @@ def addFullChain(
                 paramEstimationSpacePoints=acts.examples.SeedSpacePointSelection.SpreadTriplet
                 if electrons else None,
             )
-            if vertexing and not electrons:  # see addFullChain's docstring
+            if vertexing and skipped is None:
                 tracks = branch.resolvedTracks or branch.tracks
                 branch = branch._replace(vertices=addVertexing(s, setup, spec.prefix, tracks, outputDir,
                                                                logLevel=logLevel))
@@ -191,4 +198,5 @@ def addFullChain(
         inputSpacePoints=None if Seeder.Hough.value in branches else houghSpacePoints,
         level=acts.examples.defaultLogging(s, logLevel)(), progress=progress,
     ))
-    return ChainRun(setup, nEvents, generation, generated, generation_s, branches, record, ambiguity, failed)
+    return ChainRun(setup, nEvents, generation, generated, generation_s, branches, record, ambiguity, failed,
+                    skipped)

@@ -21,25 +21,21 @@ from acts_hough.argtypes import positive_int as _positive_int
 from acts_hough.cli_options import add_detector_option, add_model_options, add_set_option
 from acts_hough.hough.classifier import is_no_model
 from acts_hough.seeder_config import build_config, named_options
+from acts_hough.timing import seeder_names
 
 # the names of acts_hough.acts.seeding.TRIPLET_CONFIGS, here without importing acts
 TRIPLET_CONFIG_NAMES = ("default", "physmon", "retuned", "tuned")
 
 log = logging.getLogger("full_chain_odd")
 
-#: the seeders of ``--seeding`` (acts_hough.acts.seeding.Seeder's names)
-SEEDERS = ("hough", "triplet", "orthogonal", "adaptive-hough", "truth")
-
 
 def seeder_list(text: str) -> tuple[str, ...]:
     """``--seeding``'s comma-separated seeders ("both": hough and triplet)."""
-    names = [x.strip() for x in text.split(",") if x.strip()]
-    names = [n for x in names for n in (("hough", "triplet") if x == "both" else (x,))]
-    bad = [n for n in names if n not in SEEDERS]
-    if bad or not names:
-        raise argparse.ArgumentTypeError(f"{', '.join(bad) or 'nothing'}: use a comma-separated list of "
-                                         f"{', '.join(SEEDERS)} (or both)")
-    return tuple(dict.fromkeys(names))
+    try:
+        return seeder_names(text)
+    except ValueError as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from None
+
 
 #: the chain's --detector names the detector it builds (acts_hough.acts.detector), whose
 #: layer table and field are the seeder's: the detector step, not a named option
@@ -238,11 +234,12 @@ def run(args) -> dict:
     timing = read_timing(out / TIMING_FILE)
     outputs.label_timing_branches(out / TIMING_FILE,
                                   [(name, b.spec.seeder.value) for name, b in chain.branches.items()])
+    vertices = summary.vertexing_results(chain, timing)
     result = summary.build_summary(chain, timing, wall, seed=args.seed, threads=args.jobs,
-                                   settings=args.settings)
+                                   settings=args.settings, vertices=vertices)
     for name in apart:
         result["seeders"][name] = run_isolated(getattr(args, "command_argv", []), name, out, _cache_dir(args, out))
-    result["histograms"] = str(outputs.write_root(out / histograms.FILE_NAME, summary.histograms(chain)).name)
+    result["histograms"] = str(outputs.write_root(out / histograms.FILE_NAME, summary.histograms(chain, vertices)).name)
     if args.dataset:
         result["dataset"] = {
             k: str(Path(v).relative_to(out))

@@ -37,14 +37,13 @@ def layer_geometry(trackingGeometry) -> list[LayerGeometry]:
     gctx = acts.GeometryContext.dangerouslyDefaultConstruct()
     normal = acts.Vector3(0.0, 0.0, 1.0)
     points = defaultdict(list)
-    for s in surfaces:
-        g = s.geometryId
-        for x, y in _corners(s.bounds):
-            p = s.localToGlobal(gctx, acts.Vector2(x, y), normal)
-            points[(g.volume, g.layer)].append((math.hypot(p[0], p[1]), p[2]))
     count = defaultdict(int)
     for s in surfaces:
-        count[(s.geometryId.volume, s.geometryId.layer)] += 1
+        key = (s.geometryId.volume, s.geometryId.layer)
+        count[key] += 1
+        for x, y in _corners(s.bounds):
+            p = s.localToGlobal(gctx, acts.Vector2(x, y), normal)
+            points[key].append((math.hypot(p[0], p[1]), p[2]))
     out = []
     for (v, ly), rz in sorted(points.items()):
         a = np.asarray(rz)

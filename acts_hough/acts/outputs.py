@@ -145,6 +145,13 @@ def _quantity(stem: str) -> str:
     return stem
 
 
+def efficiency_error(efficiency, n) -> float | None:
+    """:func:`binomial_errors` of one efficiency of ``n`` (None without one)."""
+    if efficiency is None or not n:
+        return None
+    return float(binomial_errors(efficiency * n, n))
+
+
 def binomial_errors(passed, total) -> np.ndarray:
     """sqrt(e (1 - e) / n) per bin (0 where n = 0): the error of an efficiency, not
     sqrt(content); the ``_passed``/``_total`` pair beside it gives exact intervals."""

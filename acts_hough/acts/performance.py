@@ -9,7 +9,6 @@ from __future__ import annotations
 import acts
 import acts.examples
 
-
 #: the selected particles of the generation's first vertex (the hard scatter: the gun
 #: or the ttbar event under pile-up)
 HARD_SCATTER_PARTICLES = "particles_hs_selected"

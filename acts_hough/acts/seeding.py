@@ -17,6 +17,8 @@ from acts_hough import HoughConfig
 from acts_hough.acts.algorithm import HoughSeedingAlgorithm
 from acts_hough.acts.record import HoughRunRecord
 from acts_hough.acts.stock_seeders import TRIPLET_CONFIGS, addTripletSeeding  # noqa: F401 (their home before)
+from acts_hough.timing import SEEDING_ALGORITHMS, seeder_names
+
 
 class Seeder(Enum):
     """The seeder of a branch (``--seeding``'s names)."""
@@ -34,9 +36,7 @@ class Seeder(Enum):
     @property
     def algorithm_name(self) -> str:
         """The seeding algorithm's name (as timing.csv gives it)."""
-        return {Seeder.Hough: "HoughSeedingAlgorithm", Seeder.Triplet: "GridTripletSeedingAlgorithm",
-                Seeder.Orthogonal: "OrthogonalTripletSeedingAlgorithm",
-                Seeder.AdaptiveHough: "AdaptiveHoughTransformSeeder", Seeder.Truth: "TruthSeedingAlgorithm"}[self]
+        return SEEDING_ALGORITHMS[self.value]
 
     @property
     def takes_triplet_config(self) -> bool:
@@ -61,11 +61,8 @@ def branch_specs(seeders, triplet_configs=("default",)) -> tuple[BranchSpec, ...
     """The branches of ``seeders`` (names, in order; "both": hough and triplet): a
     triplet seeder runs once per configuration, as ``triplet`` for one and
     ``triplet_NAME`` for several."""
-    if isinstance(seeders, str):
-        seeders = [x.strip() for x in seeders.split(",") if x.strip()]
-    names = [n for x in seeders for n in (("hough", "triplet") if x == "both" else (x,))]
     out = []
-    for name in dict.fromkeys(names):
+    for name in seeder_names(seeders):
         seeder = Seeder(name)
         if not seeder.takes_triplet_config:
             out.append(BranchSpec(name, seeder))

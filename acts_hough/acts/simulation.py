@@ -49,9 +49,6 @@ def particle_hypothesis_name(species, pileup: float = 0.0) -> str:
     return "electron" if electrons and pileup <= 0 else "muon"
 
 
-def particle_hypothesis(species, pileup: float = 0.0) -> acts.ParticleHypothesis:
-    return getattr(acts.ParticleHypothesis, particle_hypothesis_name(species, pileup))
-
 
 def generation_inputs(cacheDir, nEvents: int, cfg: GenerationConfig):
     """HepMC3 files (generated or cached) and HepMC3Reader inputs for ``cfg``."""

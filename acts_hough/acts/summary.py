@@ -17,11 +17,24 @@ from acts_hough.seeder_config import config_dict
 log = logging.getLogger("full_chain_odd")
 
 
-def build_summary(run, timing, wall_s: float, seed: int, threads: int, settings=()) -> dict:
+def vertexing_results(run, timing) -> dict:
+    """{branch: (its summary's vertexing block, (passed, total) per
+    acts_hough.acts.vertexing.HS_TRACK_BINS bin)} of the branches with vertexing: the
+    vertices' CSV files read once, for the summary and for performance.root."""
+    truth = _truth_vertices(run)
+    out = {}
+    for i, (name, branch) in enumerate(run.branches.items()):
+        if branch.vertices is not None:
+            t = outputs.nth_time(timing, "Algorithm:AdaptiveMultiVertexFinder", i)
+            out[name] = vertexing.vertexing_figures(branch.vertices, branch.spec.prefix, truth, t)
+    return out
+
+
+def build_summary(run, timing, wall_s: float, seed: int, threads: int, settings=(), vertices=None) -> dict:
     """summary.json of ``run`` (an ``acts_hough.acts.chain.ChainRun``); ``timing``: the
-    rows of :func:`acts_hough.timing.read_timing`; ``settings``: the --set strings.
-    ``hough_config`` is the HoughConfig the Hough seeder ran with, in full (None
-    without one)."""
+    rows of :func:`acts_hough.timing.read_timing`; ``settings``: the --set strings;
+    ``vertices``: :func:`vertexing_results` (None: computed here). ``hough_config`` is
+    the HoughConfig the Hough seeder ran with, in full (None without one)."""
     setup, gen, n = run.setup, run.generation, run.events
     collected = run.record.collected().values()
     n_selected = [c.n_selected for c in collected if c.n_selected is not None]
@@ -48,19 +61,17 @@ def build_summary(run, timing, wall_s: float, seed: int, threads: int, settings=
         "seeders": {},
     }
     seen = []  # the seeding algorithms so far: a branch's is its n-th one in timing.csv
-    truth = _truth_vertices(run)
+    vertices = vertexing_results(run, timing) if vertices is None else vertices
     for i, (name, branch) in enumerate(run.branches.items()):
         hough = run.record if name == H.HOUGH else None
         algorithm = branch.spec.seeder.algorithm_name
         entry = summary["seeders"][name] = _seeder_entry(branch, i, seen.count(algorithm), n, timing, ambiguity,
                                                          hough)
         seen.append(algorithm)
-        if branch.vertices is not None:
-            t = outputs.nth_time(timing, "Algorithm:AdaptiveMultiVertexFinder", i)
-            entry["vertexing"] = vertexing.vertexing_figures(branch.vertices, branch.spec.prefix, truth, t)[0]
-        elif summary["particle_hypothesis"] == "electron":
-            entry["vertexing"] = {"skipped": "electron hypothesis: the brem-aware finder's track covariances "
-                                             "are not invertible for the vertex fit (one vertex per event)"}
+        if name in vertices:
+            entry["vertexing"] = vertices[name][0]
+        elif run.vertexing_skipped is not None:
+            entry["vertexing"] = {"skipped": run.vertexing_skipped}
     for name, why in getattr(run, "failed", {}).items():
         summary["seeders"][name] = {"error": why}
     return summary
@@ -103,7 +114,7 @@ def _seeder_entry(branch, i: int, same: int, n: int, timing, ambiguity, hough=No
         hs = stats[H.HARD_SCATTER]
         eff, m = hs.get("efficiencyParticles"), hs.get("nTotalParticles", 0)
         entry["hard_scatter"] = {
-            "efficiency": eff, "efficiency_error": (eff * (1 - eff) / m) ** 0.5 if m and eff is not None else None,
+            "efficiency": eff, "efficiency_error": outputs.efficiency_error(eff, m),
             "particles_per_event": m / n, "duplicate_ratio": hs.get("duplicateRatioParticles"),
             "tracks": "resolved" if H.RESOLVED in stats else "tracking",
         }
@@ -141,8 +152,10 @@ def _add_hough(entry: dict, record, n: int) -> None:
     entry["peaks"] = outputs.peak_summary(record.peak_performance())
 
 
-def histograms(run) -> dict:
-    """{path: RootHist} of performance.root: the branches' writers and the Hough peaks."""
+def histograms(run, vertices=None) -> dict:
+    """{path: RootHist} of performance.root: the branches' writers, the Hough peaks and
+    the hard-scatter vertex efficiency (``vertices``: :func:`vertexing_results`; None:
+    no vertexing histograms)."""
     perf = run.record.peak_performance()
     peaks = None
     if H.HOUGH in run.branches and perf:
@@ -151,12 +164,9 @@ def histograms(run) -> dict:
         peaks = {stage: PeakPerformance.concatenate(v[stage] for v in perf.values())
                  for stage in (H.FINDING, H.FILTERING)}
     out = outputs.root_histograms({name: b.writers for name, b in run.branches.items()}, peaks)
-    truth = _truth_vertices(run)
-    for name, b in run.branches.items():
-        if b.vertices is not None:
-            passed, total = vertexing.vertexing_figures(b.vertices, b.spec.prefix, truth, None)[1]
-            outputs.add_ratio(out, H.vertexing_histogram(name), passed, total, vertexing.HS_TRACK_BINS,
-                              f"{name} hard-scatter vertices", "selected hard-scatter particles")
+    for name, (_, (passed, total)) in (vertices or {}).items():
+        outputs.add_ratio(out, H.vertexing_histogram(name), passed, total, vertexing.HS_TRACK_BINS,
+                          f"{name} hard-scatter vertices", "selected hard-scatter particles")
     return out
 
 

@@ -13,6 +13,8 @@ import acts
 import acts.examples
 import numpy as np
 
+from acts_hough.acts.outputs import efficiency_error
+
 #: a hard-scatter vertex is found when a reconstructed vertex lies this close in z,
 #: or within this many of its z errors
 HS_MATCH_MM, HS_MATCH_SIGMAS = 1.0, 3.0
@@ -97,7 +99,7 @@ def vertexing_figures(folder: Path, prefix: str, truth: dict, time_per_event_s) 
     eff = found / total if total else None
     block = {
         "hard_scatter_efficiency": eff,
-        "hard_scatter_efficiency_error": math.sqrt(eff * (1 - eff) / total) if total else None,
+        "hard_scatter_efficiency_error": efficiency_error(eff, total),
         "hard_scatter_events": total,
         "z_resolution_mm": float(np.std(dz)) if len(dz) > 1 else None,
         "z_bias_mm": float(np.mean(dz)) if dz else None,

@@ -15,6 +15,11 @@ HEADERS = ["branch", "seeder", "seeding eff", "CKF eff", "resolved eff", "hard-s
            "seeding + CKF s/event", "reconstruction s/event"]
 
 
+def _selected(run) -> float:
+    """The run's selected particles, all events (the efficiencies' denominator)."""
+    return (run.summary.get("selected_particles_per_event") or 0) * run.events
+
+
 def _err(value, n):
     if value is None or not n:
         return None
@@ -38,7 +43,7 @@ def branch_times(e: dict) -> tuple:
 
 def comparison_rows(run) -> list:
     """One row of HEADERS per branch of ``run`` that ran (errors: binomial)."""
-    n_sel = (run.summary.get("selected_particles_per_event") or 0) * run.events
+    n_sel = _selected(run)
     rows = []
     for name, e in run.seeders.items():
         if "error" in e:
@@ -61,7 +66,7 @@ def comparison_rows(run) -> list:
 
 
 def _pareto_points(run) -> list:
-    n_sel = (run.summary.get("selected_particles_per_event") or 0) * run.events
+    n_sel = _selected(run)
     out = []
     for name, e in run.seeders.items():
         if "error" in e:
