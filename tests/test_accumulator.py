@@ -119,13 +119,19 @@ def test_bad_accumulator_config():
         AccumulatorConfig(line_mode="diagonal")
 
 
-@pytest.mark.parametrize("cfg", [CFG, AccumulatorConfig(phi_extension=1, exact=False)])
-def test_one_pass_maxima_and_points_match_the_separate_stages(rng, cfg):
+# layers 20 mm thick like barrels, or 300 mm like disks (the fill's layer index must
+# widen its windows by the drift over a layer's radii); a field where the outer
+# layers' curves leave the plane (unreachable bins); the centre line mode
+@pytest.mark.parametrize("cfg, spread_mm", [
+    (CFG, 20.0), (AccumulatorConfig(phi_extension=1, exact=False), 20.0), (CFG, 150.0),
+    (AccumulatorConfig(line_mode="centre"), 150.0), (AccumulatorConfig(bfield_tesla=8.0, phi_extension=2), 150.0),
+])
+def test_one_pass_maxima_and_points_match_the_separate_stages(rng, cfg, spread_mm):
     from acts_hough.hough.fill import fill_and_find_maxima
     from acts_hough.hough.plateaux import PeakFinderConfig
     from acts_hough.hough.reference import _local_maxima
 
-    r, phi, layer = layered_points(rng, 5000, 10, 80.0, 20.0, n_at_pi=80)
+    r, phi, layer = layered_points(rng, 5000, 10, 80.0, spread_mm, n_at_pi=80)
     edges = qpt_bin_edges(cfg)
     for w in (1, 2):
         plane, qi, pj, offsets, rows = fill_and_find_maxima(phi, r, layer, edges, cfg, 4, w)

@@ -9,8 +9,9 @@ bits (one bit per layer of the slice, in the narrowest unsigned type), and its c
 is the popcount, so the points' order does not matter to the counts.
 
 The plane does not store per-bin lists of points, which would cost
-N_points x 256 entries: the pass collects the points of each local maximum from
-the spans it has just filled (acts_hough.hough.maxima; acts_hough.hough.reference
+N_points x 256 entries: the pass collects the points of each local maximum, layer
+by layer from the bin's mask, testing the spans it has just filled
+(acts_hough.hough.maxima; acts_hough.hough.reference
 recovers the points of any bins by a search per layer, and fills the plane with
 per-bin layer stamps: the references the tests compare this with).
 """
@@ -24,7 +25,15 @@ import numpy as np
 
 from acts_hough.hough.bits import load_word, mask_dtype, popcount, store_word
 from acts_hough.hough.buffers import room
-from acts_hough.hough.maxima import _expand_hits, _row_hits, _row_maxima
+from acts_hough.hough.maxima import (
+    BUCKET_SHIFT,
+    ROWS_PER_INDEX,
+    _collect_by_layer,
+    _row_maxima,
+    build_layer_index,
+    index_windows,
+    layer_ranks,
+)
 from acts_hough.hough.plane import (
     NO_BIN,
     AccumulatorConfig,
@@ -147,11 +156,10 @@ def word_lanes(dtype) -> tuple[np.ndarray, np.ndarray]:
 
 @numba.njit(inline="always")
 def _count_row(row_bits, pad, out):
-    """Distinct layers of the row's central bins into ``out``; the row's masks are
-    cleared for the next one."""
+    """Distinct layers of the row's central bins into ``out`` (the masks stay: the
+    collection of the row's maxima reads which layers each bin holds)."""
     for j in range(len(out)):
         out[j] = popcount(row_bits[pad + j])
-    row_bits[:] = 0
 
 
 @numba.njit(nogil=True, cache=True)
@@ -163,10 +171,11 @@ def _fill_kernel(phi, r, bit, spread_bit, lane_masks, source, qpt_samples, curva
     the OR of its points' layer bits (one bit per layer of the slice), streamed
     through L1 cache with the points' positions, and its count is the mask's
     popcount. Row c's local maxima are known once row c + w is counted; its points
-    are then collected from the spans the fill used (the curve's bins at the last
-    w + 2 q/pT samples are kept), so the points of a maximum are exactly those
-    counted in it. ``plane`` is the (n_qpt, n_phi) output; the fill itself runs on
-    a row padded by ``pad`` bins on each side, which the wrap copies make periodic.
+    are then collected layer by layer from the bin's mask (the masks of the last
+    w + 1 rows and the curve's bins at the last w + 2 q/pT samples are kept), so the
+    points of a maximum are exactly those counted in it. ``plane`` is the
+    (n_qpt, n_phi) output; the fill itself runs on a row padded by ``pad`` bins on
+    each side, which the wrap copies make periodic.
     """
     n_qpt, n_phi = plane.shape
     width = n_phi + 2 * pad
@@ -176,19 +185,30 @@ def _fill_kernel(phi, r, bit, spread_bit, lane_masks, source, qpt_samples, curva
     ring = w + 2
     ra_max = _abs_max(r_a)
     bins = np.empty((ring, n), dtype=np.int32)
-    row_bits = np.zeros(width + 8, dtype=bit.dtype)  # room for a word past the last bin
-    cand_id = np.full(n_phi, -1, dtype=np.int32)
+    collect = threshold > 0
+    # the masks of rows c .. c + w stay until row c's maxima are collected
+    open_rows = w + 1 if collect else 1
+    row_bits = np.zeros((open_rows, width + 8), dtype=bit.dtype)  # room for a word past the last bin
+    rank, ra_lo, ra_hi = layer_ranks(bit, r_a)
+    n_ranks = 1
+    for p in range(n):
+        n_ranks = max(n_ranks, rank[p] + 1)
+    n_groups = (width >> BUCKET_SHIFT) + 2
+    index_start = np.zeros(n_ranks * n_groups + 1, dtype=np.int32)
+    index_order = np.empty(n, dtype=np.int32)
+    index_group = np.empty(n, dtype=np.int64)
+    index_block = -1
+    q_ref = 0.0
+    window = np.zeros((2, 64), dtype=np.int64)
+    found = np.empty(n, dtype=np.int64)
     wrapped = np.empty(n_phi + 2 * w, dtype=np.uint8)
     window_max = np.empty(n_phi, dtype=np.uint8)
-    cand_byte = np.zeros(n_phi + 8, dtype=np.uint8)  # 1 on the row's candidates; a word's room past the end
     # every bin of a row can be a maximum (a flat row of ties): room for n_phi per row
     cand_q = np.empty(max(1024, 2 * n_phi), dtype=np.int32)
     cand_p = np.empty(max(1024, 2 * n_phi), dtype=np.int32)
     n_cand = 0
     # the maxima's points, grouped by maximum as they are collected (CSR)
     offsets = np.zeros(len(cand_q) + 1, dtype=np.int64)
-    hit_point = np.empty(n, np.int64)
-    hit_bits = np.empty(n, np.uint64)
     # row i spans the curve's bins at samples (i, i + 1), or at sample i alone (centre)
     step = 0 if centre else 1
     unreachable = np.zeros(ring, dtype=np.bool_)
@@ -199,34 +219,42 @@ def _fill_kernel(phi, r, bit, spread_bit, lane_masks, source, qpt_samples, curva
             k = i + step
             unreachable[k % ring] = _row_bins(phi, r_a, ra_max, qpt_samples[k], exact, inv_dphi, pad, ext,
                                               width, bins[k % ring])
-            _fill_row(row_bits, bins[i % ring], bins[k % ring], bit, spread_bit, lane_masks, ext,
+            masks = row_bits[i % open_rows]
+            _clear(masks)
+            _fill_row(masks, bins[i % ring], bins[k % ring], bit, spread_bit, lane_masks, ext,
                       unreachable[i % ring] or unreachable[k % ring])
-            _count_row(row_bits, pad, plane[i])
+            _count_row(masks, pad, plane[i])
         c = i - w
-        if threshold <= 0 or c < 0:
+        if not collect or c < 0:
             continue
         cand_q = room(cand_q, n_cand, n_cand + n_phi)
         cand_p = room(cand_p, n_cand, n_cand + n_phi)
         offsets = room(offsets, n_cand + 1, len(cand_q) + 1)
         first = n_cand
-        n_cand = _row_maxima(plane, c, threshold, w, cand_q, cand_p, n_cand, cand_id, wrapped, window_max)
+        n_cand = _row_maxima(plane, c, threshold, w, cand_q, cand_p, n_cand, wrapped, window_max)
         if n_cand == first:
             continue
-        for k in range(first, n_cand):
-            cand_byte[cand_p[k]] = 1
-        lower = bins[c % ring]
-        upper = bins[(c + step) % ring]
-        gaps = unreachable[c % ring] or unreachable[(c + step) % ring]
-        n_hit, n_new = _row_hits(lower, upper, gaps, ext, cand_byte, pad, n_phi, hit_point, hit_bits)
-        n_rows = offsets[first]
-        rows = room(rows, n_rows, n_rows + n_new)
-        _expand_hits(n_hit, hit_point, hit_bits, lower, upper, ext, pad, n_phi, source, cand_id, first, n_cand,
-                     offsets, rows)
-        for k in range(first, n_cand):
-            j = cand_p[k]
-            cand_id[j] = -1
-            cand_byte[j] = 0
+        block = c // ROWS_PER_INDEX
+        if block != index_block:
+            # the index sorts by the newest sample the ring holds, c + w + 1 (its bins
+            # are computed already); it serves rows c .. c + ROWS_PER_INDEX - 1
+            ref = min(c + w + 1, n_qpt) if not centre else min(c + w, n_qpt - 1)
+            q_ref = qpt_samples[ref]
+            build_layer_index(bins[ref % ring], unreachable[ref % ring], phi, r_a, rank, n_ranks, q_ref, exact,
+                              inv_dphi, pad, n_groups, index_group, index_start, index_order)
+            index_block = block
+        index_windows(ra_lo, ra_hi, n_ranks, q_ref, qpt_samples[c], qpt_samples[c + step], exact, ext, inv_dphi,
+                      window)
+        rows = _collect_by_layer(first, n_cand, cand_p, row_bits[c % open_rows], pad, ext, bins[c % ring],
+                                 bins[(c + step) % ring], unreachable[c % ring] or unreachable[(c + step) % ring],
+                                 n_groups, index_start, index_order, window, source, offsets, rows, found)
     return cand_q[:n_cand].copy(), cand_p[:n_cand].copy(), offsets[: n_cand + 1].copy(), rows
+
+
+@numba.njit(inline="always")
+def _clear(masks):
+    for j in range(len(masks)):
+        masks[np.uint64(j)] = 0
 
 
 def layer_bits(layer: np.ndarray) -> np.ndarray:
