@@ -224,15 +224,10 @@ def _slices_kernel(slices, start, pad, phi, r, bit, spread_bit, lane_masks, sour
         pj = cand_p[rep].astype(np.int64)
         t2 = cycles()
         t1 = t0 + (t_plateaux - t0) + (t2 - t_collect)  # fill + collection, then plateaux
-        on_line = np.zeros(len(qi), np.uint8)
-        if rz_enabled and len(qi):
-            on_line = _rz_kernel(offsets, rows, c_layer, c_r, c_z, c_coarse, qpt_centres[qi], curvature, rz_z0_max,
-                                 rz_z0_bins, rz_origin[s], rz_fine_width[s], rz_factors, rz_n_cots[s],
-                                 rz_tolerances[0], rz_tolerances[1], rz_need[s])
-            ok = np.flatnonzero(on_line >= rz_need[s])
-            if len(ok) < len(qi):
-                qi, pj, size, on_line = qi[ok], pj[ok], size[ok], on_line[ok]
-                offsets, rows = _csr_take(offsets, rows, ok)
+        qi, pj, size, on_line, offsets, rows = _rz_filter(
+            rz_enabled, qi, pj, size, offsets, rows, c_layer, c_r, c_z, c_coarse, qpt_centres[qi], curvature,
+            rz_z0_max, rz_z0_bins, rz_origin[s], rz_fine_width[s], rz_factors, rz_n_cots[s], rz_tolerances,
+            rz_need[s])
         t3 = cycles()
         height, into = _ridge_owners(qi, pj, on_line, offsets, rows, plane, cand_map, ridges_enabled, ridge_rows,
                                      ridge_phi_bins, ridge_min_shared, ridge_mode, c_layer)
@@ -268,6 +263,23 @@ def _slices_kernel(slices, start, pad, phi, r, bit, spread_bit, lane_masks, sour
             seed_offsets[: n_seeds + 1].copy(), seed_rows[: seed_offsets[n_seeds]].copy(),
             seed_peak[:n_seeds].copy(), seed_fallback[:n_seeds].copy(), windows[:n_win].copy(),
             window_peak[:n_win].copy(), oversized, largest, ticks), point_buffer, bin_table
+
+
+@numba.njit(cache=True)
+def _rz_filter(enabled, qi, pj, size, offsets, rows, c_layer, c_r, c_z, c_coarse, qpt, curvature, z0_max, z0_bins,
+               origin, fine_width, factors, n_cots, tolerances, need):
+    """One slice's maxima that pass the r-z test (all of them when it is off): their
+    (q/pT bins, phi bins, plateau sizes, layers on the best line, points)."""
+    on_line = np.zeros(len(qi), np.uint8)
+    if not enabled or not len(qi):
+        return qi, pj, size, on_line, offsets, rows
+    on_line = _rz_kernel(offsets, rows, c_layer, c_r, c_z, c_coarse, qpt, curvature, z0_max, z0_bins, origin,
+                         fine_width, factors, n_cots, tolerances[0], tolerances[1], need)
+    ok = np.flatnonzero(on_line >= need)
+    if len(ok) == len(qi):
+        return qi, pj, size, on_line, offsets, rows
+    offsets, rows = _csr_take(offsets, rows, ok)
+    return qi[ok], pj[ok], size[ok], on_line[ok], offsets, rows
 
 
 @numba.njit(cache=True)
