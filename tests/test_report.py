@@ -136,11 +136,12 @@ def chain_runs(tmp_path_factory):
 
 @pytest.fixture(scope="session")
 def full_report(chain_runs):
+    """Every section, PNG only (the PDFs, which double the time, are the CLI test's)."""
     from acts_hough.report import build_report
 
     out = chain_runs["base"] / "report"
     res = build_report([chain_runs["gun"]], out, ttbar=chain_runs["ttbar"],
-                       compare=[("nominal", chain_runs["ttbar"]), ("medium", chain_runs["ttbar"])])
+                       compare=[("nominal", chain_runs["ttbar"]), ("medium", chain_runs["ttbar"])], pdf=False)
     return out, res
 
 
@@ -169,9 +170,10 @@ def test_report_builds_every_section(full_report):
                 # every branch side by side (issue 25): a Pareto plot per run with several seeders
                 "comparison_ttbar_pareto", "comparison_gun_pareto"]
     for name in expected:
-        for ext in (".png", ".pdf"):
-            f = out / "figures" / f"{name}{ext}"
-            assert f.is_file() and f.stat().st_size > 1000, f
+        f = out / "figures" / f"{name}.png"
+        assert f.is_file() and f.stat().st_size > 1000, f
+    # pdf=False: no PDF written, and none linked
+    assert not list(out.rglob("*.pdf")) and ".pdf" not in md and ".pdf" not in html
     # every image of the HTML exists, relative to the report
     imgs = re.findall(r'<img src="([^"]+)"', html)
     inside = [i for i in imgs if "/inside/" in i]
@@ -250,7 +252,17 @@ def test_report_cli_and_missing_inputs(chain_runs, tmp_path):
     assert "skipped: needs ttbar runs with at least two classifier models" in md
     assert (out / "figures" / "muon_peakeff_vs_eta.png").is_file()
     assert not (out / "figures" / "ttbar_peakeff_vs_eta.png").exists()
-    assert (out / "report.html").is_file()
+    # the command's default: every figure (a ratio plot, a bar chart, a Pareto plot
+    # among them) as PNG and as PDF, each PDF linked from both documents
+    html = (out / "report.html").read_text()
+    pngs = re.findall(r"!\[[^]]*\]\(([^)]+\.png)\)", md)
+    pdfs = re.findall(r"\[PDF\]\(([^)]+)\)", md)
+    assert {"figures/muon_peakeff_vs_eta.png", "figures/timing_chains.png", "figures/comparison_gun_pareto.png"} \
+        <= set(pngs)
+    assert pdfs == [p.removesuffix(".png") + ".pdf" for p in pngs]
+    assert re.findall(r'<a href="([^"]+\.pdf)">PDF</a>', html) == pdfs
+    for f in pdfs:
+        assert (out / f).read_bytes()[:5] == b"%PDF-" and (out / f).stat().st_size > 1000, f
     assert main(["report", str(tmp_path / "nope"), "-o", str(out)]) == 2
     assert main(["report", str(tmp_path), "-o", str(out)]) == 2  # a folder without summary.json
     # a forced main run of the wrong kind

@@ -28,9 +28,10 @@ from acts_hough.report.sections.tracking import add_tracking_section
 class Report:
     """The report being written into ``out``; each section adds to it."""
 
-    def __init__(self, inputs: Inputs, out: Path):
+    def __init__(self, inputs: Inputs, out: Path, pdf: bool = True):
         self.inputs = inputs
         self.out = Path(out)
+        self.pdf = pdf  # each figure as PDF too (the HTML and Markdown link to it)
         self.figdir = self.out / "figures"
         self.doc = Doc(self.out)
         self.side_by_side = []  # rows: quantity, the paper's figure, the paper's value, ours, difference
@@ -50,19 +51,19 @@ class Report:
 
     def plot(self, name, *args, **kw) -> Path:
         """A ratio plot (figures.ratio_plot) as figure ``name``; its PNG path."""
-        png = F.ratio_plot(self.fig(name), *args, **kw)
+        png = F.ratio_plot(self.fig(name), *args, pdf=self.pdf, **kw)
         self.written["figures"].append(png)
         return png
 
     def pareto(self, name, *args, **kw) -> Path:
         """A Pareto plot (figures.pareto_plot) as figure ``name``; its PNG path."""
-        png = F.pareto_plot(self.fig(name), *args, **kw)
+        png = F.pareto_plot(self.fig(name), *args, pdf=self.pdf, **kw)
         self.written["figures"].append(png)
         return png
 
     def bar_chart(self, name, *args, **kw) -> Path:
         """A bar chart (figures.bar_chart) as figure ``name``; its PNG path."""
-        png = F.bar_chart(self.fig(name), *args, **kw)
+        png = F.bar_chart(self.fig(name), *args, pdf=self.pdf, **kw)
         self.written["figures"].append(png)
         return png
 
@@ -98,10 +99,11 @@ class Report:
         return {"markdown": md, "html": html, "side_by_side": self.side_by_side, **self.written}
 
 
-def build_report(run_dirs, out, compare=None, ttbar=None, muons=None) -> dict:
+def build_report(run_dirs, out, compare=None, ttbar=None, muons=None, pdf=True) -> dict:
     """Load the runs, pick the inputs and write the report; returns what was written.
 
-    ``ttbar`` / ``muons``: folders that override the automatic choice of the main runs.
+    ``ttbar`` / ``muons``: folders that override the automatic choice of the main runs;
+    ``pdf``: each figure as PDF too (False: PNG only, quicker).
     """
     inputs = load_inputs(run_dirs, compare=compare, ttbar=ttbar, muons=muons)
-    return Report(inputs, Path(out)).build()
+    return Report(inputs, Path(out), pdf=pdf).build()

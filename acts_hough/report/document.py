@@ -39,6 +39,12 @@ class Doc:
     def _rel(self, path: Path) -> str:
         return Path(os.path.relpath(path, self.root)).as_posix()
 
+    def _pdf(self, path: Path) -> str | None:
+        """The relative path of the figure's PDF, None where none was written (the
+        pictures of ``acts-hough show`` are PNG only, a report can be too)."""
+        pdf = path.with_suffix(".pdf")
+        return self._rel(pdf) if pdf.is_file() else None
+
     def markdown(self) -> str:
         out = []
         for b in self.blocks:
@@ -55,8 +61,8 @@ class Doc:
                 lines = []
                 for path, cap in b[1]:
                     rel = self._rel(path)
-                    pdf = Path(rel).with_suffix(".pdf").as_posix()
-                    lines.append(f"![{cap}]({rel})\n*{cap}* ([PDF]({pdf}))")
+                    pdf = self._pdf(path)
+                    lines.append(f"![{cap}]({rel})\n*{cap}*" + (f" ([PDF]({pdf}))" if pdf else ""))
                 out.append("\n\n".join(lines))
             elif kind == "table":
                 headers, rows, cap = b[1], b[2], b[3]
@@ -83,10 +89,11 @@ class Doc:
                 cells = []
                 for path, cap in b[1]:
                     rel = html.escape(self._rel(path))
-                    pdf = html.escape(Path(self._rel(path)).with_suffix(".pdf").as_posix())
+                    pdf = self._pdf(path)
+                    link = f' (<a href="{html.escape(pdf)}">PDF</a>)' if pdf else ""
                     cells.append(
                         f'<figure><a href="{rel}"><img src="{rel}" alt="{html.escape(cap)}"></a>'
-                        f'<figcaption>{_inline(cap)} (<a href="{pdf}">PDF</a>)</figcaption></figure>'
+                        f'<figcaption>{_inline(cap)}{link}</figcaption></figure>'
                     )
                 body.append('<div class="figs">' + "".join(cells) + "</div>")
             elif kind == "table":

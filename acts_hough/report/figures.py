@@ -54,13 +54,13 @@ def _points(ax, s: Series, y, lo, hi, logx, **kw):
 
 
 def ratio_plot(path, series, *, xlabel, ylabel, ratio_label, logx=False, info="",
-               ylim=None, ratio_ylim=None, nested=False, ref=0, hline=None, xlim=None):
+               ylim=None, ratio_ylim=None, nested=False, ref=0, hline=None, xlim=None, pdf=True):
     """Top: the series; bottom: each series / series[ref].
 
     ``nested``: the numerators of the other series are subsets of the reference's
     (filtering found particles among the finding ones), so the ratio is binomial
     (Clopper-Pearson on k_other / k_ref); otherwise errors are propagated as independent.
-    Writes ``path``.png and ``path``.pdf; returns the PNG path.
+    Writes ``path``.png and (``pdf``) ``path``.pdf; returns the PNG path.
     """
     style()
     import matplotlib.pyplot as plt
@@ -121,10 +121,10 @@ def ratio_plot(path, series, *, xlabel, ylabel, ratio_label, logx=False, info=""
     ax.legend(loc="upper right")
     if info:
         ax.text(0.05, 0.95, info, transform=ax.transAxes, va="top", ha="left", fontsize=12)
-    return save(fig, path)
+    return save(fig, path, pdf=pdf)
 
 
-def bar_chart(path, labels, groups, *, xlabel, title="", info="", log=False):
+def bar_chart(path, labels, groups, *, xlabel, title="", info="", log=False, pdf=True):
     """Horizontal bars: ``groups`` {name: values aligned with labels}, one colour each."""
     style()
     import matplotlib.pyplot as plt
@@ -160,10 +160,10 @@ def bar_chart(path, labels, groups, *, xlabel, title="", info="", log=False):
     if info:
         ax.set_title(info, fontsize=11, loc="left")
     fig.tight_layout()
-    return save(fig, path)
+    return save(fig, path, pdf=pdf)
 
 
-def pareto_plot(path, points, *, xlabel, ylabel, info=""):
+def pareto_plot(path, points, *, xlabel, ylabel, info="", pdf=True):
     """Efficiency against time, one labelled point per (label, time, value, error), the
     Pareto front (no other point both faster and more efficient) joined by a line."""
     style()
@@ -191,5 +191,5 @@ def pareto_plot(path, points, *, xlabel, ylabel, info=""):
     if info:
         ax.set_title(info, fontsize=11, loc="left")
     fig.tight_layout()
-    return save(fig, path)
+    return save(fig, path, pdf=pdf)
 
