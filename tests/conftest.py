@@ -22,6 +22,18 @@ def seeder():
     return HoughSeeder(HoughConfig())
 
 
+@pytest.fixture(scope="session")
+def odd_setup():
+    """The ODD as the chain builds it (``getDetector("odd")``: the replica at 2 T, its
+    digitization and selections), built once for the tests that read its geometry
+    (about 5 s a build); none of them changes it."""
+    pytest.importorskip("acts")
+    pytest.importorskip("acts.json")  # the replica reads its modules from JSON
+    from acts_hough.acts.detector import getDetector
+
+    return getDetector("odd")
+
+
 @pytest.fixture
 def rng():
     return np.random.default_rng(20261213)

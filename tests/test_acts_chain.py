@@ -215,17 +215,34 @@ def test_ttbar_pu200_both_seeders_summary(tmp_path, cache_dir):
         (["-j", "0"], "--jobs"),
         (["--cnn-threads", "100000"], "must be at most 256"),  # issue 28: 16 GB, then killed
         (["--gun-pt-range", "1", "inf"], "must be a finite number, got inf"),
-        # issue 27: a --set field was overwritten by the detector's, without a word
-        (["--set", "accumulator.bfield_tesla=3.0"], "the seeder's field must be the chain's (2 T"),
     ],
 )
-def test_bad_options_clear_message(argv, message, tmp_path):
+def test_bad_options_clear_message(argv, message, tmp_path, capsys):
+    """In this process, through ``acts-hough chain``'s ``main`` (what the script calls;
+    its own run is the test below): exit 2 (argparse's or the command's), one message,
+    no summary; an exception would fail the test."""
+    from acts_hough.cli import main
+
+    try:
+        rc = main(["chain", "-o", str(tmp_path / "out"), *argv])
+    except SystemExit as exc:
+        rc = exc.code
+    err = capsys.readouterr().err
+    assert rc == 2, err
+    assert message in err, err
+    assert not (tmp_path / "out" / "summary.json").exists()
+
+
+def test_the_script_refuses_a_field_that_is_not_the_chains(tmp_path):
+    """The script itself, as a user runs it, with the refusal found only once the
+    detector is built (issue 27: a --set field was overwritten by the detector's,
+    without a word)."""
     proc = subprocess.run(
-        [sys.executable, str(SCRIPT), "-o", str(tmp_path / "out"), *argv],
+        [sys.executable, str(SCRIPT), "-o", str(tmp_path / "out"), "--set", "accumulator.bfield_tesla=3.0"],
         capture_output=True, text=True, timeout=120,
     )
     assert proc.returncode == 2, proc.stderr
-    assert message in proc.stderr, proc.stderr
+    assert "the seeder's field must be the chain's (2 T" in proc.stderr, proc.stderr
     assert "Traceback" not in proc.stderr
     assert not (tmp_path / "out" / "summary.json").exists()
 
@@ -255,10 +272,10 @@ def test_the_cnn_is_on_by_default_and_model_none_turns_it_off(tmp_path):
     assert HoughSeedingAlgorithm(config=no_cnn).seeder.classifier is None
 
 
-def test_odd_is_the_python_built_odd():
-    from acts_hough.acts.detector import getDetector, hough_volumes
+def test_odd_is_the_python_built_odd(odd_setup):
+    from acts_hough.acts.detector import hough_volumes
 
-    setup = getDetector("odd")
+    setup = odd_setup
     assert setup.name == "odd" and setup.profile == "odd"
     assert sorted(v for vols in setup.volumes.values() for v in vols) == [16, 17, 18, 23, 24, 25, 28, 29, 30]
     single, stereo = hough_volumes(setup, stereo=True)

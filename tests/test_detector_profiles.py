@@ -28,13 +28,6 @@ def generic_geometry():
     return det, det.trackingGeometry()
 
 
-@pytest.fixture(scope="module")
-def odd_geometry():
-    from acts_hough.acts.odd_setup import build_odd
-
-    return build_odd()
-
-
 def test_profile_of_the_generic_geometry_is_the_generic_preset(generic_geometry):
     from acts_hough.acts.geometry import compare_profiles, profile_from_tracking_geometry
 
@@ -44,7 +37,7 @@ def test_profile_of_the_generic_geometry_is_the_generic_preset(generic_geometry)
     assert derived.slice_thresholds == get_profile("generic").slice_thresholds
 
 
-def test_profile_of_the_odd_geometry_is_the_odd_preset(odd_geometry):
+def test_profile_of_the_odd_geometry_is_the_odd_preset(odd_setup):
     """The passive layers a Gen3 geometry numbers (beam pipe, pixel end-plates) are left out."""
     from acts_hough.acts.geometry import (
         compare_profiles,
@@ -52,10 +45,10 @@ def test_profile_of_the_odd_geometry_is_the_odd_preset(odd_geometry):
         profile_from_tracking_geometry,
     )
 
-    derived = profile_from_tracking_geometry(odd_geometry.trackingGeometry)
+    derived = profile_from_tracking_geometry(odd_setup.trackingGeometry)
     assert compare_profiles(derived, "odd") == []
     assert derived.fingerprint == ODD.fingerprint
-    layers = {(g.volume_id, g.layer_id): g for g in layer_geometry(odd_geometry.trackingGeometry)}
+    layers = {(g.volume_id, g.layer_id): g for g in layer_geometry(odd_setup.trackingGeometry)}
     assert layers[(17, 2)].barrel and 30 < layers[(17, 2)].r < 36  # the innermost pixel layer
     assert not layers[(18, 2)].barrel and layers[(18, 2)].z > 0
 
@@ -133,10 +126,10 @@ def test_the_shipped_network_runs_only_where_it_was_trained():
         assert HoughSeeder(forced).classifier is not None
 
 
-def test_profile_for_geometry_prefers_the_named_preset(generic_geometry, odd_geometry):
+def test_profile_for_geometry_prefers_the_named_preset(generic_geometry, odd_setup):
     from acts_hough.acts.geometry import profile_for_geometry
 
-    assert profile_for_geometry(ODD, odd_geometry.trackingGeometry) is ODD
+    assert profile_for_geometry(ODD, odd_setup.trackingGeometry) is ODD
     assert profile_for_geometry(ODD, generic_geometry[1]).name == "generic"
 
 

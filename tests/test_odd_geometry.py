@@ -110,12 +110,12 @@ def test_material_at_eta0_near_the_reference():
 
 
 @pytest.fixture(scope="module")
-def odd():
-    pytest.importorskip("acts")
-    pytest.importorskip("acts.json")
-    from acts_hough.acts.odd_setup import build_odd
+def odd(odd_setup):
+    """The replica at 2 T (``build_odd``), as the chain's detector holds it."""
+    from acts_hough.acts.odd_setup import OddSetup
 
-    return build_odd(bfield_tesla=2.0)
+    assert odd_setup.bfieldT == 2.0
+    return OddSetup(odd_setup.detector, odd_setup.trackingGeometry, odd_setup.field)
 
 
 @pytest.mark.acts

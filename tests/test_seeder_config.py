@@ -184,13 +184,6 @@ def test_chain_engine_gets_every_set_key(tmp_path, odd_setup):
     assert record.seeder.config == alg.seeder.config
 
 
-@pytest.fixture(scope="module")
-def odd_setup():
-    from acts_hough.acts.detector import getDetector
-
-    return getDetector("odd")
-
-
 # ------------------------------------------------------------ precedence
 
 
