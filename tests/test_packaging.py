@@ -111,8 +111,31 @@ def test_training_without_torch_says_which_extra(monkeypatch, capsys):
 
 
 def _cli(*argv):
+    """``python -m acts_hough.cli ARGV`` as a user runs it."""
     return subprocess.run([sys.executable, "-m", "acts_hough.cli", *argv], capture_output=True,
                           text=True, cwd=REPO, timeout=300)
+
+
+@pytest.fixture
+def cli(capsys, monkeypatch, tmp_path):
+    """``acts-hough ARGV`` in this process (``acts_hough.cli.main``, what the command
+    runs; the two tests above run the command itself): its exit code (argparse's too),
+    stdout and stderr, in a fresh working folder. An exception fails the test."""
+    from types import SimpleNamespace
+
+    from acts_hough.cli import main
+
+    monkeypatch.chdir(tmp_path)
+
+    def run(*argv):
+        try:
+            code = main(list(argv))
+        except SystemExit as exc:
+            code = exc.code
+        out, err = capsys.readouterr()
+        return SimpleNamespace(returncode=code, stdout=out, stderr=err)
+
+    return run
 
 
 def test_help_lists_the_commands():
@@ -148,13 +171,13 @@ def test_every_command_is_one_parser_and_every_option_has_help():
         assert options <= set(sub.choices[name]._option_string_actions), name
 
 
-def test_an_output_below_a_file_is_a_clear_error(tmp_path):
+def test_an_output_below_a_file_is_a_clear_error(tmp_path, cli):
     afile = tmp_path / "README.md"
     afile.write_text("x")
     for argv in (["process", str(REPO / "tests/data/colliderml_event_display/event_0.json"),
                   "-o", str(afile / "out")],
                  ["report", str(tmp_path), "-o", str(afile / "out")]):
-        res = _cli(*argv)
+        res = cli(*argv)
         assert res.returncode == 2, res.stderr
         assert "is a file" in res.stderr and "Traceback" not in res.stderr
 
@@ -171,8 +194,8 @@ def test_output_folder_problem(tmp_path):
 
 @pytest.mark.parametrize("option, value", [("-n", "0"), ("--threads", "0"), ("--bfield", "0"),
                                            ("--bfield", "nan"), ("--pileup", "-5"), ("--seed", "-1")])
-def test_demo_rejects_bad_numbers_cleanly(option, value):
-    res = _cli("demo", option, value)
+def test_demo_rejects_bad_numbers_cleanly(option, value, cli):
+    res = cli("demo", option, value)
     assert res.returncode == 2
     assert option in res.stderr and "Traceback" not in res.stderr
 
@@ -188,32 +211,32 @@ def _unwritable(tmp_path):
     return locked, locked / "out"
 
 
-def test_the_chain_refuses_an_output_it_cannot_write(tmp_path):
+def test_the_chain_refuses_an_output_it_cannot_write(tmp_path, cli):
     for out in _unwritable(tmp_path):
-        res = _cli("chain", "-n", "1", "-o", str(out))
+        res = cli("chain", "-n", "1", "-o", str(out))
         assert res.returncode == 2, res.stderr
         assert "--output: cannot" in res.stderr and "Traceback" not in res.stderr
 
 
-def test_the_chain_refuses_a_truncated_model_before_generating(tmp_path):
+def test_the_chain_refuses_a_truncated_model_before_generating(tmp_path, cli):
     from acts_hough.hough.classifier import default_model_path
 
     model = tmp_path / "cut.onnx"
     model.write_bytes(default_model_path("small").read_bytes()[:3000])
-    res = _cli("chain", "-n", "1", "-o", str(tmp_path / "out"), "--model", str(model))
+    res = cli("chain", "-n", "1", "-o", str(tmp_path / "out"), "--model", str(model))
     assert res.returncode == 2
     assert "cut.onnx: not a loadable ONNX model" in res.stderr and "Traceback" not in res.stderr
     assert not (tmp_path / "out" / "generated").exists()
 
 
-def test_chain_command_has_the_scripts_options():
-    res = _cli("chain", "--help")
+def test_chain_command_has_the_scripts_options(cli):
+    res = cli("chain", "--help")
     assert res.returncode == 0
     assert "usage: acts-hough chain" in res.stdout and "--ttbar" in res.stdout and "--loglevel" in res.stdout
 
 
-def test_an_unknown_model_lists_the_shipped_ones():
-    res = _cli("chain", "-n", "1", "--model", "doesnotexist")
+def test_an_unknown_model_lists_the_shipped_ones(cli):
+    res = cli("chain", "-n", "1", "--model", "doesnotexist")
     assert res.returncode == 2
     assert "nominal, medium, small, fast" in res.stderr and "Traceback" not in res.stderr
 
@@ -236,7 +259,7 @@ def test_efficiency_errors_are_binomial_not_sqrt_content():
     assert err == pytest.approx([0.0, np.sqrt(0.25 / 10), 0.0, 0.0])
 
 
-def test_process_says_why_there_is_no_efficiency(tmp_path):
+def test_process_says_why_there_is_no_efficiency(tmp_path, cli):
     """An event display without its particles: seeds, and a reason for the missing metrics."""
     import json
 
@@ -246,6 +269,6 @@ def test_process_says_why_there_is_no_efficiency(tmp_path):
     src.pop("tracks", None)
     path = tmp_path / "event_0.json"
     path.write_text(json.dumps(src))
-    res = _cli("process", str(path), "-o", str(tmp_path / "out"), "-q", "-j", "1")
+    res = cli("process", str(path), "-o", str(tmp_path / "out"), "-q", "-j", "1")
     assert res.returncode == 0, res.stderr
     assert "no reconstructable particle in the input" in res.stdout
