@@ -15,11 +15,11 @@ from .conftest import EVENT_DISPLAY
 from .test_dataset import _shards
 
 
-def _pngs_ok(record):
+def _pngs_ok(record, gallery=True):
     from pathlib import Path
 
-    files = [record["files"]["plane"], record["files"]["gallery"], *record["files"]["peaks"],
-             *record["files"]["missed"]]
+    files = [record["files"]["plane"], *record["files"]["peaks"], *record["files"]["missed"]]
+    files += [record["files"]["gallery"]] if gallery else []
     for f in files:
         data = Path(f).read_bytes()
         assert data[:8] == b"\x89PNG\r\n\x1a\n" and len(data) > 5000, f
@@ -30,8 +30,10 @@ def test_show_on_a_real_colliderml_event_agrees_with_process(tmp_path):
     src = EVENT_DISPLAY / "event_1.json"
     assert main(["process", str(src), "-o", str(tmp_path / "proc"), "-q"]) == 0
     metrics = json.loads((tmp_path / "proc" / "summary.json").read_text())["metrics"]["finding"]
-    for source in (src, tmp_path / "proc"):  # the shard itself, and the process run that read it
-        rec = make_pictures(source, tmp_path / "pics", Drawing(per_group=4))
+    # the shard itself, every picture; the process run that read it, the plane and one
+    # peak (the same drawing code: what is checked there is that the counts agree)
+    for source, drawing in ((src, Drawing(per_group=4)), (tmp_path / "proc", Drawing(peaks=(0,), per_group=0))):
+        rec = make_pictures(source, tmp_path / "pics", drawing)
         s, c = rec["slice"], rec["counts"]
         assert c["peaks"] == round(metrics["peaks_per_event_by_slice"][s]) > 0
         # as many true peaks drawn (true + their duplicates) as the metrics count
@@ -41,7 +43,8 @@ def test_show_on_a_real_colliderml_event_agrees_with_process(tmp_path):
         assert fs["fake_peaks"] == c["fake"] and fs["seeds_pure"] <= fs["seeds_75pct_one_particle"] <= fs["with_a_seed"]
         assert sum(v["peaks"] for v in rec["by_category"].values()) == c["peaks"]
         assert s == int(np.argmax(metrics["peaks_per_event_by_slice"]))  # the busiest by default
-        _pngs_ok(rec)
+        assert len(rec["files"]["peaks"]) == (3 if source == src else 1)
+        _pngs_ok(rec, gallery=drawing.per_group > 0)
     # another slice, zoomed, a chosen peak, without the gallery
     rec = make_pictures(src, tmp_path / "zoom", Drawing(slice_index=3, peaks=(0,), phi_range=(-1, 1),
                                                         qpt_range=(-0.5, 0.5), per_group=0))
