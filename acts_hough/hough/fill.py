@@ -9,9 +9,8 @@ bits (one bit per layer of the slice, in the narrowest unsigned type), and its c
 is the popcount, so the points' order does not matter to the counts.
 
 The plane does not store per-bin lists of points, which would cost
-N_points x 256 entries: the pass keeps every point's bin at every q/pT sample and
-each maximum's layer mask, and collect_points then finds the points of the maxima
-wanted (the plateaux' representatives), layer by layer, testing those spans
+N_points x 256 entries: the pass collects the points of each local maximum, layer
+by layer from the bin's mask, testing the spans it has just filled
 (acts_hough.hough.maxima; acts_hough.hough.reference
 recovers the points of any bins by a search per layer, and fills the plane with
 per-bin layer stamps: the references the tests compare this with).
@@ -29,7 +28,7 @@ from acts_hough.hough.buffers import room
 from acts_hough.hough.maxima import (
     BUCKET_SHIFT,
     ROWS_PER_INDEX,
-    _points_of,
+    _collect_by_layer,
     _row_maxima,
     build_layer_index,
     index_windows,
@@ -164,98 +163,32 @@ def _count_row(row_bits, pad, out):
 
 
 @numba.njit(nogil=True, cache=True)
-def _fill_kernel(phi, r, bit, spread_bit, lane_masks, qpt_samples, curvature, exact, ext, centre, pad, threshold, w,
-                 plane, bins):
+def _fill_kernel(phi, r, bit, spread_bit, lane_masks, source, qpt_samples, curvature, exact, ext, centre, pad,
+                 threshold, w, plane, rows):
     """Fill the plane row by row; with threshold > 0 also find its maxima.
 
     One q/pT row at a time (the paper's "one kernel per q/pT column"): a bin holds
     the OR of its points' layer bits (one bit per layer of the slice), streamed
     through L1 cache with the points' positions, and its count is the mask's
-    popcount. Row c's local maxima are known once row c + w is counted (the masks of
-    the last w + 1 rows are kept): each keeps its bin's mask, the layers its points
-    lie on. ``plane`` is the (n_qpt, n_phi) output; the fill itself runs on a row
-    padded by ``pad`` bins on each side, which the wrap copies make periodic.
-
-    Returns (the maxima's q/pT bins, phi bins and masks, per q/pT sample whether some
-    curve cannot reach it, ``bins``): ``bins`` (grown when needed) holds every point's
-    bin at every sample, sample-major, the spans that collect_points tests.
+    popcount. Row c's local maxima are known once row c + w is counted; its points
+    are then collected layer by layer from the bin's mask (the masks of the last
+    w + 1 rows and the curve's bins at the last w + 2 q/pT samples are kept), so the
+    points of a maximum are exactly those counted in it. ``plane`` is the
+    (n_qpt, n_phi) output; the fill itself runs on a row padded by ``pad`` bins on
+    each side, which the wrap copies make periodic.
     """
     n_qpt, n_phi = plane.shape
     width = n_phi + 2 * pad
     n = len(phi)
     inv_dphi = n_phi / (2.0 * math.pi)
     r_a = r * curvature
+    ring = w + 2
     ra_max = _abs_max(r_a)
-    # row i spans the curve's bins at samples (i, i + 1), or at sample i alone (centre)
-    step = 0 if centre else 1
-    n_samples = n_qpt + step
-    if len(bins) < n_samples * n:
-        bins = np.empty(n_samples * n, dtype=np.int32)
-    at = bins[: n_samples * n].reshape((n_samples, n))
+    bins = np.empty((ring, n), dtype=np.int32)
     collect = threshold > 0
-    # the masks of rows c .. c + w stay until row c's maxima are found
+    # the masks of rows c .. c + w stay until row c's maxima are collected
     open_rows = w + 1 if collect else 1
     row_bits = np.zeros((open_rows, width + 8), dtype=bit.dtype)  # room for a word past the last bin
-    wrapped = np.empty(n_phi + 2 * w, dtype=np.uint8)
-    window_max = np.empty(n_phi, dtype=np.uint8)
-    # every bin of a row can be a maximum (a flat row of ties): room for n_phi per row
-    cand_q = np.empty(max(1024, 2 * n_phi), dtype=np.int32)
-    cand_p = np.empty(max(1024, 2 * n_phi), dtype=np.int32)
-    cand_mask = np.empty(max(1024, 2 * n_phi), dtype=np.uint64)
-    n_cand = 0
-    unreachable = np.zeros(n_samples, dtype=np.bool_)
-    if not centre:
-        unreachable[0] = _row_bins(phi, r_a, ra_max, qpt_samples[0], exact, inv_dphi, pad, ext, width, at[0])
-    for i in range(n_qpt + w):
-        if i < n_qpt:
-            k = i + step
-            unreachable[k] = _row_bins(phi, r_a, ra_max, qpt_samples[k], exact, inv_dphi, pad, ext, width, at[k])
-            masks = row_bits[i % open_rows]
-            _clear(masks)
-            _fill_row(masks, at[i], at[k], bit, spread_bit, lane_masks, ext, unreachable[i] or unreachable[k])
-            _count_row(masks, pad, plane[i])
-        c = i - w
-        if not collect or c < 0:
-            continue
-        cand_q = room(cand_q, n_cand, n_cand + n_phi)
-        cand_p = room(cand_p, n_cand, n_cand + n_phi)
-        cand_mask = room(cand_mask, n_cand, n_cand + n_phi)
-        first = n_cand
-        n_cand = _row_maxima(plane, c, threshold, w, cand_q, cand_p, n_cand, wrapped, window_max)
-        masks = row_bits[c % open_rows]
-        for t in range(first, n_cand):
-            cand_mask[t] = np.uint64(masks[np.uint64(cand_p[t] + pad)])
-    return cand_q[:n_cand].copy(), cand_p[:n_cand].copy(), cand_mask[:n_cand].copy(), unreachable, bins
-
-
-@numba.njit(inline="always")
-def _clear(masks):
-    for j in range(len(masks)):
-        masks[np.uint64(j)] = 0
-
-
-@numba.njit(nogil=True, cache=True)
-def collect_points(which, cand_q, cand_p, cand_mask, bins, unreachable, phi, r, bit, source, qpt_samples, curvature,
-                   exact, ext, centre, pad, n_phi, rows):
-    """The points of the maxima ``which`` (indices into the fill's maxima, in the order
-    given), as CSR of event rows (``source``): (offsets, their rows, the buffer
-    ``rows``, grown when needed, that may hold them); within a maximum in point order,
-    so grouped by layer.
-
-    The points are those counted in the maximum's bin: from its mask's layers, the
-    layer index's candidates (acts_hough.hough.maxima) tested against the spans the
-    fill used (``bins``, the fill's table). Maxima are visited row by row (the index
-    serves ROWS_PER_INDEX rows around the sample it sorts by), then put in the given
-    order.
-    """
-    n = len(phi)
-    n_qpt = len(qpt_samples) - 1
-    step = 0 if centre else 1
-    n_samples = n_qpt + step
-    at = bins[: n_samples * n].reshape((n_samples, n))
-    width = n_phi + 2 * pad
-    inv_dphi = n_phi / (2.0 * math.pi)
-    r_a = r * curvature
     rank, ra_lo, ra_hi = layer_ranks(bit, r_a)
     n_ranks = 1
     for p in range(n):
@@ -264,54 +197,64 @@ def collect_points(which, cand_q, cand_p, cand_mask, bins, unreachable, phi, r, 
     index_start = np.zeros(n_ranks * n_groups + 1, dtype=np.int32)
     index_order = np.empty(n, dtype=np.int32)
     index_group = np.empty(n, dtype=np.int64)
+    index_block = -1
+    q_ref = 0.0
     window = np.zeros((2, 64), dtype=np.int64)
     found = np.empty(n, dtype=np.int64)
-    m_total = len(which)
-    by_row = np.argsort(cand_q[which], kind="mergesort")
-    sizes = np.zeros(m_total, dtype=np.int64)
-    pos = 0
-    index_block = -1
-    row = -1
-    q_ref = 0.0
-    for t in range(m_total):
-        k = which[by_row[t]]
-        c = np.int64(cand_q[k])
-        if c != row:
-            block = c // ROWS_PER_INDEX
-            if block != index_block:
-                ref = min(block * ROWS_PER_INDEX + ROWS_PER_INDEX // 2, n_samples - 1)
-                q_ref = qpt_samples[ref]
-                build_layer_index(at[ref], unreachable[ref], phi, r_a, rank, n_ranks, q_ref, exact, inv_dphi, pad,
-                                  n_groups, index_group, index_start, index_order)
-                index_block = block
-            index_windows(ra_lo, ra_hi, n_ranks, q_ref, qpt_samples[c], qpt_samples[c + step], exact, ext, inv_dphi,
-                          window)
-            row = c
-        m = _points_of(np.int64(cand_p[k]) + pad, cand_mask[k], ext, at[c], at[c + step],
-                       unreachable[c] or unreachable[c + step], n_groups, index_start, index_order, window, found)
-        rows = room(rows, pos, pos + m)
-        for s in range(m):
-            rows[np.uint64(pos + s)] = source[np.uint64(found[np.uint64(s)])]
-        pos += m
-        sizes[by_row[t]] = m
-    offsets = np.zeros(m_total + 1, dtype=np.int64)
-    for t in range(m_total):
-        offsets[t + 1] = offsets[t] + sizes[t]
-    sorted_already = True
-    for t in range(m_total):
-        if by_row[t] != t:
-            sorted_already = False
-            break
-    if sorted_already:
-        return offsets, rows[:pos], rows
-    out = np.empty(pos, dtype=rows.dtype)
-    src = 0
-    for t in range(m_total):
-        d = by_row[t]
-        for s in range(sizes[d]):
-            out[offsets[d] + s] = rows[src + s]
-        src += sizes[d]
-    return offsets, out, rows
+    wrapped = np.empty(n_phi + 2 * w, dtype=np.uint8)
+    window_max = np.empty(n_phi, dtype=np.uint8)
+    # every bin of a row can be a maximum (a flat row of ties): room for n_phi per row
+    cand_q = np.empty(max(1024, 2 * n_phi), dtype=np.int32)
+    cand_p = np.empty(max(1024, 2 * n_phi), dtype=np.int32)
+    n_cand = 0
+    # the maxima's points, grouped by maximum as they are collected (CSR)
+    offsets = np.zeros(len(cand_q) + 1, dtype=np.int64)
+    # row i spans the curve's bins at samples (i, i + 1), or at sample i alone (centre)
+    step = 0 if centre else 1
+    unreachable = np.zeros(ring, dtype=np.bool_)
+    if not centre:
+        unreachable[0] = _row_bins(phi, r_a, ra_max, qpt_samples[0], exact, inv_dphi, pad, ext, width, bins[0])
+    for i in range(n_qpt + w):
+        if i < n_qpt:
+            k = i + step
+            unreachable[k % ring] = _row_bins(phi, r_a, ra_max, qpt_samples[k], exact, inv_dphi, pad, ext,
+                                              width, bins[k % ring])
+            masks = row_bits[i % open_rows]
+            _clear(masks)
+            _fill_row(masks, bins[i % ring], bins[k % ring], bit, spread_bit, lane_masks, ext,
+                      unreachable[i % ring] or unreachable[k % ring])
+            _count_row(masks, pad, plane[i])
+        c = i - w
+        if not collect or c < 0:
+            continue
+        cand_q = room(cand_q, n_cand, n_cand + n_phi)
+        cand_p = room(cand_p, n_cand, n_cand + n_phi)
+        offsets = room(offsets, n_cand + 1, len(cand_q) + 1)
+        first = n_cand
+        n_cand = _row_maxima(plane, c, threshold, w, cand_q, cand_p, n_cand, wrapped, window_max)
+        if n_cand == first:
+            continue
+        block = c // ROWS_PER_INDEX
+        if block != index_block:
+            # the index sorts by the newest sample the ring holds, c + w + 1 (its bins
+            # are computed already); it serves rows c .. c + ROWS_PER_INDEX - 1
+            ref = min(c + w + 1, n_qpt) if not centre else min(c + w, n_qpt - 1)
+            q_ref = qpt_samples[ref]
+            build_layer_index(bins[ref % ring], unreachable[ref % ring], phi, r_a, rank, n_ranks, q_ref, exact,
+                              inv_dphi, pad, n_groups, index_group, index_start, index_order)
+            index_block = block
+        index_windows(ra_lo, ra_hi, n_ranks, q_ref, qpt_samples[c], qpt_samples[c + step], exact, ext, inv_dphi,
+                      window)
+        rows = _collect_by_layer(first, n_cand, cand_p, row_bits[c % open_rows], pad, ext, bins[c % ring],
+                                 bins[(c + step) % ring], unreachable[c % ring] or unreachable[(c + step) % ring],
+                                 n_groups, index_start, index_order, window, source, offsets, rows, found)
+    return cand_q[:n_cand].copy(), cand_p[:n_cand].copy(), offsets[: n_cand + 1].copy(), rows
+
+
+@numba.njit(inline="always")
+def _clear(masks):
+    for j in range(len(masks)):
+        masks[np.uint64(j)] = 0
 
 
 def layer_bits(layer: np.ndarray) -> np.ndarray:
@@ -343,17 +286,21 @@ def _run_fill(phi, r, layer, qpt_edges, config, threshold=0, neighbourhood=1):
     order = np.argsort(layer, kind="stable")
     bit = np.ascontiguousarray(layer_bits(layer[order]))
     spread, lane_masks = word_lanes(bit.dtype)
-    phi = np.ascontiguousarray(phi[order])
-    r = np.ascontiguousarray(r[order])
-    curve = curve_arguments(qpt_edges, config)
-    qi, pj, mask, unreachable, bins = _fill_kernel(phi, r, bit, bit.astype(np.uint64) * spread, lane_masks, *curve,
-                                                   pad, threshold, neighbourhood, plane, np.empty(0, np.int32))
-    if threshold <= 0:
-        return plane, qi, pj, np.zeros(1, np.int64), np.zeros(0, np.int64)
-    offsets, rows, _ = collect_points(np.arange(len(qi)), qi, pj, mask, bins, unreachable, phi, r, bit,
-                                      np.ascontiguousarray(source[order]), curve[0], curve[1], curve[2], curve[3],
-                                      curve[4], pad, config.n_phi, np.empty(max(4096, 64 * len(phi)), np.int64))
-    return plane, qi, pj, offsets, rows.copy()
+    qi, pj, offsets, rows = _fill_kernel(
+        np.ascontiguousarray(phi[order]),
+        np.ascontiguousarray(r[order]),
+        bit,
+        bit.astype(np.uint64) * spread,
+        lane_masks,
+        np.ascontiguousarray(source[order]),
+        *curve_arguments(qpt_edges, config),
+        pad,
+        threshold,
+        neighbourhood,
+        plane,
+        np.empty(max(4096, 64 * len(phi)), np.int64),
+    )
+    return plane, qi, pj, offsets, rows[: offsets[-1]].copy()
 
 
 def fill_and_find_maxima(phi, r, layer, qpt_edges, config: AccumulatorConfig, threshold: int,

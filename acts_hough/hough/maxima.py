@@ -2,13 +2,12 @@
 
 Row c's maxima are found once rows c - w .. c + w are counted: a bin reaching the
 threshold that equals the largest count of its (2w + 1)^2 window, tested for the whole
-row at once; each keeps its bin's layer mask. The points of the maxima that are kept
-(the plateaux' representatives) are then collected layer by layer: the mask names the
-layers, and a layer index (the slice's points counting-sorted by layer and by the
-group of bins their curve reaches at one q/pT sample, rebuilt every ROWS_PER_INDEX
-rows) gives the few points of each layer that can reach the bin; each is tested
-against the bin with the fill's own spans. A maximum's points come out in point
-order, so grouped by layer.
+row at once. Their points are then collected layer by layer: the bin's layer mask
+(kept by the fill for the rows still open) names its layers, and a layer index (the
+slice's points counting-sorted by layer and by the group of bins their curve reaches
+at one q/pT sample, rebuilt every ROWS_PER_INDEX rows) gives the few points of each
+layer that can reach the bin; each is tested against the bin with the fill's own
+spans. A maximum's points come out grouped by maximum, in point order, as CSR.
 """
 
 from __future__ import annotations
@@ -19,6 +18,7 @@ import numba
 import numpy as np
 
 from acts_hough.hough.bits import lowest_bit
+from acts_hough.hough.buffers import room
 from acts_hough.hough.plane import NO_BIN, _curve_offset
 
 
@@ -197,42 +197,54 @@ def index_windows(ra_lo, ra_hi, n_ranks, q_ref, q_a, q_b, exact, ext, inv_dphi, 
 
 
 @numba.njit(inline="always")
-def _points_of(big_j, mask, ext, lower, upper, gaps, n_groups, start, order, window, found):
-    """The points whose span (their bins ``lower``, ``upper`` widened by ``ext``) covers
-    padded bin ``big_j`` of a row, among those of the layers in ``mask``: into
-    ``found``, in point order; returns how many.
+def _collect_by_layer(first_cand, end_cand, cand_p, masks, pad, ext, lower, upper, gaps, n_groups, start, order,
+                      window, source, offsets, rows, found):
+    """The points of the row's maxima ``first_cand``..``end_cand - 1`` (as event rows,
+    ``source``), grouped by maximum in point order: ``offsets[first_cand + 1:end_cand + 1]``
+    and ``rows`` after ``offsets[first_cand]``; returns ``rows`` (grown when needed).
 
-    In each layer, only the points of the index groups its window covers
-    (index_windows: 1-3 points) are tested, where testing every point of the row
-    against the row's maxima costs far more (one maximum for every ~50 point-rows).
-    ``found`` is scratch for as many points as the slice has.
+    A maximum's mask says which layers it holds (5-8 of a slice's 10-20); in each, the
+    points of the index groups its window covers (index_windows: 1-3 points) are
+    tested against the bin with the fill's own spans. A maximum thus reads a few
+    points, where testing every point of the row against the row's maxima costs far
+    more (one maximum for every ~50 point-rows). ``found`` is scratch for as many
+    points as the slice has.
     """
+    pos = offsets[first_cand]
     last_group = n_groups - 1
-    m = 0
-    while mask:
-        k = lowest_bit(mask)
-        mask &= mask - np.uint64(1)
-        g_lo = min(max(big_j + window[0, k], 0) >> BUCKET_SHIFT, last_group)
-        g_hi = min(max(big_j + window[1, k], 0) >> BUCKET_SHIFT, last_group)
-        base = k * n_groups
-        for t in range(start[base + g_lo], start[base + g_hi + 1]):
-            p = order[np.uint64(t)]
-            u = np.uint64(p)
-            x = lower[u]
-            y = upper[u]
-            # written whatever the outcome (about half of them hit, unpredictably)
-            found[np.uint64(m)] = p
-            hit = min(x, y) - ext <= big_j <= max(x, y) + ext
-            if gaps:
-                hit = hit and x != NO_BIN and y != NO_BIN
-            m += hit
-    # in point order: layers come in point order, each layer's groups one after the
-    # other, each group in point order; only a layer's second group can be out of it
-    for s in range(1, m):
-        p = found[np.uint64(s)]
-        q = s
-        while q > 0 and found[np.uint64(q - 1)] > p:
-            found[np.uint64(q)] = found[np.uint64(q - 1)]
-            q -= 1
-        found[np.uint64(q)] = p
-    return m
+    for c in range(first_cand, end_cand):
+        big_j = np.int64(cand_p[c]) + pad
+        mask = np.uint64(masks[np.uint64(big_j)])
+        m = 0
+        while mask:
+            k = lowest_bit(mask)
+            mask &= mask - np.uint64(1)
+            g_lo = min(max(big_j + window[0, k], 0) >> BUCKET_SHIFT, last_group)
+            g_hi = min(max(big_j + window[1, k], 0) >> BUCKET_SHIFT, last_group)
+            base = k * n_groups
+            for t in range(start[base + g_lo], start[base + g_hi + 1]):
+                p = order[np.uint64(t)]
+                u = np.uint64(p)
+                x = lower[u]
+                y = upper[u]
+                # written whatever the outcome (about half of them hit, unpredictably)
+                found[np.uint64(m)] = p
+                hit = min(x, y) - ext <= big_j <= max(x, y) + ext
+                if gaps:
+                    hit = hit and x != NO_BIN and y != NO_BIN
+                m += hit
+        # in point order: layers come in point order, each layer's groups one after the
+        # other, each group in point order; only a layer's second group can be out of it
+        for s in range(1, m):
+            p = found[np.uint64(s)]
+            q = s
+            while q > 0 and found[np.uint64(q - 1)] > p:
+                found[np.uint64(q)] = found[np.uint64(q - 1)]
+                q -= 1
+            found[np.uint64(q)] = p
+        rows = room(rows, pos, pos + m)
+        for t in range(m):
+            rows[np.uint64(pos + t)] = source[np.uint64(found[np.uint64(t)])]
+        pos += m
+        offsets[c + 1] = pos
+    return rows

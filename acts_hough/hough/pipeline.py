@@ -22,7 +22,6 @@ from acts_hough.hough.buffers import room, room3
 from acts_hough.hough.fill import (
     _fill_kernel,
     _with_wrap_copies,
-    collect_points,
     curve_arguments,
     layer_bits,
     word_lanes,
@@ -104,16 +103,13 @@ def slice_params(config, derived) -> SliceParams:
 
 class SliceCache:
     """Buffers one thread reuses from event to event: the plane, the -1 filled map
-    the plateau clustering and the ridge merging share (both leave it at -1), the
-    fill's table of every point's bin at every q/pT sample and the buffer of the
-    maxima's points (both grown to the largest slice seen: a new one would
-    page-fault on first touch, several MB per slice)."""
+    the plateau clustering and the ridge merging share (both leave it at -1) and the
+    fill's buffer of the maxima's points (grown to the largest slice seen)."""
 
     def __init__(self, n_qpt: int, n_phi: int):
         self.plane = np.zeros((n_qpt, n_phi), np.uint8)
         self.cand_map = np.full((n_qpt, n_phi), -1, np.int32)
         self.rows = np.empty(1 << 16, np.int64)
-        self.bins = np.empty(0, np.int32)
 
 
 class SliceInputs(NamedTuple):
@@ -163,9 +159,8 @@ def slice_inputs(phi, r, layer, members, accumulator) -> SliceInputs:
 def run_slices(slices, inputs: SliceInputs, columns, params: SliceParams, cache: SliceCache, window_size: int,
                windows_for: int) -> SliceOutputs:
     """The stages of the given slices, in one compiled call."""
-    out, cache.rows, cache.bins = _slices_kernel(np.asarray(slices, np.int64), *inputs, *columns, *params,
-                                                 cache.plane, cache.cand_map, cache.rows, cache.bins, window_size,
-                                                 windows_for)
+    out, cache.rows = _slices_kernel(np.asarray(slices, np.int64), *inputs, *columns, *params, cache.plane,
+                                     cache.cand_map, cache.rows, window_size, windows_for)
     return SliceOutputs(*out)
 
 
@@ -187,7 +182,7 @@ def _slices_kernel(slices, start, pad, phi, r, bit, spread_bit, lane_masks, sour
                    curve, thresholds, neighbourhood, plateau_clustering, qpt_centres, phi_centres, rz_enabled,
                    rz_need, rz_z0_max, rz_z0_bins, rz_origin, rz_fine_width, rz_factors, rz_n_cots, rz_tolerances,
                    ridges_enabled, ridge_rows, ridge_phi_bins, ridge_min_shared, ridge_mode, seed_par,
-                   plane, cand_map, cache_rows, cache_bins, window_size, windows_for):
+                   plane, cand_map, cache_rows, window_size, windows_for):
     qpt_samples, curvature, exact, ext, centre = curve
     columns = (c_layer, c_r, c_z, c_phi, c_coarse)
     n_out = 0  # peaks so far
@@ -203,31 +198,28 @@ def _slices_kernel(slices, start, pad, phi, r, bit, spread_bit, lane_masks, sour
     largest = 0
     ticks = np.zeros(6, np.int64)
     point_buffer = cache_rows
-    bin_table = cache_bins
     for s in slices:
         a, b = start[s], start[s + 1]
         if a == b:
             continue
         t0 = cycles()
-        cand_q, cand_p, cand_mask, gaps, bin_table = _fill_kernel(phi[a:b], r[a:b], bit[a:b], spread_bit[a:b],
-                                                                  lane_masks, qpt_samples, curvature, exact, ext,
-                                                                  centre, pad[s], thresholds[s], neighbourhood,
-                                                                  plane, bin_table)
-        t_plateaux = cycles()
-        rep, size = _representatives(cand_q, cand_p, plane, cand_map, neighbourhood, plateau_clustering)
-        t_collect = cycles()
-        # the points of the plateaux' representatives only (the fill's part, timed with it)
-        offsets, rows, point_buffer = collect_points(rep, cand_q, cand_p, cand_mask, bin_table, gaps, phi[a:b],
-                                                     r[a:b], bit[a:b], source[a:b], qpt_samples, curvature, exact,
-                                                     ext, centre, pad[s], plane.shape[1], point_buffer)
-        qi = cand_q[rep].astype(np.int64)
-        pj = cand_p[rep].astype(np.int64)
+        cand_q, cand_p, c_off, point_buffer = _fill_kernel(phi[a:b], r[a:b], bit[a:b], spread_bit[a:b],
+                                                            lane_masks, source[a:b], qpt_samples, curvature,
+                                                            exact, ext, centre, pad[s], thresholds[s],
+                                                            neighbourhood, plane, point_buffer)
+        t1 = cycles()
+        qi, pj, size, offsets, rows = _representatives(cand_q, cand_p, c_off, point_buffer[: c_off[-1]], plane,
+                                                       cand_map, neighbourhood, plateau_clustering)
         t2 = cycles()
-        t1 = t0 + (t_plateaux - t0) + (t2 - t_collect)  # fill + collection, then plateaux
-        qi, pj, size, on_line, offsets, rows = _rz_filter(
-            rz_enabled, qi, pj, size, offsets, rows, c_layer, c_r, c_z, c_coarse, qpt_centres[qi], curvature,
-            rz_z0_max, rz_z0_bins, rz_origin[s], rz_fine_width[s], rz_factors, rz_n_cots[s], rz_tolerances,
-            rz_need[s])
+        on_line = np.zeros(len(qi), np.uint8)
+        if rz_enabled and len(qi):
+            on_line = _rz_kernel(offsets, rows, c_layer, c_r, c_z, c_coarse, qpt_centres[qi], curvature, rz_z0_max,
+                                 rz_z0_bins, rz_origin[s], rz_fine_width[s], rz_factors, rz_n_cots[s],
+                                 rz_tolerances[0], rz_tolerances[1], rz_need[s])
+            ok = np.flatnonzero(on_line >= rz_need[s])
+            if len(ok) < len(qi):
+                qi, pj, size, on_line = qi[ok], pj[ok], size[ok], on_line[ok]
+                offsets, rows = _csr_take(offsets, rows, ok)
         t3 = cycles()
         height, into = _ridge_owners(qi, pj, on_line, offsets, rows, plane, cand_map, ridges_enabled, ridge_rows,
                                      ridge_phi_bins, ridge_min_shared, ridge_mode, c_layer)
@@ -262,33 +254,20 @@ def _slices_kernel(slices, start, pad, phi, r, bit, spread_bit, lane_masks, sour
             out_size[:n_out].copy(), peak_offsets[: n_out + 1].copy(), peak_rows[: peak_offsets[n_out]].copy(),
             seed_offsets[: n_seeds + 1].copy(), seed_rows[: seed_offsets[n_seeds]].copy(),
             seed_peak[:n_seeds].copy(), seed_fallback[:n_seeds].copy(), windows[:n_win].copy(),
-            window_peak[:n_win].copy(), oversized, largest, ticks), point_buffer, bin_table
+            window_peak[:n_win].copy(), oversized, largest, ticks), point_buffer
 
 
 @numba.njit(cache=True)
-def _rz_filter(enabled, qi, pj, size, offsets, rows, c_layer, c_r, c_z, c_coarse, qpt, curvature, z0_max, z0_bins,
-               origin, fine_width, factors, n_cots, tolerances, need):
-    """One slice's maxima that pass the r-z test (all of them when it is off): their
-    (q/pT bins, phi bins, plateau sizes, layers on the best line, points)."""
-    on_line = np.zeros(len(qi), np.uint8)
-    if not enabled or not len(qi):
-        return qi, pj, size, on_line, offsets, rows
-    on_line = _rz_kernel(offsets, rows, c_layer, c_r, c_z, c_coarse, qpt, curvature, z0_max, z0_bins, origin,
-                         fine_width, factors, n_cots, tolerances[0], tolerances[1], need)
-    ok = np.flatnonzero(on_line >= need)
-    if len(ok) == len(qi):
-        return qi, pj, size, on_line, offsets, rows
-    offsets, rows = _csr_take(offsets, rows, ok)
-    return qi[ok], pj[ok], size[ok], on_line[ok], offsets, rows
-
-
-@numba.njit(cache=True)
-def _representatives(cand_q, cand_p, plane, cand_map, neighbourhood, plateau_clustering):
-    """The plateaux' representatives of one slice's maxima: (their indices among the
-    maxima, plateau sizes)."""
+def _representatives(cand_q, cand_p, c_off, c_rows, plane, cand_map, neighbourhood, plateau_clustering):
+    """The plateaux' representatives of one slice's maxima: (q/pT bin, phi bin, plateau
+    size, and their points as CSR)."""
     if plateau_clustering and len(cand_q):
-        return _cluster_plateaux(plane, cand_q, cand_p, cand_map, neighbourhood)
-    return np.arange(len(cand_q)), np.ones(len(cand_q), np.int32)
+        rep, size = _cluster_plateaux(plane, cand_q, cand_p, cand_map, neighbourhood)
+    else:
+        rep = np.arange(len(cand_q))
+        size = np.ones(len(cand_q), np.int32)
+    offsets, rows = _csr_take(c_off, c_rows, rep)
+    return cand_q[rep].astype(np.int64), cand_p[rep].astype(np.int64), size, offsets, rows
 
 
 @numba.njit(cache=True)
