@@ -162,6 +162,23 @@ def _count_row(row_bits, pad, out):
         out[j] = popcount(row_bits[pad + j])
 
 
+@numba.njit(cache=True)
+def _layer_index_buffers(bit, r_a, width):
+    """The per-slice layer index's inputs and room: (each point's layer rank, the
+    ranks' r A ranges, the number of ranks and of bin groups, the index's starts,
+    order and groups)."""
+    n = len(bit)
+    rank, ra_lo, ra_hi = layer_ranks(bit, r_a)
+    n_ranks = 1
+    for p in range(n):
+        n_ranks = max(n_ranks, rank[p] + 1)
+    n_groups = (width >> BUCKET_SHIFT) + 2
+    index_start = np.zeros(n_ranks * n_groups + 1, dtype=np.int32)
+    index_order = np.empty(n, dtype=np.int32)
+    index_group = np.empty(n, dtype=np.int64)
+    return rank, ra_lo, ra_hi, n_ranks, n_groups, index_start, index_order, index_group
+
+
 @numba.njit(nogil=True, cache=True)
 def _fill_kernel(phi, r, bit, spread_bit, lane_masks, source, qpt_samples, curvature, exact, ext, centre, pad,
                  threshold, w, plane, rows):
@@ -189,14 +206,8 @@ def _fill_kernel(phi, r, bit, spread_bit, lane_masks, source, qpt_samples, curva
     # the masks of rows c .. c + w stay until row c's maxima are collected
     open_rows = w + 1 if collect else 1
     row_bits = np.zeros((open_rows, width + 8), dtype=bit.dtype)  # room for a word past the last bin
-    rank, ra_lo, ra_hi = layer_ranks(bit, r_a)
-    n_ranks = 1
-    for p in range(n):
-        n_ranks = max(n_ranks, rank[p] + 1)
-    n_groups = (width >> BUCKET_SHIFT) + 2
-    index_start = np.zeros(n_ranks * n_groups + 1, dtype=np.int32)
-    index_order = np.empty(n, dtype=np.int32)
-    index_group = np.empty(n, dtype=np.int64)
+    (rank, ra_lo, ra_hi, n_ranks, n_groups, index_start, index_order,
+     index_group) = _layer_index_buffers(bit, r_a, width)
     index_block = -1
     q_ref = 0.0
     window = np.zeros((2, 64), dtype=np.int64)
