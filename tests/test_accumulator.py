@@ -119,19 +119,28 @@ def test_bad_accumulator_config():
         AccumulatorConfig(line_mode="diagonal")
 
 
+def _sorted_runs(offsets, rows):
+    """A CSR's rows with each run sorted."""
+    run = np.repeat(np.arange(len(offsets) - 1), np.diff(offsets))
+    return np.asarray(rows)[np.lexsort((rows, run))]
+
+
 # layers 20 mm thick like barrels, or 300 mm like disks (the fill's layer index must
 # widen its windows by the drift over a layer's radii); a field where the outer
 # layers' curves leave the plane (unreachable bins); the centre line mode
-@pytest.mark.parametrize("cfg, spread_mm", [
-    (CFG, 20.0), (AccumulatorConfig(phi_extension=1, exact=False), 20.0), (CFG, 150.0),
-    (AccumulatorConfig(line_mode="centre"), 150.0), (AccumulatorConfig(bfield_tesla=8.0, phi_extension=2), 150.0),
+# (the 8 T plane is nearly flat: 5000 points give 480k maxima, whose reference search
+# takes 15 s; 1000 give enough)
+@pytest.mark.parametrize("cfg, spread_mm, n_points", [
+    (CFG, 20.0, 5000), (AccumulatorConfig(phi_extension=1, exact=False), 20.0, 5000), (CFG, 150.0, 5000),
+    (AccumulatorConfig(line_mode="centre"), 150.0, 5000),
+    (AccumulatorConfig(bfield_tesla=8.0, phi_extension=2), 150.0, 1000),
 ])
-def test_one_pass_maxima_and_points_match_the_separate_stages(rng, cfg, spread_mm):
+def test_one_pass_maxima_and_points_match_the_separate_stages(rng, cfg, spread_mm, n_points):
     from acts_hough.hough.fill import fill_and_find_maxima
     from acts_hough.hough.plateaux import PeakFinderConfig
     from acts_hough.hough.reference import _local_maxima
 
-    r, phi, layer = layered_points(rng, 5000, 10, 80.0, spread_mm, n_at_pi=80)
+    r, phi, layer = layered_points(rng, n_points, 10, 80.0, spread_mm, n_at_pi=80)
     edges = qpt_bin_edges(cfg)
     for w in (1, 2):
         plane, qi, pj, offsets, rows = fill_and_find_maxima(phi, r, layer, edges, cfg, 4, w)
@@ -140,5 +149,5 @@ def test_one_pass_maxima_and_points_match_the_separate_stages(rng, cfg, spread_m
         assert np.array_equal(qi, ref_q) and np.array_equal(pj, ref_p) and len(qi) > 10
         ref_offsets, ref_rows = collect_bin_points(phi, r, layer, edges, qi, pj, cfg)
         assert np.array_equal(offsets, ref_offsets)
-        for k in range(len(qi)):
-            assert sorted(rows[offsets[k]:offsets[k + 1]]) == sorted(ref_rows[ref_offsets[k]:ref_offsets[k + 1]])
+        # the same points per maximum, in any order (each maximum's run sorted at once)
+        assert np.array_equal(_sorted_runs(offsets, rows), _sorted_runs(ref_offsets, ref_rows))
