@@ -11,6 +11,7 @@ import numpy as np
 
 from acts_hough.hough.classifier import MAX_THREADS, ClassifierConfig, check_count
 from acts_hough.hough.layers import DetectorProfile, get_profile, hough_layer_selection
+from acts_hough.hough.overlaps import OverlapMergeConfig
 from acts_hough.hough.plane import AccumulatorConfig, PlaneBinning
 from acts_hough.hough.plateaux import PeakFinderConfig
 from acts_hough.hough.ridges import RidgeMergeConfig
@@ -28,6 +29,8 @@ class HoughConfig:
     peaks: PeakFinderConfig = PeakFinderConfig()
     rz: RzCheckConfig = RzCheckConfig()
     ridges: RidgeMergeConfig = RidgeMergeConfig()
+    #: One peak per track across the overlapping slices (after every slice's stages).
+    overlaps: OverlapMergeConfig = OverlapMergeConfig()
     windows: WindowConfig = WindowConfig()
     seeds: SeedConfig = SeedConfig()
     #: Keep the windows of all peaks in the result (for training data).
@@ -91,6 +94,7 @@ OPTION_BOUNDS = {
     "rz.z0_margin_mm": Bound(0),
     "rz.eta_margin": Bound(0),
     "ridges.phi_bins": Bound(0, high=1024),  # a window less than half the plane: it wraps once
+    "overlaps.phi_bins": Bound(0, high=1024),
     "seeds.theta_tolerance": Bound(0),
     "seeds.scattering_tolerance": Bound(0),
     "seeds.coarse_z_mm": Bound(0),

@@ -24,7 +24,7 @@ def engine_signature(config=None) -> dict:
 
         config = HoughConfig()
     out = {}
-    for name in ("slices", "accumulator", "peaks", "rz", "ridges", "seeds", "windows"):
+    for name in ("slices", "accumulator", "peaks", "rz", "ridges", "overlaps", "seeds", "windows"):
         d = asdict(getattr(config, name))
         for k in _NOT_ENGINE.get(name, ()):
             d.pop(k, None)

@@ -22,6 +22,7 @@ import weakref
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import NamedTuple
 
 import numpy as np
 
@@ -29,6 +30,7 @@ from acts_hough.edm import Peaks, PointColumns, Seeds, SpacePoints, WindowBatch,
 from acts_hough.hough.config import DerivedConfig, HoughConfig
 from acts_hough.hough.features import peak_features
 from acts_hough.hough.fill import fill_and_find_maxima
+from acts_hough.hough.overlaps import apply_merge, overlap_owners
 from acts_hough.hough.gather import (
     WINDOWS_ALL,
     WINDOWS_NONE,
@@ -71,6 +73,19 @@ class EventResult:
     n_points_used: int = 0
     n_slice_entries: int = 0
 
+
+
+class SliceStages(NamedTuple):
+    """What the per-slice stages give an event: its point columns, the slices' peaks,
+    seeds and windows, the stages' times so far and the counts of EventResult."""
+
+    columns: PointColumns
+    peaks: Peaks
+    seeds: Seeds
+    windows: WindowBatch | None
+    timings: dict
+    n_points_used: int
+    n_slice_entries: int
 
 
 def network_where_trained(config: HoughConfig, classifier):
@@ -157,6 +172,22 @@ class HoughSeeder:
                           stacklevel=3)
 
     def run(self, points: SpacePoints) -> EventResult:
+        sliced = self.slice_stages(points)
+        peaks, seeds, candidates, windows = self.after_slices(points, sliced.columns, sliced.peaks, sliced.seeds,
+                                                              sliced.windows, sliced.timings)
+        return EventResult(
+            peaks=peaks,
+            seeds=seeds,
+            candidate_seeds=candidates,
+            windows=windows,
+            timings=sliced.timings,
+            n_points_used=sliced.n_points_used,
+            n_slice_entries=sliced.n_slice_entries,
+        )
+
+    def slice_stages(self, points: SpacePoints) -> SliceStages:
+        """The per-slice stages of an event (slicing to windows, every slice), before
+        :meth:`after_slices`."""
         cfg = self.config
         if len(points) > cfg.max_event_points:
             raise ValueError(f"event has {len(points)} space points, more than max_event_points="
@@ -182,6 +213,19 @@ class HoughSeeder:
 
         out = self._run_slices(inputs, columns, windows_for, timings)
         peaks, seeds, windows = self._results(out, windows_for)
+        return SliceStages(columns, peaks, seeds, windows, timings, len(used_rows),
+                           int(sum(len(m) for m in members)))
+
+    def after_slices(self, points: SpacePoints, columns: PointColumns, peaks: Peaks, seeds: Seeds, windows,
+                     timings: dict):
+        """The event's stages after the slices' (overlaps -> features -> classifier ->
+        selection -> the CKF's order), on the peaks, seeds and windows the slices gave:
+        (peaks, seeds passed on, every peak's seeds, windows); ``timings`` gets their times."""
+        cfg = self.config
+        if cfg.overlaps.enabled:  # timed with the ridge merge, which it completes across slices
+            t0 = time.perf_counter()
+            peaks, seeds, windows = self._merge_overlaps(peaks, seeds, windows, columns)
+            timings["ridges"] += time.perf_counter() - t0
         if windows is not None:
             t0 = time.perf_counter()
             windows.features = peak_features(windows.peak, peaks, seeds, columns, self.derived.binning)
@@ -207,15 +251,7 @@ class HoughSeeder:
         candidates = seeds
         seeds = self._order_seeds(seeds, peaks)
         timings["seeds"] += time.perf_counter() - t0
-        return EventResult(
-            peaks=peaks,
-            seeds=seeds,
-            candidate_seeds=candidates,
-            windows=windows,
-            timings=timings,
-            n_points_used=len(used_rows),
-            n_slice_entries=int(sum(len(m) for m in members)),
-        )
+        return peaks, seeds, candidates, windows
 
     def _slice_rows(self, points: SpacePoints):
         """(dense layer index per point, rows in Hough layers, the rows of each slice)."""
@@ -313,6 +349,14 @@ class HoughSeeder:
             windows = WindowBatch(out.windows.astype(np.float32), np.zeros(0, np.float32), out.window_peak)
             windows.qpt = peaks.qpt[windows.peak].astype(np.float32)
         return peaks, seeds, windows
+
+    def _merge_overlaps(self, peaks: Peaks, seeds: Seeds, windows, columns):
+        """The event's peaks, seeds and windows after the merge across the overlapping
+        slices (acts_hough.hough.overlaps)."""
+        cfg = self.config
+        into = overlap_owners(peaks, seeds, columns, cfg.accumulator.curvature_constant, cfg.slices.centres,
+                              cfg.slices.half_width, self.qpt_edges, cfg.accumulator.n_phi, cfg.overlaps)
+        return apply_merge(into, peaks, seeds, windows)
 
     def _order_seeds(self, seeds: Seeds, peaks: Peaks) -> Seeds:
         """Seeds of kept peaks, best score first, the ridges' fallbacks after all others.
