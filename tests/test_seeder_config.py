@@ -73,6 +73,8 @@ SET_VALUES = {
     "overlaps.eta_margin": 0.1,
     "overlaps.within_slice": False,
     "overlaps.min_purity": 0.6,
+    "overlaps.min_on_line": 0.5,
+    "overlaps.purer_by": 0.2,
     "overlaps.line_tolerance_mm": 4.0,
     "overlaps.coarse_tolerance_mm": 60.0,
     "windows.size": 32 + 8,

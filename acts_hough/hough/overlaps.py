@@ -38,6 +38,11 @@ import numba
 import numpy as np
 
 from acts_hough.edm import Peaks, PointColumns, Seeds, WindowBatch, csr_take
+from acts_hough.hough.rzcheck import RzCheckConfig, rz_lines
+from acts_hough.hough.slicing import EtaSliceConfig
+
+#: Layers a line of the r-z test must hold to stand for a peak without a seed.
+MIN_LINE_LAYERS = 4
 
 
 @dataclass(frozen=True)
@@ -57,11 +62,16 @@ class OverlapMergeConfig:
     eta_margin: float = 0.05
     #: Merge within a slice too (the ridge merge's maxima that one r-z line joins).
     within_slice: bool = True
-    #: The peak merged into must hold at least this share of points on the merged
-    #: one's line, or as large a share as the merged one holds on it: a track's peak
-    #: is not traded for a bin its points share with strays (the truth association
-    #: wants more than half of a bin's points from one particle).
-    min_purity: float = 0.55
+    #: The peak merged into must hold more than half of its points on the merged
+    #: one's line (the truth association's majority: a track's peak is not traded for
+    #: a bin its points share with strays), and this share of them or no more points
+    #: off it than the merged one ...
+    min_purity: float = 0.5
+    #: ... or a share of points on the line at least this much above the merged
+    #: one's (a bin of strays merges into a purer one, and no particle is lost).
+    purer_by: float = 0.0
+    #: Share of the merged peak's seed points that must lie on the other's line.
+    min_on_line: float = 0.0
     #: Distance in z (mm) from a line of a point on it; of points with a coarse z.
     line_tolerance_mm: float = 5.0
     coarse_tolerance_mm: float = 54.0
@@ -75,8 +85,8 @@ class OverlapMergeConfig:
             raise ValueError("cot_tolerance and z0_tolerance_mm must be >= 0")
         if not 0.0 < self.min_shared <= 1.0:
             raise ValueError("min_shared must lie in (0, 1]")
-        if not 0.0 <= self.min_purity <= 1.0:
-            raise ValueError("min_purity must lie in [0, 1]")
+        if not (0.0 <= self.min_purity <= 1.0 and 0.0 <= self.min_on_line <= 1.0 and 0.0 <= self.purer_by <= 1.0):
+            raise ValueError("min_purity, min_on_line and purer_by must lie in [0, 1]")
         if not self.line_tolerance_mm >= 0 or not self.coarse_tolerance_mm >= 0:
             raise ValueError("line_tolerance_mm and coarse_tolerance_mm must be >= 0")
 
@@ -95,6 +105,9 @@ def _seed_lines(n_peaks, seed_offsets, seed_rows, seed_peak, seed_fallback, r, z
     own = np.full(n_peaks, -1, np.int64)
     for k in range(len(seed_peak)):
         if not seed_fallback[k] and own[seed_peak[k]] < 0:
+            own[seed_peak[k]] = k
+    for k in range(len(seed_peak)):  # without one: its ridge's first fallback
+        if own[seed_peak[k]] < 0:
             own[seed_peak[k]] = k
     z0 = np.zeros(n_peaks)
     cot = np.zeros(n_peaks)
@@ -134,6 +147,29 @@ def _on_line(rows, a0, a1, z0, cot, r, z, coarse, aq, tol, coarse_tol):
     return n
 
 
+@numba.njit(cache=True)
+def _line_points(offsets, rows, seed_offsets, seed_rows, own, z0, cot, r, z, coarse, abs_aq, tol, coarse_tol):
+    """Per peak, the points of its line (CSR): its seed's, or, for a peak without a seed,
+    its points on its r-z test's line."""
+    n = len(offsets) - 1
+    out_offsets = np.zeros(n + 1, np.int64)
+    out = np.empty(len(rows) + len(seed_rows), np.int64)
+    c = 0
+    for k in range(n):
+        if own[k] >= 0:
+            for j in range(seed_offsets[own[k]], seed_offsets[own[k] + 1]):
+                out[c] = seed_rows[j]
+                c += 1
+        else:
+            for j in range(offsets[k], offsets[k + 1]):
+                q = rows[j]
+                if abs(z[q] - z0[k] - cot[k] * _arc(r[q], abs_aq[k])) <= (coarse_tol if coarse[q] else tol):
+                    out[c] = q
+                    c += 1
+        out_offsets[k + 1] = c
+    return out_offsets, out[:c]
+
+
 @numba.njit(inline="always")
 def _shared_count(sorted_rows, a0, a1, seed_rows, b0, b1):
     """How many of seed_rows[b0:b1] lie in the sorted run sorted_rows[a0:a1]."""
@@ -153,9 +189,9 @@ def _shared_count(sorted_rows, a0, a1, seed_rows, b0, b1):
 
 
 @numba.njit(cache=True)
-def _merge_order(peak_slice, has, cot, own, seed_offsets, purity, centres, half_width, margin):
+def _merge_order(peak_slice, has, cot, line_offsets, purity, centres, half_width, margin):
     """(the peaks best first, each one's line eta, its distance from its slice's centre):
-    a line in its slice's interval first, then the longer seed, then the purer bin."""
+    a line in its slice's interval first, then the more points on it, then the purer bin."""
     n = len(peak_slice)
     eta = np.zeros(n)
     off_centre = np.zeros(n)
@@ -165,7 +201,7 @@ def _merge_order(peak_slice, has, cot, own, seed_offsets, purity, centres, half_
             eta[k] = math.asinh(cot[k])
             off_centre[k] = abs(eta[k] - centres[peak_slice[k]])
         outside = 1 if (not has[k]) or off_centre[k] > half_width + margin else 0
-        seed_len = 0 if own[k] < 0 else seed_offsets[own[k] + 1] - seed_offsets[own[k]]
+        seed_len = line_offsets[k + 1] - line_offsets[k]
         impure = 1023 - int(purity[k] * 1023.0)
         key[k] = (np.int64(outside) << 40) | (np.int64(255 - min(seed_len, 255)) << 32) | (np.int64(impure) << 16)
     return np.argsort(key, kind="mergesort"), eta, off_centre
@@ -184,20 +220,22 @@ def _phi_index(pj, n_phi):
 
 
 @numba.njit(cache=True)
-def _overlap_kernel(peak_slice, qi, pj, offsets, rows, has, z0, cot, own, seed_offsets, seed_rows, centres,
+def _overlap_kernel(peak_slice, qi, pj, offsets, rows, has, z0, cot, line_offsets, line_rows, centres,
                     half_width, row_lo, row_hi, n_phi, max_dist, phi_bins, cot_tol, z0_tol, min_shared, margin,
-                    within, r, z, coarse, abs_aq, min_purity, tol, coarse_tol):
+                    within, r, z, coarse, abs_aq, min_purity, tol, coarse_tol, min_on_line, purer_by):
     n = len(qi)
     into = np.full(n, -1, np.int64)
     if n < 2:
         return into
     purity = np.zeros(n)  # the share of a peak's points on its own line
+    off_line = np.zeros(n, np.int64)  # and how many lie off it
     for k in range(n):
         if has[k]:
-            purity[k] = _on_line(rows, offsets[k], offsets[k + 1], z0[k], cot[k], r, z, coarse, abs_aq[k], tol,
-                                 coarse_tol) / max(offsets[k + 1] - offsets[k], 1)
-    order, eta, off_centre = _merge_order(peak_slice, has, cot, own, seed_offsets, purity, centres, half_width,
-                                          margin)
+            m = offsets[k + 1] - offsets[k]
+            on = _on_line(rows, offsets[k], offsets[k + 1], z0[k], cot[k], r, z, coarse, abs_aq[k], tol, coarse_tol)
+            purity[k] = on / max(m, 1)
+            off_line[k] = m - on
+    order, eta, off_centre = _merge_order(peak_slice, has, cot, line_offsets, purity, centres, half_width, margin)
     srt = rows.copy()
     for k in range(n):
         srt[offsets[k]:offsets[k + 1]] = np.sort(rows[offsets[k]:offsets[k + 1]])
@@ -212,8 +250,8 @@ def _overlap_kernel(peak_slice, qi, pj, offsets, rows, has, z0, cot, own, seed_o
             continue
         best = -1
         best_t = n
-        b0 = seed_offsets[own[k]]
-        b1 = seed_offsets[own[k] + 1]
+        b0 = line_offsets[k]
+        b1 = line_offsets[k + 1]
         tol_cot = cot_tol * math.cosh(eta[k])
         for dj in range(-phi_bins, phi_bins + 1):
             j = pj[k] + dj
@@ -232,15 +270,23 @@ def _overlap_kernel(peak_slice, qi, pj, offsets, rows, has, z0, cot, own, seed_o
                     continue
                 if abs(cot[o] - cot[k]) > tol_cot or abs(z0[o] - z0[k]) > z0_tol:
                     continue
+                # one line: this seed's points lie on the other's
+                if _on_line(line_rows, b0, b1, z0[o], cot[o], r, z, coarse, abs_aq[k], tol,
+                            coarse_tol) < min_on_line * (b1 - b0):
+                    continue
                 if ds > 0 and abs(eta[k] - centres[peak_slice[o]]) > off_centre[k] + margin:
                     continue
-                common = _shared_count(srt, offsets[o], offsets[o + 1], seed_rows, b0, b1)
+                common = _shared_count(srt, offsets[o], offsets[o + 1], line_rows, b0, b1)
                 if common < min_shared * (b1 - b0):
                     continue
-                size_o = max(offsets[o + 1] - offsets[o], 1)
+                size_o = offsets[o + 1] - offsets[o]
                 held = _on_line(rows, offsets[o], offsets[o + 1], z0[k], cot[k], r, z, coarse, abs_aq[o], tol,
-                                coarse_tol) / size_o
-                if held < min(purity[k], min_purity):
+                                coarse_tol)
+                # the other bin holds more than half its points on the line (the truth
+                # association's majority), and min_purity of them or no more off it than
+                # this one
+                majority = 2 * held > size_o and (held >= min_purity * size_o or size_o - held <= off_line[k])
+                if not majority and held < (purity[k] + purer_by) * size_o:
                     continue
                 best = o
                 best_t = position[o]
@@ -251,35 +297,62 @@ def _overlap_kernel(peak_slice, qi, pj, offsets, rows, has, z0, cot, own, seed_o
     return into
 
 
-def overlap_owners(peaks: Peaks, seeds: Seeds, columns: PointColumns, curvature: float, centres, half_width: float,
-                   qpt_edges, n_phi: int, config: OverlapMergeConfig = OverlapMergeConfig()) -> np.ndarray:
+def peak_lines(peaks: Peaks, seeds: Seeds, columns: PointColumns, curvature: float, slices: EtaSliceConfig,
+               rz: RzCheckConfig = RzCheckConfig()):
+    """Per peak: (has a line, z0, cot theta, the seed it comes from or -1): its own
+    seed's line, else its ridge's first fallback's, else the best cell of the r-z test
+    on its points (when that holds MIN_LINE_LAYERS layers)."""
+    n = len(peaks)
+    fallback = np.zeros(len(seeds), np.bool_) if seeds.fallback is None else np.asarray(seeds.fallback, np.bool_)
+    qpt = np.asarray(peaks.qpt, np.float64)
+    has, z0, cot, own = _seed_lines(n, np.asarray(seeds.offsets, np.int64), np.asarray(seeds.rows, np.int64),
+                                    np.asarray(seeds.peak, np.int64), fallback, columns.r, columns.z, columns.coarse,
+                                    qpt, float(curvature))
+    seedless = np.flatnonzero(own < 0)
+    if len(seedless):  # the r-z test's line
+        sub_offsets, sub_rows = csr_take(np.asarray(peaks.offsets, np.int64), np.asarray(peaks.rows, np.int64),
+                                         seedless)
+        count, line_z0, line_cot = rz_lines(sub_offsets, sub_rows, peaks.slice[seedless], columns, qpt[seedless],
+                                            curvature, slices, rz)
+        has[seedless] = count >= MIN_LINE_LAYERS
+        z0[seedless] = line_z0
+        cot[seedless] = line_cot
+    return has, z0, cot, own
+
+
+def overlap_owners(peaks: Peaks, seeds: Seeds, columns: PointColumns, curvature: float, slices: EtaSliceConfig,
+                   qpt_edges, n_phi: int, config: OverlapMergeConfig = OverlapMergeConfig(),
+                   rz: RzCheckConfig = RzCheckConfig()) -> np.ndarray:
     """The peak each of an event's peaks merges into (-1: it stays).
 
-    ``curvature``: the plane's A (phi = phi_s + asin(r A q/pT)); ``centres`` and
-    ``half_width``: the slices' eta intervals; ``qpt_edges``, ``n_phi``: the plane's
-    binning."""
+    ``curvature``: the plane's A (phi = phi_s + asin(r A q/pT)); ``slices``: the eta
+    slices; ``qpt_edges``, ``n_phi``: the plane's binning; ``rz``: the r-z test whose
+    best cell gives the line of a peak without a seed."""
     n = len(peaks)
-    if not config.enabled or n < 2 or len(seeds) == 0:
+    if not config.enabled or n < 2:
         return np.full(n, -1, np.int64)
-    fallback = np.zeros(len(seeds), np.bool_) if seeds.fallback is None else np.asarray(seeds.fallback, np.bool_)
+    qpt = np.asarray(peaks.qpt, np.float64)
+    offsets = np.asarray(peaks.offsets, np.int64)
+    rows = np.asarray(peaks.rows, np.int64)
     seed_offsets = np.asarray(seeds.offsets, np.int64)
     seed_rows = np.asarray(seeds.rows, np.int64)
-    has, z0, cot, own = _seed_lines(n, seed_offsets, seed_rows, np.asarray(seeds.peak, np.int64), fallback,
-                                    columns.r, columns.z, columns.coarse, np.asarray(peaks.qpt, np.float64),
-                                    float(curvature))
+    has, z0, cot, own = peak_lines(peaks, seeds, columns, curvature, slices, rz)
+    abs_aq = np.abs(float(curvature) * qpt)
+    tol, coarse_tol = float(config.line_tolerance_mm), float(config.coarse_tolerance_mm)
+    line_offsets, line_rows = _line_points(offsets, rows, seed_offsets, seed_rows, own, z0, cot, columns.r,
+                                           columns.z, columns.coarse, abs_aq, tol, coarse_tol)
     edges = np.asarray(qpt_edges, np.float64)
     mids = 0.5 * (edges[1:] + edges[:-1])
     row_lo = np.searchsorted(mids, mids - config.qpt_window - 1e-12, side="left").astype(np.int64)
     row_hi = (np.searchsorted(mids, mids + config.qpt_window + 1e-12, side="right") - 1).astype(np.int64)
     return _overlap_kernel(np.asarray(peaks.slice, np.int64), np.asarray(peaks.qpt_bin, np.int64),
-                           np.asarray(peaks.phi_bin, np.int64), np.asarray(peaks.offsets, np.int64),
-                           np.asarray(peaks.rows, np.int64), has, z0, cot, own, seed_offsets, seed_rows,
-                           np.asarray(centres, np.float64), float(half_width), row_lo, row_hi, int(n_phi),
-                           int(config.max_slice_distance), int(config.phi_bins), float(config.cot_tolerance),
-                           float(config.z0_tolerance_mm), float(config.min_shared), float(config.eta_margin),
-                           bool(config.within_slice), columns.r, columns.z, columns.coarse,
-                           np.abs(float(curvature) * np.asarray(peaks.qpt, np.float64)), float(config.min_purity),
-                           float(config.line_tolerance_mm), float(config.coarse_tolerance_mm))
+                           np.asarray(peaks.phi_bin, np.int64), offsets, rows, has, z0, cot, line_offsets, line_rows,
+                           np.asarray(slices.centres, np.float64), float(slices.half_width), row_lo, row_hi,
+                           int(n_phi), int(config.max_slice_distance), int(config.phi_bins),
+                           float(config.cot_tolerance), float(config.z0_tolerance_mm), float(config.min_shared),
+                           float(config.eta_margin), bool(config.within_slice), columns.r, columns.z, columns.coarse,
+                           abs_aq, float(config.min_purity), tol, coarse_tol, float(config.min_on_line),
+                           float(config.purer_by))
 
 
 def apply_merge(into: np.ndarray, peaks: Peaks, seeds: Seeds, windows: WindowBatch | None):

@@ -354,8 +354,8 @@ class HoughSeeder:
         """The event's peaks, seeds and windows after the merge across the overlapping
         slices (acts_hough.hough.overlaps)."""
         cfg = self.config
-        into = overlap_owners(peaks, seeds, columns, cfg.accumulator.curvature_constant, cfg.slices.centres,
-                              cfg.slices.half_width, self.qpt_edges, cfg.accumulator.n_phi, cfg.overlaps)
+        into = overlap_owners(peaks, seeds, columns, cfg.accumulator.curvature_constant, cfg.slices, self.qpt_edges,
+                              cfg.accumulator.n_phi, cfg.overlaps, cfg.rz)
         return apply_merge(into, peaks, seeds, windows)
 
     def _order_seeds(self, seeds: Seeds, peaks: Peaks) -> Seeds:
