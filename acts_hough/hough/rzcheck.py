@@ -343,8 +343,8 @@ def rz_consistent(peaks: PeakPoints, points: PointColumns, eta_range, z0_max_mm,
 @numba.njit(nogil=True, cache=True)
 def _rz_line_kernel(offsets, rows, peak_slice, layer, r, z, coarse, qpt, curvature, z0_max, n_z0, cot_lo, width,
                     n_cot, tol, coarse_tol):
-    """Per peak: (layers on its best line, the line's z0 and cot theta): the fine cell of
-    the test holding the most distinct layers (the middle one of a run of equal cells)."""
+    """Per peak: (layers on its best line, the line's z0 and cot theta): the middle of
+    the fine cells of the test that hold the most distinct layers."""
     n_peaks = len(offsets) - 1
     best = np.zeros(n_peaks, np.uint8)
     z0 = np.zeros(n_peaks)
@@ -381,6 +381,9 @@ def _rz_line_kernel(offsets, rows, peak_slice, layer, r, z, coarse, qpt, curvatu
             u_step[t] = dz0 * inv_w / s
             u_tol[t] = (coarse_tol if coarse[p] else tol) * inv_w / s
         top = 0
+        n_top = 0
+        sum_iz = 0.0
+        sum_j = 0.0
         for iz in range(n_z0):
             lo = n_cot[s_]
             hi = -1
@@ -393,20 +396,21 @@ def _rz_line_kernel(offsets, rows, peak_slice, layer, r, z, coarse, qpt, curvatu
                 b = np.uint64(1) << np.uint64(slot[t])
                 for j in range(j1, j2 + 1):
                     cells[np.uint64(j)] |= b
-            j = lo
-            while j <= hi:
-                c = popcount(cells[np.uint64(j)])
-                if c > top:  # a new best: the middle of its run of equal cells
-                    e = j
-                    while e + 1 <= hi and popcount(cells[np.uint64(e + 1)]) == c:
-                        e += 1
-                    top = c
-                    z0[k] = -z0_max + (iz + 0.5) * dz0
-                    cot[k] = cot_lo[s_] + (0.5 * (j + e) + 0.5) * width[s_]
-                    j = e
-                j += 1
             for j in range(lo, hi + 1):
+                c = popcount(cells[np.uint64(j)])
                 cells[np.uint64(j)] = 0
+                if c > top:  # a new best: the cells of that count start anew
+                    top = c
+                    n_top = 0
+                    sum_iz = 0.0
+                    sum_j = 0.0
+                if c == top and c > 0:
+                    n_top += 1
+                    sum_iz += iz
+                    sum_j += j
+        if n_top:  # the middle of the cells that hold the most layers
+            z0[k] = -z0_max + (sum_iz / n_top + 0.5) * dz0
+            cot[k] = cot_lo[s_] + (sum_j / n_top + 0.5) * width[s_]
         best[k] = top
     return best, z0, cot
 
