@@ -7,11 +7,11 @@ import pytest
 
 from acts_hough import HoughConfig, HoughSeeder
 from acts_hough.detectors import toy
-from acts_hough.hough.classifier import ClassifierConfig
 from acts_hough.edm import Peaks, PointColumns, Seeds, WindowBatch
+from acts_hough.hough.classifier import ClassifierConfig
 from acts_hough.hough.overlaps import OverlapMergeConfig, apply_merge, overlap_owners, peak_lines
 from acts_hough.hough.plane import AccumulatorConfig, qpt_bin_edges
-from acts_hough.hough.rzcheck import rz_lines
+from acts_hough.hough.rzlines import rz_lines
 from acts_hough.hough.slicing import EtaSliceConfig
 
 EDGES = qpt_bin_edges()
@@ -44,6 +44,7 @@ def _event(peak_rows, peak_slices, seed_rows=None, z=None, extra=()):
 
 
 def _owners(peaks, seeds, columns, **cfg):
+    cfg.setdefault("enabled", True)
     return overlap_owners(peaks, seeds, columns, A, SLICES, EDGES, 7000, OverlapMergeConfig(**cfg))
 
 

@@ -63,7 +63,7 @@ SET_VALUES = {
     "ridges.phi_bins": 10,
     "ridges.min_shared": 0.8,
     "ridges.overlap": "union",
-    "overlaps.enabled": False,
+    "overlaps.enabled": True,
     "overlaps.max_slice_distance": 2,
     "overlaps.qpt_window": 0.08,
     "overlaps.phi_bins": 10,

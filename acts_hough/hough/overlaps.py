@@ -38,7 +38,8 @@ import numba
 import numpy as np
 
 from acts_hough.edm import Peaks, PointColumns, Seeds, WindowBatch, csr_take
-from acts_hough.hough.rzcheck import RzCheckConfig, rz_lines
+from acts_hough.hough.rzcheck import RzCheckConfig
+from acts_hough.hough.rzlines import rz_lines
 from acts_hough.hough.slicing import EtaSliceConfig
 
 #: Layers a line of the r-z test must hold to stand for a peak without a seed.
@@ -47,7 +48,10 @@ MIN_LINE_LAYERS = 4
 
 @dataclass(frozen=True)
 class OverlapMergeConfig:
-    enabled: bool = True
+    #: Off by default: on issue 29's three test samples it halves the peaks per
+    #: particle but hands the CKF as many seeds (the merged peaks' stay, as fallbacks)
+    #: and loses a few particles (NOTES.md, "Overlap merge (issue 29)").
+    enabled: bool = False
     #: Slices apart that may hold one track's peaks (0: within a slice only).
     max_slice_distance: int = 1
     #: Half-width of the search window in q/pT (e/GeV) and in phi bins.

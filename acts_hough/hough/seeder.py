@@ -30,7 +30,6 @@ from acts_hough.edm import Peaks, PointColumns, Seeds, SpacePoints, WindowBatch,
 from acts_hough.hough.config import DerivedConfig, HoughConfig
 from acts_hough.hough.features import peak_features
 from acts_hough.hough.fill import fill_and_find_maxima
-from acts_hough.hough.overlaps import apply_merge, overlap_owners
 from acts_hough.hough.gather import (
     WINDOWS_ALL,
     WINDOWS_NONE,
@@ -38,6 +37,7 @@ from acts_hough.hough.gather import (
     SliceOutputs,
     join_outputs,
 )
+from acts_hough.hough.overlaps import apply_merge, overlap_owners
 from acts_hough.hough.pipeline import (
     TIMED_STAGES,
     SliceCache,
