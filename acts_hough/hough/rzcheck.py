@@ -79,6 +79,24 @@ def _cells_of(u_hi, u_step, u_tol, iz, n_cot):
 
 
 @numba.njit(inline="always")
+def _mark_cells(u_hi, u_step, u_tol, slot, m, iz, n_cot, cells):
+    """Each point's layer bit in the cot cells it covers over z0 range iz: (the lowest
+    and highest cell marked; lo > hi: none)."""
+    lo = n_cot
+    hi = -1
+    for t in range(m):
+        j1, j2 = _cells_of(u_hi[t], u_step[t], u_tol[t], iz, n_cot)
+        if j1 > j2:
+            continue
+        lo = min(lo, j1)
+        hi = max(hi, j2)
+        b = np.uint64(1) << np.uint64(slot[t])
+        for j in range(j1, j2 + 1):
+            cells[np.uint64(j)] |= b  # unsigned: no negative-index wrap-around
+    return lo, hi
+
+
+@numba.njit(inline="always")
 def _cells_top(u_hi, u_step, u_tol, slot, m, n_z0, n_cot, cells, enough):
     """The most distinct layers in one (z0 range, cot theta) cell, or the first count of
     at least ``enough``: point t covers, over z0 range iz, the cot bins from
@@ -86,17 +104,7 @@ def _cells_top(u_hi, u_step, u_tol, slot, m, n_z0, n_cot, cells, enough):
     layer's bit there (slots of more than 128 cells)."""
     top = 0
     for iz in range(n_z0):
-        lo = n_cot
-        hi = -1
-        for t in range(m):
-            j1, j2 = _cells_of(u_hi[t], u_step[t], u_tol[t], iz, n_cot)
-            if j1 > j2:
-                continue
-            lo = min(lo, j1)
-            hi = max(hi, j2)
-            b = np.uint64(1) << np.uint64(slot[t])
-            for j in range(j1, j2 + 1):
-                cells[np.uint64(j)] |= b  # unsigned: no negative-index wrap-around
+        lo, hi = _mark_cells(u_hi, u_step, u_tol, slot, m, iz, n_cot, cells)
         for j in range(lo, hi + 1):
             top = max(top, popcount(cells[np.uint64(j)]))
             cells[np.uint64(j)] = 0

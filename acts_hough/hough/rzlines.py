@@ -13,7 +13,7 @@ import numpy as np
 
 from acts_hough.edm import PointColumns
 from acts_hough.hough.bits import popcount
-from acts_hough.hough.rzcheck import RzCheckConfig, _cells_of, _number_slots, rz_cells
+from acts_hough.hough.rzcheck import RzCheckConfig, _mark_cells, _number_slots, rz_cells
 
 
 @numba.njit(nogil=True, cache=True)
@@ -61,17 +61,7 @@ def _rz_line_kernel(offsets, rows, peak_slice, layer, r, z, coarse, qpt, curvatu
         sum_iz = 0.0
         sum_j = 0.0
         for iz in range(n_z0):
-            lo = n_cot[s_]
-            hi = -1
-            for t in range(m):
-                j1, j2 = _cells_of(u_hi[t], u_step[t], u_tol[t], iz, n_cot[s_])
-                if j1 > j2:
-                    continue
-                lo = min(lo, j1)
-                hi = max(hi, j2)
-                b = np.uint64(1) << np.uint64(slot[t])
-                for j in range(j1, j2 + 1):
-                    cells[np.uint64(j)] |= b
+            lo, hi = _mark_cells(u_hi, u_step, u_tol, slot, m, iz, n_cot[s_], cells)
             for j in range(lo, hi + 1):
                 c = popcount(cells[np.uint64(j)])
                 cells[np.uint64(j)] = 0
