@@ -122,3 +122,17 @@ def test_the_seeder_merges_across_slices_and_keeps_every_seed():
     assert len(on.peaks) < len(off.peaks)
     assert len(on.seeds) == len(off.seeds)  # the merged peaks' seeds stay, as fallbacks
     assert on.seeds.fallback.sum() > off.seeds.fallback.sum()
+
+
+def test_a_network_trained_without_the_stage_is_told_apart_from_one_with_it():
+    from acts_hough.hough.classifier import default_model_path, read_card
+    from acts_hough.hough.provenance import engine_differences
+
+    card = read_card(default_model_path("fast"))["engine"]
+    on = HoughConfig(overlaps=OverlapMergeConfig(enabled=True))
+    assert engine_differences(card, HoughConfig()) == []
+    assert engine_differences(card, on) == ["overlaps.enabled: False -> True"]
+    # a card written before the stage existed: its networks saw no merge
+    older = {k: v for k, v in card.items() if k != "overlaps"}
+    assert engine_differences(older, HoughConfig()) == []
+    assert engine_differences(older, on) == ["overlaps.enabled: False -> True"]

@@ -521,7 +521,10 @@ def test_ctrl_c_stops_at_once_with_the_summary_of_what_was_done(jobs, target, si
     traceback and no summary; at -j 1 a traceback. ``group``: the terminal's Ctrl-C,
     which reaches the workers too (they leave it to the parent, which ends them);
     SIGTERM, a batch system's stop, is taken the same way (exit 143)."""
-    _shards(tmp_path / "in", n=4, events=6, n_pileup=150)
+    # enough work that the run cannot end on its own before the signal's effect is seen
+    # (24 events took under 3 s at -j 2 once the engine got faster)
+    n_shards = 8 if jobs == "2" else 4
+    _shards(tmp_path / "in", n=n_shards, events=6, n_pileup=150)
     out = tmp_path / "out"
     proc = _start(tmp_path / "in", out, "-j", jobs, "--batch-events", "2")
     lock = out / LOCK_NAME
@@ -536,7 +539,7 @@ def test_ctrl_c_stops_at_once_with_the_summary_of_what_was_done(jobs, target, si
     assert time.monotonic() - t0 < 3.0
     assert proc.returncode == 128 + signum and b"interrupted" in err and b"Traceback" not in err, err.decode()
     s = _summary(out)
-    assert s["interrupted"] and s["shards"]["done"] + s["shards"]["failed"] == 4 and s["shards"]["failed"] >= 1
+    assert s["interrupted"] and s["shards"]["done"] + s["shards"]["failed"] == n_shards and s["shards"]["failed"] >= 1
     files = {p.name for p in (out / "shards").glob("*")}  # none when the workers had written nothing
     assert not [f for f in files if ".tmp-" in f]  # nothing half written
     for f in files:  # and no output that its done record does not vouch for

@@ -32,12 +32,16 @@ def engine_signature(config=None) -> dict:
     return json.loads(json.dumps(out))
 
 
+#: what a card written before a stage existed means by leaving its section out
+_ABSENT_SECTION = {"overlaps": {"enabled": False}}
+
+
 def engine_differences(card_engine: dict, config) -> list[str]:
     """``section.field: card value -> seeder value`` for each setting that differs."""
     now = engine_signature(config)
     diffs = []
     for section, fields in now.items():
-        was = card_engine.get(section, {})
+        was = card_engine.get(section, _ABSENT_SECTION.get(section, {}))
         for k, v in fields.items():
             if k in was and was[k] != v:
                 diffs.append(f"{section}.{k}: {was[k]!r} -> {v!r}")
