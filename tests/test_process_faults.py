@@ -531,7 +531,9 @@ def test_ctrl_c_stops_at_once_with_the_summary_of_what_was_done(jobs, target, si
     _wait_for(lambda: lock.is_file() and f"pid {proc.pid}" in lock.read_text(), 120, "the run")
     if jobs == "2":
         _wait_for(lambda: len(_workers(proc.pid)) >= 2, 120, "two workers")
-    time.sleep(0.3)
+    # a shard done: the workers' kernels are compiled (a worker inside a compilation
+    # takes no signal until it returns, seconds on a cold numba cache)
+    _wait_for(lambda: any((out / "shards").glob("*.done.json")), 120, "a shard done")
     assert proc.poll() is None, "the run ended before the signal: give it more work"
     t0 = time.monotonic()
     os.killpg(proc.pid, signum) if target == "group" else proc.send_signal(signum)
@@ -547,6 +549,29 @@ def test_ctrl_c_stops_at_once_with_the_summary_of_what_was_done(jobs, target, si
     if jobs == "1":  # the resume of what was left (the same at -j 2)
         again = run([tmp_path / "in"], out, OPTIONS, jobs=1, progress=False)
         assert again["shards"]["failed"] == 0 and again["shards"]["skipped"] == s["shards"]["done"]
+
+
+def test_a_stop_signal_taken_inside_a_kernel_stops_the_shard_instead_of_failing_it(tmp_path, monkeypatch):
+    """A signal that arrives while the engine's compiled call runs surfaces as a
+    SystemError caused by the Stopped (seen at -j 1 under SIGTERM): the shard is not
+    reported failed for it, the stop goes on to the run, whose summary says interrupted."""
+    import acts_hough.dataset.worker as worker
+    from acts_hough.signals import Stopped, interrupt_behind
+
+    def kernel_returned_with_the_signal(*args, **kwargs):
+        try:
+            raise Stopped(signal.SIGTERM)
+        except Stopped as stop:
+            raise SystemError("CPUDispatcher(...) returned a result with an exception set") from stop
+
+    assert interrupt_behind(ValueError("no")) is None
+    _shards(tmp_path / "in", n=2, events=2)
+    monkeypatch.setattr(worker, "_seed_events", kernel_returned_with_the_signal)
+    with pytest.raises(Stopped):
+        run([tmp_path / "in"], tmp_path / "out", OPTIONS, jobs=1, progress=False)
+    s = _summary(tmp_path / "out")
+    assert s["interrupted"] and s["shards"]["done"] == 0
+    assert not list((tmp_path / "out" / "shards").glob("*.tmp-*"))
 
 
 # ---------------------------------------------------------------- full disk
