@@ -55,3 +55,12 @@ def other_engine_warning():
     that instead, and runs without it."""
     return pytest.warns(UserWarning, match="was trained on windows of another|its card does not say"
                                            "|was not trained here")
+
+
+def sigint_as_in_a_terminal():
+    """``preexec_fn`` of a command a test stops with SIGINT: a suite started in the
+    background (``cmd &`` in a script, nohup) inherits SIGINT ignored, and Python then
+    leaves it ignored; the command gets it as a terminal would give it."""
+    import signal
+
+    signal.signal(signal.SIGINT, signal.SIG_DFL)

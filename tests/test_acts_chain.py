@@ -22,7 +22,7 @@ pytest.importorskip("pyhepmc")
 
 import acts.examples  # noqa: E402
 
-from .conftest import other_engine_warning  # noqa: E402
+from .conftest import other_engine_warning, sigint_as_in_a_terminal  # noqa: E402
 
 pytestmark = pytest.mark.acts
 
@@ -444,7 +444,8 @@ def test_ctrl_c_stops_the_chain_at_once(tmp_path):
     gen = tmp_path / "gen"
     proc = subprocess.Popen([sys.executable, str(SCRIPT), "-o", str(tmp_path / "out"), "-n", "1000", "-j", "1",
                              "--gun-particles", "1", "--seeding", "hough", "--cache-dir", str(gen), "-q"],
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, start_new_session=True)
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, start_new_session=True,
+                            preexec_fn=sigint_as_in_a_terminal)
     t0 = time.monotonic()
     while not list(gen.glob("[!.]*.hepmc3*")) and time.monotonic() - t0 < 120:  # generated: the run starts
         time.sleep(0.05)

@@ -28,7 +28,7 @@ from acts_hough.dataset.resume import LOCK_NAME, FolderLock
 from acts_hough.io.schema import ShardError
 from acts_hough.io.shards import discover_shards, read_shard
 
-from .conftest import DATA, EVENT_DISPLAY, other_engine_warning
+from .conftest import DATA, EVENT_DISPLAY, other_engine_warning, sigint_as_in_a_terminal
 from .test_dataset import OPTIONS, _shards, _tables
 
 
@@ -405,7 +405,7 @@ def _start(inputs, out, *extra):
     env = dict(os.environ, PYTHONUNBUFFERED="1")
     return subprocess.Popen([sys.executable, "-m", "acts_hough.cli", "process", str(inputs), "-o", str(out),
                              "-q", *extra], stdout=subprocess.PIPE, stderr=subprocess.PIPE, env=env,
-                            start_new_session=True)
+                            start_new_session=True, preexec_fn=sigint_as_in_a_terminal)
 
 
 def _wait_for(predicate, timeout, what):
