@@ -522,7 +522,6 @@ def test_ctrl_c_stops_at_once_with_the_summary_of_what_was_done(jobs, target, si
     which reaches the workers too (they leave it to the parent, which ends them);
     SIGTERM, a batch system's stop, is taken the same way (exit 143)."""
     # enough work that the run cannot end on its own before the signal's effect is seen
-    # (24 events took under 3 s at -j 2 once the engine got faster)
     n_shards = 8 if jobs == "2" else 4
     _shards(tmp_path / "in", n=n_shards, events=6, n_pileup=150)
     out = tmp_path / "out"
@@ -531,9 +530,7 @@ def test_ctrl_c_stops_at_once_with_the_summary_of_what_was_done(jobs, target, si
     _wait_for(lambda: lock.is_file() and f"pid {proc.pid}" in lock.read_text(), 120, "the run")
     if jobs == "2":
         _wait_for(lambda: len(_workers(proc.pid)) >= 2, 120, "two workers")
-    # a shard done: the workers' kernels are compiled (a worker inside a compilation
-    # takes no signal until it returns, seconds on a cold numba cache)
-    _wait_for(lambda: any((out / "shards").glob("*.done.json")), 120, "a shard done")
+    time.sleep(0.3)
     assert proc.poll() is None, "the run ended before the signal: give it more work"
     t0 = time.monotonic()
     os.killpg(proc.pid, signum) if target == "group" else proc.send_signal(signum)
