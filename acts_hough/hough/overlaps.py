@@ -141,12 +141,17 @@ def _seed_lines(n_peaks, seed_offsets, seed_rows, seed_peak, seed_fallback, r, z
 
 
 @numba.njit(inline="always")
+def _near_line(q, z0, cot, r, z, coarse, aq, tol, coarse_tol):
+    """Point q lies on the line z = z0 + cot s (within its tolerance)."""
+    return abs(z[q] - z0 - cot * _arc(r[q], aq)) <= (coarse_tol if coarse[q] else tol)
+
+
+@numba.njit(inline="always")
 def _on_line(rows, a0, a1, z0, cot, r, z, coarse, aq, tol, coarse_tol):
     """How many of the points rows[a0:a1] lie on the line z = z0 + cot s."""
     n = 0
     for j in range(a0, a1):
-        q = rows[j]
-        if abs(z[q] - z0 - cot * _arc(r[q], aq)) <= (coarse_tol if coarse[q] else tol):
+        if _near_line(rows[j], z0, cot, r, z, coarse, aq, tol, coarse_tol):
             n += 1
     return n
 
@@ -167,7 +172,7 @@ def _line_points(offsets, rows, seed_offsets, seed_rows, own, z0, cot, r, z, coa
         else:
             for j in range(offsets[k], offsets[k + 1]):
                 q = rows[j]
-                if abs(z[q] - z0[k] - cot[k] * _arc(r[q], abs_aq[k])) <= (coarse_tol if coarse[q] else tol):
+                if _near_line(q, z0[k], cot[k], r, z, coarse, abs_aq[k], tol, coarse_tol):
                     out[c] = q
                     c += 1
         out_offsets[k + 1] = c
