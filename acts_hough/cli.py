@@ -42,7 +42,7 @@ def build_parser(argv=()) -> argparse.ArgumentParser:
 
 def main(argv=None) -> int:
     from acts_hough.extras import MissingExtra
-    from acts_hough.signals import exit_code, take_stop_signals
+    from acts_hough.signals import exit_code, forget_stops, take_stop_signals
 
     argv = sys.argv[1:] if argv is None else list(argv)
     command = argv[0] if argv else ""
@@ -57,6 +57,8 @@ def main(argv=None) -> int:
     except KeyboardInterrupt as stop:  # one line, not a traceback (process writes its summary first)
         print(f"acts-hough {command}: interrupted ({stop.args[0] if stop.args else 'SIGINT'})", file=sys.stderr)
         return exit_code(stop)
+    finally:
+        forget_stops()
 
 
 if __name__ == "__main__":

@@ -548,27 +548,74 @@ def test_ctrl_c_stops_at_once_with_the_summary_of_what_was_done(jobs, target, si
         assert again["shards"]["failed"] == 0 and again["shards"]["skipped"] == s["shards"]["done"]
 
 
+def _signal_taken(signum):
+    """What the handler of acts_hough.signals does when ``signum`` arrives: the raised stop."""
+    from acts_hough import signals
+
+    try:
+        signals._raise_stopped(signum, None)
+    except KeyboardInterrupt as stop:
+        return stop
+
+
 def test_a_stop_signal_taken_inside_a_kernel_stops_the_shard_instead_of_failing_it(tmp_path, monkeypatch):
     """A signal that arrives while the engine's compiled call runs surfaces as a
     SystemError caused by the Stopped (seen at -j 1 under SIGTERM): the shard is not
     reported failed for it, the stop goes on to the run, whose summary says interrupted."""
     import acts_hough.dataset.worker as worker
-    from acts_hough.signals import Stopped, interrupt_behind
+    from acts_hough import signals
+
+    monkeypatch.setattr(signals, "_taken", [])  # what this test's signal leaves is its own
 
     def kernel_returned_with_the_signal(*args, **kwargs):
-        try:
-            raise Stopped(signal.SIGTERM)
-        except Stopped as stop:
-            raise SystemError("CPUDispatcher(...) returned a result with an exception set") from stop
+        raise SystemError("CPUDispatcher(...) returned a result with an exception set") \
+            from _signal_taken(signal.SIGTERM)
 
-    assert interrupt_behind(ValueError("no")) is None
     _shards(tmp_path / "in", n=2, events=2)
     monkeypatch.setattr(worker, "_seed_events", kernel_returned_with_the_signal)
-    with pytest.raises(Stopped):
+    with pytest.raises(signals.Stopped):
         run([tmp_path / "in"], tmp_path / "out", OPTIONS, jobs=1, progress=False)
     s = _summary(tmp_path / "out")
     assert s["interrupted"] and s["shards"]["done"] == 0
     assert not list((tmp_path / "out" / "shards").glob("*.tmp-*"))
+
+
+def test_a_stop_signal_a_library_swallowed_still_stops_the_run_after_the_event(tmp_path, monkeypatch):
+    """CI, -j 1 under SIGTERM: the signal arrived while numba loaded awkward's plugin, whose
+    import turned the exception into an ImportError that numba only warned about; the run
+    went on to the end and exited 0. The signal is recorded and raised again after the event."""
+    import acts_hough.dataset.worker as worker
+    from acts_hough import signals
+
+    monkeypatch.setattr(signals, "_taken", [])
+    seen = []
+
+    def event_during_which_a_library_swallowed_the_signal(ev, seeder, options):
+        seen.append(ev.event_id)
+        if len(seen) == 2:
+            _signal_taken(signal.SIGTERM)  # raised, caught and dropped by the "library"
+        return original(ev, seeder, options)
+
+    original = worker.process_event
+    _shards(tmp_path / "in", n=2, events=3)
+    monkeypatch.setattr(worker, "process_event", event_during_which_a_library_swallowed_the_signal)
+    with pytest.raises(signals.Stopped):
+        run([tmp_path / "in"], tmp_path / "out", OPTIONS, jobs=1, progress=False)
+    assert len(seen) == 2  # not one event more
+    s = _summary(tmp_path / "out")
+    assert s["interrupted"] and s["shards"]["done"] == 0 and s["shards"]["failed"] == 2
+    assert not list((tmp_path / "out" / "shards").glob("*.tmp-*"))
+
+
+def test_a_command_after_a_stopped_one_starts_clean(monkeypatch):
+    """In one process (a notebook, these tests), the stop a command ended on is not
+    raised again in the next command."""
+    from acts_hough import cli, signals
+
+    monkeypatch.setattr(signals, "_taken", [])
+    monkeypatch.setattr(cli, "build_parser", lambda argv: (_ for _ in ()).throw(_signal_taken(signal.SIGTERM)))
+    assert cli.main(["process"]) == 128 + signal.SIGTERM
+    signals.raise_if_stopped()  # nothing left
 
 
 # ---------------------------------------------------------------- full disk

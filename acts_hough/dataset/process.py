@@ -26,6 +26,7 @@ from acts_hough.dataset.summary import format_summary, summarize
 from acts_hough.io.shards import discover_shards, schema_problem
 from acts_hough.io.strips import LongStripMode
 from acts_hough.seeder_config import build_config, named_options, preset
+from acts_hough.signals import raise_if_stopped
 
 DEFAULT_OPTIONS = ProcessOptions()
 
@@ -88,6 +89,7 @@ def _run_locked(shards, unusable, out_dir, options, jobs, scheduler, progress, l
             n_workers = run_dask(scheduler, usable, out_dir, options, finished, bars[1])
         else:
             run_local(usable, out_dir, options, n_workers, finished, bars[1])
+        raise_if_stopped()  # one a library swallowed: the run is not complete
         # every shard has reported: what a killed worker (local or on the cluster) was
         # writing when it died is no output of any shard (the lock is still ours)
         remove_stale_temporaries(out_dir / "shards")

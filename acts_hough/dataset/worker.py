@@ -22,7 +22,7 @@ from acts_hough.dataset.outputs import (
 from acts_hough.io.schema import ShardError
 from acts_hough.io.shards import Shard, read_shard
 from acts_hough.io.writer import EventTableWriter
-from acts_hough.signals import interrupt_behind
+from acts_hough.signals import raise_if_stopped
 
 
 def process_shard(shard: Shard, out_dir, options: ProcessOptions, progress=None) -> dict:
@@ -61,9 +61,8 @@ def process_shard(shard: Shard, out_dir, options: ProcessOptions, progress=None)
                 "reason": f"cannot write its outputs: {e.strerror or e} ({e.filename or paths['done'].parent})"}
     except Exception as e:  # a bug or an unexpected file: report it, keep the others going
         _abort(writers)
-        stop = interrupt_behind(e)
-        if stop is not None:  # a stop signal taken inside the engine's kernel: stop, as below
-            raise stop from None
+        # a stop signal taken inside a compiled kernel surfaces as a SystemError: stop, as below
+        raise_if_stopped()
         where = traceback.extract_tb(e.__traceback__)[-1]
         return {"status": "failed", "name": shard.name, "file": shard.hits,
                 "reason": f"{type(e).__name__}: {e} (at {Path(where.filename).name}:{where.lineno})"}
@@ -103,6 +102,7 @@ def _seed_events(shard, seeder, options, writers, tally: _Tally, tick):
         except ValueError as e:
             tally.failed_events.append({"event_id": ev.event_id, "reason": str(e)})
             continue
+        raise_if_stopped()  # a signal a library swallowed during the event
         for k in ("seeds", "peaks"):
             writers[k].add(rows[k])
         tally.add(counts, perf)
