@@ -102,7 +102,15 @@ def _float_column(name, values):
     arr = _column(name, values)
     if arr.dtype.kind not in "fiu":
         raise ValueError(f"space point column {name!r} must be numeric, got dtype {arr.dtype}")
-    return np.ascontiguousarray(arr, dtype=np.float64)
+    return _kernel_array(arr, np.float64)
+
+
+def _kernel_array(arr, dtype):
+    """``arr`` as the one array type the engine's kernels are compiled for: contiguous and
+    writeable. numba compiles a kernel once per array type, and a read-only array (zero-copy
+    from Arrow) is another type: the whole engine would compile a second time for it."""
+    arr = np.ascontiguousarray(arr, dtype=dtype)
+    return arr if arr.flags.writeable else arr.copy()
 
 
 def _int_column(name, values, dtype, check_range=None):
@@ -114,7 +122,7 @@ def _int_column(name, values, dtype, check_range=None):
         raise ValueError(f"space point column {name!r} must hold integers, got dtype {arr.dtype}")
     if check_range is not None:  # before the cast, which would wrap
         check_range(f"space point column {name!r}", arr)
-    return np.ascontiguousarray(arr.astype(dtype, copy=False))
+    return _kernel_array(arr, dtype)
 
 
 # ---------------------------------------------------------------- layer keys
@@ -178,12 +186,12 @@ class PointColumns:
     coarse: np.ndarray
 
     def __post_init__(self):
-        self.r = np.ascontiguousarray(self.r, np.float64)
-        self.z = np.ascontiguousarray(self.z, np.float64)
-        self.phi = np.ascontiguousarray(self.phi, np.float64)
-        self.layer = np.ascontiguousarray(self.layer, np.int64)
+        self.r = _kernel_array(self.r, np.float64)
+        self.z = _kernel_array(self.z, np.float64)
+        self.phi = _kernel_array(self.phi, np.float64)
+        self.layer = _kernel_array(self.layer, np.int64)
         n = len(self.r)
-        self.coarse = np.zeros(n, np.uint8) if self.coarse is None else np.ascontiguousarray(self.coarse, np.uint8)
+        self.coarse = np.zeros(n, np.uint8) if self.coarse is None else _kernel_array(self.coarse, np.uint8)
         if not len(self.z) == len(self.phi) == len(self.layer) == n:
             raise ValueError("point columns have different lengths")
         if len(self.coarse) != n:
@@ -209,10 +217,10 @@ class PeakPoints:
     phi: np.ndarray
 
     def __post_init__(self):
-        self.offsets = np.ascontiguousarray(self.offsets, np.int64)
-        self.rows = np.ascontiguousarray(self.rows, np.int64)
-        self.qpt = np.ascontiguousarray(self.qpt, np.float64)
-        self.phi = np.ascontiguousarray(self.phi, np.float64)
+        self.offsets = _kernel_array(self.offsets, np.int64)
+        self.rows = _kernel_array(self.rows, np.int64)
+        self.qpt = _kernel_array(self.qpt, np.float64)
+        self.phi = _kernel_array(self.phi, np.float64)
 
     def __len__(self) -> int:
         return len(self.offsets) - 1

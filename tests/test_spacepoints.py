@@ -63,3 +63,28 @@ def test_take_keeps_source_index():
     sp = SpacePoints(**_points(n=6), particle_id=np.arange(6))
     sub = sp.take(np.array([4, 1]))
     assert list(sub.source_index) == [4, 1] and list(sub.particle_id) == [4, 1]
+
+
+def test_read_only_or_strided_columns_run_the_engine_compiled_for_plain_arrays():
+    """Arrow's zero-copy columns are read-only, a table's column strided: numba types both
+    apart from a plain array, and the whole engine compiled again (28 s in CI's tests) for
+    the events of a Parquet file. SpacePoints and PointColumns hand the kernels one type."""
+    from acts_hough import HoughConfig, HoughSeeder
+    from acts_hough.detectors import toy
+    from acts_hough.hough import pipeline
+
+    rng = np.random.default_rng(3)
+    sp = toy.make_event(toy.pileup_like(300, rng), rng).points
+    seeder = HoughSeeder(HoughConfig())
+    plain = seeder.run(sp)
+    n_types = len(pipeline._slices_kernel.signatures)
+    table = np.column_stack([sp.x, sp.y])  # strided columns
+    cols = {"x": table[:, 0], "y": table[:, 1], "z": sp.z.copy(), "volume_id": sp.volume_id.copy(),
+            "layer_id": sp.layer_id.copy()}
+    for col in cols.values():
+        col.flags.writeable = False  # as Arrow's
+    again = seeder.run(SpacePoints(**cols))
+    assert len(pipeline._slices_kernel.signatures) == n_types
+    assert cols["x"].base is table and not cols["z"].flags.writeable  # the caller's arrays untouched
+    assert [again.seeds.points_of(k).tolist() for k in range(len(again.seeds))] == \
+        [plain.seeds.points_of(k).tolist() for k in range(len(plain.seeds))]

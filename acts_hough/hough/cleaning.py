@@ -229,7 +229,8 @@ def seed_outliers(r, z, layer, tolerances):
     """Outlier flags of one seed's points (r, z) taken as they are (no arc length)."""
     n = len(r)
     scratch = cleaning_scratch(n, (layer.max() if n else 0) + 2)
-    outliers_into(r, z, layer, np.zeros(n, np.uint8), np.arange(n), n, tolerances, 0, scratch)
+    # min_layers an int64, not the literal 0: the engine's compiled outliers_into serves
+    outliers_into(r, z, layer, np.zeros(n, np.uint8), np.arange(n), n, tolerances, np.int64(0), scratch)
     return scratch[0]
 
 

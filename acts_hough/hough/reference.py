@@ -165,8 +165,9 @@ def collect_bin_points(
     phi = np.asarray(phi, dtype=np.float64)
     r = np.asarray(r, dtype=np.float64)
     layer = np.asarray(layer, dtype=np.int64)
-    qpt_bin = np.asarray(qpt_bin, dtype=np.int64)
-    phi_bin = np.asarray(phi_bin, dtype=np.int64)
+    # contiguous: a column of a maxima table (strided) would compile the kernel once more
+    qpt_bin = np.ascontiguousarray(qpt_bin, dtype=np.int64)
+    phi_bin = np.ascontiguousarray(phi_bin, dtype=np.int64)
     if len(phi) == 0 or len(qpt_bin) == 0:
         return np.zeros(len(qpt_bin) + 1, np.int64), np.zeros(0, np.int64)
     phi, r, layer, source, pad = _with_wrap_copies(phi, r, layer, config)

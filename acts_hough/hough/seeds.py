@@ -208,7 +208,8 @@ def cot_theta_outliers(r, z, config: SeedConfig = SeedConfig(), layer=None) -> n
 
     ``layer`` (optional): points on the same layer are not compared with each other.
     """
-    r = np.asarray(r, np.float64)
-    z = np.asarray(z, np.float64)
-    layer = np.arange(len(r)) if layer is None else np.asarray(layer, np.int64)
+    # contiguous: a strided column (a table's z) would compile the kernels once more
+    r = np.ascontiguousarray(r, np.float64)
+    z = np.ascontiguousarray(z, np.float64)
+    layer = np.arange(len(r)) if layer is None else np.ascontiguousarray(layer, np.int64)
     return seed_outliers(r, z, layer, (config.theta_tolerance, config.position_uncertainty_mm, 0.0))
