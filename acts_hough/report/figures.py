@@ -6,7 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from acts_hough.figure_style import save, style
+from acts_hough.figure_style import FIXED_MARGINS, save, style
 from acts_hough.report import stats
 
 FINDING = {"color": "#1f4e9c", "marker": "o"}  # blue circles
@@ -121,7 +121,8 @@ def ratio_plot(path, series, *, xlabel, ylabel, ratio_label, logx=False, info=""
     ax.legend(loc="upper right")
     if info:
         ax.text(0.05, 0.95, info, transform=ax.transAxes, va="top", ha="left", fontsize=12)
-    return save(fig, path, pdf=pdf)
+    fig.subplots_adjust(**FIXED_MARGINS)  # known layout: no tight-bbox pass (most of the report's figures)
+    return save(fig, path, pdf=pdf, tight=False)
 
 
 def bar_chart(path, labels, groups, *, xlabel, title="", info="", log=False, pdf=True):
