@@ -10,6 +10,12 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+#: PointColumns.coarse: what a point's position does not measure. A strip hit kept at
+#: its strip's centre (a barrel strip along z) has a coarse z; an end-cap strip pair's
+#: crossing, computed as if the track kept its phi between the module's two sides, a
+#: coarse r (the cleaning's SeedConfig.coarse_z_mm and coarse_r_mm).
+PRECISE, COARSE_Z, COARSE_R = 0, 1, 2
+
 
 @dataclass
 class SpacePoints:
@@ -21,7 +27,9 @@ class SpacePoints:
     particle of each point (0 = no particle, noise). ``coarse_z`` (optional, bool) marks
     the points whose z is known only to a strip's length (1D strip hits kept at their
     strip centre): the seed cleaning lets them neither set a seed's direction nor spoil
-    it (SeedConfig.coarse_z_mm).
+    it (SeedConfig.coarse_z_mm). ``coarse_r`` (optional, bool) marks the points whose r
+    is known to SeedConfig.coarse_r_mm (end-cap strip pairs); the cleaning takes them
+    alike, the other stages as precise. A point is not both.
     """
 
     x: np.ndarray
@@ -32,6 +40,7 @@ class SpacePoints:
     source_index: np.ndarray | None = None
     particle_id: np.ndarray | None = None
     coarse_z: np.ndarray | None = None
+    coarse_r: np.ndarray | None = None
     r: np.ndarray = field(init=False, repr=False)
     phi: np.ndarray = field(init=False, repr=False)
 
@@ -50,14 +59,19 @@ class SpacePoints:
             self.particle_id = _int_column("particle_id", self.particle_id, np.uint64)
         if self.coarse_z is not None:
             self.coarse_z = _int_column("coarse_z", self.coarse_z, bool)
+        if self.coarse_r is not None:
+            self.coarse_r = _int_column("coarse_r", self.coarse_r, bool)
         lengths = {
             name: len(getattr(self, name))
-            for name in ("x", "y", "z", "volume_id", "layer_id", "source_index", "particle_id", "coarse_z")
+            for name in ("x", "y", "z", "volume_id", "layer_id", "source_index", "particle_id", "coarse_z",
+                         "coarse_r")
             if getattr(self, name) is not None
         }
         if len(set(lengths.values())) > 1:
             detail = ", ".join(f"{k}={v}" for k, v in lengths.items())
             raise ValueError(f"space point columns have different lengths: {detail}")
+        if self.coarse_z is not None and self.coarse_r is not None and np.any(self.coarse_z & self.coarse_r):
+            raise ValueError("space points marked coarse both in z and in r: a point measures one of them")
         for name in ("x", "y", "z"):
             col = getattr(self, name)
             bad = ~np.isfinite(col)
@@ -88,7 +102,19 @@ class SpacePoints:
             self.source_index[rows],
             None if self.particle_id is None else self.particle_id[rows],
             None if self.coarse_z is None else self.coarse_z[rows],
+            None if self.coarse_r is None else self.coarse_r[rows],
         )
+
+    def coarse_kinds(self) -> np.ndarray | None:
+        """PRECISE, COARSE_Z or COARSE_R per point (PointColumns.coarse); None: all precise."""
+        if self.coarse_z is None and self.coarse_r is None:
+            return None
+        kinds = np.zeros(len(self), np.uint8)
+        if self.coarse_z is not None:
+            kinds[self.coarse_z] = COARSE_Z
+        if self.coarse_r is not None:
+            kinds[self.coarse_r] = COARSE_R
+        return kinds
 
 
 def _column(name, values):
@@ -177,7 +203,8 @@ def concat_offsets(parts):
 @dataclass
 class PointColumns:
     """The columns of an event's points that the stages after the fill read: r, z and
-    phi, the dense layer index (the detector profile's) and the coarse-z flags."""
+    phi, the dense layer index (the detector profile's) and what each point's position
+    leaves coarse (PRECISE, COARSE_Z, COARSE_R)."""
 
     r: np.ndarray
     z: np.ndarray
@@ -199,7 +226,7 @@ class PointColumns:
 
     @classmethod
     def of(cls, points: SpacePoints, layer) -> PointColumns:
-        return cls(points.r, points.z, points.phi, layer, points.coarse_z)
+        return cls(points.r, points.z, points.phi, layer, points.coarse_kinds())
 
     def as_tuple(self):
         """(layer, r, z, phi, coarse): the form the numba kernels take."""

@@ -17,7 +17,7 @@ from acts_hough.dataset.worker import process_shard
 from acts_hough.hough.metrics import PeakPerformance, evaluate_peaks
 from acts_hough.io.colliderml import coarse_z_layers
 from acts_hough.io.shards import discover_shards, read_shard
-from acts_hough.io.strips import STEREO_HALF_ANGLE, strip_crossing
+from acts_hough.io.strips import STEREO_HALF_ANGLE, endcap_long_strip_mask, strip_crossing
 from acts_hough.io.synthetic import write_toy_shard
 from acts_hough.seeder_config import build_config
 
@@ -52,10 +52,11 @@ def test_round_trip_matches_the_engine(tmp_path):
     for ev, srow, prow in zip(read_shard(shard), seeds, peaks, strict=True):
         assert srow["event_id"] == prow["event_id"] == ev.event_id
         h = ev.hits
-        # ColliderML's barrel long strips are coarse in z (the process preset)
+        # ColliderML's barrel long strips are coarse in z, its end-cap ones in r (the process preset)
         coarse = np.isin(h["volume_id"], [v for v, _ in coarse_z_layers(seeder.profile)])
+        coarse_r = endcap_long_strip_mask(h["volume_id"], h["layer_id"], seeder.profile)
         sp = SpacePoints(h["x"], h["y"], h["z"], h["volume_id"], h["layer_id"], particle_id=h["particle_id"],
-                         coarse_z=coarse)
+                         coarse_z=coarse, coarse_r=coarse_r)
         res = seeder.run(sp)
         assert len(srow["seed_hits"]) == len(res.seeds) > 0
         for k, hits_k in enumerate(srow["seed_hits"]):
@@ -294,3 +295,26 @@ def test_the_run_summary_adds_shards_as_the_concatenated_metrics_would(tmp_path)
             counts.add(p[stage])
         assert counts.summary() == whole == summary["metrics"][stage]
         assert whole["reconstructable_particles"] > 0 and whole["events"] == 6
+
+
+def test_every_particle_found_in_the_real_colliderml_events_keeps_a_seed():
+    """Issue 29's goal on the three real events: a particle that peak finding finds
+    (a peak whose majority is its points) also has a seed of its own. Particle 377 of
+    event 2 lost its seed to its end-cap strip pairs' r (test_seeds has the case)."""
+    from acts_hough.hough.metrics import associate, reconstructable
+    from acts_hough.io.event_display import read_event_display
+    from acts_hough.io.events import event_space_points
+
+    seeder = HoughSeeder(OPTIONS.config)
+    n_found = 0
+    for f in sorted(DISPLAY.glob("event_*.json")):
+        ev = read_event_display(f)
+        points, _, _ = event_space_points(ev, seeder.profile, "auto", coarse_z=True)
+        res = seeder.run(points)
+        wanted = set(np.asarray(ev.particles.particle_id, np.uint64)[reconstructable(ev.particles, points,
+                                                                                      seeder.profile)].tolist())
+        found = wanted & set(associate(res.peaks.offsets, res.peaks.rows, points.particle_id).tolist())
+        seeded = wanted & set(associate(res.seeds.offsets, res.seeds.rows, points.particle_id).tolist())
+        assert found <= seeded, (f.name, sorted(found - seeded))
+        n_found += len(found)
+    assert n_found == 52

@@ -83,6 +83,7 @@ SET_VALUES = {
     "seeds.theta_tolerance": 0.002,
     "seeds.scattering_tolerance": 0.001,
     "seeds.coarse_z_mm": 40.0,
+    "seeds.coarse_r_mm": 30.0,
     "seeds.position_uncertainty_mm": 1.5,
     "seeds.min_points": 5,
     "seeds.max_points": 200,

@@ -137,3 +137,31 @@ def test_coarse_z_points_neither_set_the_direction_nor_spoil_the_seed():
     assert {0, 1, 2, 3} <= points and len(points) == 6  # the precise four, one per coarse layer
     with pytest.raises(ValueError, match="coarse_z has 3 entries"):
         seed(SeedConfig(), coarse[:3])
+
+
+def test_end_cap_strip_pairs_short_in_r_keep_the_seed_when_marked_coarse_in_r():
+    """Real ColliderML event 2, particle 377 (pT 1.85 GeV, eta -1.28): the crossing of an
+    end-cap strip pair assumes the track's phi the same on both sides, so its r came out
+    13-19 mm short; the two sides of two modules (4 points, 2 layers) agreed with each
+    other and drew the direction, and the seed lost two of its three precise points.
+    Marked COARSE_R, they neither vote nor spoil it; taken as precise, they still win."""
+    from acts_hough.edm import COARSE_R
+
+    eta, z0 = -1.28, 49.0
+    r = np.array([361.0, 502.0, 660.0, 774.0, 774.0, 956.0, 956.0])
+    z = z0 + r * np.sinh(eta)
+    z[3:] = z0 + (r[3:] + np.array([12.0, 12.0, 19.0, 19.0])) * np.sinh(eta)  # their true r
+    z[[4, 6]] += 5.0  # the far side of each module
+    layer = np.array([0, 1, 2, 3, 3, 4, 4])
+    acc = AccumulatorConfig(bfield_tesla=3.0)
+    peak = PeakPoints(np.array([0, len(r)]), np.arange(len(r)), np.array([-0.54]), np.array([0.0]))
+
+    def seed_points(coarse):
+        cols = PointColumns(r, z, np.zeros(len(r)), layer, coarse)
+        seeds = build_seeds(peak, cols, PlaneBinning.of(acc), SeedConfig())
+        return seeds.points_of(0).tolist() if len(seeds) else []
+
+    assert seed_points(None) == []  # the pairs' direction wins: 3 layers left, no seed
+    coarse = np.where(layer >= 3, COARSE_R, 0).astype(np.uint8)
+    kept = seed_points(coarse)
+    assert {0, 1, 2} <= set(kept) and len({int(layer[k]) for k in kept}) == 5

@@ -16,8 +16,10 @@ at a time, so that a bin shared by two tracks keeps the majority track whole.
 Comparing directions rather than cot values keeps one tolerance valid from the
 barrel (theta ~ pi/2) to the forward disks.
 
-Points marked coarse in z (a strip kept at its centre) do not vote for the
-direction when three or more precise pairs exist, and agree within their z range.
+Points marked coarse in z (a strip kept at its centre) or in r (an end-cap strip
+pair's crossing, whose r assumes the track's phi the same on the module's two sides)
+do not vote for the direction when three or more precise pairs exist, and agree
+within their z or r range (``PointColumns.coarse``: COARSE_Z, COARSE_R).
 """
 
 from __future__ import annotations
@@ -27,6 +29,7 @@ import math
 import numba
 import numpy as np
 
+from acts_hough.edm import COARSE_R, COARSE_Z
 from acts_hough.hough.plane import _curve_offset
 
 #: bin width of the pseudo-angle histogram that finds the majority direction
@@ -42,11 +45,11 @@ def _direction_histogram():
 @numba.njit(inline="always")
 def cleaning_scratch(m_max, n_layer_marks):
     """The buffers of one cleaning, sized for peaks of up to ``m_max`` points:
-    (bad, quality, agree, others, alive, pairs (4, n_pairs), pair_ends (2, n_pairs),
+    (bad, quality, agree, others, alive, pairs (5, n_pairs), pair_ends (2, n_pairs),
     layer_mark, hist)."""
     npair = max(m_max * (m_max - 1) // 2, 1)
     return (np.zeros(m_max, dtype=np.bool_), np.empty(m_max), np.empty(m_max, np.int64),
-            np.empty(m_max, np.int64), np.empty(m_max, np.int64), np.empty((4, npair)),
+            np.empty(m_max, np.int64), np.empty(m_max, np.int64), np.empty((5, npair)),
             np.empty((2, npair), np.int64), np.zeros(n_layer_marks, np.int64), _direction_histogram())
 
 
@@ -64,17 +67,17 @@ def insertion_sort_by(idx, n, key):
 
 
 @numba.njit(inline="always")
-def _densest_of(values, n, hist, width, n_coarse, only_precise):
+def _densest_of(values, n, hist, width, n_coarse_z, n_coarse_r, only_precise):
     """Mean of values[:n] (in [-1, 1]) in the densest pair of adjacent histogram
     bins of ``width``: the majority direction, however few the pairs that make it.
     A histogram, not a sort: O(n) per call. ``hist`` (2 / width + 2 counts) comes in
     and goes out zeroed; only the bins in use are scanned and cleared.
-    With ``only_precise`` the pairs with a coarse-z point (``n_coarse`` > 0) do not vote."""
+    With ``only_precise`` the pairs with a coarse point (``n_coarse_z``, ``n_coarse_r``) do not vote."""
     nb = len(hist)
     first = nb
     last = -1
     for a in range(n):
-        if only_precise and n_coarse[a] > 0:
+        if only_precise and n_coarse_z[a] + n_coarse_r[a] > 0:
             continue
         b = min(int((values[a] + 1.0) / width), nb - 2)
         hist[b] += 1
@@ -90,7 +93,7 @@ def _densest_of(values, n, hist, width, n_coarse, only_precise):
     total = 0.0
     count = 0
     for a in range(n):
-        if only_precise and n_coarse[a] > 0:
+        if only_precise and n_coarse_z[a] + n_coarse_r[a] > 0:
             continue
         # the same binning as above, not lo <= v < hi: a value within rounding of a
         # bin edge must land where it was counted
@@ -121,9 +124,9 @@ def _alive_points(rows, n, layer, bad, alive, layer_mark):
 @numba.njit(inline="always")
 def _pair_directions(r, z, layer, coarse, rows, alive, m, pairs, pair_ends):
     """The pairs of alive points on different layers, as pseudo-angles
-    t = dz / (|dr| + |dz|) (monotonic in theta and free of trig); returns
-    (pairs, pairs without a coarse-z point)."""
-    theta, dr, dz, n_coarse = pairs[0], pairs[1], pairs[2], pairs[3]
+    t = dz / (|dr| + |dz|) (monotonic in theta and free of trig), with their coarse-z
+    and coarse-r points; returns (pairs, pairs without a coarse point)."""
+    theta, dr, dz, n_coarse_z, n_coarse_r = pairs[0], pairs[1], pairs[2], pairs[3], pairs[4]
     k = 0
     n_precise = 0
     for a in range(m):
@@ -137,17 +140,18 @@ def _pair_directions(r, z, layer, coarse, rows, alive, m, pairs, pair_ends):
             dr[k] = abs(r[pb] - r[pa])
             dz[k] = z[pb] - z[pa]
             theta[k] = dz[k] / max(dr[k] + abs(dz[k]), 1e-12)
-            n_coarse[k] = coarse[pa] + coarse[pb]
-            if n_coarse[k] == 0:
+            n_coarse_z[k] = (coarse[pa] == COARSE_Z) + (coarse[pb] == COARSE_Z)
+            n_coarse_r[k] = (coarse[pa] == COARSE_R) + (coarse[pb] == COARSE_R)
+            if n_coarse_z[k] + n_coarse_r[k] == 0:
                 n_precise += 1
             k += 1
     return k, n_precise
 
 
 @numba.njit(inline="always")
-def _count_agreement(k, m, pairs, pair_ends, t_ref, theta_tol, sigma, coarse_z, agree, others):
+def _count_agreement(k, m, pairs, pair_ends, t_ref, theta_tol, sigma, coarse_z, coarse_r, agree, others):
     """agree[:m], others[:m]: per alive point, its pairs along the direction t_ref and all its pairs."""
-    dr, dz, n_coarse = pairs[1], pairs[2], pairs[3]
+    dr, dz, n_coarse_z, n_coarse_r = pairs[1], pairs[2], pairs[3], pairs[4]
     ref_r = 1.0 - abs(t_ref)
     norm = math.sqrt(ref_r * ref_r + t_ref * t_ref)
     ref_r /= norm
@@ -161,8 +165,10 @@ def _count_agreement(k, m, pairs, pair_ends, t_ref, theta_tol, sigma, coarse_z, 
         b = pair_ends[1, q]
         others[a] += 1
         others[b] += 1
-        # a coarse z moves the pair across the reference by up to coarse_z * sin(theta)
-        tol = theta_tol * math.sqrt(dr[q] * dr[q] + dz[q] * dz[q]) + sigma + n_coarse[q] * coarse_z * abs(ref_r)
+        # a coarse z moves the pair across the reference by up to coarse_z * sin(theta),
+        # a coarse r by up to coarse_r * |cos(theta)|
+        tol = (theta_tol * math.sqrt(dr[q] * dr[q] + dz[q] * dz[q]) + sigma
+               + n_coarse_z[q] * coarse_z * abs(ref_r) + n_coarse_r[q] * coarse_r * abs(ref_z))
         if abs(cross) <= tol:
             agree[a] += 1
             agree[b] += 1
@@ -171,14 +177,14 @@ def _count_agreement(k, m, pairs, pair_ends, t_ref, theta_tol, sigma, coarse_z, 
 @numba.njit(cache=True)
 def outliers_into(r, z, layer, coarse, rows, n, tolerances, min_layers, scratch):
     """Flag outliers among rows[:n] in ``bad[:n]`` of ``scratch``; its ``quality[:n]``:
-    each point's agreeing fraction. ``tolerances``: (theta, position sigma, coarse z).
+    each point's agreeing fraction. ``tolerances``: (theta, position sigma, coarse z, coarse r).
 
     Only pairs on different layers count (two points of one layer say nothing
     about a direction). The worst point goes first, one at a time, until every
     point agrees with at least half of its pairs: a peak shared by two tracks
     loses the minority one point at a time instead of both at once.
     """
-    theta_tol, sigma, coarse_z = tolerances
+    theta_tol, sigma, coarse_z, coarse_r = tolerances
     bad, quality, agree, others, alive, pairs, pair_ends, layer_mark, hist = scratch
     bad[:n] = False
     quality[:n] = 1.0
@@ -190,8 +196,8 @@ def outliers_into(r, z, layer, coarse, rows, n, tolerances, min_layers, scratch)
         if k == 0:
             return
         # the direction comes from the precise points when three or more pairs of them exist
-        t_ref = _densest_of(pairs[0], k, hist, REF_WIDTH, pairs[3], n_precise >= 3)
-        _count_agreement(k, m, pairs, pair_ends, t_ref, theta_tol, sigma, coarse_z, agree, others)
+        t_ref = _densest_of(pairs[0], k, hist, REF_WIDTH, pairs[3], pairs[4], n_precise >= 3)
+        _count_agreement(k, m, pairs, pair_ends, t_ref, theta_tol, sigma, coarse_z, coarse_r, agree, others)
         worst = -1
         worst_q = 2.0
         for a in range(m):

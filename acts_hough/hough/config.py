@@ -98,6 +98,7 @@ OPTION_BOUNDS = {
     "seeds.theta_tolerance": Bound(0),
     "seeds.scattering_tolerance": Bound(0),
     "seeds.coarse_z_mm": Bound(0),
+    "seeds.coarse_r_mm": Bound(0),
     "seeds.position_uncertainty_mm": Bound(0, low_open=True),
     "windows.size": Bound(high=256),
     # a span of 2 x phi_extension + 1 bins: beyond the plane's width it fills whole rows

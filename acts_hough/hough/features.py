@@ -30,7 +30,7 @@ import math
 import numba
 import numpy as np
 
-from acts_hough.edm import Peaks, PointColumns, Seeds
+from acts_hough.edm import COARSE_Z, Peaks, PointColumns, Seeds
 from acts_hough.hough.plane import PlaneBinning, _curve_offset
 from acts_hough.hough.selection import first_seeds
 
@@ -78,7 +78,7 @@ def _rz_line(rows, r, z, coarse):
     all of them when fewer than two are known."""
     n_fit = 0
     for q in rows:
-        if not coarse[q]:
+        if coarse[q] != COARSE_Z:
             n_fit += 1
     use_all = n_fit < 2
     if use_all:
@@ -86,14 +86,14 @@ def _rz_line(rows, r, z, coarse):
     sr = 0.0
     sz = 0.0
     for q in rows:
-        if use_all or not coarse[q]:
+        if use_all or coarse[q] != COARSE_Z:
             sr += r[q]
             sz += z[q]
     mr, mz = sr / n_fit, sz / n_fit
     srr = 0.0
     srz = 0.0
     for q in rows:
-        if use_all or not coarse[q]:
+        if use_all or coarse[q] != COARSE_Z:
             dr = r[q] - mr
             srr += dr * dr
             srz += dr * (z[q] - mz)
@@ -109,7 +109,7 @@ def _seed_residuals(rows, columns, z0, slope, use_all, qpt, phi0, curvature, exa
     res = 0.0
     dp = 0.0
     for q in rows:
-        if use_all or not coarse[q]:
+        if use_all or coarse[q] != COARSE_Z:
             e = z[q] - (z0 + slope * r[q])
             res += e * e
         d = phi[q] + _curve_offset(r[q] * curvature * qpt, exact) - phi0

@@ -37,7 +37,7 @@ from dataclasses import dataclass
 import numba
 import numpy as np
 
-from acts_hough.edm import Peaks, PointColumns, Seeds, WindowBatch, csr_take
+from acts_hough.edm import COARSE_Z, Peaks, PointColumns, Seeds, WindowBatch, csr_take
 from acts_hough.hough.rzcheck import RzCheckConfig
 from acts_hough.hough.rzlines import rz_lines
 from acts_hough.hough.slicing import EtaSliceConfig
@@ -125,7 +125,7 @@ def _seed_lines(n_peaks, seed_offsets, seed_rows, seed_peak, seed_fallback, r, z
         for j in range(seed_offsets[k], seed_offsets[k + 1]):
             q = seed_rows[j]
             s = _arc(r[q], aq)
-            w = 1e-3 if coarse[q] else 1.0  # a strip's centre: (54 mm / 3 mm)^-2 or so
+            w = 1e-3 if coarse[q] == COARSE_Z else 1.0  # a strip's centre: (54 mm / 3 mm)^-2 or so
             sw += w
             swx += w * s
             swy += w * z[q]
@@ -143,7 +143,7 @@ def _seed_lines(n_peaks, seed_offsets, seed_rows, seed_peak, seed_fallback, r, z
 @numba.njit(inline="always")
 def _near_line(q, z0, cot, r, z, coarse, aq, tol, coarse_tol):
     """Point q lies on the line z = z0 + cot s (within its tolerance)."""
-    return abs(z[q] - z0 - cot * _arc(r[q], aq)) <= (coarse_tol if coarse[q] else tol)
+    return abs(z[q] - z0 - cot * _arc(r[q], aq)) <= (coarse_tol if coarse[q] == COARSE_Z else tol)
 
 
 @numba.njit(inline="always")

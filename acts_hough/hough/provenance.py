@@ -11,8 +11,9 @@ from __future__ import annotations
 import json
 from dataclasses import asdict
 
-#: settings that do not change which peaks and windows the classifier sees
-_NOT_ENGINE = {"accumulator": ("bfield_tesla",), "seeds": ("coarse_z_mm",)}
+#: settings that do not change which peaks and windows the classifier sees (the coarse
+#: tolerances act on the points a data format marks coarse, which the ODD chain has none of)
+_NOT_ENGINE = {"accumulator": ("bfield_tesla",), "seeds": ("coarse_z_mm", "coarse_r_mm")}
 
 
 def engine_signature(config=None) -> dict:

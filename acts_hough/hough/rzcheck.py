@@ -26,7 +26,7 @@ from dataclasses import dataclass
 import numba
 import numpy as np
 
-from acts_hough.edm import PeakPoints, PointColumns
+from acts_hough.edm import COARSE_Z, PeakPoints, PointColumns
 from acts_hough.hough.bits import popcount
 
 
@@ -213,7 +213,7 @@ def _series_arc_lengths(rows, a, m, r, z, coarse, aq, z0_max, tol, coarse_tol, i
             ratio = math.asin(min(abs(x), 1.0)) / abs(x)
             err = 1.0e-12
         inv_s[t] = 1.0 / (r[p] * ratio)
-        tol_p = coarse_tol if coarse[p] else tol
+        tol_p = coarse_tol if coarse[p] == COARSE_Z else tol
         excess[t] = (abs(z[p]) + z0_max + tol_p) * err * inv_s[t] + 1.0e-9
 
 
@@ -227,7 +227,7 @@ def _pass_intervals(exact, rows, a, m, r, z, coarse, aq, z0_max, n_z0, cot_lo, w
     dz0 = 2.0 * z0_max / n_z0
     for t in range(m):
         p = rows[a + t]
-        tol_p = coarse_tol if coarse[p] else tol
+        tol_p = coarse_tol if coarse[p] == COARSE_Z else tol
         if exact:  # exactly the arithmetic of the fine pass
             x = r[p] * aq
             s = r[p]

@@ -11,7 +11,7 @@ import math
 import numba
 import numpy as np
 
-from acts_hough.edm import PointColumns
+from acts_hough.edm import COARSE_Z, PointColumns
 from acts_hough.hough.bits import popcount
 from acts_hough.hough.rzcheck import RzCheckConfig, _mark_cells, _number_slots, rz_cells
 
@@ -55,7 +55,7 @@ def _rz_line_kernel(offsets, rows, peak_slice, layer, r, z, coarse, qpt, curvatu
                 s = math.asin(min(max(x, -1.0), 1.0)) / aq
             u_hi[t] = (z[p] + z0_max - cot_lo[s_] * s) * inv_w / s
             u_step[t] = dz0 * inv_w / s
-            u_tol[t] = (coarse_tol if coarse[p] else tol) * inv_w / s
+            u_tol[t] = (coarse_tol if coarse[p] == COARSE_Z else tol) * inv_w / s
         top = 0
         n_top = 0
         sum_iz = 0.0

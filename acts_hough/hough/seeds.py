@@ -43,6 +43,11 @@ class SeedConfig:
     #: how far off the z of a point marked ``SpacePoints.coarse_z`` may be (a strip
     #: kept at its centre): such points do not set the direction and agree loosely
     coarse_z_mm: float = 50.0
+    #: how far off the r of a point marked ``SpacePoints.coarse_r`` may be (an end-cap
+    #: strip pair's crossing: the track's phi changes between the module's two sides,
+    #: by |q/pT| A dz / |cot theta|, which the stereo angle turns into up to ~35 mm of r
+    #: at 1 GeV and r = 1 m in 3 T)
+    coarse_r_mm: float = 40.0
     position_uncertainty_mm: float = 2.0
     min_points: int = 4
     max_points: int = MAX_SEED_POINTS
@@ -58,9 +63,9 @@ class SeedConfig:
             raise ValueError(f"max_peak_points must be >= min_points, got {self.max_peak_points}")
 
     def tolerances(self, qpt: float) -> tuple:
-        """(angle, position sigma, coarse z) of the cleaning of a peak at ``qpt``."""
+        """(angle, position sigma, coarse z, coarse r) of the cleaning of a peak at ``qpt``."""
         return (self.theta_tolerance + self.scattering_tolerance * abs(qpt), self.position_uncertainty_mm,
-                float(self.coarse_z_mm))
+                float(self.coarse_z_mm), float(self.coarse_r_mm))
 
 
 @numba.njit(inline="always")
@@ -112,7 +117,7 @@ def _one_per_layer(buf, m, quality, resid, sel, qpt, phi0, columns, curvature, e
 
 @numba.njit(cache=True)
 def _build_seeds_kernel(peak_offsets, peak_rows, peak_qpt, peak_phi, columns, params):
-    curvature, exact, one_per_layer, clean, theta_tol, scattering_tol, sigma, coarse_z, min_points, \
+    curvature, exact, one_per_layer, clean, theta_tol, scattering_tol, sigma, coarse_z, coarse_r, min_points, \
         max_points, max_peak_points = params
     layer, r = columns[0], columns[1]
     n_peaks = len(peak_offsets) - 1
@@ -141,7 +146,7 @@ def _build_seeds_kernel(peak_offsets, peak_rows, peak_qpt, peak_phi, columns, pa
         for a in range(m):
             buf[a] = peak_rows[start + a]
         if clean:
-            tolerances = (theta_tol + scattering_tol * abs(peak_qpt[k]), sigma, coarse_z)
+            tolerances = (theta_tol + scattering_tol * abs(peak_qpt[k]), sigma, coarse_z, coarse_r)
             m = _clean_peak(buf, m, peak_qpt[k], columns, curvature, exact, tolerances,
                             min_points if one_per_layer else 0, scratch, path)
         else:
@@ -169,7 +174,8 @@ def seed_params(binning: PlaneBinning, config: SeedConfig) -> tuple:
     """The seed kernel's parameters (max_peak_points last)."""
     return (float(binning.curvature), bool(binning.exact), config.one_per_layer, config.clean_cot_theta,
             float(config.theta_tolerance), float(config.scattering_tolerance),
-            float(config.position_uncertainty_mm), float(config.coarse_z_mm), int(config.min_points),
+            float(config.position_uncertainty_mm), float(config.coarse_z_mm), float(config.coarse_r_mm),
+            int(config.min_points),
             int(config.max_points), int(config.max_peak_points))
 
 
@@ -212,4 +218,4 @@ def cot_theta_outliers(r, z, config: SeedConfig = SeedConfig(), layer=None) -> n
     r = np.ascontiguousarray(r, np.float64)
     z = np.ascontiguousarray(z, np.float64)
     layer = np.arange(len(r)) if layer is None else np.ascontiguousarray(layer, np.int64)
-    return seed_outliers(r, z, layer, (config.theta_tolerance, config.position_uncertainty_mm, 0.0))
+    return seed_outliers(r, z, layer, (config.theta_tolerance, config.position_uncertainty_mm, 0.0, 0.0))
