@@ -546,3 +546,26 @@ def test_an_electron_gun_runs_with_the_electron_hypothesis(tmp_path, cache_dir):
         parse_args(["--gun-pdg", "kaon", "-o", str(tmp_path / "x")])
     with pytest.raises(SystemExit):
         parse_args(["--ttbar", "--gun-pdg", "e-", "-o", str(tmp_path / "x")])
+
+
+def test_measurement_particles_by_particle_read_the_same_map():
+    """The collector reads the measurement -> particle map through its inverse, one call
+    per particle (the pybind iterator cost 0.2 s of a ttbar PU200 event); the answer is
+    the iteration's: every measurement, the first particle of a shared one, and the whole
+    map read as before when the particles given miss some of its entries. (Python cannot
+    set a barcode's fields, so every entry here is one particle: the chain tests read real
+    maps.)"""
+    from acts_hough.acts.convert import _measurement_particles_by_particle, barcode_id, measurement_particles
+
+    bc = acts.ActsFatrasPythonBindings.Barcode()
+    mp = acts.examples.MeasurementParticlesMap()
+    for i in (0, 3, 3, 7):  # measurement 3 twice (a shared cluster)
+        mp.insert(i, bc)
+    want = np.zeros(8, np.uint64)
+    want[[0, 3, 7]] = barcode_id(bc)
+    assert np.array_equal(measurement_particles(mp), want)
+    assert np.array_equal(measurement_particles(mp, [bc]), want)
+    assert _measurement_particles_by_particle(mp, []) is None  # entries of no particle given
+    assert np.array_equal(measurement_particles(mp, []), want)
+    empty = acts.examples.MeasurementParticlesMap()
+    assert len(measurement_particles(empty, [bc])) == 0

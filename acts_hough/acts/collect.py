@@ -113,7 +113,8 @@ class EventCollector(acts.examples.IAlgorithm):
 
     def execute(self, ctx):
         event = int(ctx.eventNumber)
-        columns = particle_columns(self._p(ctx.eventStore))
+        simulated = self._p(ctx.eventStore)
+        columns = particle_columns(simulated)
         particles = particles_from_columns(columns)
         n_sel = None
         selected = np.zeros(len(particles), dtype=bool)
@@ -125,7 +126,7 @@ class EventCollector(acts.examples.IAlgorithm):
             selected = np.isin(particles.particle_id, sel_ids)
         columns["selected"] = selected
         t0 = time.perf_counter()
-        mp = measurement_particles(self._mp(ctx.eventStore))
+        mp = measurement_particles(self._mp(ctx.eventStore), [p.particleId for p in simulated])
         t_truth = time.perf_counter() - t0
         perf, hits = None, None
         if self._sp is not None:

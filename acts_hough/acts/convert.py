@@ -157,8 +157,18 @@ def barcode_id(b) -> int:
     return out
 
 
-def measurement_particles(mp_map) -> np.ndarray:
-    """Truth particle id of each measurement (the first particle of the multimap; 0 if none)."""
+def measurement_particles(mp_map, barcodes=None) -> np.ndarray:
+    """Truth particle id of each measurement (the first particle of the multimap; 0 if none).
+
+    ``barcodes``: the event's particles (their ``particleId``): the map is then read
+    particle by particle through its inverse, a call per particle instead of a Python
+    step per measurement (pybind's iterator costs 2.5 us an entry: 0.2 s of a ttbar
+    PU200 event); where those particles do not account for every entry, the whole map
+    is read as without them."""
+    if barcodes is not None:
+        out = _measurement_particles_by_particle(mp_map, barcodes)
+        if out is not None:
+            return out
     pairs = list(mp_map)
     n = 1 + max((int(p[0]) for p in pairs), default=-1)
     out = np.zeros(n, dtype=np.uint64)
@@ -168,4 +178,29 @@ def measurement_particles(mp_map) -> np.ndarray:
         if pid is None:
             pid = ids[bc] = barcode_id(bc)
         out[int(idx)] = pid
+    return out
+
+
+def _measurement_particles_by_particle(mp_map, barcodes) -> np.ndarray | None:
+    """measurement_particles from the inverse map; None when ``barcodes`` miss entries."""
+    inverse = mp_map.invert()
+    index_parts, id_parts = [], []
+    for bc in barcodes:
+        rows = inverse.valuesFor(bc)
+        if rows:
+            index_parts.append(np.asarray(rows, np.int64))
+            id_parts.append(np.full(len(rows), barcode_id(bc), np.uint64))
+    if sum(len(a) for a in index_parts) != len(mp_map):
+        return None
+    if not index_parts:
+        return np.zeros(0, np.uint64)
+    index, ids = np.concatenate(index_parts), np.concatenate(id_parts)
+    out = np.zeros(int(index.max()) + 1, dtype=np.uint64)
+    order = np.argsort(index, kind="stable")
+    index, ids = index[order], ids[order]
+    first = np.ones(len(index), bool)
+    first[1:] = index[1:] != index[:-1]
+    out[index[first]] = ids[first]
+    for i in np.unique(index[~first]).tolist():  # several particles: the multimap's first, as in order
+        out[i] = barcode_id(mp_map.valuesFor(i)[0])
     return out
