@@ -109,7 +109,7 @@ class SpacePoints:
         """PRECISE, COARSE_Z or COARSE_R per point (PointColumns.coarse); None: all precise."""
         if self.coarse_z is None and self.coarse_r is None:
             return None
-        kinds = np.zeros(len(self), np.uint8)
+        kinds = np.full(len(self), PRECISE, np.uint8)
         if self.coarse_z is not None:
             kinds[self.coarse_z] = COARSE_Z
         if self.coarse_r is not None:

@@ -61,19 +61,6 @@ def forget_stops() -> None:
     _taken.clear()
 
 
-def interrupt_behind(error: BaseException) -> KeyboardInterrupt | None:
-    """The stop request an exception stands for, if any: a signal taken while a
-    compiled kernel runs surfaces, when the kernel returns, as a SystemError ("returned
-    a result with an exception set") whose cause is the KeyboardInterrupt or Stopped."""
-    seen = set()
-    while error is not None and id(error) not in seen:
-        if isinstance(error, KeyboardInterrupt):
-            return error
-        seen.add(id(error))
-        error = error.__cause__ or error.__context__
-    return None
-
-
 def exit_code(interrupt: KeyboardInterrupt) -> int:
     """128 + the number of the signal that stopped the command (130 for Ctrl-C)."""
     return 128 + getattr(interrupt, "signum", signal.SIGINT)

@@ -24,16 +24,19 @@ from acts_hough.acts.vertexing import truth_vertices
 from acts_hough.io.schema import particles_from_columns
 
 
-def particle_columns(particles) -> dict:
-    """ColliderML-style columns (acts_hough.io.schema.PARTICLES) of a
-    ``SimParticleContainer`` (initial state), pT, eta and phi included."""
+def particle_columns(particles) -> tuple[dict, list]:
+    """(ColliderML-style columns (acts_hough.io.schema.PARTICLES) of a
+    ``SimParticleContainer`` (initial state), pT, eta and phi included; each particle's
+    barcode, for measurement_particles), in one pass over the container."""
     rows = []
+    barcodes = []
     for p in particles:
+        barcodes.append(p.particleId)
         pos = p.fourPosition
         mom = p.momentum  # (px, py, pz, |p|) in GeV
         rows.append(
             (
-                barcode_id(p.particleId), int(p.pdg), float(p.charge), float(p.mass),
+                barcode_id(barcodes[-1]), int(p.pdg), float(p.charge), float(p.mass),
                 float(p.energy), float(mom[0]), float(mom[1]), float(mom[2]),
                 float(pos[0]), float(pos[1]), float(pos[2]), float(pos[3]),
                 float(p.numberOfHits), 0.0 if p.isSecondary else 1.0,
@@ -61,7 +64,7 @@ def particle_columns(particles) -> dict:
     # traps floating-point exceptions)
     kinematics = particles_from_columns(cols)
     cols["pt"], cols["phi"], cols["eta"] = kinematics.pt, kinematics.phi, kinematics.eta
-    return cols
+    return cols, barcodes
 
 
 class EventCollector(acts.examples.IAlgorithm):
@@ -113,8 +116,7 @@ class EventCollector(acts.examples.IAlgorithm):
 
     def execute(self, ctx):
         event = int(ctx.eventNumber)
-        simulated = self._p(ctx.eventStore)
-        columns = particle_columns(simulated)
+        columns, barcodes = particle_columns(self._p(ctx.eventStore))
         particles = particles_from_columns(columns)
         n_sel = None
         selected = np.zeros(len(particles), dtype=bool)
@@ -126,7 +128,7 @@ class EventCollector(acts.examples.IAlgorithm):
             selected = np.isin(particles.particle_id, sel_ids)
         columns["selected"] = selected
         t0 = time.perf_counter()
-        mp = measurement_particles(self._mp(ctx.eventStore), [p.particleId for p in simulated])
+        mp = measurement_particles(self._mp(ctx.eventStore), barcodes)
         t_truth = time.perf_counter() - t0
         perf, hits = None, None
         if self._sp is not None:
