@@ -434,6 +434,7 @@ def test_a_broken_card_stops_the_chain_before_generating(tmp_path):
 
 
 @pytest.mark.chain
+@pytest.mark.timing  # the 3 s bound: CI runs the chain's tests one at a time
 def test_ctrl_c_stops_the_chain_at_once(tmp_path):
     """Issue 28: the Sequencer reported the KeyboardInterrupt as its algorithm's failure,
     a FATAL line and a Python stack, after the events in flight."""

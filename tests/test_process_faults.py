@@ -514,6 +514,7 @@ def test_a_killed_worker_fails_no_other_shard(tmp_path):
 
 
 @pytest.mark.slow
+@pytest.mark.timing  # its 3 s bound holds on an idle machine, not beside other tests
 @pytest.mark.skipif(not sys.platform.startswith("linux"), reason="reads /proc")
 @pytest.mark.parametrize("jobs, target, signum", [("1", "parent", signal.SIGTERM), ("2", "group", signal.SIGINT)])
 def test_ctrl_c_stops_at_once_with_the_summary_of_what_was_done(jobs, target, signum, tmp_path):
