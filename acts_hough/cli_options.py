@@ -74,9 +74,11 @@ def _threshold(text: str) -> float:
 
 
 def add_preset_option(ap):
-    ap.add_argument("--preset", default="colliderml", choices=("colliderml", "none"),
+    ap.add_argument("--preset", default=None, choices=("colliderml", "none"),
                     help="the data's format: colliderml (ODD ids, 3 T, the barrel long strips' z at "
-                         "the strip centre; default) or none (HoughConfig() defaults, 2 T)")
+                         "the strip centre) or none (HoughConfig() defaults, 2 T); default: what the "
+                         "data say of themselves (a chain's dataset records its detector and field), "
+                         "else colliderml")
 
 
 def add_seeder_options(ap, threads: bool = True, model_default: str = "the shipped default network"):

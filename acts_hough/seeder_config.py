@@ -100,6 +100,41 @@ def build_config(*, base: HoughConfig | None = None, detector: tuple[str, float]
         raise ModelNotFound(f"--model: {e}" if "model" in (named or {}) else f"classifier model: {e}") from None
 
 
+#: the preset of events that do not describe themselves (ColliderML's files)
+DEFAULT_PRESET = "colliderml"
+
+
+def build_data_config(description: dict | None, *, preset_name: str | None = None, named: dict | None = None,
+                      settings=()) -> tuple[HoughConfig, str]:
+    """(HoughConfig, preset) for events read from files: where the data describe
+    themselves (``description``: acts_hough.io.description, a chain's dataset) their
+    detector and field are step 2 and their preset step 3; else the preset is
+    ``preset_name`` or DEFAULT_PRESET. ``preset_name`` (given: over the data's), the named
+    options and ``settings`` go on as in build_config. ValueError where the result would
+    seed the data in another field or with another detector's layer table than theirs
+    (an explicit option against what the data say: their curves would not be found)."""
+    if description is None:
+        name = preset_name or DEFAULT_PRESET
+        return build_config(preset_name=name, named=named, settings=settings), name
+    name = preset_name or description["preset"]
+    detector, field = description["detector"], float(description["bfield_tesla"])
+    source = f"the data's description ({description['writer']})"
+    from acts_hough.hough.layers import PROFILES
+
+    if detector not in PROFILES:
+        raise ValueError(f"{source} names the detector {detector!r}, whose layer table acts-hough does not "
+                         f"know by name (known: {', '.join(sorted(PROFILES))})")
+    config = build_config(detector=(detector, field), preset_name=name, named=named, settings=settings)
+    if abs(config.accumulator.bfield_tesla - field) > 0.01 * field:
+        raise ValueError(f"the seeder's field would be {config.accumulator.bfield_tesla:g} T (the preset {name!r}, "
+                         f"--bfield or --set), but {source} says the events were made in {field:g} T: in another "
+                         "field it looks for other curves")
+    if config.profile.name != detector:
+        raise ValueError(f"the seeder's layer table would be {config.profile.name!r}, but {source} says the events "
+                         f"are of the {detector!r} detector")
+    return config, name
+
+
 def named_options(args, skip=()) -> dict:
     """{dest: value} of the named options an argparse Namespace holds (the option
     groups of acts_hough.cli_options leave an option not given out of it); ``skip``:

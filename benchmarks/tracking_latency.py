@@ -19,10 +19,10 @@ runs that chain on N new events first, in this job. On their events:
   ambiguity resolution, the performance writers), weighted by the events.
 
 The chain's figures are those of the run that made the events (with ``--run-chain``:
-in this job, just before the other two; else the machine as it was then). The chain
-and ``process`` run different presets of the seeder: the chain its own configuration
-on its space points, ``process`` the ``colliderml`` preset (ColliderML's barrel long
-strips taken as coarse in z), so their seeding times differ by more than the I/O. The figures go to
+in this job, just before the other two; else the machine as it was then). The engine
+alone and ``process`` seed the events as ``process`` does by default: as the data say
+of themselves (a chain's dataset records its detector and field; an older one, which
+does not, is taken for ColliderML's: the ``colliderml`` preset, 3 T). The figures go to
 OUT/tracking_latency.json.
 """
 
@@ -50,14 +50,17 @@ SEEDING_ALGORITHMS = ("Algorithm:SpacePointMaker", "Algorithm:HoughSeedingAlgori
 def engine_alone(datasets, max_events):
     from acts_hough.dataset.event import cached_seeder
     from acts_hough.dataset.options import ProcessOptions
+    from acts_hough.io.description import shards_description
     from acts_hough.io.events import event_space_points
     from acts_hough.io.shards import discover_shards, read_shard
-    from acts_hough.seeder_config import build_config, preset
+    from acts_hough.seeder_config import build_data_config, preset
 
-    options = ProcessOptions(build_config(preset_name="colliderml"), coarse_z=preset("colliderml").coarse_z)
+    shards = discover_shards([d / "dataset" for d in datasets])
+    config, name = build_data_config(shards_description(shards))  # as process's default
+    options = ProcessOptions(config, preset=name, coarse_z=preset(name).coarse_z)
     seeder = cached_seeder(options)
     points = []
-    for sh in discover_shards([d / "dataset" for d in datasets]):
+    for sh in shards:
         for ev in read_shard(sh, options.batch_events):
             p, _, _ = event_space_points(ev, seeder.profile, options.long_strips, options.coarse_z)
             points.append(p)

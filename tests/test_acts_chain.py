@@ -556,7 +556,11 @@ def test_measurement_particles_by_particle_read_the_same_map():
     map read as before when the particles given miss some of its entries. (Python cannot
     set a barcode's fields, so every entry here is one particle: the chain tests read real
     maps.)"""
-    from acts_hough.acts.convert import _measurement_particles_by_particle, barcode_id, measurement_particles
+    from acts_hough.acts.convert import (
+        _measurement_particles_by_particle,
+        barcode_id,
+        measurement_particles,
+    )
 
     bc = acts.ActsFatrasPythonBindings.Barcode()
     mp = acts.examples.MeasurementParticlesMap()

@@ -216,10 +216,11 @@ def run(args) -> dict:
                file=sys.stderr)
     main_seeders, apart = split_isolated(args.seeding)
     try:
+        config = hough_config(args, setup)
         chain = addFullChain(
             s, setup, args.events, _generation_config(args), _cache_dir(args, out), out,
             seeders=branch_specs(main_seeders, tuple(args.triplet_config)),
-            houghConfig=hough_config(args, setup),
+            houghConfig=config,
             ambiguity=ODD_AMBIGUITY if getattr(args, "ambiguity", True) else None,
             keepDataset=args.dataset, progress=bar.update, vertexing=getattr(args, "vertexing", True),
             logLevel=level,
@@ -243,7 +244,8 @@ def run(args) -> dict:
     if args.dataset:
         result["dataset"] = {
             k: str(Path(v).relative_to(out))
-            for k, v in write_dataset(out / "dataset", chain.record.dataset_rows()).items()
+            for k, v in write_dataset(out / "dataset", chain.record.dataset_rows(),
+                                      dataset_description(setup, config)).items()
         }
     outputs.write_json(out / "summary.json", result)
     log.info("wrote %s", out / "summary.json")
@@ -301,6 +303,14 @@ def _generation_config(args):
         seed=args.seed,
         gunSpecies=tuple(getattr(args, "gun_pdg", ["mu"])),
     )
+
+
+def dataset_description(setup, config) -> dict:
+    """What the chain's dataset records of its events (acts_hough.io.description), so
+    that ``process`` and ``show`` seed them as this chain did: its detector's layer
+    table and field, and no preset (the chain's points are the seeder's as they are)."""
+    profile = config.profile.name if config is not None else setup.name
+    return {"writer": "acts-hough chain", "detector": profile, "bfield_tesla": float(setup.bfieldT), "preset": "none"}
 
 
 def hough_config(args, setup=None):

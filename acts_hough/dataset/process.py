@@ -23,9 +23,10 @@ from acts_hough.dataset.options import ProcessOptions
 from acts_hough.dataset.pool import run_local
 from acts_hough.dataset.resume import LOCK_NAME, FolderLock, remove_stale_temporaries
 from acts_hough.dataset.summary import format_summary, summarize
+from acts_hough.io.description import shards_description
 from acts_hough.io.shards import discover_shards, schema_problem
 from acts_hough.io.strips import LongStripMode
-from acts_hough.seeder_config import build_config, named_options, preset
+from acts_hough.seeder_config import build_data_config, named_options, preset
 from acts_hough.signals import raise_if_stopped
 
 DEFAULT_OPTIONS = ProcessOptions()
@@ -134,10 +135,13 @@ def add_arguments(ap):
 
 
 def options_of(args) -> ProcessOptions:
-    """The run's options from the command line; ValueError names a bad one."""
-    cfg = build_config(preset_name=args.preset, named=named_options(args), settings=args.settings)
-    return ProcessOptions(cfg, args.long_strips, args.batch_events, args.preset, tuple(args.settings),
-                          preset(args.preset).coarse_z)
+    """The run's options from the command line and what the inputs say of their events
+    (a chain's dataset: its detector and field); ValueError names a bad one."""
+    shards = discover_shards(args.inputs, skip_folders_with=LOCK_NAME, skip=[args.output])
+    cfg, preset_name = build_data_config(shards_description(shards), preset_name=args.preset,
+                                         named=named_options(args), settings=args.settings)
+    return ProcessOptions(cfg, args.long_strips, args.batch_events, preset_name, tuple(args.settings),
+                          preset(preset_name).coarse_z)
 
 
 #: exit codes of ``acts-hough process`` (and 128 + the signal's number when stopped: acts_hough.signals)

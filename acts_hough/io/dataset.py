@@ -7,6 +7,7 @@ from __future__ import annotations
 from itertools import islice
 from pathlib import Path
 
+from acts_hough.io.description import description_metadata
 from acts_hough.io.schema import ShardError
 from acts_hough.io.shards import discover_shards, read_shard
 from acts_hough.io.writer import write_event_table
@@ -24,11 +25,13 @@ def read_dataset(folder, max_events: int | None = None):
     yield from islice(read_shard(shard), max_events)
 
 
-def write_dataset(folder, rows: dict) -> dict:
+def write_dataset(folder, rows: dict, description: dict | None = None) -> dict:
     """``particles.parquet`` and ``tracker_hits.parquet`` in ``folder``; ``rows``: {event:
     (particle columns, hit columns or None)}, each a dict of per-event arrays. A table
-    some event has no columns for is not written. Returns {table: path written}."""
+    some event has no columns for is not written. ``description``: what the events are
+    (acts_hough.io.description), recorded in both tables. Returns {table: path written}."""
     folder = Path(folder)
+    metadata = None if description is None else description_metadata(description)
     events = sorted(rows)
     written = {}
     for which, idx in (("particles", 0), ("tracker_hits", 1)):
@@ -36,6 +39,6 @@ def write_dataset(folder, rows: dict) -> dict:
         if not per_event or any(p is None for p in per_event):
             continue
         path = write_event_table(folder / f"{which}.parquet",
-                                 ({"event_id": e, **p} for e, p in zip(events, per_event, strict=True)))
+                                 ({"event_id": e, **p} for e, p in zip(events, per_event, strict=True)), metadata)
         written[which] = str(path)
     return written

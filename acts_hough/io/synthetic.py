@@ -31,16 +31,21 @@ def toy_events(n_events, seed=0, n_muons=5, n_pileup=0, bfield_tesla=BFIELD_COLL
         yield event_id, make_event(parts, rng, bfield_tesla=bfield_tesla)
 
 
-def write_toy_shard(folder, name="toy", n_events=4, seed=0, first_event=0, **kw) -> tuple[Path, Path]:
+def write_toy_shard(folder, name="toy", n_events=4, seed=0, first_event=0, description=None,
+                    **kw) -> tuple[Path, Path]:
     """``folder/tracker_hits/NAME.tracker_hits.parquet`` and ``folder/particles/NAME.particles.parquet``,
-    every ColliderML column, in its order and dtype."""
+    every ColliderML column, in its order and dtype; ``description``: what the tables
+    record of their events (acts_hough.io.description; None: nothing, as ColliderML's)."""
+    from acts_hough.io.description import description_metadata
+
+    metadata = None if description is None else description_metadata(description)
     folder = Path(folder)
     hits, parts = [], []
     for event_id, ev in toy_events(n_events, seed, **kw):
         hits.append(_hit_row(first_event + event_id, ev.points))
         parts.append(_particle_row(first_event + event_id, ev.particles))
-    h = write_event_table(folder / "tracker_hits" / f"{name}.tracker_hits.parquet", hits)
-    q = write_event_table(folder / "particles" / f"{name}.particles.parquet", parts)
+    h = write_event_table(folder / "tracker_hits" / f"{name}.tracker_hits.parquet", hits, metadata)
+    q = write_event_table(folder / "particles" / f"{name}.particles.parquet", parts, metadata)
     return h, q
 
 

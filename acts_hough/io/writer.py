@@ -13,9 +13,10 @@ import numpy as np
 from acts_hough.atomic import temp_path
 
 
-def write_event_table(path, rows) -> Path:
-    """All events at once, one row group: ``rows`` as EventTableWriter.add takes them."""
-    writer = EventTableWriter(path)
+def write_event_table(path, rows, metadata: dict | None = None) -> Path:
+    """All events at once, one row group: ``rows`` as EventTableWriter.add takes them;
+    ``metadata``: the table's Parquet key-value metadata (str to str)."""
+    writer = EventTableWriter(path, metadata)
     try:
         for row in rows:
             writer.add(row)
@@ -34,10 +35,12 @@ def _list_array(offsets, values):
 
 class EventTableWriter:
     """Writes a table one batch of events at a time into a temporary file; ``commit``
-    moves it into place, ``abort`` removes it."""
+    moves it into place, ``abort`` removes it. ``metadata`` (str to str) goes into the
+    table's schema."""
 
-    def __init__(self, path):
+    def __init__(self, path, metadata: dict | None = None):
         self.path = Path(path)
+        self.metadata = dict(metadata or {})
         self.tmp = temp_path(self.path)
         self._writer = None
         self._rows = []
@@ -72,6 +75,8 @@ class EventTableWriter:
                 flat = np.concatenate(vals) if vals else np.zeros(0)
                 arrays[n] = pa.ListArray.from_arrays(pa.array(off), pa.array(flat))
         table = pa.table(arrays)
+        if self.metadata:
+            table = table.replace_schema_metadata(self.metadata)
         if self._writer is None:
             self._writer = pq.ParquetWriter(self.tmp, table.schema)
         self._writer.write_table(table)
@@ -83,7 +88,8 @@ class EventTableWriter:
 
         self.flush()
         if self._writer is None:  # no event: an empty table
-            pq.write_table(pa.table({"event_id": pa.array([], pa.int64())}), self.tmp)
+            empty = pa.table({"event_id": pa.array([], pa.int64())})
+            pq.write_table(empty.replace_schema_metadata(self.metadata) if self.metadata else empty, self.tmp)
         else:
             self._writer.close()
         os.replace(self.tmp, self.path)

@@ -47,7 +47,7 @@ class Drawing:
     per_group: int = 8  # windows per gallery row; 0: no gallery
 
 
-def make_pictures(source, out, drawing: Drawing = Drawing(), *, preset_name: str = "colliderml",
+def make_pictures(source, out, drawing: Drawing = Drawing(), *, preset_name: str | None = None,
                   named=None, settings=()) -> dict:
     """Draw the pictures of one event; returns what was drawn (counts and files).
     ``preset_name``, ``named`` ({dest: value}) and ``settings`` configure the seeder

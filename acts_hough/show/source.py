@@ -16,7 +16,8 @@ from pathlib import Path
 
 from acts_hough.edm import SpacePoints
 from acts_hough.hough.config import HoughConfig
-from acts_hough.seeder_config import build_config, config_from_dict, preset
+from acts_hough.io.description import shards_description
+from acts_hough.seeder_config import build_config, build_data_config, config_from_dict, preset
 
 
 class SourceError(ValueError):
@@ -33,13 +34,14 @@ class EventInput:
     source: Path
 
 
-def open_event(path, event: int | None = None, *, preset_name: str = "colliderml", named=None,
+def open_event(path, event: int | None = None, *, preset_name: str | None = None, named=None,
                settings=()) -> EventInput:
     """The event ``event`` (an event_id; None: the first) of a run folder or shard.
 
     The seeder is acts_hough.seeder_config.build_config's: for a run folder its
     recorded config (summary.json's ``hough_config``) in place of the defaults, for a
-    bare shard the preset ``preset_name`` (as ``acts-hough process``); then the named
+    bare shard what its data say of themselves, else the preset ``preset_name`` (as
+    ``acts-hough process``: seeder_config.build_data_config); then the named
     options ``named`` ({dest: value}, e.g. {"model": "none"}) and the --set ``settings``.
     """
     path = Path(path)
@@ -58,7 +60,8 @@ def open_event(path, event: int | None = None, *, preset_name: str = "colliderml
         config = build_config(base=base, named=named, settings=settings)
     else:
         shard = _shard_of_file(path)
-        config = build_config(preset_name=preset_name, named=named, settings=settings)
+        config, preset_name = build_data_config(shards_description([shard]), preset_name=preset_name, named=named,
+                                                settings=settings)
         long_strips, kind, coarse_z = "auto", "shard", preset(preset_name).coarse_z
     ev = _read_event(shard, event)
     from acts_hough.io.events import event_space_points
