@@ -69,6 +69,16 @@ def test_muon_gun_hough_chain_efficiency(tmp_path, cache_dir):
     assert on_disk["seeders"]["hough"]["tracking"]["efficiency"] == hough["tracking"]["efficiency"]
     assert (out / "performance.root").is_file()
     assert (out / "dataset" / "tracker_hits.parquet").is_file()
+    # the dataset says what its events are, and process seeds them as the chain did
+    from acts_hough.cli import main as cli_main
+    from acts_hough.io.description import read_description
+
+    assert read_description(out / "dataset" / "tracker_hits.parquet") == {
+        "writer": "acts-hough chain", "detector": "odd", "bfield_tesla": 2.0, "preset": "none"}
+    assert cli_main(["process", str(out / "dataset"), "-o", str(tmp_path / "proc"), "-j", "1", "-q"]) == 0
+    processed = json.loads((tmp_path / "proc" / "summary.json").read_text())
+    assert processed["options"]["bfield_tesla"] == 2.0 and processed["options"]["preset"] == "none"
+    assert processed["per_event"]["peaks"] == hough["peaks"]["finding"]["peaks_per_event"]
     # timing.csv names each algorithm's branch
     import csv
 
