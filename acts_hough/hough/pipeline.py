@@ -173,7 +173,11 @@ def _csr_take(offsets, rows, idx):
     out = np.empty(new_offsets[-1], dtype=rows.dtype)
     for k in range(len(idx)):
         a = offsets[idx[k]]
-        out[new_offsets[k]: new_offsets[k + 1]] = rows[a: offsets[idx[k] + 1]]
+        b = new_offsets[k]
+        # a loop, not a slice assignment (which numba writes element by element with
+        # index arithmetic); unsigned: no negative-index wrap-around
+        for t in range(new_offsets[k + 1] - b):
+            out[np.uint64(b + t)] = rows[np.uint64(a + t)]
     return new_offsets, out
 
 

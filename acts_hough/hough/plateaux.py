@@ -149,8 +149,12 @@ def _union_touching(plane, qi, pj, cand_map, w):
                 r = ii % ring
                 for dj in range(-w, w + 1):
                     jj = wrap_phi_bin(j + dj, n_phi)
+                    # the height first: a maximum's neighbours are mostly lower, and the
+                    # plane's row is in cache where the map's is not
+                    if plane[ii, jj] != v:
+                        continue
                     o = cand_map[r, jj]
-                    if o > c and plane[ii, jj] == v:
+                    if o > c:
                         ra = _find_root(parent, c)
                         rb = _find_root(parent, o)
                         if ra != rb:
