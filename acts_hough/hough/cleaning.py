@@ -45,12 +45,12 @@ def _direction_histogram():
 @numba.njit(inline="always")
 def cleaning_scratch(m_max, n_layer_marks):
     """The buffers of one cleaning, sized for peaks of up to ``m_max`` points:
-    (bad, quality, agree, others, alive, pairs (5, n_pairs), pair_ends (2, n_pairs),
-    layer_mark, hist)."""
+    (bad, quality, agree, others, alive, pairs (5, n_pairs), pair_ends (3, n_pairs: the
+    two points and the direction's histogram bin), layer_mark, hist)."""
     npair = max(m_max * (m_max - 1) // 2, 1)
     return (np.zeros(m_max, dtype=np.bool_), np.empty(m_max), np.empty(m_max, np.int64),
             np.empty(m_max, np.int64), np.empty(m_max, np.int64), np.empty((5, npair)),
-            np.empty((2, npair), np.int64), np.zeros(n_layer_marks, np.int64), _direction_histogram())
+            np.empty((3, npair), np.int64), np.zeros(n_layer_marks, np.int64), _direction_histogram())
 
 
 @numba.njit(inline="always")
@@ -67,10 +67,17 @@ def insertion_sort_by(idx, n, key):
 
 
 @numba.njit(inline="always")
-def _densest_of(values, n, hist, width, n_coarse_z, n_coarse_r, only_precise):
+def _direction_bin(value, width, nb):
+    """The histogram bin of a pseudo-angle in [-1, 1] (of ``nb`` bins of ``width``)."""
+    return min(int((value + 1.0) / width), nb - 2)
+
+
+@numba.njit(inline="always")
+def _densest_of(values, bins, n, hist, width, n_coarse_z, n_coarse_r, only_precise):
     """Mean of values[:n] (in [-1, 1]) in the densest pair of adjacent histogram
     bins of ``width``: the majority direction, however few the pairs that make it.
-    A histogram, not a sort: O(n) per call. ``hist`` (2 / width + 2 counts) comes in
+    A histogram, not a sort: O(n) per call. ``bins[:n]``: each value's bin
+    (_direction_bin, computed with the value). ``hist`` (2 / width + 2 counts) comes in
     and goes out zeroed; only the bins in use are scanned and cleared.
     With ``only_precise`` the pairs with a coarse point (``n_coarse_z``, ``n_coarse_r``) do not vote."""
     nb = len(hist)
@@ -79,7 +86,7 @@ def _densest_of(values, n, hist, width, n_coarse_z, n_coarse_r, only_precise):
     for a in range(n):
         if only_precise and n_coarse_z[a] + n_coarse_r[a] > 0:
             continue
-        b = min(int((values[a] + 1.0) / width), nb - 2)
+        b = bins[a]
         hist[b] += 1
         first = min(first, b)
         last = max(last, b)
@@ -87,7 +94,8 @@ def _densest_of(values, n, hist, width, n_coarse_z, n_coarse_r, only_precise):
     for i in range(first + 1, last + 1):
         if hist[i] + hist[i + 1] > hist[best] + hist[best + 1]:
             best = i
-    hist[first : last + 1] = 0
+    for i in range(first, last + 1):  # a loop: numba writes a slice element by element anyway
+        hist[i] = 0
     lo = best * width - 1.0
     hi = lo + 2.0 * width
     total = 0.0
@@ -95,9 +103,9 @@ def _densest_of(values, n, hist, width, n_coarse_z, n_coarse_r, only_precise):
     for a in range(n):
         if only_precise and n_coarse_z[a] + n_coarse_r[a] > 0:
             continue
-        # the same binning as above, not lo <= v < hi: a value within rounding of a
+        # the bin it was counted in, not lo <= v < hi: a value within rounding of a
         # bin edge must land where it was counted
-        b = min(int((values[a] + 1.0) / width), nb - 2)
+        b = bins[a]
         if b == best or b == best + 1:
             total += values[a]
             count += 1
@@ -127,6 +135,7 @@ def _pair_directions(r, z, layer, coarse, rows, alive, m, pairs, pair_ends):
     t = dz / (|dr| + |dz|) (monotonic in theta and free of trig), with their coarse-z
     and coarse-r points; returns (pairs, pairs without a coarse point)."""
     theta, dr, dz, n_coarse_z, n_coarse_r = pairs[0], pairs[1], pairs[2], pairs[3], pairs[4]
+    n_bins = int(2.0 / REF_WIDTH) + 3  # _direction_histogram's
     k = 0
     n_precise = 0
     for a in range(m):
@@ -140,6 +149,7 @@ def _pair_directions(r, z, layer, coarse, rows, alive, m, pairs, pair_ends):
             dr[k] = abs(r[pb] - r[pa])
             dz[k] = z[pb] - z[pa]
             theta[k] = dz[k] / max(dr[k] + abs(dz[k]), 1e-12)
+            pair_ends[2, k] = _direction_bin(theta[k], REF_WIDTH, n_bins)
             n_coarse_z[k] = (coarse[pa] == COARSE_Z) + (coarse[pb] == COARSE_Z)
             n_coarse_r[k] = (coarse[pa] == COARSE_R) + (coarse[pb] == COARSE_R)
             if n_coarse_z[k] + n_coarse_r[k] == 0:
@@ -196,7 +206,7 @@ def outliers_into(r, z, layer, coarse, rows, n, tolerances, min_layers, scratch)
         if k == 0:
             return
         # the direction comes from the precise points when three or more pairs of them exist
-        t_ref = _densest_of(pairs[0], k, hist, REF_WIDTH, pairs[3], pairs[4], n_precise >= 3)
+        t_ref = _densest_of(pairs[0], pair_ends[2], k, hist, REF_WIDTH, pairs[3], pairs[4], n_precise >= 3)
         _count_agreement(k, m, pairs, pair_ends, t_ref, theta_tol, sigma, coarse_z, coarse_r, agree, others)
         worst = -1
         worst_q = 2.0
