@@ -96,7 +96,7 @@ def test_a_worker_killed_mid_run_every_shard_ends_once_outputs_identical(tmp_pat
 
 def test_the_worker_plugin_readies_every_worker_restores_malloc_stops_the_profiler(tmp_path):
     distributed = pytest.importorskip("distributed", reason=NEEDS_DASK)
-    from acts_hough.dataset.dask_plugin import MMAP_THRESHOLD
+    from acts_hough.dataset.malloc import MMAP_THRESHOLD
 
     _shards(tmp_path / "in", n=2, events=1)
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,

@@ -9,50 +9,25 @@ nanny starts every worker with ``MALLOC_TRIM_THRESHOLD_=65536``
 (``distributed.nanny.pre-spawn-environ``), and setting any of glibc's malloc
 thresholds turns off its dynamic mmap threshold: every array above 128 KiB (most
 of the engine's per-event buffers) is then mmap'ed and unmapped again, each page
-faulted in and zeroed anew. ``restore_glibc_malloc`` gives the worker glibc's
-thresholds as they stand once grown (32 MiB mmap, 64 MiB trim).
+faulted in and zeroed anew. ``restore_glibc_malloc`` (acts_hough.dataset.malloc)
+gives the worker glibc's thresholds as they stand once grown (32 MiB mmap, 64 MiB trim).
 """
 
 from __future__ import annotations
 
-import ctypes
-import ctypes.util
 import logging
 import os
 
 from distributed.diagnostics.plugin import WorkerPlugin
 
 from acts_hough.dataset.event import cached_seeder
+from acts_hough.dataset.malloc import restore_glibc_malloc
 from acts_hough.dataset.worker import process_shard
 
 log = logging.getLogger(__name__)
 
-#: glibc's mallopt parameters (malloc.h)
-M_TRIM_THRESHOLD, M_MMAP_THRESHOLD = -1, -3
-#: where glibc's dynamic thresholds end up on 64-bit Linux (DEFAULT_MMAP_THRESHOLD_MAX,
-#: and twice it for the trim threshold)
-MMAP_THRESHOLD, TRIM_THRESHOLD = 32 << 20, 64 << 20
-#: the environment variables that fix glibc's thresholds (and so turn off their growth)
-MALLOC_VARIABLES = ("MALLOC_TRIM_THRESHOLD_", "MALLOC_MMAP_THRESHOLD_", "MALLOC_TOP_PAD_")
-
 #: the topic the tasks report their events on (Worker.log_event -> Client.subscribe_topic)
 PROGRESS_TOPIC = "acts-hough-process-events"
-
-
-def restore_glibc_malloc(force: bool = False) -> bool:
-    """Raise glibc's fixed mmap and trim thresholds to the values its own dynamic
-    ones reach, when an environment variable fixed them (Dask's nanny does) or
-    ``force``; True when it did. A no-op (False) off glibc."""
-    if not force and not any(os.environ.get(v) for v in MALLOC_VARIABLES):
-        return False
-    name = ctypes.util.find_library("c")
-    try:
-        libc = ctypes.CDLL(name or "libc.so.6")
-        mallopt = libc.mallopt
-    except (OSError, AttributeError):  # musl, macOS: no glibc thresholds to restore
-        return False
-    mallopt.argtypes = (ctypes.c_int, ctypes.c_int)
-    return bool(mallopt(M_MMAP_THRESHOLD, MMAP_THRESHOLD)) and bool(mallopt(M_TRIM_THRESHOLD, TRIM_THRESHOLD))
 
 
 #: the worker's statistical profiler (for the dashboard's profile page): every 10 ms

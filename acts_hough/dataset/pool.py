@@ -129,13 +129,18 @@ _WORKER_MESSAGES = None
 
 
 def _worker_init(messages, parent_pid):
-    """In each worker: the message queue; SIGINT ignored (a Ctrl-C reaches the whole
+    """In each worker: the message queue; glibc's malloc thresholds at their grown
+    values (acts_hough.dataset.malloc); SIGINT ignored (a Ctrl-C reaches the whole
     process group: the parent decides, and ends the workers); and a watchdog that ends
     the worker when its parent is gone (killed with ``kill -9``), instead of leaving it
     idle for good."""
     global _WORKER_MESSAGES
     _WORKER_MESSAGES = messages
     import threading
+
+    from acts_hough.dataset.malloc import restore_glibc_malloc
+
+    restore_glibc_malloc(force=True)  # two workers faulting in fresh pages every event share the memory bus
 
     signal.signal(signal.SIGINT, signal.SIG_IGN)
 
