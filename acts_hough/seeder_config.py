@@ -4,7 +4,8 @@ command (``chain``, ``process``, ``show``, the benchmarks) and ``addHoughSeeding
 Precedence, each step over the ones before it (written here only):
 
 1. the defaults: ``HoughConfig()``, or a run's recorded config (``show`` of a run);
-2. the detector: its layer table and its field (a chain's detector);
+2. the detector: its layer table and its field (a chain's detector, or what a dataset says
+   of its events: ``build_data_config``);
 3. the preset: what a data format implies (``PRESETS``; colliderml: ODD ids, 3 T, the
    barrel long strips' coarse z);
 4. the named options: ``--detector``, ``--bfield``, ``--threads``, ``--model``, ``--force-model``,
