@@ -309,8 +309,10 @@ def dataset_description(setup, config) -> dict:
     """What the chain's dataset records of its events (acts_hough.io.description), so
     that ``process`` and ``show`` seed them as this chain did: its detector's layer
     table and field, and no preset (the chain's points are the seeder's as they are)."""
-    profile = config.profile.name if config is not None else setup.name
-    return {"writer": "acts-hough chain", "detector": profile, "bfield_tesla": float(setup.bfieldT), "preset": "none"}
+    # a triplet-only chain has no config: its setup's profile name (None: derived from the
+    # geometry, which process cannot look up by name, and refuses)
+    name = config.profile.name if config is not None else (setup.profile or setup.name)
+    return {"writer": "acts-hough chain", "detector": name, "bfield_tesla": float(setup.bfieldT), "preset": "none"}
 
 
 def hough_config(args, setup=None):

@@ -37,9 +37,13 @@ from acts_hough.hough.plane import _curve_offset
 REF_WIDTH = 0.01
 
 
+#: bins of that histogram (the last two beyond +1, where a value of exactly 1 lands)
+N_DIRECTION_BINS = int(2.0 / REF_WIDTH) + 3
+
+
 @numba.njit(inline="always")
 def _direction_histogram():
-    return np.zeros(int(2.0 / REF_WIDTH) + 3, dtype=np.int64)
+    return np.zeros(N_DIRECTION_BINS, dtype=np.int64)
 
 
 @numba.njit(inline="always")
@@ -135,7 +139,6 @@ def _pair_directions(r, z, layer, coarse, rows, alive, m, pairs, pair_ends):
     t = dz / (|dr| + |dz|) (monotonic in theta and free of trig), with their coarse-z
     and coarse-r points; returns (pairs, pairs without a coarse point)."""
     theta, dr, dz, n_coarse_z, n_coarse_r = pairs[0], pairs[1], pairs[2], pairs[3], pairs[4]
-    n_bins = int(2.0 / REF_WIDTH) + 3  # _direction_histogram's
     k = 0
     n_precise = 0
     for a in range(m):
@@ -149,7 +152,7 @@ def _pair_directions(r, z, layer, coarse, rows, alive, m, pairs, pair_ends):
             dr[k] = abs(r[pb] - r[pa])
             dz[k] = z[pb] - z[pa]
             theta[k] = dz[k] / max(dr[k] + abs(dz[k]), 1e-12)
-            pair_ends[2, k] = _direction_bin(theta[k], REF_WIDTH, n_bins)
+            pair_ends[2, k] = _direction_bin(theta[k], REF_WIDTH, N_DIRECTION_BINS)
             n_coarse_z[k] = (coarse[pa] == COARSE_Z) + (coarse[pb] == COARSE_Z)
             n_coarse_r[k] = (coarse[pa] == COARSE_R) + (coarse[pb] == COARSE_R)
             if n_coarse_z[k] + n_coarse_r[k] == 0:

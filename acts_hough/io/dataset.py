@@ -31,7 +31,7 @@ def write_dataset(folder, rows: dict, description: dict | None = None) -> dict:
     some event has no columns for is not written. ``description``: what the events are
     (acts_hough.io.description), recorded in both tables. Returns {table: path written}."""
     folder = Path(folder)
-    metadata = None if description is None else description_metadata(description)
+    metadata = description_metadata(description)
     events = sorted(rows)
     written = {}
     for which, idx in (("particles", 0), ("tracker_hits", 1)):

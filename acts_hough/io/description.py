@@ -16,8 +16,10 @@ DESCRIPTION_KEY = "acts_hough.dataset"
 FIELDS = ("writer", "detector", "bfield_tesla", "preset")
 
 
-def description_metadata(description: dict) -> dict:
-    """The Parquet metadata that records ``description`` (FIELDS, all given)."""
+def description_metadata(description: dict | None) -> dict | None:
+    """The Parquet metadata that records ``description`` (FIELDS, all given; None: none)."""
+    if description is None:
+        return None
     missing = [f for f in FIELDS if f not in description]
     if missing:
         raise ValueError(f"a dataset description needs {', '.join(missing)}")

@@ -9,6 +9,7 @@ import numpy as np
 from acts_hough.detectors.odd import BFIELD_COLLIDERML_T
 from acts_hough.detectors.toy import make_event, particle_gun, pileup_like
 from acts_hough.edm import Particles
+from acts_hough.io.description import description_metadata
 from acts_hough.io.schema import PARTICLES, TRACKER_HITS, dtypes
 from acts_hough.io.writer import write_event_table
 
@@ -36,9 +37,7 @@ def write_toy_shard(folder, name="toy", n_events=4, seed=0, first_event=0, descr
     """``folder/tracker_hits/NAME.tracker_hits.parquet`` and ``folder/particles/NAME.particles.parquet``,
     every ColliderML column, in its order and dtype; ``description``: what the tables
     record of their events (acts_hough.io.description; None: nothing, as ColliderML's)."""
-    from acts_hough.io.description import description_metadata
-
-    metadata = None if description is None else description_metadata(description)
+    metadata = description_metadata(description)
     folder = Path(folder)
     hits, parts = [], []
     for event_id, ev in toy_events(n_events, seed, **kw):

@@ -74,9 +74,7 @@ class EventTableWriter:
                 np.cumsum(lens, out=off[1:])
                 flat = np.concatenate(vals) if vals else np.zeros(0)
                 arrays[n] = pa.ListArray.from_arrays(pa.array(off), pa.array(flat))
-        table = pa.table(arrays)
-        if self.metadata:
-            table = table.replace_schema_metadata(self.metadata)
+        table = pa.table(arrays).replace_schema_metadata(self.metadata or None)
         if self._writer is None:
             self._writer = pq.ParquetWriter(self.tmp, table.schema)
         self._writer.write_table(table)
@@ -88,8 +86,8 @@ class EventTableWriter:
 
         self.flush()
         if self._writer is None:  # no event: an empty table
-            empty = pa.table({"event_id": pa.array([], pa.int64())})
-            pq.write_table(empty.replace_schema_metadata(self.metadata) if self.metadata else empty, self.tmp)
+            empty = pa.table({"event_id": pa.array([], pa.int64())}).replace_schema_metadata(self.metadata or None)
+            pq.write_table(empty, self.tmp)
         else:
             self._writer.close()
         os.replace(self.tmp, self.path)
