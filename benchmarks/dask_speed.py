@@ -1,14 +1,18 @@
 """``acts-hough process`` on the local pool and on Dask, side by side in one job.
 
-    python benchmarks/dask_speed.py DATASET... [--workers 1 2] [--repeat 2] [-o OUT]
+    python benchmarks/dask_speed.py DATASET... [--workers 1 2] [--repeat 2] [-o OUT] [-- PROCESS_OPTION...]
 
 For each repetition, and within it for each width N (``--workers``), it runs the same
 command twice, back to back: ``acts-hough process DATASET... -j N`` and
-``acts-hough process DATASET... --scheduler ADDRESS`` on a fresh Dask LocalCluster of
+``acts-hough process DATASET... --scheduler ADDRESS`` (both with the options after ``--``,
+such as ``--preset none`` or ``--set ...``) on a fresh Dask LocalCluster of
 N worker processes with one thread each (started before the command, as a batch
-system's workers are; Dask's default configuration, its nanny included). Every run
-is a new process with a new output folder, so each pays its own start-up (the pool's
-workers and the Dask workers start cold alike). The command is the Python of this
+system's workers are; Dask's default configuration, its nanny included). Every other
+repetition runs in the reverse order, so that a drift of the machine's speed during a
+repetition cancels over two. Every run is a new process with a new output folder, so
+each pays its own start-up: the pool's workers and the Dask workers start cold alike,
+but ``-j 1`` seeds in the command's own process, which has read the model before its
+clock starts (the Dask worker reads it after). The command is the Python of this
 job with the ``PYTHONPATH`` it was given, so ``PYTHONPATH=/old/tree python
 benchmarks/dask_speed.py ...`` measures another version of the package.
 
@@ -63,24 +67,42 @@ def process(inputs, out: Path, extra: list[str]) -> dict:
             "cpu_s_per_event": tp.get("cpu_s_per_event"), "seeding_s_per_event": tp["seeding_s_per_event"]}
 
 
-def pool_run(inputs, out: Path, n: int) -> dict:
+def pool_run(inputs, out: Path, n: int, options=()) -> dict:
     cpu = _children_cpu()
-    res = process(inputs, out, ["-j", str(n)])
+    res = process(inputs, out, ["-j", str(n), *options])
     res["command_cpu_s"] = _children_cpu() - cpu  # the command and its pool's workers
     return res
 
 
-def dask_run(inputs, out: Path, n: int) -> dict:
+def dask_run(inputs, out: Path, n: int, options=()) -> dict:
     import distributed
 
     cpu = _children_cpu()
     with distributed.LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
                                   dashboard_address=None) as cluster:
-        res = process(inputs, out, ["--scheduler", cluster.scheduler_address])
+        res = process(inputs, out, ["--scheduler", cluster.scheduler_address, *options])
     # the command, and the workers and their nannies once the cluster has ended them
     # (the scheduler, in this process, is left out)
     res["command_cpu_s"] = _children_cpu() - cpu
     return res
+
+
+def _order(widths, rep: int) -> list[tuple[int, str]]:
+    """The runs of one repetition: every width on both paths, reversed on every other
+    repetition (pool 1, dask 1, pool 2, dask 2, then dask 2, pool 2, dask 1, pool 1), so
+    that a machine whose speed drifts during a repetition favours neither path nor width
+    over an even number of them."""
+    runs = [(n, path) for n in widths for path in ("pool", "dask")]
+    return runs if rep % 2 == 0 else runs[::-1]
+
+
+def split_process_options(argv) -> tuple[list[str], list[str]]:
+    """(this script's arguments, the options after ``--`` for ``acts-hough process``)."""
+    argv = list(sys.argv[1:] if argv is None else argv)
+    if "--" not in argv:
+        return argv, []
+    cut = argv.index("--")
+    return argv[:cut], argv[cut + 1:]
 
 
 def _fmt(x) -> str:
@@ -93,6 +115,7 @@ def main(argv=None) -> int:
     ap.add_argument("--workers", type=int, nargs="+", default=[1, 2], help="widths (default 1 2)")
     ap.add_argument("--repeat", type=int, default=2, help="repetitions (default 2)")
     ap.add_argument("-o", "--output", default="out/dask_speed", help="work folder")
+    argv, process_options = split_process_options(argv)
     args = ap.parse_args(argv)
     out = Path(args.output)
     import acts_hough
@@ -100,15 +123,14 @@ def main(argv=None) -> int:
     print(f"machine: {cpu_name()}, {os.cpu_count()} cores; package: {Path(acts_hough.__file__).parent}")
     runs: dict[str, list[dict]] = {}
     for r in range(args.repeat):
-        for n in args.workers:
-            for path in ("pool", "dask"):
-                name = f"{path} {n}"
-                res = pool_run(args.inputs, out / "run", n) if path == "pool" \
-                    else dask_run(args.inputs, out / "run", n)
-                runs.setdefault(name, []).append(res)
-                print(f"  rep {r + 1} {name:7s}: {res['wall_s']:6.1f} s, {res['events']} events, "
-                      f"CPU s/event: workers {_fmt(res['cpu_s_per_event'])}, command "
-                      f"{res['command_cpu_s'] / res['events']:.3f}", flush=True)
+        for n, path in _order(args.workers, r):
+            name = f"{path} {n}"
+            res = pool_run(args.inputs, out / "run", n, process_options) if path == "pool" \
+                else dask_run(args.inputs, out / "run", n, process_options)
+            runs.setdefault(name, []).append(res)
+            print(f"  rep {r + 1} {name:7s}: {res['wall_s']:6.1f} s, {res['events']} events, "
+                  f"CPU s/event: workers {_fmt(res['cpu_s_per_event'])}, command "
+                  f"{res['command_cpu_s'] / res['events']:.3f}", flush=True)
     shutil.rmtree(out / "run", ignore_errors=True)
     med = {k: statistics.median(x["wall_s"] for x in v) for k, v in runs.items()}
     events = next(iter(runs.values()))[0]["events"]

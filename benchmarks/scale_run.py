@@ -2,6 +2,7 @@
 (docs/cluster.md, the million-event plan).
 
     python benchmarks/scale_run.py CHAIN_OUTPUT... --events 1000 -o OUT [--cores 2] [--via dask|pool]
+        [-- PROCESS_OPTION...]
 
 1. **The dataset**: the events of the chain outputs (``full_chain_odd.py --ttbar``
    folders, their ``dataset/``), one shard per chain run; when they hold fewer events
@@ -12,7 +13,8 @@
    script says how many distinct events there are.
 2. **One command**: ``scripts/process_on_cluster.py --system local --cores C -- DATA
    -o OUT/run`` (``--via dask``, the cluster path's stand-in) or ``acts-hough process
-   DATA -o OUT/run -j C`` (``--via pool``), timed; its peak memory per process.
+   DATA -o OUT/run -j C`` (``--via pool``), with the options after ``--`` (``--preset
+   none``, ``--set ...``), timed; its peak memory per process.
 3. **Checked**: every event of the inputs has exactly one row in the seeds and the
    peaks outputs (event ids of every shard, compared as sets and counted), the
    summary says every shard done and no event failed; a second run of the same
@@ -35,6 +37,7 @@ from pathlib import Path
 
 REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO / "benchmarks"))
+from dask_speed import split_process_options  # noqa: E402
 from engine_speed import cpu_name  # noqa: E402
 
 ID_STEP = 1_000_000
@@ -78,12 +81,13 @@ def build_dataset(chains, n_events: int, folder: Path) -> dict:
     return {"events": total, "distinct_events": min(distinct, total), "shards": shards, "copies": copy}
 
 
-def run_once(data: Path, out: Path, cores: int, via: str) -> dict:
+def run_once(data: Path, out: Path, cores: int, via: str, options=()) -> dict:
     if via == "dask":
         cmd = [sys.executable, str(REPO / "scripts" / "process_on_cluster.py"), "--system", "local",
-               "--cores", str(cores), "--", str(data), "-o", str(out), "-q"]
+               "--cores", str(cores), "--", str(data), "-o", str(out), "-q", *options]
     else:
-        cmd = [sys.executable, "-m", "acts_hough.cli", "process", str(data), "-o", str(out), "-q", "-j", str(cores)]
+        cmd = [sys.executable, "-m", "acts_hough.cli", "process", str(data), "-o", str(out), "-q", "-j", str(cores),
+               *options]
     before = resource.getrusage(resource.RUSAGE_CHILDREN)
     t0 = time.perf_counter()
     proc = subprocess.run(cmd, capture_output=True, text=True, cwd=out.parent)
@@ -141,6 +145,7 @@ def main(argv=None) -> int:
     ap.add_argument("--cores", type=int, default=2)
     ap.add_argument("--via", choices=("dask", "pool"), default="dask")
     ap.add_argument("-o", "--output", type=Path, required=True)
+    argv, process_options = split_process_options(argv)
     args = ap.parse_args(argv)
     args.output.mkdir(parents=True, exist_ok=True)
     data, out = args.output / "data", args.output / "run"
@@ -148,11 +153,11 @@ def main(argv=None) -> int:
     ds = build_dataset(args.chains, args.events, data)
     print(f"dataset: {ds['events']} events in {ds['shards']} shards, {ds['distinct_events']} distinct "
           f"({ds['copies']} pass(es) over the chain outputs)", flush=True)
-    first = run_once(data, out, args.cores, args.via)
+    first = run_once(data, out, args.cores, args.via, process_options)
     s = json.loads((out / "summary.json").read_text())
     check = check_outputs(data, out)
     before = digests(out)
-    run_once(data, out, args.cores, args.via)  # the same command again: resume
+    run_once(data, out, args.cores, args.via, process_options)  # the same command again: resume
     s2 = json.loads((out / "summary.json").read_text())
     unchanged = digests(out) == before
     sizes = output_bytes(out)

@@ -32,16 +32,24 @@ from acts_hough.signals import raise_if_stopped
 DEFAULT_OPTIONS = ProcessOptions()
 
 
+def input_shards(inputs, out_dir) -> list:
+    """The shards of ``inputs``: not its own outputs, nor another run's, where an output
+    folder lies in the inputs."""
+    return discover_shards(inputs, skip_folders_with=LOCK_NAME, skip=[Path(out_dir)])
+
+
 def run(inputs, out_dir, options: ProcessOptions = DEFAULT_OPTIONS, jobs=None, scheduler=None,
-        progress=True, log=sys.stderr) -> dict:
+        progress=True, log=sys.stderr, shards=None) -> dict:
     """Process all shards of ``inputs`` into ``out_dir``; returns (and writes) the summary.
+    ``shards``: ``input_shards(inputs, out_dir)`` where the caller has them already (a
+    walk of the inputs less).
 
     FolderBusy when another run works in ``out_dir``. Interrupted (KeyboardInterrupt,
     acts_hough.signals.Stopped), it writes the summary of what was done, then re-raises."""
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
-    # not its own outputs, nor another run's, where an output folder lies in the inputs
-    shards = discover_shards(inputs, skip_folders_with=LOCK_NAME, skip=[out_dir])
+    if shards is None:
+        shards = input_shards(inputs, out_dir)
     if not shards:
         raise ValueError(f"no Parquet or event-display files in {', '.join(map(str, inputs))}")
     # every file's schema before any work: the unusable shards are failed now, without
@@ -134,10 +142,12 @@ def add_arguments(ap):
     ap.add_argument("-q", "--quiet", action="store_true", help="no progress bars")
 
 
-def options_of(args) -> ProcessOptions:
-    """The run's options from the command line and what the inputs say of their events
-    (a chain's dataset: its detector and field); ValueError names a bad one."""
-    shards = discover_shards(args.inputs, skip_folders_with=LOCK_NAME, skip=[args.output])
+def options_of(args, shards=None) -> ProcessOptions:
+    """The run's options from the command line and what the inputs (``shards``, else
+    found from ``args``) say of their events (a chain's dataset: its detector and
+    field); ValueError names a bad one."""
+    if shards is None:
+        shards = input_shards(args.inputs, args.output)
     cfg, preset_name = build_data_config(shards_description(shards), preset_name=args.preset,
                                          named=named_options(args), settings=args.settings)
     return ProcessOptions(cfg, args.long_strips, args.batch_events, preset_name, tuple(args.settings),
@@ -156,7 +166,8 @@ def main(args) -> int:
         return EXIT_USAGE
 
     try:
-        options = options_of(args)
+        shards = input_shards(args.inputs, args.output)
+        options = options_of(args, shards)
     except ValueError as e:
         return fail(e)
     if (problem := output_folder_problem(args.output)) is not None:
@@ -166,7 +177,7 @@ def main(args) -> int:
     except (OSError, ValueError) as e:
         return fail(f"classifier model: {e}")
     try:
-        summary = run(args.inputs, args.output, options, args.jobs, args.scheduler, not args.quiet)
+        summary = run(args.inputs, args.output, options, args.jobs, args.scheduler, not args.quiet, shards=shards)
     except (ValueError, RuntimeError) as e:  # FolderBusy among them
         return fail(e)
     except OSError as e:  # the summary itself could not be written (a full disk)
