@@ -1,13 +1,17 @@
 """The figures of issue 29 per sample, with errors and the spread between samples.
 
-    python benchmarks/sample_figures.py chain OUT_A[:OUT_A_NONE] OUT_B[:...] ... [--json F]
+    python benchmarks/sample_figures.py chain OUT_A[:OUT_A2...] OUT_B[:...] ... [--json F]
     python benchmarks/sample_figures.py engine OUT_A OUT_B ... [--set S ...] [--compare S ...] [--json F]
 
 ``chain``: from chain output folders (``acts-hough chain --ttbar -n 5 --seed S --seeding
-hough,triplet --triplet-config tuned -o OUT``; ``:OUT_NONE`` names the same events' chain
-run with ``--model none``, for the CKF efficiency without the network): per sample the
-peak-finding technical efficiency, peaks per particle, fake rate after the network, CKF
-efficiency with (and without) the network and the triplet's, each with its error.
+hough,triplet --triplet-config tuned -o OUT``): per sample the peak-finding technical
+efficiency, peaks per particle, fake rate after the network, CKF efficiency with (and
+without) the network and the triplet's, each with its error, and the differences the
+issue sets goals on. Folders joined by ':' are runs of the same events (the same
+generator seed and events: ``--cache-dir`` of the first run's generation), each
+giving what its summary holds: a Hough branch without a network (``--model none``)
+the figures without it, a triplet branch the triplet's; the first folder gives the
+Hough figures with the network.
 
 ``engine``: the Hough engine rerun on each folder's dataset (no simulation) with the
 run's recorded config (``--set`` over it), and with each ``--compare`` setting in the
@@ -41,6 +45,10 @@ FIGURES = (
     ("ckf_efficiency", "CKF efficiency with the network"),
     ("ckf_efficiency_no_network", "CKF efficiency without the network"),
     ("triplet_ckf_efficiency", "triplet CKF efficiency"),
+    ("hough_minus_triplet", "Hough - triplet CKF efficiency"),
+    ("network_minus_none", "CKF efficiency, network - none"),
+    ("fake_seeds_network_over_none", "fake seeds, network / none"),
+    ("ckf_time_network_over_none", "CKF time, network / none"),
 )
 
 
@@ -98,8 +106,28 @@ def _triplet_branch(summary: dict) -> str | None:
     return "triplet_tuned" if "triplet_tuned" in names else (names[0] if names else None)
 
 
-def chain_figures(folder: Path, folder_none: Path | None = None) -> dict:
-    """The issue's figures of one sample from its chain output (and its --model none run)."""
+def _runs_network(hough: dict) -> bool:
+    net = hough.get("engine", {}).get("network")
+    return bool(net and net.get("runs"))
+
+
+def difference(a: dict | None, b: dict | None) -> dict | None:
+    """a - b of two efficiencies of separate runs, their errors added in quadrature
+    (the runs' particles are the same, but their outcomes are not paired here)."""
+    if a is None or b is None:
+        return None
+    ea, eb = a.get("error"), b.get("error")
+    err = None if ea is None or eb is None else math.hypot(ea, eb)
+    return {"value": a["value"] - b["value"], "error": err}
+
+
+def ratio(a, b) -> float | None:
+    return None if a is None or not b else a / b
+
+
+def chain_figures(folder: Path, *same_events: Path) -> dict:
+    """The issue's figures of one sample from its chain output, and from other runs of
+    the same events (a ``--model none`` run, a triplet run)."""
     summary = _load_summary(folder)
     hough = summary.get("seeders", {}).get("hough")
     if not hough or "peaks" not in hough:
@@ -120,26 +148,66 @@ def chain_figures(folder: Path, folder_none: Path | None = None) -> dict:
         "ckf_efficiency": _ckf(summary, "hough"),
         "ckf_efficiency_no_network": None,
         "triplet_ckf_efficiency": None,
-        "fake_seeds_per_event": hough["seeding"].get("fake_seeds_per_event"),
-        "seeds_per_event": hough["seeding"].get("seeds_per_event"),
-        "ckf_time_per_event_s": hough["tracking"].get("time_per_event_s"),
+        **_hough_counts(hough),
         "network": hough.get("engine", {}).get("network"),
     }
-    triplet = _triplet_branch(summary)
-    if triplet:
+    if not _runs_network(hough):
+        raise SystemExit(f"{folder}: its Hough branch ran no network; name the run with the network first")
+    taken = {}
+    for run_folder, run in [(folder, summary)] + [(f, _load_summary(f)) for f in same_events]:
+        if run is not summary and (run.get("seed"), run.get("events"), run.get("sample")) != \
+                (summary.get("seed"), summary.get("events"), summary.get("sample")):
+            raise SystemExit(f"{run_folder}: not the events of {folder} (seed {run.get('seed')} vs "
+                             f"{summary.get('seed')}, events {run.get('events')} vs {summary.get('events')})")
+        roles = _roles(run, first=run is summary)
+        if not roles:
+            raise SystemExit(f"{run_folder}: neither a Hough run without a network nor a triplet run")
+        for role in roles:
+            if role in taken:
+                raise SystemExit(f"{run_folder} and {taken[role]} both give the {role} figures of {folder}")
+            taken[role] = run_folder
+            _add_role(out, role, run)
+    out["runs"] = {role: str(f) for role, f in taken.items()}
+    out["hough_minus_triplet"] = difference(out["ckf_efficiency"], out["triplet_ckf_efficiency"])
+    out["network_minus_none"] = difference(out["ckf_efficiency"], out["ckf_efficiency_no_network"])
+    out["fake_seeds_network_over_none"] = ratio(out["fake_seeds_per_event"], out.get("fake_seeds_per_event_no_network"))
+    out["ckf_time_network_over_none"] = ratio(out["ckf_time_per_event_s"], out.get("ckf_time_per_event_s_no_network"))
+    return out
+
+
+def _roles(summary: dict, first: bool) -> list[str]:
+    """What a run of the sample's events gives: the Hough figures with the network (the
+    first run; another run's Hough branch with a network is not read), those without
+    one, the triplet's."""
+    roles = []
+    hough = summary.get("seeders", {}).get("hough")
+    if hough and "tracking" in hough:
+        if first:
+            roles.append("hough")
+        elif not _runs_network(hough):
+            roles.append("no network")
+    if _triplet_branch(summary):
+        roles.append("triplet")
+    return roles
+
+
+def _add_role(out: dict, role: str, summary: dict):
+    if role == "triplet":
+        triplet = _triplet_branch(summary)
         out["triplet_ckf_efficiency"] = _ckf(summary, triplet)
         out["triplet_branch"] = triplet
-    if folder_none is not None:
-        none = _load_summary(folder_none)
-        if none.get("seed") != summary.get("seed") or none.get("events") != summary.get("events"):
-            raise SystemExit(f"{folder_none}: not the events of {folder} (seed {none.get('seed')} vs "
-                             f"{summary.get('seed')}, events {none.get('events')} vs {summary.get('events')})")
-        out["ckf_efficiency_no_network"] = _ckf(none, "hough")
-        h = none["seeders"]["hough"]
-        out["fake_seeds_per_event_no_network"] = h["seeding"].get("fake_seeds_per_event")
-        out["seeds_per_event_no_network"] = h["seeding"].get("seeds_per_event")
-        out["ckf_time_per_event_s_no_network"] = h["tracking"].get("time_per_event_s")
-    return out
+        out["triplet_seeds_per_event"] = summary["seeders"][triplet]["seeding"].get("seeds_per_event")
+    elif role == "no network":
+        out["ckf_efficiency_no_network"] = _ckf(summary, "hough")
+        out.update(_hough_counts(summary["seeders"]["hough"], "_no_network"))
+
+
+def _hough_counts(hough: dict, suffix: str = "") -> dict:
+    """A Hough branch's seeds and fake seeds per event and CKF time per event, the keys
+    ending in ``suffix``."""
+    return {f"fake_seeds_per_event{suffix}": hough["seeding"].get("fake_seeds_per_event"),
+            f"seeds_per_event{suffix}": hough["seeding"].get("seeds_per_event"),
+            f"ckf_time_per_event_s{suffix}": hough["tracking"].get("time_per_event_s")}
 
 
 # ---------------------------------------------------------------------------------------
@@ -198,7 +266,7 @@ def engine_figures(events, configs) -> list[EngineRun]:
     seeders = [HoughSeeder(c) for c in configs]
     keys = [_slice_key(c) for c in configs]
     first = [keys.index(k) for k in keys]  # the seeder whose slice stages each config reuses
-    acc = [dict(finding=[], filtering=[], found=[], pure=[], found_f=[], n_seeds=0) for _ in configs]
+    acc = [dict(finding=[], filtering=[], found=[], pure=[], found_f=[], n_seeds=0, n_fake_seeds=0) for _ in configs]
     for _, points, particles in events:
         sliced = {}
         for i, seeder in enumerate(seeders):
@@ -221,6 +289,7 @@ def engine_figures(events, configs) -> list[EngineRun]:
                 owner = _pure_kernel(np.asarray(seeds.offsets, np.int64), np.asarray(seeds.rows, np.int64),
                                      np.asarray(points.particle_id, np.uint64))
                 a["pure"].append(np.isin(wanted, owner[owner != 0]))
+                a["n_fake_seeds"] += int((owner == 0).sum())  # ACTS's seed matching: not all one particle's
             else:
                 a["pure"].append(np.zeros(len(wanted), bool))
     runs = []
@@ -241,6 +310,7 @@ def engine_figures(events, configs) -> list[EngineRun]:
             "peaks_per_particle_filtered": gs["peaks_per_particle"],
             "pure_seed_efficiency": binomial(pure.sum(), n_reco),
             "seeds_per_event": a["n_seeds"] / max(len(events), 1),
+            "fake_seeds_per_event": a["n_fake_seeds"] / max(len(events), 1),
             "events": len(events),
         }
         runs.append(EngineRun(figures, found, pure, found_f))
@@ -294,18 +364,14 @@ def print_table(samples: list[dict], keys, labels, out=sys.stdout):
 
 
 def _sample_args(items):
-    out = []
-    for item in items:
-        a, _, b = item.partition(":")
-        out.append((Path(a), Path(b) if b else None))
-    return out
+    return [[Path(p) for p in item.split(":") if p] for item in items]
 
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     sub = ap.add_subparsers(dest="mode", required=True)
     c = sub.add_parser("chain", help="figures from chain output folders")
-    c.add_argument("samples", nargs="+", help="OUT[:OUT_MODEL_NONE] per sample")
+    c.add_argument("samples", nargs="+", help="OUT[:OUT2...] per sample: its runs of the same events")
     c.add_argument("--json", type=Path)
     e = sub.add_parser("engine", help="the engine rerun on the chains' datasets, with --set and --compare")
     e.add_argument("samples", nargs="+", help="chain output folders (with dataset/)")
@@ -318,7 +384,7 @@ def main(argv=None):
     args = ap.parse_args(argv)
 
     if args.mode == "chain":
-        samples = [chain_figures(a, b) for a, b in _sample_args(args.samples)]
+        samples = [chain_figures(*runs) for runs in _sample_args(args.samples)]
         print_table(samples, [k for k, _ in FIGURES], [lbl for _, lbl in FIGURES])
         result = {"samples": samples, "spread": {k: spread(samples, k) for k, _ in FIGURES}}
     else:
@@ -348,7 +414,8 @@ def main(argv=None):
                 per_config[name].append(fig)
             result["samples"][str(folder)] = {n: per_config[n][-1] for n in configs}
         keys = ["finding_efficiency", "peaks_per_particle", "peaks_per_event", "fake_rate_finding",
-                "filtering_efficiency", "fake_rate_filtered", "pure_seed_efficiency", "seeds_per_event"]
+                "filtering_efficiency", "fake_rate_filtered", "pure_seed_efficiency", "seeds_per_event",
+                "fake_seeds_per_event"]
         for name, samples in per_config.items():
             print(f"== {name}: {' '.join(configs[name]) or '(the recorded config)'}")
             print_table(samples, keys, keys)
