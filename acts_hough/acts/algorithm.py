@@ -21,6 +21,7 @@ import numpy as np
 
 from acts_hough import HoughConfig, HoughSeeder, SpacePoints
 from acts_hough.acts.convert import SpacePointConverter
+from acts_hough.acts.fpe import underflow_untrapped
 from acts_hough.acts.record import EngineOutput, HoughRunRecord, SeederInfo, SeedingRecord
 from acts_hough.seeder_config import resolved
 
@@ -92,7 +93,8 @@ class HoughSeedingAlgorithm(acts.examples.IAlgorithm):
         points = SpacePoints(x, y, z, vol, lay)
         t1 = time.perf_counter()
         try:
-            res = self.seeder.run(points)
+            with underflow_untrapped():  # ACTS's FPE monitor: acts_hough.acts.fpe says why
+                res = self.seeder.run(points)
         except ValueError as exc:  # a broken model or input: stop at this event, say which
             raise SeedingError(f"Hough seeding failed on event {ctx.eventNumber}: {exc}") from None
         t2 = time.perf_counter()
