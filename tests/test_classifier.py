@@ -166,7 +166,8 @@ def test_shipped_models_classify_the_windows_of_an_event(name):
     assert card["inputs"]["image"]["scale"] > 0 and card["test_auc"] > 0.85
     assert path.stat().st_size < 2_000_000
     rng = np.random.default_rng(11)
-    event = _toy_points(rng, n_mu=20, n_pu=200, n_noise=2000)
+    # noise enough that some peaks give no seed (and so no window)
+    event = _toy_points(rng, n_mu=20, n_pu=200, n_noise=8000)
     seeder = HoughSeeder(HoughConfig(detector="odd", classifier=ClassifierConfig(model=name)))
     assert seeder.classify == "seeded"
     result = seeder.run(event.points)

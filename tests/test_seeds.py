@@ -156,12 +156,16 @@ def test_end_cap_strip_pairs_short_in_r_keep_the_seed_when_marked_coarse_in_r():
     acc = AccumulatorConfig(bfield_tesla=3.0)
     peak = PeakPoints(np.array([0, len(r)]), np.arange(len(r)), np.array([-0.54]), np.array([0.0]))
 
-    def seed_points(coarse):
+    def seed_points(coarse, config=SeedConfig()):
         cols = PointColumns(r, z, np.zeros(len(r)), layer, coarse)
-        seeds = build_seeds(peak, cols, PlaneBinning.of(acc), SeedConfig())
+        seeds = build_seeds(peak, cols, PlaneBinning.of(acc), config)
         return seeds.points_of(0).tolist() if len(seeds) else []
 
-    assert seed_points(None) == []  # the pairs' direction wins: 3 layers left, no seed
+    # the negative control at the flat angular budget: the default's scattering budget
+    # (1 mrad more at this q/pT) would keep these points anyway
+    flat = SeedConfig(scattering_tolerance=0.0)
+    assert seed_points(None, flat) == []  # the pairs' direction wins: 3 layers left, no seed
     coarse = np.where(layer >= 3, COARSE_R, 0).astype(np.uint8)
-    kept = seed_points(coarse)
-    assert {0, 1, 2} <= set(kept) and len({int(layer[k]) for k in kept}) == 5
+    for config in (flat, SeedConfig()):
+        kept = seed_points(coarse, config)
+        assert {0, 1, 2} <= set(kept) and len({int(layer[k]) for k in kept}) == 5

@@ -39,7 +39,9 @@ class SeedConfig:
     clean_cot_theta: bool = True
     theta_tolerance: float = 0.0015
     #: multiple scattering: the angular budget grows by this many rad per e/GeV of |q/pT|
-    scattering_tolerance: float = 0.0
+    #: (soft tracks at the barrel / end-cap transition lose their scattered points to a
+    #: flat budget; the value was chosen on validation samples, NOTES.md)
+    scattering_tolerance: float = 0.002
     #: how far off the z of a point marked ``SpacePoints.coarse_z`` may be (a strip
     #: kept at its centre): such points do not set the direction and agree loosely
     coarse_z_mm: float = 50.0
