@@ -12,7 +12,7 @@ from pathlib import Path
 
 import pytest
 
-from .conftest import REPO
+from .conftest import NEEDS_TRAIN, REPO
 
 #: import names that differ from their distribution's name
 IMPORT_NAMES = {"pyacts": {"acts"}, "dask": {"dask", "distributed"}}
@@ -108,6 +108,18 @@ def test_training_without_torch_says_which_extra(monkeypatch, capsys):
     assert main(["train", "train", "--windows", "w.npz", "--arch", "small"]) == 2
     err = capsys.readouterr().err
     assert "acts-hough[train]" in err and "download.pytorch.org/whl/cpu" in err
+
+
+@pytest.mark.extra
+def test_a_training_step_runs_through_the_training_commands_checks(tmp_path, capsys):
+    # the step's own default (run_step) must not replace the command's main, whose
+    # checks and one-line errors would then be skipped (a traceback instead)
+    pytest.importorskip("torch", reason=NEEDS_TRAIN)
+    from acts_hough.cli import main
+
+    missing = tmp_path / "missing.npz"
+    assert main(["train", "train", "--windows", str(missing), "--arch", "small"]) == 2
+    assert f"no such file: {missing}" in capsys.readouterr().err
 
 
 def _cli(*argv):

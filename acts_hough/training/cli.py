@@ -142,7 +142,7 @@ def _add_windows(sub):
     w.add_argument("--seed", type=int, default=0)
     w.add_argument("--peaks", choices=("all", "seeded"), default="all",
                    help="windows of every peak (the paper) or of the peaks that give a seed (the cascade)")
-    w.set_defaults(func=cmd_windows)
+    w.set_defaults(run_step=cmd_windows)
 
 
 def _add_train(sub):
@@ -155,7 +155,7 @@ def _add_train(sub):
     t.add_argument("--resume", action="store_true", help="continue from WORKDIR/NAME/last.pt")
     t.add_argument("--init", type=Path, default=None,
                    help="warm start: the weights of an earlier run's checkpoint (best.pt)")
-    t.set_defaults(func=cmd_train)
+    t.set_defaults(run_step=cmd_train)
 
 
 def _add_evaluate(sub):
@@ -173,7 +173,7 @@ def _add_evaluate(sub):
                    help="events timed for the thread counts after the first (default all)")
     e.add_argument("-o", "--output", type=Path, default=None)
     e.add_argument("-q", "--quiet", action="store_true")
-    e.set_defaults(func=cmd_evaluate)
+    e.set_defaults(run_step=cmd_evaluate)
 
 
 def _add_working_point(sub):
@@ -196,7 +196,7 @@ def _add_working_point(sub):
     wp.add_argument("--test-windows", type=Path, default=None,
                     help="with --write: redo the card's confusion matrix and ROC plot at the threshold")
     wp.add_argument("-q", "--quiet", action="store_true")
-    wp.set_defaults(func=cmd_working_point)
+    wp.set_defaults(run_step=cmd_working_point)
 
 
 def _add_search(sub):
@@ -204,11 +204,13 @@ def _add_search(sub):
     add_train_options(s)
     s.add_argument("--trials", type=int, default=6)
     s.add_argument("--timeout-minutes", type=float, default=30.0)
-    s.set_defaults(func=cmd_search)
+    s.set_defaults(run_step=cmd_search)
 
 
 def add_arguments(ap) -> None:
-    """``acts-hough train`` (and scripts/train_cnn.py): its subcommands."""
+    """``acts-hough train`` (and scripts/train_cnn.py): its subcommands. Each step sets
+    ``run_step``, not ``func``: a subparser's default would override the command's ``func``
+    (this module's ``main``, with its extra checks and one-line errors)."""
     sub = ap.add_subparsers(dest="train_command", required=True, metavar="STEP")
     for add in (_add_windows, _add_train, _add_evaluate, _add_working_point, _add_search):
         add(sub)
@@ -225,10 +227,13 @@ def main(args) -> int:
         if args.train_command in TORCH_COMMANDS:
             require("torch", f"acts-hough train {args.train_command}")
             require("onnx", f"acts-hough train {args.train_command}")
-        return args.func(args)
+        return args.run_step(args)
     except MissingExtra as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
     except ValueError as exc:  # a bad checkpoint, windows file or option value
         print(f"error: {exc}", file=sys.stderr)
+        return 2
+    except FileNotFoundError as exc:  # a windows, model or checkpoint file that is not there
+        print(f"error: no such file: {exc.filename}", file=sys.stderr)
         return 2
