@@ -228,10 +228,7 @@ def main(args) -> int:
             require("torch", f"acts-hough train {args.train_command}")
             require("onnx", f"acts-hough train {args.train_command}")
         return args.run_step(args)
-    except MissingExtra as exc:
-        print(f"error: {exc}", file=sys.stderr)
-        return 2
-    except ValueError as exc:  # a bad checkpoint, windows file or option value
+    except (MissingExtra, ValueError) as exc:  # ValueError: a bad checkpoint, windows file or option value
         print(f"error: {exc}", file=sys.stderr)
         return 2
     except FileNotFoundError as exc:  # a windows, model or checkpoint file that is not there
