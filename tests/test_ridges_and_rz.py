@@ -14,7 +14,7 @@ from acts_hough.hough.metrics import associate
 from acts_hough.hough.plane import qpt_bin_edges
 from acts_hough.hough.plateaux import PeakFinderConfig
 from acts_hough.hough.ridges import RidgeMergeConfig, merge_ridges
-from acts_hough.hough.rzcheck import RzCheckConfig, rz_consistent, rz_layers
+from acts_hough.hough.rzcheck import RzCheckConfig, _rz_kernel, rz_cells, rz_consistent, rz_layers
 
 from .conftest import other_engine_warning
 
@@ -75,6 +75,39 @@ def test_curvature_uses_the_arc_length():
     s = np.arcsin(R * a * qpt) / (a * qpt)
     z = 10.0 + 0.15 * s
     assert _rz(z, qpt=qpt) == 6
+
+
+@pytest.mark.parametrize("curvature", [3.0e-4, 1.2e-3])  # 2 T, and 8 T where r A q/pT reaches 1
+def test_the_coarse_passes_stop_only_peaks_the_exact_pass_stops(rng, curvature):
+    # peaks of 4-9 points near one r-z line, from near and far vertices, some strips
+    # coarse in z, at every q/pT: the coarse passes (their cells drawn once per point
+    # and q/pT band) must give each peak that passes the fine pass alone its count
+    n_peaks, n_points = 400, 3000
+    r = rng.uniform(30.0, 1100.0, n_points)
+    layer = rng.integers(0, 12, n_points)
+    coarse = (rng.random(n_points) < 0.2).astype(np.uint8)
+    z0 = rng.uniform(-220.0, 220.0, n_points // 8).repeat(8)[:n_points]
+    cot = rng.uniform(-0.7, 0.7, n_points // 8).repeat(8)[:n_points]
+    z = z0 + cot * r + rng.normal(0.0, 4.0, n_points) + 40.0 * coarse * rng.normal(size=n_points)
+    sizes = rng.integers(4, 10, n_peaks)
+    offsets = np.concatenate([[0], np.cumsum(sizes)])
+    start = rng.integers(0, n_points - 10, n_peaks)
+    rows = np.concatenate([np.sort(start[k] + rng.permutation(10)[: sizes[k]]) for k in range(n_peaks)])
+    qpt = rng.uniform(-1.1, 1.1, n_peaks)
+    peaks = PeakPoints(offsets, rows, qpt, np.zeros(n_peaks))
+    columns = PointColumns(r, z, np.zeros(n_points), layer, coarse)
+    config = RzCheckConfig()
+    origin, fine_width, _, n_cots = rz_cells((-0.23, 0.23), config)
+    for threshold in (4, 5):
+        with_passes = rz_layers(peaks, columns, (-0.23, 0.23), 150.0, curvature, threshold, config)
+        # the same fine cells, without the passes before them
+        fine_only = _rz_kernel(offsets, rows, columns.layer, r, z, coarse, qpt, curvature, 150.0, config.z0_bins,
+                               origin, fine_width, np.array([1]), n_cots[-1:], config.tolerance_mm,
+                               config.coarse_tolerance_mm, threshold, np.full(n_points, -1, np.int32))
+        passed = fine_only >= threshold
+        assert 0 < passed.sum() < n_peaks
+        np.testing.assert_array_equal(with_passes[passed], fine_only[passed])
+        assert np.all(with_passes[~passed] < threshold)
 
 
 def test_rz_consistent_passes_at_min_layers_and_disabled_passes_all():

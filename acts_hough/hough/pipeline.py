@@ -202,6 +202,7 @@ def _slices_kernel(slices, start, pad, phi, r, bit, spread_bit, lane_masks, sour
     largest = 0
     ticks = np.zeros(6, np.int64)
     point_buffer = cache_rows
+    rz_local = np.full(len(c_r), -1, np.int32)  # the r-z test's scratch (left at -1)
     for s in slices:
         a, b = start[s], start[s + 1]
         if a == b:
@@ -219,7 +220,7 @@ def _slices_kernel(slices, start, pad, phi, r, bit, spread_bit, lane_masks, sour
         if rz_enabled and len(qi):
             on_line = _rz_kernel(offsets, rows, c_layer, c_r, c_z, c_coarse, qpt_centres[qi], curvature, rz_z0_max,
                                  rz_z0_bins, rz_origin[s], rz_fine_width[s], rz_factors, rz_n_cots[s],
-                                 rz_tolerances[0], rz_tolerances[1], rz_need[s])
+                                 rz_tolerances[0], rz_tolerances[1], rz_need[s], rz_local)
             ok = np.flatnonzero(on_line >= rz_need[s])
             if len(ok) < len(qi):
                 qi, pj, size, on_line = qi[ok], pj[ok], size[ok], on_line[ok]

@@ -243,9 +243,129 @@ def _pass_intervals(exact, rows, a, m, r, z, coarse, aq, z0_max, n_z0, cot_lo, w
             u_tol[t] = (tol_p * inv_s[t] + excess[t]) * inv_w
 
 
+#: |q/pT| bands of the pre-computed coarse cells: a point's arc length s grows with
+#: |q/pT|, and its cells are drawn for the whole band of s (narrower bands: tighter
+#: cells, more of them to draw per point).
+CELL_BANDS = 2
+
+
+@numba.njit(inline="always")
+def _arc_bounds(r, aq):
+    """(a lower, an upper bound) of the fine pass's arc length asin(r A q) / (A q) at
+    A |q| = ``aq``: the series of asin with its error bound where |r A q| < 0.59, else
+    math.asin (s rises with |q| up to r A |q| = 1, then falls: beyond, s lies between
+    2 / (A |q|) ... pi r / 2 and both are taken)."""
+    x = r * aq
+    if x < 0.59:
+        ratio, err = _series_arc_ratio(x)
+        s = r * ratio
+        return s * (1.0 - 1e-9), s * (1.0 + err) * (1.0 + 1e-9)
+    if x < 1.0:
+        s = math.asin(x) / aq
+        return s * (1.0 - 1e-9), s * (1.0 + 1e-9)
+    return 0.5 * math.pi / aq * (1.0 - 1e-9), 0.5 * math.pi * r * (1.0 + 1e-9)
+
+
+@numba.njit(inline="always")
+def _band_of(aq, aq_top, n_bands):
+    return min(int(abs(aq) / aq_top * n_bands), n_bands - 1)
+
+
+@numba.njit(inline="always")
+def _drawn_columns(z0_max, n_z0, factors, n_cots, drawn, cot_lo, fine_width):
+    """The drawn passes' z0 ranges one after the other: each one's lower end, width,
+    1 / its pass's cot cell width, and its pass's number of cot cells."""
+    per_band = 0
+    for f in range(len(factors)):
+        if drawn[f]:
+            per_band += n_z0 // factors[f]
+    z0a = np.empty(per_band)
+    dz0 = np.empty(per_band)
+    inv_w = np.empty(per_band)
+    n_cot = np.empty(per_band, dtype=np.int64)
+    c = 0
+    for f in range(len(factors)):
+        if drawn[f]:
+            n_z0_f = n_z0 // factors[f]
+            for iz in range(n_z0_f):
+                dz0[c] = 2.0 * z0_max / n_z0_f
+                z0a[c] = -z0_max + iz * dz0[c]
+                inv_w[c] = 1.0 / (fine_width * factors[f])
+                n_cot[c] = n_cots[f]
+                c += 1
+    return z0a, dz0, inv_w, n_cot
+
+
+@numba.njit(inline="always")
+def _draw_cell_masks(offsets, rows, r, z, coarse, tol, coarse_tol, aq_top, n_bands, z0_max, n_z0, cot_lo,
+                     fine_width, factors, n_cots, drawn, local, touched):
+    """Every point of the peaks gets its cells of each coarse pass drawn once, for each
+    |q/pT| band (``drawn``: which passes; row ``local[p]`` of the result), instead of once
+    per peak it is in (seven peaks a point on average at pile-up 200). ``local`` is
+    -1 for every point on entry; the caller resets the ``touched`` ones.
+
+    Over a z0 range [z0a, z0a + dz0] a point covers cot theta from
+    (z - z0a - dz0 - tol) / s to (z - z0a + tol) / s; each end is taken at whichever s
+    of the band puts it furthest out, and widened by 1e-6 cells (only letting more
+    through). One 32-bit mask of cot cells per z0 range.
+    """
+    n_local = 0
+    for e in range(offsets[-1]):
+        p = rows[np.uint64(e)]
+        if local[p] < 0:
+            local[p] = n_local
+            touched[n_local] = p
+            n_local += 1
+    z0a, dz0, inv_w, n_cot = _drawn_columns(z0_max, n_z0, factors, n_cots, drawn, cot_lo, fine_width)
+    per_band = len(z0a)
+    # by band, then point: a peak reads one band, each point's cells in one cache line
+    masks = np.empty((n_bands, max(n_local, 1), max(per_band, 1)), dtype=np.uint32)
+    for i in range(n_local):
+        p = touched[i]
+        tol_p = coarse_tol if coarse[p] == COARSE_Z else tol
+        zp = z[p]
+        s_lo, s_hi = _arc_bounds(r[p], 0.0)
+        for b in range(n_bands):
+            # s over the band: between its values at the band's ends (or pi r / 2 between)
+            next_lo, next_hi = _arc_bounds(r[p], aq_top * (b + 1) / n_bands)
+            inv_lo = 1.0 / max(s_hi, next_hi)  # 1 / the largest s
+            inv_hi = 1.0 / min(s_lo, next_lo)
+            s_lo, s_hi = next_lo, next_hi
+            out = masks[b, i]
+            for c in range(per_band):
+                lo_num = zp - z0a[c] - dz0[c] - tol_p
+                hi_num = zp - z0a[c] + tol_p
+                lo = lo_num * (inv_lo if lo_num >= 0.0 else inv_hi)
+                hi = hi_num * (inv_hi if hi_num >= 0.0 else inv_lo)
+                c1 = (lo - cot_lo) * inv_w[c] - 1e-6
+                c2 = (hi - cot_lo) * inv_w[c] + 1e-6
+                mask = np.uint64(0)
+                if c2 >= 0.0 and c1 < n_cot[c]:
+                    mask = _bits_between(max(int(math.floor(c1)), 0), min(int(math.floor(c2)), n_cot[c] - 1))
+                out[np.uint64(c)] = np.uint32(mask)
+    return masks, n_local, per_band
+
+
+@numba.njit(inline="always")
+def _drawn_pass_top(runs, n_runs, run_of, lidx, m, band, at, n_z0_f, enough):
+    """The most layers in one cell of a drawn pass (or the first count of at least
+    ``enough``): the peak's points OR-ed per run of one layer, the runs counted
+    bit-sliced. A layer in two runs counts twice, which only lets more through."""
+    top = 0
+    for iz in range(n_z0_f):
+        for q in range(n_runs):
+            runs[q] = 0
+        for t in range(m):
+            runs[run_of[t]] |= band[lidx[t], at + iz]
+        top = max(top, _most_layers(runs, n_runs))
+        if top >= enough:
+            break
+    return top
+
+
 @numba.njit(nogil=True, cache=True)
 def _rz_kernel(offsets, rows, layer, r, z, coarse, qpt, curvature, z0_max, n_z0, cot_lo, fine_width, factors,
-               n_cots, tol, coarse_tol, threshold):
+               n_cots, tol, coarse_tol, threshold, local):
     """The most layers on one line of each peak (0: fewer than ``threshold`` layers).
 
     Passes from coarse to fine cells (``factors``, the last 1): a coarse cell holds
@@ -257,9 +377,28 @@ def _rz_kernel(offsets, rows, layer, r, z, coarse, qpt, curvature, z0_max, n_z0,
     is the exact one (math.asin), so the peaks that pass and their counts are
     those of the exact passes alone. The count of a peak that fails is below the
     threshold.
+
+    The coarse passes of up to 32 cot cells go first on cells drawn once per point
+    and |q/pT| band (_draw_cell_masks), wider than the pass's own by the band's spread
+    of s: a peak they stop would fail the pass too. ``local``: -1 per point of the
+    columns, left so.
     """
     n_peaks = len(offsets) - 1
     best = np.zeros(n_peaks, dtype=np.uint8)
+    last = len(factors) - 1
+    drawn = np.zeros(len(factors), dtype=np.bool_)
+    series = False  # whether a coarse pass is left that takes s from the series
+    for f in range(last):
+        drawn[f] = n_cots[f] <= 32  # a point's cells of the pass: one 32-bit mask
+        series |= not drawn[f]
+    aq_top = 1e-300
+    for k in range(n_peaks):
+        aq_top = max(aq_top, abs(curvature * qpt[k]))
+    aq_top *= 1.0 + 1e-9
+    touched = np.empty(max(offsets[-1], 1), dtype=np.int64)
+    masks, n_local, per_band = _draw_cell_masks(offsets, rows, r, z, coarse, tol, coarse_tol, aq_top, CELL_BANDS,
+                                                z0_max, n_z0, cot_lo, fine_width, factors, n_cots, drawn, local,
+                                                touched)
     n_cot_max = 1
     for f in range(len(n_cots)):
         n_cot_max = max(n_cot_max, n_cots[f])
@@ -278,19 +417,45 @@ def _rz_kernel(offsets, rows, layer, r, z, coarse, qpt, curvature, z0_max, n_z0,
     slot_of = np.full(64, -1, dtype=np.int64)
     low = np.zeros(64, dtype=np.uint64)  # per layer slot: its cells 0-63
     high = np.zeros(64, dtype=np.uint64)  # and 64-127
-    last = len(factors) - 1
+    lidx = np.empty(cap, dtype=np.int64)  # the point's row of the drawn masks
+    run_of = np.empty(cap, dtype=np.int64)  # its run of one layer
+    runs = np.empty(cap, dtype=np.uint64)
     for k in range(n_peaks):
         a = offsets[k]
         m = offsets[k + 1] - a
         if m < threshold:
             continue
+        n_runs = 0
+        for t in range(m):
+            p = rows[a + t]
+            lidx[t] = local[p]
+            if t == 0 or layer[p] != layer[rows[a + t - 1]]:
+                n_runs += 1
+            run_of[t] = n_runs - 1
+        top = threshold
+        if n_runs < 128:  # the bit-sliced count holds 127
+            band = masks[_band_of(curvature * qpt[k], aq_top, CELL_BANDS)]
+            at = 0
+            for f in range(last):
+                if drawn[f]:
+                    n_z0_f = n_z0 // factors[f]
+                    top = _drawn_pass_top(runs, n_runs, run_of, lidx, m, band, at, n_z0_f, threshold)
+                    at += n_z0_f
+                    if top < threshold:
+                        break
+        if top < threshold:
+            best[k] = top
+            continue
         n_layers = _number_slots(layer, rows, a, m, slot, slot_of)  # layers told apart modulo 64
         if n_layers < threshold:
             continue
         aq = curvature * qpt[k]
-        _series_arc_lengths(rows, a, m, r, z, coarse, aq, z0_max, tol, coarse_tol, inv_s, excess)
+        if series:
+            _series_arc_lengths(rows, a, m, r, z, coarse, aq, z0_max, tol, coarse_tol, inv_s, excess)
         top = 0
         for f in range(len(factors)):
+            if drawn[f]:
+                continue
             n_z0_f = n_z0 // factors[f]
             _pass_intervals(f == last, rows, a, m, r, z, coarse, aq, z0_max, n_z0_f, cot_lo, fine_width * factors[f],
                             tol, coarse_tol, inv_s, excess, u_hi, u_step, u_tol)
@@ -305,6 +470,8 @@ def _rz_kernel(offsets, rows, layer, r, z, coarse, qpt, curvature, z0_max, n_z0,
             if top < threshold:
                 break
         best[k] = top
+    for i in range(n_local):
+        local[touched[i]] = -1
     return best
 
 
@@ -318,7 +485,8 @@ def rz_layers(peaks: PeakPoints, points: PointColumns, eta_range: tuple[float, f
     origin, fine_width, factors, n_cots = rz_cells(eta_range, config)
     return _rz_kernel(peaks.offsets, peaks.rows, points.layer, points.r, points.z, points.coarse, peaks.qpt,
                       float(curvature), float(z0_max_mm) + config.z0_margin_mm, config.z0_bins, origin,
-                      fine_width, factors, n_cots, config.tolerance_mm, config.coarse_tolerance_mm, int(threshold))
+                      fine_width, factors, n_cots, config.tolerance_mm, config.coarse_tolerance_mm, int(threshold),
+                      np.full(len(points.r), -1, np.int32))
 
 
 def rz_cells(eta_range: tuple[float, float], config: RzCheckConfig = RzCheckConfig()):
