@@ -26,6 +26,13 @@ def popcount(v):
     return np.int64(_ctpop(v))
 
 
+@numba.njit(inline="always")
+def popcount_narrow(v):
+    """Set bits of an unsigned integer, in its own width: a loop of these over a row of
+    masks vectorizes, where popcount's widening to int64 does not."""
+    return _ctpop(v)
+
+
 def mask_dtype(n_bits: int):
     """The narrowest unsigned dtype with ``n_bits`` bits (at most 64)."""
     for dtype in (np.uint16, np.uint32, np.uint64):

@@ -23,7 +23,7 @@ import math
 import numba
 import numpy as np
 
-from acts_hough.hough.bits import load_word, mask_dtype, popcount, store_word
+from acts_hough.hough.bits import load_word, mask_dtype, popcount_narrow, store_word
 from acts_hough.hough.buffers import room
 from acts_hough.hough.maxima import (
     BUCKET_SHIFT,
@@ -158,8 +158,11 @@ def word_lanes(dtype) -> tuple[np.ndarray, np.ndarray]:
 def _count_row(row_bits, pad, out):
     """Distinct layers of the row's central bins into ``out`` (the masks stay: the
     collection of the row's maxima reads which layers each bin holds)."""
+    # unsigned indices and the count in the mask's own width: the loop vectorizes
+    base = np.uint64(pad)
     for j in range(len(out)):
-        out[j] = popcount(row_bits[pad + j])
+        u = np.uint64(j)
+        out[u] = np.uint8(popcount_narrow(row_bits[base + u]))
 
 
 @numba.njit(cache=True)
