@@ -17,7 +17,7 @@ import numpy as np
 
 from acts_hough import HoughConfig, HoughSeeder
 from acts_hough.hough.fill import fill_and_find_maxima
-from acts_hough.hough.slicing import eta_slice_mask, slice_members
+from acts_hough.hough.slicing import slice_rows
 from acts_hough.hough.torchfill import TorchAccumulator, default_device
 
 
@@ -46,8 +46,7 @@ def main(argv=None):
     cfg = seeder.config
     layer = seeder.profile.layer_index(points.volume_id, points.layer_id)
     used = np.flatnonzero(seeder.layer_used[layer])
-    mask = eta_slice_mask(points.r[used], points.z[used], cfg.slices)
-    slices = [used[slice_members(mask, s)] for s in range(cfg.slices.n_slices)]
+    slices = slice_rows(used, points.r, points.z, cfg.slices)
     device = args.device or default_device()
     gpu = TorchAccumulator(cfg.accumulator, device=device)
     thr, w = cfg.peaks.threshold, cfg.peaks.neighbourhood

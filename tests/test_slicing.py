@@ -8,6 +8,7 @@ from acts_hough.hough.slicing import (
     eta_slice_mask,
     point_eta_range,
     slice_members,
+    slice_rows,
 )
 
 
@@ -52,6 +53,52 @@ def test_no_vertex_spread_gives_one_slice_inside():
     mask = eta_slice_mask(r, r * np.sinh(eta), cfg)
     assert [_bits(m) for m in mask] == [[1], [4], [6], [9], [12]]
     assert list(slice_members(mask, 6)) == [2]
+
+
+def test_slice_rows_are_the_masks_members(rng):
+    r = rng.uniform(30.0, 1100.0, 5000)
+    z = rng.uniform(-3000.0, 3000.0, 5000)
+    rows = np.sort(rng.choice(8000, 5000, replace=False))
+    r_event, z_event = np.zeros(8000), np.zeros(8000)
+    r_event[rows], z_event[rows] = r, z
+    cfg = EtaSliceConfig()
+    mask = eta_slice_mask(r, z, cfg)
+    got = slice_rows(rows, r_event, z_event, cfg)
+    assert len(got) == cfg.n_slices
+    for s in range(cfg.n_slices):
+        np.testing.assert_array_equal(got[s], rows[slice_members(mask, s)])
+    assert sum(len(g) for g in got) > len(rows)  # the slices overlap
+
+
+def test_slice_inputs_are_the_wrap_copies_by_layer(rng):
+    # the compiled slice inputs against numpy's: the wrap copies, a stable sort by layer,
+    # one bit per layer of the slice
+    from acts_hough.hough.fill import _with_wrap_copies, layer_bits
+    from acts_hough.hough.pipeline import slice_inputs
+    from acts_hough.hough.plane import AccumulatorConfig
+
+    n = 6000
+    phi = rng.uniform(-np.pi, np.pi, n)
+    phi[:40] = np.pi - rng.uniform(0.0, 0.01, 40)  # near the wrap
+    phi[40:80] = -np.pi + rng.uniform(0.0, 0.01, 40)
+    r = rng.uniform(30.0, 1100.0, n)
+    layer = rng.integers(0, 30, n)
+    members = [np.sort(rng.choice(n, k, replace=False)) for k in (0, 10, 2500, 6000)]
+    acc = AccumulatorConfig(phi_extension=1)
+    got = slice_inputs(phi, r, layer, members, acc)
+    for s, rows in enumerate(members):
+        part = slice(got.start[s], got.start[s + 1])
+        if len(rows) == 0:
+            assert got.start[s] == got.start[s + 1] and got.pad[s] == 0
+            continue
+        p, rr, lay, source, pad = _with_wrap_copies(phi[rows], r[rows], layer[rows], acc)
+        order = np.argsort(lay, kind="stable")
+        np.testing.assert_array_equal(got.phi[part], p[order])
+        np.testing.assert_array_equal(got.r[part], rr[order])
+        np.testing.assert_array_equal(got.source[part], rows[source[order]])
+        np.testing.assert_array_equal(got.bit[part], layer_bits(lay[order]).astype(got.bit.dtype))
+        assert got.pad[s] == pad
+    assert len(got.phi) > sum(len(m) for m in members)  # copies were made
 
 
 def test_layer_selection_drops_three_inner_pixel_barrel_layers():

@@ -66,6 +66,13 @@ def _wrap_padding(config, r_max):
     return pad, pad * config.phi_bin_width
 
 
+def wrap_reach(r, config):
+    """How far from phi_s (rad) each point's curve may fill, with the extension and a
+    two-bin margin: points that close to +-pi get a wrap copy."""
+    x = np.minimum(r * (config.curvature_constant * config.qpt_max), 0.999999)
+    return (np.arcsin(x) if config.exact else x) + (config.phi_extension + 2) * config.phi_bin_width
+
+
 def _with_wrap_copies(phi, r, layer, config):
     """Points plus their copies across +-pi; ``source`` maps each back to its row.
 
@@ -74,8 +81,7 @@ def _with_wrap_copies(phi, r, layer, config):
     """
     r_max = float(r.max()) if len(r) else 0.0
     pad, _ = _wrap_padding(config, r_max)
-    x = np.minimum(r * (config.curvature_constant * config.qpt_max), 0.999999)
-    reach = (np.arcsin(x) if config.exact else x) + (config.phi_extension + 2) * config.phi_bin_width
+    reach = wrap_reach(r, config)
     hi = np.flatnonzero(phi > math.pi - reach)
     lo = np.flatnonzero(phi < -math.pi + reach)
     source = np.concatenate([np.arange(len(phi)), hi, lo])

@@ -12,6 +12,7 @@ page-faults) almost nothing.
 
 from __future__ import annotations
 
+import math
 from typing import NamedTuple
 
 import numba
@@ -21,10 +22,10 @@ from acts_hough.hough.bits import cycles, mask_dtype
 from acts_hough.hough.buffers import room, room3
 from acts_hough.hough.fill import (
     _fill_kernel,
-    _with_wrap_copies,
+    _wrap_padding,
     curve_arguments,
-    layer_bits,
     word_lanes,
+    wrap_reach,
 )
 from acts_hough.hough.gather import (
     SliceOutputs,
@@ -128,32 +129,85 @@ class SliceInputs(NamedTuple):
 
 def slice_inputs(phi, r, layer, members, accumulator) -> SliceInputs:
     """SliceInputs of an event: ``members[s]`` are the event rows of slice s."""
-    parts = []
-    n_layers = 1
-    for rows in members:
-        if len(rows) == 0:
-            parts.append(None)
-            continue
-        p, rr, lay, source, pad = _with_wrap_copies(phi[rows], r[rows], layer[rows], accumulator)
-        # by layer (stable): the points of a maximum come out grouped by layer, in row order
-        order = np.argsort(lay, kind="stable")
-        lay = lay[order]
-        n_layers = max(n_layers, len(np.unique(lay)))
-        parts.append((p[order], rr[order], lay, rows[source[order]], pad))
-    dtype = mask_dtype(n_layers)  # one mask width for the event: one compiled variant
-    start = np.zeros(len(members) + 1, np.int64)
-    start[1:] = np.cumsum([0 if q is None else len(q[0]) for q in parts])
-    pads = np.array([0 if q is None else q[4] for q in parts], np.int64)
-
-    def joined(i, dt):
-        chunks = [q[i] for q in parts if q is not None]
-        return np.ascontiguousarray(np.concatenate(chunks).astype(dt, copy=False) if chunks else np.zeros(0, dt))
-
-    bits = [layer_bits(q[2]).astype(dtype) for q in parts if q is not None]
-    bit = np.ascontiguousarray(np.concatenate(bits) if bits else np.zeros(0, dtype))
+    member_start = np.zeros(len(members) + 1, np.int64)
+    member_start[1:] = np.cumsum([len(m) for m in members])
+    member_rows = np.concatenate(members).astype(np.int64, copy=False) if members else np.zeros(0, np.int64)
+    n_values = int(layer[member_rows].max()) + 1 if len(member_rows) else 1
+    # per point of the event, not per slice: one call to arcsin, the same values
+    reach = wrap_reach(np.asarray(r, np.float64), accumulator)
+    start, phi_s, r_s, rank, source, n_layers = _slice_inputs_kernel(
+        member_start, member_rows, np.asarray(phi, np.float64), np.asarray(r, np.float64),
+        np.asarray(layer, np.int64), reach, n_values)
+    pads = np.array([_wrap_padding(accumulator, float(r[m].max()))[0] if len(m) else 0 for m in members], np.int64)
+    dtype = mask_dtype(max(int(n_layers.max()) if len(n_layers) else 1, 1))  # one mask width for the event
+    bit = np.ascontiguousarray((np.uint64(1) << rank.astype(np.uint64)).astype(dtype))
     spread, lane_masks = word_lanes(dtype)
-    return SliceInputs(start, pads, joined(0, np.float64), joined(1, np.float64), bit,
-                       bit.astype(np.uint64) * spread, lane_masks, joined(3, np.int64))
+    return SliceInputs(start, pads, phi_s, r_s, bit, bit.astype(np.uint64) * spread, lane_masks, source)
+
+
+@numba.njit(cache=True)
+def _slice_inputs_kernel(member_start, member_rows, phi, r, layer, reach, n_values):
+    """Each slice's points with their copies across +-pi (_with_wrap_copies: the points,
+    then the copies of those near +pi, then of those near -pi), stably by layer (the
+    points of a maximum come out grouped by layer, in row order): (start, phi, r, the
+    layer's rank among the slice's layers, event row, the slice's number of layers)."""
+    n_slices = len(member_start) - 1
+    total = 0
+    for t in range(len(member_rows)):
+        p = member_rows[t]
+        total += 1 + (phi[p] > math.pi - reach[p]) + (phi[p] < -math.pi + reach[p])
+    start = np.zeros(n_slices + 1, np.int64)
+    out_phi = np.empty(total)
+    out_r = np.empty(total)
+    out_rank = np.empty(total, np.uint8)
+    out_source = np.empty(total, np.int64)
+    n_layers = np.zeros(n_slices, np.int64)
+    entry_row = np.empty(total, np.int64)
+    entry_shift = np.empty(total)
+    first = np.zeros(n_values + 1, np.int64)
+    rank_of = np.zeros(n_values, np.uint8)
+    for s in range(n_slices):
+        a, b = member_start[s], member_start[s + 1]
+        m = 0
+        for t in range(a, b):
+            entry_row[m] = member_rows[t]
+            entry_shift[m] = 0.0
+            m += 1
+        for t in range(a, b):
+            p = member_rows[t]
+            if phi[p] > math.pi - reach[p]:
+                entry_row[m] = p
+                entry_shift[m] = -2.0 * math.pi
+                m += 1
+        for t in range(a, b):
+            p = member_rows[t]
+            if phi[p] < -math.pi + reach[p]:
+                entry_row[m] = p
+                entry_shift[m] = 2.0 * math.pi
+                m += 1
+        # a counting sort by layer: stable, as np.argsort(kind="stable")
+        for v in range(n_values + 1):
+            first[v] = 0
+        for e in range(m):
+            first[layer[entry_row[e]] + 1] += 1
+        k = 0
+        for v in range(n_values):
+            if first[v + 1] > 0:
+                rank_of[v] = min(k, 63)  # past 64 layers mask_dtype names the problem
+                k += 1
+            first[v + 1] += first[v]
+        n_layers[s] = k
+        base = start[s]
+        for e in range(m):
+            p = entry_row[e]
+            at = base + first[layer[p]]
+            first[layer[p]] += 1
+            out_phi[at] = phi[p] + entry_shift[e]
+            out_r[at] = r[p]
+            out_rank[at] = rank_of[layer[p]]
+            out_source[at] = p
+        start[s + 1] = base + m
+    return start, out_phi, out_r, out_rank, out_source, n_layers
 
 
 def run_slices(slices, inputs: SliceInputs, columns, params: SliceParams, cache: SliceCache, window_size: int,

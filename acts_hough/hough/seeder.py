@@ -47,7 +47,7 @@ from acts_hough.hough.pipeline import (
 )
 from acts_hough.hough.provenance import engine_differences, trained_elsewhere
 from acts_hough.hough.selection import seeded_peaks, select_peaks
-from acts_hough.hough.slicing import eta_slice_mask, slice_members
+from acts_hough.hough.slicing import slice_rows
 
 #: Points closer to the beam axis are not used (no tracking layer is; r = 0 has no phi).
 MIN_RADIUS_MM = 1.0
@@ -258,9 +258,7 @@ class HoughSeeder:
         layer = self.profile.layer_index(points.volume_id, points.layer_id)
         # a point on the beam axis has no azimuth: it lies on no track's curve
         used_rows = np.flatnonzero(self.derived.layer_used[layer] & (points.r >= MIN_RADIUS_MM))
-        mask = eta_slice_mask(points.r[used_rows], points.z[used_rows], self.config.slices)
-        members = [used_rows[slice_members(mask, s)] for s in range(self.config.slices.n_slices)]
-        return layer, used_rows, members
+        return layer, used_rows, slice_rows(used_rows, points.r, points.z, self.config.slices)
 
     def slice_plane(self, points: SpacePoints, s: int) -> np.ndarray:
         """The layer-count plane (q/pT bins x phi bins) of slice ``s``, as ``run`` fills it
