@@ -138,8 +138,10 @@ def _fill_row(row_bits, lower, upper, bit, spread_bit, lane_masks, ext, unreacha
         b = upper[p]
         if unreachable and (a == NO_BIN or b == NO_BIN):
             continue
-        jlo = min(a, b) - ext
-        jhi = max(a, b) + ext
+        # a <= b: a curve's position rises with q/pT (A > 0, the samples rise; the
+        # series of asin falls short of asin, so its hand-over at 0.6 jumps up too)
+        jlo = a - ext
+        jhi = b + ext
         extra = jhi - jlo
         # unsigned indices: numba then emits no negative-index wrap-around per access
         u = np.uint64(jlo)
