@@ -150,8 +150,11 @@ def _bits_between(lo, hi):
 @numba.njit(inline="always")
 def _most_layers(masks, n_slots):
     """The most of the ``n_slots`` masks that share a bit: their per-bit count added up
-    bit-sliced (bit b of every bit's count in plane b; seven planes hold 64 layers),
-    then the highest count kept from the top plane down."""
+    bit-sliced (bit b of every bit's count in plane b), then the highest count kept
+    from the top plane down. As few planes as the count needs: three below 8 masks
+    (most peaks), seven for up to 127."""
+    if n_slots < 8:
+        return _most_of_few(masks, n_slots)
     c0 = c1 = c2 = c3 = c4 = c5 = c6 = np.uint64(0)
     for q in range(n_slots):
         carry = masks[q]
@@ -165,6 +168,25 @@ def _most_layers(masks, n_slots):
     cells = ~np.uint64(0)
     count = 0
     for b, plane in ((6, c6), (5, c5), (4, c4), (3, c3), (2, c2), (1, c1), (0, c0)):
+        both = cells & plane
+        if both:
+            cells = both
+            count |= 1 << b
+    return count
+
+
+@numba.njit(inline="always")
+def _most_of_few(masks, n_slots):
+    """_most_layers of fewer than 8 masks: counts fit three planes."""
+    c0 = c1 = c2 = np.uint64(0)
+    for q in range(n_slots):
+        carry = masks[q]
+        c0, carry = c0 ^ carry, c0 & carry
+        c1, carry = c1 ^ carry, c1 & carry
+        c2 ^= carry
+    cells = ~np.uint64(0)
+    count = 0
+    for b, plane in ((2, c2), (1, c1), (0, c0)):
         both = cells & plane
         if both:
             cells = both
@@ -243,12 +265,6 @@ def _pass_intervals(exact, rows, a, m, r, z, coarse, aq, z0_max, n_z0, cot_lo, w
             u_tol[t] = (tol_p * inv_s[t] + excess[t]) * inv_w
 
 
-#: |q/pT| bands of the pre-computed coarse cells: a point's arc length s grows with
-#: |q/pT|, and its cells are drawn for the whole band of s (narrower bands: tighter
-#: cells, more of them to draw per point).
-CELL_BANDS = 2
-
-
 @numba.njit(inline="always")
 def _arc_bounds(r, aq):
     """(a lower, an upper bound) of the fine pass's arc length asin(r A q) / (A q) at
@@ -267,22 +283,17 @@ def _arc_bounds(r, aq):
 
 
 @numba.njit(inline="always")
-def _band_of(aq, aq_top, n_bands):
-    return min(int(abs(aq) / aq_top * n_bands), n_bands - 1)
-
-
-@numba.njit(inline="always")
 def _drawn_columns(z0_max, n_z0, factors, n_cots, drawn, cot_lo, fine_width):
     """The drawn passes' z0 ranges one after the other: each one's lower end, width,
     1 / its pass's cot cell width, and its pass's number of cot cells."""
-    per_band = 0
+    n_columns = 0
     for f in range(len(factors)):
         if drawn[f]:
-            per_band += n_z0 // factors[f]
-    z0a = np.empty(per_band)
-    dz0 = np.empty(per_band)
-    inv_w = np.empty(per_band)
-    n_cot = np.empty(per_band, dtype=np.int64)
+            n_columns += n_z0 // factors[f]
+    z0a = np.empty(n_columns)
+    dz0 = np.empty(n_columns)
+    inv_w = np.empty(n_columns)
+    n_cot = np.empty(n_columns, dtype=np.int64)
     c = 0
     for f in range(len(factors)):
         if drawn[f]:
@@ -297,17 +308,19 @@ def _drawn_columns(z0_max, n_z0, factors, n_cots, drawn, cot_lo, fine_width):
 
 
 @numba.njit(inline="always")
-def _draw_cell_masks(offsets, rows, r, z, coarse, tol, coarse_tol, aq_top, n_bands, z0_max, n_z0, cot_lo,
-                     fine_width, factors, n_cots, drawn, local, touched):
-    """Every point of the peaks gets its cells of each coarse pass drawn once, for each
-    |q/pT| band (``drawn``: which passes; row ``local[p]`` of the result), instead of once
-    per peak it is in (seven peaks a point on average at pile-up 200). ``local`` is
-    -1 for every point on entry; the caller resets the ``touched`` ones.
+def _draw_cell_masks(offsets, rows, r, z, coarse, tol, coarse_tol, aq_top, z0_max, n_z0, cot_lo, fine_width,
+                     factors, n_cots, drawn, local, touched):
+    """Every point of the peaks gets its cells of each coarse pass drawn once, for any
+    peak's |q/pT| up to the largest (``drawn``: which passes; row ``local[p]`` of the
+    result), instead of once per peak it is in (seven peaks a point on average at
+    pile-up 200). ``local`` is -1 for every point on entry; the caller resets the
+    ``touched`` ones.
 
     Over a z0 range [z0a, z0a + dz0] a point covers cot theta from
     (z - z0a - dz0 - tol) / s to (z - z0a + tol) / s; each end is taken at whichever s
-    of the band puts it furthest out, and widened by 1e-6 cells (only letting more
-    through). One 32-bit mask of cot cells per z0 range.
+    puts it furthest out (s grows slowly with |q/pT|, far less than a coarse cell
+    across the plane), and widened by 1e-6 cells (only letting more through). One
+    32-bit mask of cot cells per z0 range.
     """
     n_local = 0
     for e in range(offsets[-1]):
@@ -317,37 +330,34 @@ def _draw_cell_masks(offsets, rows, r, z, coarse, tol, coarse_tol, aq_top, n_ban
             touched[n_local] = p
             n_local += 1
     z0a, dz0, inv_w, n_cot = _drawn_columns(z0_max, n_z0, factors, n_cots, drawn, cot_lo, fine_width)
-    per_band = len(z0a)
-    # by band, then point: a peak reads one band, each point's cells in one cache line
-    masks = np.empty((n_bands, max(n_local, 1), max(per_band, 1)), dtype=np.uint32)
+    n_columns = len(z0a)
+    masks = np.empty((max(n_local, 1), max(n_columns, 1)), dtype=np.uint32)
     for i in range(n_local):
         p = touched[i]
         tol_p = coarse_tol if coarse[p] == COARSE_Z else tol
         zp = z[p]
+        # s between its values at q/pT = 0 and the largest |q/pT| (or pi r / 2 between)
         s_lo, s_hi = _arc_bounds(r[p], 0.0)
-        for b in range(n_bands):
-            # s over the band: between its values at the band's ends (or pi r / 2 between)
-            next_lo, next_hi = _arc_bounds(r[p], aq_top * (b + 1) / n_bands)
-            inv_lo = 1.0 / max(s_hi, next_hi)  # 1 / the largest s
-            inv_hi = 1.0 / min(s_lo, next_lo)
-            s_lo, s_hi = next_lo, next_hi
-            out = masks[b, i]
-            for c in range(per_band):
-                lo_num = zp - z0a[c] - dz0[c] - tol_p
-                hi_num = zp - z0a[c] + tol_p
-                lo = lo_num * (inv_lo if lo_num >= 0.0 else inv_hi)
-                hi = hi_num * (inv_hi if hi_num >= 0.0 else inv_lo)
-                c1 = (lo - cot_lo) * inv_w[c] - 1e-6
-                c2 = (hi - cot_lo) * inv_w[c] + 1e-6
-                mask = np.uint64(0)
-                if c2 >= 0.0 and c1 < n_cot[c]:
-                    mask = _bits_between(max(int(math.floor(c1)), 0), min(int(math.floor(c2)), n_cot[c] - 1))
-                out[np.uint64(c)] = np.uint32(mask)
-    return masks, n_local, per_band
+        top_lo, top_hi = _arc_bounds(r[p], aq_top)
+        inv_lo = 1.0 / max(s_hi, top_hi)  # 1 / the largest s
+        inv_hi = 1.0 / min(s_lo, top_lo)
+        out = masks[i]
+        for c in range(n_columns):
+            lo_num = zp - z0a[c] - dz0[c] - tol_p
+            hi_num = zp - z0a[c] + tol_p
+            lo = lo_num * (inv_lo if lo_num >= 0.0 else inv_hi)
+            hi = hi_num * (inv_hi if hi_num >= 0.0 else inv_lo)
+            c1 = (lo - cot_lo) * inv_w[c] - 1e-6
+            c2 = (hi - cot_lo) * inv_w[c] + 1e-6
+            mask = np.uint64(0)
+            if c2 >= 0.0 and c1 < n_cot[c]:
+                mask = _bits_between(max(int(math.floor(c1)), 0), min(int(math.floor(c2)), n_cot[c] - 1))
+            out[np.uint64(c)] = np.uint32(mask)
+    return masks, n_local
 
 
 @numba.njit(inline="always")
-def _drawn_pass_top(runs, n_runs, run_of, lidx, m, band, at, n_z0_f, enough):
+def _drawn_pass_top(runs, n_runs, run_of, lidx, m, masks, at, n_z0_f, enough):
     """The most layers in one cell of a drawn pass (or the first count of at least
     ``enough``): the peak's points OR-ed per run of one layer, the runs counted
     bit-sliced. A layer in two runs counts twice, which only lets more through."""
@@ -356,7 +366,7 @@ def _drawn_pass_top(runs, n_runs, run_of, lidx, m, band, at, n_z0_f, enough):
         for q in range(n_runs):
             runs[q] = 0
         for t in range(m):
-            runs[run_of[t]] |= band[lidx[t], at + iz]
+            runs[run_of[t]] |= masks[lidx[t], at + iz]
         top = max(top, _most_layers(runs, n_runs))
         if top >= enough:
             break
@@ -379,8 +389,8 @@ def _rz_kernel(offsets, rows, layer, r, z, coarse, qpt, curvature, z0_max, n_z0,
     threshold.
 
     The coarse passes of up to 32 cot cells go first on cells drawn once per point
-    and |q/pT| band (_draw_cell_masks), wider than the pass's own by the band's spread
-    of s: a peak they stop would fail the pass too. ``local``: -1 per point of the
+    (_draw_cell_masks), wider than the pass's own by the spread of s over the peaks'
+    q/pT: a peak they stop would fail the pass too. ``local``: -1 per point of the
     columns, left so.
     """
     n_peaks = len(offsets) - 1
@@ -396,9 +406,8 @@ def _rz_kernel(offsets, rows, layer, r, z, coarse, qpt, curvature, z0_max, n_z0,
         aq_top = max(aq_top, abs(curvature * qpt[k]))
     aq_top *= 1.0 + 1e-9
     touched = np.empty(max(offsets[-1], 1), dtype=np.int64)
-    masks, n_local, per_band = _draw_cell_masks(offsets, rows, r, z, coarse, tol, coarse_tol, aq_top, CELL_BANDS,
-                                                z0_max, n_z0, cot_lo, fine_width, factors, n_cots, drawn, local,
-                                                touched)
+    masks, n_local = _draw_cell_masks(offsets, rows, r, z, coarse, tol, coarse_tol, aq_top, z0_max, n_z0, cot_lo,
+                                      fine_width, factors, n_cots, drawn, local, touched)
     n_cot_max = 1
     for f in range(len(n_cots)):
         n_cot_max = max(n_cot_max, n_cots[f])
@@ -434,12 +443,11 @@ def _rz_kernel(offsets, rows, layer, r, z, coarse, qpt, curvature, z0_max, n_z0,
             run_of[t] = n_runs - 1
         top = threshold
         if n_runs < 128:  # the bit-sliced count holds 127
-            band = masks[_band_of(curvature * qpt[k], aq_top, CELL_BANDS)]
             at = 0
             for f in range(last):
                 if drawn[f]:
                     n_z0_f = n_z0 // factors[f]
-                    top = _drawn_pass_top(runs, n_runs, run_of, lidx, m, band, at, n_z0_f, threshold)
+                    top = _drawn_pass_top(runs, n_runs, run_of, lidx, m, masks, at, n_z0_f, threshold)
                     at += n_z0_f
                     if top < threshold:
                         break
