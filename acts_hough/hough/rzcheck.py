@@ -114,13 +114,16 @@ def _cells_top(u_hi, u_step, u_tol, slot, m, n_z0, n_cot, cells, enough):
 
 
 @numba.njit(inline="always")
-def _cells_top_words(u_hi, u_step, u_tol, slot, m, n_slots, n_z0, n_cot, low, high, enough):
+def _cells_top_words(u_hi, u_step, u_tol, slot, m, n_slots, n_z0, n_cot, low, high, enough, z0_ranges, per_range):
     """_cells_top (up to ``enough``) for at most 128 cot cells: each layer's cells are a
     bit mask of two words (``low``, ``high``: cells 0-63, 64-127, per layer slot), so
     that a point costs one mask whatever its width, and the layers per cell are counted
-    bit-sliced (_most_layers) instead of cell by cell."""
+    bit-sliced (_most_layers) instead of cell by cell. Only the z0 ranges iz whose bit
+    iz // ``per_range`` is set in ``z0_ranges`` are looked at."""
     top = 0
     for iz in range(n_z0):
+        if not (z0_ranges >> np.uint64(iz // per_range)) & np.uint64(1):
+            continue
         for q in range(n_slots):
             low[q] = 0
             high[q] = 0
@@ -357,20 +360,25 @@ def _draw_cell_masks(offsets, rows, r, z, coarse, tol, coarse_tol, aq_top, z0_ma
 
 
 @numba.njit(inline="always")
-def _drawn_pass_top(runs, n_runs, run_of, lidx, m, masks, at, n_z0_f, enough):
-    """The most layers in one cell of a drawn pass (or the first count of at least
-    ``enough``): the peak's points OR-ed per run of one layer, the runs counted
-    bit-sliced. A layer in two runs counts twice, which only lets more through."""
+def _drawn_pass_top(runs, n_runs, run_of, lidx, m, masks, at, n_z0_f, enough, every_range):
+    """(the most layers in one cell of a drawn pass, or the first count of at least
+    ``enough``; with ``every_range``, the z0 ranges where a cell reaches ``enough`` as
+    bits): the peak's points OR-ed per run of one layer, the runs counted bit-sliced.
+    A layer in two runs counts twice, which only lets more through."""
     top = 0
+    reached = np.uint64(0)
     for iz in range(n_z0_f):
         for q in range(n_runs):
             runs[q] = 0
         for t in range(m):
             runs[run_of[t]] |= masks[lidx[t], at + iz]
-        top = max(top, _most_layers(runs, n_runs))
-        if top >= enough:
-            break
-    return top
+        count = _most_layers(runs, n_runs)
+        top = max(top, count)
+        if count >= enough:
+            reached |= np.uint64(1) << np.uint64(iz)
+            if not every_range:
+                break
+    return top, reached
 
 
 @numba.njit(nogil=True, cache=True)
@@ -398,9 +406,12 @@ def _rz_kernel(offsets, rows, layer, r, z, coarse, qpt, curvature, z0_max, n_z0,
     last = len(factors) - 1
     drawn = np.zeros(len(factors), dtype=np.bool_)
     series = False  # whether a coarse pass is left that takes s from the series
+    last_drawn = -1
     for f in range(last):
         drawn[f] = n_cots[f] <= 32  # a point's cells of the pass: one 32-bit mask
         series |= not drawn[f]
+        if drawn[f]:
+            last_drawn = f
     aq_top = 1e-300
     for k in range(n_peaks):
         aq_top = max(aq_top, abs(curvature * qpt[k]))
@@ -442,12 +453,22 @@ def _rz_kernel(offsets, rows, layer, r, z, coarse, qpt, curvature, z0_max, n_z0,
                 n_runs += 1
             run_of[t] = n_runs - 1
         top = threshold
+        # the z0 ranges of the last drawn pass that reach the threshold, in ranges of
+        # per_range fine ones: a fine cell elsewhere holds fewer layers, so the fine
+        # pass need not look there for a count that reaches it
+        z0_ranges = ~np.uint64(0)
+        per_range = 1
         if n_runs < 128:  # the bit-sliced count holds 127
             at = 0
             for f in range(last):
                 if drawn[f]:
                     n_z0_f = n_z0 // factors[f]
-                    top = _drawn_pass_top(runs, n_runs, run_of, lidx, m, masks, at, n_z0_f, threshold)
+                    every = f == last_drawn and n_z0_f <= 64
+                    top, reached = _drawn_pass_top(runs, n_runs, run_of, lidx, m, masks, at, n_z0_f, threshold,
+                                                   every)
+                    if every:
+                        z0_ranges = reached
+                        per_range = factors[f]
                     at += n_z0_f
                     if top < threshold:
                         break
@@ -472,7 +493,8 @@ def _rz_kernel(offsets, rows, layer, r, z, coarse, qpt, curvature, z0_max, n_z0,
             enough = n_layers if f == last else threshold
             if n_cots[f] <= 128:
                 top = _cells_top_words(u_hi, u_step, u_tol, slot, m, n_layers, n_z0_f, n_cots[f], low, high,
-                                       enough)
+                                       enough, z0_ranges if f == last else ~np.uint64(0),
+                                       per_range if f == last else 1)
             else:
                 top = _cells_top(u_hi, u_step, u_tol, slot, m, n_z0_f, n_cots[f], cells, enough)
             if top < threshold:
