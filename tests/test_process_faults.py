@@ -466,9 +466,13 @@ def test_kill_at_random_points_then_resume_gives_identical_outputs(tmp_path):
         if killed:
             first.send_signal(signal.SIGKILL)
         first.communicate(timeout=30)  # reads and closes its pipes
+        # what the kill left: the resume does exactly the shards without their record
+        # (a fast machine may have finished them all before the kill)
+        n_left = 8 - len(list((out / "shards").glob("*.done.json")))
+        assert n_left == 0 or killed
         again = run([tmp_path / "in"], out, OPTIONS, jobs=1, progress=False)
         assert again["shards"]["failed"] == 0 and again["shards"]["total"] == 8
-        assert again["shards"]["done"] >= 1 or not killed  # the kill left work to do
+        assert again["shards"]["done"] == n_left and again["shards"]["skipped"] == 8 - n_left
         assert again["metrics"] == reference["metrics"]
         assert _tables(out).keys() == _tables(reference_out).keys()
         for k, t in _tables(out).items():

@@ -73,6 +73,59 @@ def bit_window(words, lo, hi):
     return window & ((np.uint64(2) << np.uint64(hi - lo)) - np.uint64(1))
 
 
+@numba.njit(inline="always")
+def bits_between(lo, hi):
+    """A word with bits lo..hi (0 <= lo <= hi <= 63) set."""
+    return (~np.uint64(0) >> np.uint64(63 - hi + lo)) << np.uint64(lo)
+
+
+@numba.njit(inline="always")
+def max_bit_count(masks, n_slots):
+    """The most of the ``n_slots`` masks that share a bit: their per-bit count added up
+    bit-sliced (bit b of every bit's count in plane b), then the highest count kept
+    from the top plane down. As few planes as the count needs: three below 8 masks
+    (most peaks), seven for up to 127."""
+    if n_slots < 8:
+        return _max_bit_count_of_few(masks, n_slots)
+    c0 = c1 = c2 = c3 = c4 = c5 = c6 = np.uint64(0)
+    for q in range(n_slots):
+        carry = masks[q]
+        c0, carry = c0 ^ carry, c0 & carry
+        c1, carry = c1 ^ carry, c1 & carry
+        c2, carry = c2 ^ carry, c2 & carry
+        c3, carry = c3 ^ carry, c3 & carry
+        c4, carry = c4 ^ carry, c4 & carry
+        c5, carry = c5 ^ carry, c5 & carry
+        c6 ^= carry
+    cells = ~np.uint64(0)
+    count = 0
+    for b, plane in ((6, c6), (5, c5), (4, c4), (3, c3), (2, c2), (1, c1), (0, c0)):
+        both = cells & plane
+        if both:
+            cells = both
+            count |= 1 << b
+    return count
+
+
+@numba.njit(inline="always")
+def _max_bit_count_of_few(masks, n_slots):
+    """max_bit_count of fewer than 8 masks: counts fit three planes."""
+    c0 = c1 = c2 = np.uint64(0)
+    for q in range(n_slots):
+        carry = masks[q]
+        c0, carry = c0 ^ carry, c0 & carry
+        c1, carry = c1 ^ carry, c1 & carry
+        c2 ^= carry
+    cells = ~np.uint64(0)
+    count = 0
+    for b, plane in ((2, c2), (1, c1), (0, c0)):
+        both = cells & plane
+        if both:
+            cells = both
+            count |= 1 << b
+    return count
+
+
 @intrinsic
 def _read_cycle_counter(typingctx):
     """LLVM's readcyclecounter (RDTSC): a clock for the stages inside one compiled call."""

@@ -27,7 +27,8 @@ import numba
 import numpy as np
 
 from acts_hough.edm import COARSE_Z, PeakPoints, PointColumns
-from acts_hough.hough.bits import popcount
+from acts_hough.hough.bits import bits_between, max_bit_count, popcount
+from acts_hough.hough.rzcells import draw_cell_masks, drawn_levels, drawn_passes, series_arc_ratio
 
 
 @dataclass(frozen=True)
@@ -118,7 +119,7 @@ def _cells_top_words(u_hi, u_step, u_tol, slot, m, n_slots, n_z0, n_cot, low, hi
     """_cells_top (up to ``enough``) for at most 128 cot cells: each layer's cells are a
     bit mask of two words (``low``, ``high``: cells 0-63, 64-127, per layer slot), so
     that a point costs one mask whatever its width, and the layers per cell are counted
-    bit-sliced (_most_layers) instead of cell by cell. Only the z0 ranges iz whose bit
+    bit-sliced (max_bit_count) instead of cell by cell. Only the z0 ranges iz whose bit
     iz // ``per_range`` is set in ``z0_ranges`` are looked at."""
     top = 0
     for iz in range(n_z0):
@@ -133,68 +134,15 @@ def _cells_top_words(u_hi, u_step, u_tol, slot, m, n_slots, n_z0, n_cot, low, hi
                 continue
             q = slot[t]
             if j1 < 64:
-                low[q] |= _bits_between(j1, min(j2, 63))
+                low[q] |= bits_between(j1, min(j2, 63))
             if j2 >= 64:
-                high[q] |= _bits_between(max(j1, 64) - 64, j2 - 64)
-        top = max(top, _most_layers(low, n_slots))
+                high[q] |= bits_between(max(j1, 64) - 64, j2 - 64)
+        top = max(top, max_bit_count(low, n_slots))
         if n_cot > 64:
-            top = max(top, _most_layers(high, n_slots))
+            top = max(top, max_bit_count(high, n_slots))
         if top >= enough:  # no need to look further (see _rz_kernel)
             break
     return top
-
-
-@numba.njit(inline="always")
-def _bits_between(lo, hi):
-    """A word with bits lo..hi (0 <= lo <= hi <= 63) set."""
-    return (~np.uint64(0) >> np.uint64(63 - hi + lo)) << np.uint64(lo)
-
-
-@numba.njit(inline="always")
-def _most_layers(masks, n_slots):
-    """The most of the ``n_slots`` masks that share a bit: their per-bit count added up
-    bit-sliced (bit b of every bit's count in plane b), then the highest count kept
-    from the top plane down. As few planes as the count needs: three below 8 masks
-    (most peaks), seven for up to 127."""
-    if n_slots < 8:
-        return _most_of_few(masks, n_slots)
-    c0 = c1 = c2 = c3 = c4 = c5 = c6 = np.uint64(0)
-    for q in range(n_slots):
-        carry = masks[q]
-        c0, carry = c0 ^ carry, c0 & carry
-        c1, carry = c1 ^ carry, c1 & carry
-        c2, carry = c2 ^ carry, c2 & carry
-        c3, carry = c3 ^ carry, c3 & carry
-        c4, carry = c4 ^ carry, c4 & carry
-        c5, carry = c5 ^ carry, c5 & carry
-        c6 ^= carry
-    cells = ~np.uint64(0)
-    count = 0
-    for b, plane in ((6, c6), (5, c5), (4, c4), (3, c3), (2, c2), (1, c1), (0, c0)):
-        both = cells & plane
-        if both:
-            cells = both
-            count |= 1 << b
-    return count
-
-
-@numba.njit(inline="always")
-def _most_of_few(masks, n_slots):
-    """_most_layers of fewer than 8 masks: counts fit three planes."""
-    c0 = c1 = c2 = np.uint64(0)
-    for q in range(n_slots):
-        carry = masks[q]
-        c0, carry = c0 ^ carry, c0 & carry
-        c1, carry = c1 ^ carry, c1 & carry
-        c2 ^= carry
-    cells = ~np.uint64(0)
-    count = 0
-    for b, plane in ((2, c2), (1, c1), (0, c0)):
-        both = cells & plane
-        if both:
-            cells = both
-            count |= 1 << b
-    return count
 
 
 @numba.njit(inline="always")
@@ -214,26 +162,13 @@ def _number_slots(layer, rows, a, m, slot, slot_of):
 
 
 @numba.njit(inline="always")
-def _series_arc_ratio(x):
-    """(asin(x) / x from the series to x^11, a bound on its relative error) for
-    |x| < 0.6; the series falls short of asin by less than
-    (231 / 13312) x^13 / (1 - x^2), the first term left out over 1 - x^2."""
-    x2 = x * x
-    ratio = 1.0 + x2 * (1.0 / 6.0 + x2 * (3.0 / 40.0 + x2 * (5.0 / 112.0 + x2 * (35.0 / 1152.0
-                                                                             + x2 * (63.0 / 2816.0)))))
-    x12 = x2 * x2 * x2
-    x12 *= x12
-    return ratio, 0.0174 * x12 / (1.0 - x2) + 1.0e-12
-
-
-@numba.njit(inline="always")
 def _series_arc_lengths(rows, a, m, r, z, coarse, aq, z0_max, tol, coarse_tol, inv_s, excess):
     """1 / s of a peak's points from the asin series (``inv_s``), and how far off
     (z - z0) / s and the tolerance, in cot theta, its error may put them (``excess``)."""
     for t in range(m):
         p = rows[a + t]
         x = r[p] * aq
-        ratio, err = _series_arc_ratio(min(abs(x), 0.59))
+        ratio, err = series_arc_ratio(min(abs(x), 0.59))
         if abs(x) >= 0.59:  # beyond the series: no saving, take asin with no error
             ratio = math.asin(min(abs(x), 1.0)) / abs(x)
             err = 1.0e-12
@@ -268,119 +203,6 @@ def _pass_intervals(exact, rows, a, m, r, z, coarse, aq, z0_max, n_z0, cot_lo, w
             u_tol[t] = (tol_p * inv_s[t] + excess[t]) * inv_w
 
 
-@numba.njit(inline="always")
-def _arc_bounds(r, aq):
-    """(a lower, an upper bound) of the fine pass's arc length asin(r A q) / (A q) at
-    A |q| = ``aq``: the series of asin with its error bound where |r A q| < 0.59, else
-    math.asin (s rises with |q| up to r A |q| = 1, then falls: beyond, s lies between
-    2 / (A |q|) ... pi r / 2 and both are taken)."""
-    x = r * aq
-    if x < 0.59:
-        ratio, err = _series_arc_ratio(x)
-        s = r * ratio
-        return s * (1.0 - 1e-9), s * (1.0 + err) * (1.0 + 1e-9)
-    if x < 1.0:
-        s = math.asin(x) / aq
-        return s * (1.0 - 1e-9), s * (1.0 + 1e-9)
-    return 0.5 * math.pi / aq * (1.0 - 1e-9), 0.5 * math.pi * r * (1.0 + 1e-9)
-
-
-@numba.njit(inline="always")
-def _drawn_columns(z0_max, n_z0, factors, n_cots, drawn, cot_lo, fine_width):
-    """The drawn passes' z0 ranges one after the other: each one's lower end, width,
-    1 / its pass's cot cell width, and its pass's number of cot cells."""
-    n_columns = 0
-    for f in range(len(factors)):
-        if drawn[f]:
-            n_columns += n_z0 // factors[f]
-    z0a = np.empty(n_columns)
-    dz0 = np.empty(n_columns)
-    inv_w = np.empty(n_columns)
-    n_cot = np.empty(n_columns, dtype=np.int64)
-    c = 0
-    for f in range(len(factors)):
-        if drawn[f]:
-            n_z0_f = n_z0 // factors[f]
-            for iz in range(n_z0_f):
-                dz0[c] = 2.0 * z0_max / n_z0_f
-                z0a[c] = -z0_max + iz * dz0[c]
-                inv_w[c] = 1.0 / (fine_width * factors[f])
-                n_cot[c] = n_cots[f]
-                c += 1
-    return z0a, dz0, inv_w, n_cot
-
-
-@numba.njit(inline="always")
-def _draw_cell_masks(offsets, rows, r, z, coarse, tol, coarse_tol, aq_top, z0_max, n_z0, cot_lo, fine_width,
-                     factors, n_cots, drawn, local, touched):
-    """Every point of the peaks gets its cells of each coarse pass drawn once, for any
-    peak's |q/pT| up to the largest (``drawn``: which passes; row ``local[p]`` of the
-    result), instead of once per peak it is in (seven peaks a point on average at
-    pile-up 200). ``local`` is -1 for every point on entry; the caller resets the
-    ``touched`` ones.
-
-    Over a z0 range [z0a, z0a + dz0] a point covers cot theta from
-    (z - z0a - dz0 - tol) / s to (z - z0a + tol) / s; each end is taken at whichever s
-    puts it furthest out (s grows slowly with |q/pT|, far less than a coarse cell
-    across the plane), and widened by 1e-6 cells (only letting more through). One
-    32-bit mask of cot cells per z0 range.
-    """
-    n_local = 0
-    for e in range(offsets[-1]):
-        p = rows[np.uint64(e)]
-        if local[p] < 0:
-            local[p] = n_local
-            touched[n_local] = p
-            n_local += 1
-    z0a, dz0, inv_w, n_cot = _drawn_columns(z0_max, n_z0, factors, n_cots, drawn, cot_lo, fine_width)
-    n_columns = len(z0a)
-    masks = np.empty((max(n_local, 1), max(n_columns, 1)), dtype=np.uint32)
-    for i in range(n_local):
-        p = touched[i]
-        tol_p = coarse_tol if coarse[p] == COARSE_Z else tol
-        zp = z[p]
-        # s between its values at q/pT = 0 and the largest |q/pT| (or pi r / 2 between)
-        s_lo, s_hi = _arc_bounds(r[p], 0.0)
-        top_lo, top_hi = _arc_bounds(r[p], aq_top)
-        inv_lo = 1.0 / max(s_hi, top_hi)  # 1 / the largest s
-        inv_hi = 1.0 / min(s_lo, top_lo)
-        out = masks[i]
-        for c in range(n_columns):
-            lo_num = zp - z0a[c] - dz0[c] - tol_p
-            hi_num = zp - z0a[c] + tol_p
-            lo = lo_num * (inv_lo if lo_num >= 0.0 else inv_hi)
-            hi = hi_num * (inv_hi if hi_num >= 0.0 else inv_lo)
-            c1 = (lo - cot_lo) * inv_w[c] - 1e-6
-            c2 = (hi - cot_lo) * inv_w[c] + 1e-6
-            mask = np.uint64(0)
-            if c2 >= 0.0 and c1 < n_cot[c]:
-                mask = _bits_between(max(int(math.floor(c1)), 0), min(int(math.floor(c2)), n_cot[c] - 1))
-            out[np.uint64(c)] = np.uint32(mask)
-    return masks, n_local
-
-
-@numba.njit(inline="always")
-def _drawn_pass_top(runs, n_runs, run_of, lidx, m, masks, at, n_z0_f, enough, every_range):
-    """(the most layers in one cell of a drawn pass, or the first count of at least
-    ``enough``; with ``every_range``, the z0 ranges where a cell reaches ``enough`` as
-    bits): the peak's points OR-ed per run of one layer, the runs counted bit-sliced.
-    A layer in two runs counts twice, which only lets more through."""
-    top = 0
-    reached = np.uint64(0)
-    for iz in range(n_z0_f):
-        for q in range(n_runs):
-            runs[q] = 0
-        for t in range(m):
-            runs[run_of[t]] |= masks[lidx[t], at + iz]
-        count = _most_layers(runs, n_runs)
-        top = max(top, count)
-        if count >= enough:
-            reached |= np.uint64(1) << np.uint64(iz)
-            if not every_range:
-                break
-    return top, reached
-
-
 @numba.njit(nogil=True, cache=True)
 def _rz_kernel(offsets, rows, layer, r, z, coarse, qpt, curvature, z0_max, n_z0, cot_lo, fine_width, factors,
                n_cots, tol, coarse_tol, threshold, local):
@@ -397,46 +219,29 @@ def _rz_kernel(offsets, rows, layer, r, z, coarse, qpt, curvature, z0_max, n_z0,
     threshold.
 
     The coarse passes of up to 32 cot cells go first on cells drawn once per point
-    (_draw_cell_masks), wider than the pass's own by the spread of s over the peaks'
+    (acts_hough.hough.rzcells), wider than the pass's own by the spread of s over the peaks'
     q/pT: a peak they stop would fail the pass too. ``local``: -1 per point of the
     columns, left so.
     """
     n_peaks = len(offsets) - 1
     best = np.zeros(n_peaks, dtype=np.uint8)
-    last = len(factors) - 1
-    drawn = np.zeros(len(factors), dtype=np.bool_)
-    series = False  # whether a coarse pass is left that takes s from the series
-    last_drawn = -1
-    for f in range(last):
-        drawn[f] = n_cots[f] <= 32  # a point's cells of the pass: one 32-bit mask
-        series |= not drawn[f]
-        if drawn[f]:
-            last_drawn = f
+    drawn, last_drawn, series = drawn_levels(factors, n_cots)
     aq_top = 1e-300
+    cap = 1
     for k in range(n_peaks):
         aq_top = max(aq_top, abs(curvature * qpt[k]))
-    aq_top *= 1.0 + 1e-9
+        cap = max(cap, offsets[k + 1] - offsets[k])
     touched = np.empty(max(offsets[-1], 1), dtype=np.int64)
-    masks, n_local = _draw_cell_masks(offsets, rows, r, z, coarse, tol, coarse_tol, aq_top, z0_max, n_z0, cot_lo,
-                                      fine_width, factors, n_cots, drawn, local, touched)
+    masks, n_local = draw_cell_masks(offsets, rows, r, z, coarse, tol, coarse_tol, aq_top * (1.0 + 1e-9), z0_max,
+                                     n_z0, cot_lo, fine_width, factors, n_cots, drawn, local, touched)
     n_cot_max = 1
     for f in range(len(n_cots)):
         n_cot_max = max(n_cot_max, n_cots[f])
-    cells = np.zeros(n_cot_max, dtype=np.uint64)
-    cap = 1
-    for k in range(n_peaks):
-        cap = max(cap, offsets[k + 1] - offsets[k])
     # sized once: arrays reallocated inside the loop would cost numba reference
     # counting on every iteration
-    inv_s = np.empty(cap)  # 1 / s from the series
-    excess = np.empty(cap)  # how far off (z - z0) / s, in cot theta, the series may be
-    u_hi = np.empty(cap)
-    u_step = np.empty(cap)
-    u_tol = np.empty(cap)
-    slot = np.empty(cap, dtype=np.int64)  # the point's layer, numbered within its peak
-    slot_of = np.full(64, -1, dtype=np.int64)
-    low = np.zeros(64, dtype=np.uint64)  # per layer slot: its cells 0-63
-    high = np.zeros(64, dtype=np.uint64)  # and 64-127
+    scratch = (np.empty(cap), np.empty(cap), np.empty(cap), np.empty(cap), np.empty(cap),
+               np.empty(cap, dtype=np.int64), np.full(64, -1, dtype=np.int64), np.zeros(64, dtype=np.uint64),
+               np.zeros(64, dtype=np.uint64), np.zeros(n_cot_max, dtype=np.uint64))
     lidx = np.empty(cap, dtype=np.int64)  # the point's row of the drawn masks
     run_of = np.empty(cap, dtype=np.int64)  # its run of one layer
     runs = np.empty(cap, dtype=np.uint64)
@@ -445,64 +250,49 @@ def _rz_kernel(offsets, rows, layer, r, z, coarse, qpt, curvature, z0_max, n_z0,
         m = offsets[k + 1] - a
         if m < threshold:
             continue
-        n_runs = 0
-        for t in range(m):
-            p = rows[a + t]
-            lidx[t] = local[p]
-            if t == 0 or layer[p] != layer[rows[a + t - 1]]:
-                n_runs += 1
-            run_of[t] = n_runs - 1
-        top = threshold
-        # the z0 ranges of the last drawn pass that reach the threshold, in ranges of
-        # per_range fine ones: a fine cell elsewhere holds fewer layers, so the fine
-        # pass need not look there for a count that reaches it
-        z0_ranges = ~np.uint64(0)
-        per_range = 1
-        if n_runs < 128:  # the bit-sliced count holds 127
-            at = 0
-            for f in range(last):
-                if drawn[f]:
-                    n_z0_f = n_z0 // factors[f]
-                    every = f == last_drawn and n_z0_f <= 64
-                    top, reached = _drawn_pass_top(runs, n_runs, run_of, lidx, m, masks, at, n_z0_f, threshold,
-                                                   every)
-                    if every:
-                        z0_ranges = reached
-                        per_range = factors[f]
-                    at += n_z0_f
-                    if top < threshold:
-                        break
-        if top < threshold:
-            best[k] = top
-            continue
-        n_layers = _number_slots(layer, rows, a, m, slot, slot_of)  # layers told apart modulo 64
-        if n_layers < threshold:
-            continue
-        aq = curvature * qpt[k]
-        if series:
-            _series_arc_lengths(rows, a, m, r, z, coarse, aq, z0_max, tol, coarse_tol, inv_s, excess)
-        top = 0
-        for f in range(len(factors)):
-            if drawn[f]:
-                continue
-            n_z0_f = n_z0 // factors[f]
-            _pass_intervals(f == last, rows, a, m, r, z, coarse, aq, z0_max, n_z0_f, cot_lo, fine_width * factors[f],
-                            tol, coarse_tol, inv_s, excess, u_hi, u_step, u_tol)
-            # a coarse pass only decides whether the peak goes on: it may stop at the
-            # threshold; the fine pass counts on until every layer lines up
-            enough = n_layers if f == last else threshold
-            if n_cots[f] <= 128:
-                top = _cells_top_words(u_hi, u_step, u_tol, slot, m, n_layers, n_z0_f, n_cots[f], low, high,
-                                       enough, z0_ranges if f == last else ~np.uint64(0),
-                                       per_range if f == last else 1)
-            else:
-                top = _cells_top(u_hi, u_step, u_tol, slot, m, n_z0_f, n_cots[f], cells, enough)
-            if top < threshold:
-                break
+        top, z0_ranges, per_range = drawn_passes(rows, a, m, layer, local, masks, drawn, last_drawn, factors, n_z0,
+                                                 threshold, lidx, run_of, runs)
+        if top >= threshold:
+            top = _computed_passes(rows, a, m, layer, r, z, coarse, curvature * qpt[k], z0_max, n_z0, cot_lo,
+                                   fine_width, factors, n_cots, drawn, series, tol, coarse_tol, threshold,
+                                   z0_ranges, per_range, scratch)
         best[k] = top
     for i in range(n_local):
         local[touched[i]] = -1
     return best
+
+
+@numba.njit(inline="always")
+def _computed_passes(rows, a, m, layer, r, z, coarse, aq, z0_max, n_z0, cot_lo, fine_width, factors, n_cots, drawn,
+                     series, tol, coarse_tol, threshold, z0_ranges, per_range, scratch):
+    """The passes that compute each point's interval for the peak (those not drawn, and
+    the fine, exact one, only in ``z0_ranges``): the most layers on one line, or a
+    count below ``threshold`` (0 for a peak of fewer layers)."""
+    inv_s, excess, u_hi, u_step, u_tol, slot, slot_of, low, high, cells = scratch
+    last = len(factors) - 1
+    n_layers = _number_slots(layer, rows, a, m, slot, slot_of)  # layers told apart modulo 64
+    if n_layers < threshold:
+        return 0
+    if series:
+        _series_arc_lengths(rows, a, m, r, z, coarse, aq, z0_max, tol, coarse_tol, inv_s, excess)
+    top = 0
+    for f in range(len(factors)):
+        if drawn[f]:
+            continue
+        n_z0_f = n_z0 // factors[f]
+        _pass_intervals(f == last, rows, a, m, r, z, coarse, aq, z0_max, n_z0_f, cot_lo, fine_width * factors[f],
+                        tol, coarse_tol, inv_s, excess, u_hi, u_step, u_tol)
+        # a coarse pass only decides whether the peak goes on: it may stop at the
+        # threshold; the fine pass counts on until every layer lines up
+        enough = n_layers if f == last else threshold
+        if n_cots[f] <= 128:
+            top = _cells_top_words(u_hi, u_step, u_tol, slot, m, n_layers, n_z0_f, n_cots[f], low, high, enough,
+                                   z0_ranges if f == last else ~np.uint64(0), per_range if f == last else 1)
+        else:
+            top = _cells_top(u_hi, u_step, u_tol, slot, m, n_z0_f, n_cots[f], cells, enough)
+        if top < threshold:
+            break
+    return top
 
 
 def rz_layers(peaks: PeakPoints, points: PointColumns, eta_range: tuple[float, float], z0_max_mm: float,
