@@ -21,3 +21,24 @@ def test_options_after_double_dash_go_to_process():
         (["a"], ["--preset", "none", "--set", "peaks.threshold=6"])
     assert split(["a", "--", "--", "x"]) == (["a"], ["--", "x"])  # only the first one cuts
     assert _import("scale_run").split_process_options is split  # one parser for both
+
+
+def _runs(totals, fill):
+    return [{"events": [{"total_s": t, "stages_s": {"fill": f}, "updates": 1000} for t, f in zip(ts, fs)]}
+            for ts, fs in zip(totals, fill)]
+
+
+def test_engine_compare_takes_each_events_minimum_and_the_mean_ratio():
+    import numpy as np
+    import pytest
+
+    ec = _import("engine_compare")
+    before = ec.per_event_minimum(_runs([[3.0, 4.0], [2.0, 5.0]], [[1.0, 1.0], [1.0, 2.0]]))
+    after = ec.per_event_minimum(_runs([[1.0, 2.0], [1.5, 2.5]], [[0.5, 0.5], [0.4, 0.5]]))
+    np.testing.assert_array_equal(before["total"], [2.0, 4.0])  # the faster round of each event
+    np.testing.assert_array_equal(after["stages"]["fill"], [0.4, 0.5])
+    text, ratio = ec.table("sample", before, after)
+    np.testing.assert_allclose(ratio, [2.0, 2.0])
+    assert "speed-up per event: 2.000 +- 0.000" in text
+    with pytest.raises(SystemExit, match="is not an acts-hough source tree"):
+        ec.main([str(REPO / "tests"), str(REPO), "--dataset", "x.parquet"])
