@@ -80,13 +80,21 @@ def bits_between(lo, hi):
 
 
 @numba.njit(inline="always")
-def max_bit_count(masks, n_slots):
-    """The most of the ``n_slots`` masks that share a bit: their per-bit count added up
-    bit-sliced (bit b of every bit's count in plane b), then the highest count kept
-    from the top plane down. As few planes as the count needs: three below 8 masks
-    (most peaks), seven for up to 127."""
-    if n_slots < 8:
-        return _max_bit_count_of_few(masks, n_slots)
+def _planes_of_few(masks, n_slots):
+    """Each bit's count over fewer than 8 masks, bit-sliced: plane b holds bit b of
+    every count (three planes)."""
+    c0 = c1 = c2 = np.uint64(0)
+    for q in range(n_slots):
+        carry = masks[q]
+        c0, carry = c0 ^ carry, c0 & carry
+        c1, carry = c1 ^ carry, c1 & carry
+        c2 ^= carry
+    return c2, c1, c0
+
+
+@numba.njit(inline="always")
+def _planes_of_many(masks, n_slots):
+    """_planes_of_few for up to 127 masks (seven planes)."""
     c0 = c1 = c2 = c3 = c4 = c5 = c6 = np.uint64(0)
     for q in range(n_slots):
         carry = masks[q]
@@ -97,33 +105,57 @@ def max_bit_count(masks, n_slots):
         c4, carry = c4 ^ carry, c4 & carry
         c5, carry = c5 ^ carry, c5 & carry
         c6 ^= carry
+    return c6, c5, c4, c3, c2, c1, c0
+
+
+@numba.njit(inline="always")
+def _highest(planes):
+    """The largest count of bit-sliced planes (top plane first), kept from the top down."""
     cells = ~np.uint64(0)
     count = 0
-    for b, plane in ((6, c6), (5, c5), (4, c4), (3, c3), (2, c2), (1, c1), (0, c0)):
-        both = cells & plane
+    top = len(planes) - 1
+    for b in range(len(planes)):
+        both = cells & planes[b]
         if both:
             cells = both
-            count |= 1 << b
+            count |= 1 << (top - b)
     return count
 
 
 @numba.njit(inline="always")
-def _max_bit_count_of_few(masks, n_slots):
-    """max_bit_count of fewer than 8 masks: counts fit three planes."""
-    c0 = c1 = c2 = np.uint64(0)
-    for q in range(n_slots):
-        carry = masks[q]
-        c0, carry = c0 ^ carry, c0 & carry
-        c1, carry = c1 ^ carry, c1 & carry
-        c2 ^= carry
-    cells = ~np.uint64(0)
-    count = 0
-    for b, plane in ((2, c2), (1, c1), (0, c0)):
-        both = cells & plane
-        if both:
-            cells = both
-            count |= 1 << b
-    return count
+def _at_least(planes, enough):
+    """The bits whose bit-sliced count (top plane first) reaches ``enough``: compared
+    from the top plane down."""
+    top = len(planes) - 1
+    if enough >= 1 << (top + 1):
+        return np.uint64(0)
+    greater = np.uint64(0)
+    equal = ~np.uint64(0)
+    for b in range(len(planes)):
+        if (enough >> (top - b)) & 1:
+            equal &= planes[b]
+        else:
+            greater |= equal & planes[b]
+            equal &= ~planes[b]
+    return greater | equal
+
+
+@numba.njit(inline="always")
+def max_bit_count(masks, n_slots):
+    """The most of the ``n_slots`` masks that share a bit: their per-bit count added up
+    bit-sliced, then the highest count. As few planes as the count needs: three below
+    8 masks (most peaks), seven for up to 127."""
+    if n_slots < 8:
+        return _highest(_planes_of_few(masks, n_slots))
+    return _highest(_planes_of_many(masks, n_slots))
+
+
+@numba.njit(inline="always")
+def bits_reaching(masks, n_slots, enough):
+    """The bits that at least ``enough`` of the ``n_slots`` masks (up to 127) share."""
+    if n_slots < 8:
+        return _at_least(_planes_of_few(masks, n_slots), enough)
+    return _at_least(_planes_of_many(masks, n_slots), enough)
 
 
 @intrinsic

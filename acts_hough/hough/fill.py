@@ -33,6 +33,7 @@ from acts_hough.hough.maxima import (
     build_layer_index,
     index_windows,
     layer_ranks,
+    row_neighbour_max,
 )
 from acts_hough.hough.plane import (
     NO_BIN,
@@ -225,6 +226,7 @@ def _fill_kernel(phi, r, bit, spread_bit, lane_masks, source, qpt_samples, curva
     found = np.empty(n, dtype=np.int64)
     wrapped = np.empty(n_phi + 2 * w, dtype=np.uint8)
     window_max = np.empty(n_phi, dtype=np.uint8)
+    neighbour_max = np.empty((3, n_phi), dtype=np.uint8)  # the 3 x 3 maxima's rows (w = 1)
     # every bin of a row can be a maximum (a flat row of ties): room for n_phi per row
     cand_q = np.empty(max(1024, 2 * n_phi), dtype=np.int32)
     cand_p = np.empty(max(1024, 2 * n_phi), dtype=np.int32)
@@ -238,14 +240,8 @@ def _fill_kernel(phi, r, bit, spread_bit, lane_masks, source, qpt_samples, curva
         unreachable[0] = _row_bins(phi, r_a, ra_max, qpt_samples[0], exact, inv_dphi, pad, ext, width, bins[0])
     for i in range(n_qpt + w):
         if i < n_qpt:
-            k = i + step
-            unreachable[k % ring] = _row_bins(phi, r_a, ra_max, qpt_samples[k], exact, inv_dphi, pad, ext,
-                                              width, bins[k % ring])
-            masks = row_bits[i % open_rows]
-            _clear(masks)
-            _fill_row(masks, bins[i % ring], bins[k % ring], bit, spread_bit, lane_masks, ext,
-                      unreachable[i % ring] or unreachable[k % ring])
-            _count_row(masks, pad, plane[i])
+            _plane_row(i, i + step, phi, r_a, ra_max, qpt_samples, exact, inv_dphi, pad, ext, width, bins,
+                       unreachable, row_bits, bit, spread_bit, lane_masks, plane, neighbour_max, collect and w == 1)
         c = i - w
         if not collect or c < 0:
             continue
@@ -253,7 +249,7 @@ def _fill_kernel(phi, r, bit, spread_bit, lane_masks, source, qpt_samples, curva
         cand_p = room(cand_p, n_cand, n_cand + n_phi)
         offsets = room(offsets, n_cand + 1, len(cand_q) + 1)
         first = n_cand
-        n_cand = _row_maxima(plane, c, threshold, w, cand_q, cand_p, n_cand, wrapped, window_max)
+        n_cand = _row_maxima(plane, c, threshold, w, cand_q, cand_p, n_cand, wrapped, window_max, neighbour_max)
         if n_cand == first:
             continue
         block = c // ROWS_PER_INDEX
@@ -271,6 +267,24 @@ def _fill_kernel(phi, r, bit, spread_bit, lane_masks, source, qpt_samples, curva
                                  bins[(c + step) % ring], unreachable[c % ring] or unreachable[(c + step) % ring],
                                  n_groups, index_start, index_order, window, source, offsets, rows, found)
     return cand_q[:n_cand].copy(), cand_p[:n_cand].copy(), offsets[: n_cand + 1].copy(), rows
+
+
+@numba.njit(inline="always")
+def _plane_row(i, k, phi, r_a, ra_max, qpt_samples, exact, inv_dphi, pad, ext, width, bins, unreachable, row_bits,
+               bit, spread_bit, lane_masks, plane, neighbour_max, with_neighbours):
+    """Row i of the plane, between q/pT samples i and k: the curves' bins at sample k
+    (those at i are in the ring already), the OR fill, the counts and, for the 3 x 3
+    maxima, the counts' phi-neighbour maxima."""
+    ring = len(unreachable)
+    unreachable[k % ring] = _row_bins(phi, r_a, ra_max, qpt_samples[k], exact, inv_dphi, pad, ext, width,
+                                      bins[k % ring])
+    masks = row_bits[i % len(row_bits)]
+    _clear(masks)
+    _fill_row(masks, bins[i % ring], bins[k % ring], bit, spread_bit, lane_masks, ext,
+              unreachable[i % ring] or unreachable[k % ring])
+    _count_row(masks, pad, plane[i])
+    if with_neighbours:
+        row_neighbour_max(plane[i], neighbour_max[i % 3])
 
 
 @numba.njit(inline="always")

@@ -23,7 +23,23 @@ from acts_hough.hough.plane import NO_BIN, _curve_offset
 
 
 @numba.njit(inline="always")
-def _row_maxima(plane, c, threshold, w, cand_q, cand_p, n_cand, wrapped, window_max):
+def row_neighbour_max(row, out):
+    """Each bin's largest count among itself and its two phi neighbours (phi wraps):
+    the row's part of the 3 x 3 window maximum, once per row."""
+    n = np.uint64(len(row))
+    one = np.uint64(1)
+    for j in range(one, n - one):
+        a = row[j - one]
+        b = row[j]
+        d = row[j + one]
+        a = a if a > b else b
+        out[j] = a if a > d else d
+    out[0] = max(row[n - one], row[0], row[one])
+    out[n - one] = max(row[n - np.uint64(2)], row[n - one], row[0])
+
+
+@numba.njit(inline="always")
+def _row_maxima(plane, c, threshold, w, cand_q, cand_p, n_cand, wrapped, window_max, neighbour_max):
     """Append row c's local maxima to the candidates (room for n_phi of them is
     there).
 
@@ -31,13 +47,22 @@ def _row_maxima(plane, c, threshold, w, cand_q, cand_p, n_cand, wrapped, window_
     of its (2w + 1)^2 window (phi wraps, rows beyond the plane count 0): the same
     test as is_local_max, but as whole-row maxima that vectorize (unsigned indices:
     numba's wrap-around of negative ones would stop that). ``wrapped`` and
-    ``window_max`` are scratch rows of n_phi + 2w and n_phi bins.
+    ``window_max`` are scratch rows of n_phi + 2w and n_phi bins; for w = 1,
+    ``neighbour_max`` holds row_neighbour_max of the last three rows (row i at i % 3).
     """
     n_qpt, n_phi_signed = plane.shape
     n_phi = np.uint64(n_phi_signed)
     uw = np.uint64(w)
     for j in range(n_phi):
         window_max[j] = 0
+    if w == 1:
+        for ii in range(max(c - 1, 0), min(c + 1, n_qpt - 1) + 1):
+            h = neighbour_max[ii % 3]
+            for j in range(n_phi):
+                a = h[j]
+                m = window_max[j]
+                window_max[j] = a if a > m else m
+        return _flagged_maxima(plane[c], c, threshold, cand_q, cand_p, n_cand, window_max)
     for ii in range(max(c - w, 0), min(c + w, n_qpt - 1) + 1):
         row = plane[ii]
         for j in range(uw):
@@ -45,23 +70,20 @@ def _row_maxima(plane, c, threshold, w, cand_q, cand_p, n_cand, wrapped, window_
             wrapped[uw + n_phi + j] = row[j]
         for j in range(n_phi):
             wrapped[uw + j] = row[j]
-        if w == 1:
-            for j in range(n_phi):
-                a = wrapped[j]
-                b = wrapped[j + np.uint64(1)]
-                d = wrapped[j + np.uint64(2)]
-                m = window_max[j]
-                a = a if a > b else b
-                a = a if a > d else d
-                window_max[j] = a if a > m else m
-        else:
-            for j in range(n_phi):
-                m = window_max[j]
-                for d in range(np.uint64(2) * uw + np.uint64(1)):
-                    v = wrapped[j + d]
-                    m = v if v > m else m
-                window_max[j] = m
-    row = plane[c]
+        for j in range(n_phi):
+            m = window_max[j]
+            for d in range(np.uint64(2) * uw + np.uint64(1)):
+                v = wrapped[j + d]
+                m = v if v > m else m
+            window_max[j] = m
+    return _flagged_maxima(plane[c], c, threshold, cand_q, cand_p, n_cand, window_max)
+
+
+@numba.njit(inline="always")
+def _flagged_maxima(row, c, threshold, cand_q, cand_p, n_cand, window_max):
+    """Append the bins of ``row`` (row c) that reach the threshold and their window's
+    maximum (``window_max``, turned into flags) to the candidates."""
+    n_phi = np.uint64(len(row))
     thr = np.uint8(min(threshold, 255))
     for j in range(n_phi):  # now a flag: the bin is a maximum
         v = row[j]

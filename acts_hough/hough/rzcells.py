@@ -18,7 +18,7 @@ import numba
 import numpy as np
 
 from acts_hough.edm import COARSE_Z
-from acts_hough.hough.bits import bits_between, max_bit_count
+from acts_hough.hough.bits import bits_between, bits_reaching, max_bit_count
 
 
 @numba.njit(inline="always")
@@ -53,12 +53,14 @@ def _arc_bounds(r, aq):
 
 @numba.njit(inline="always")
 def _drawn_columns(z0_max, n_z0, factors, n_cots, drawn, cot_lo, fine_width):
-    """The drawn passes' z0 ranges one after the other: each one's lower end, width,
-    1 / its pass's cot cell width, and its pass's number of cot cells."""
+    """The drawn passes' z0 ranges one after the other, each pass's padded to an even
+    number (two ranges' 32-bit masks make one 64-bit word): each one's lower end,
+    width, 1 / its pass's cot cell width, and its pass's number of cot cells (0 for
+    the padding)."""
     n_columns = 0
     for f in range(len(factors)):
         if drawn[f]:
-            n_columns += n_z0 // factors[f]
+            n_columns += _words_of(n_z0 // factors[f]) * 2
     z0a = np.empty(n_columns)
     dz0 = np.empty(n_columns)
     inv_w = np.empty(n_columns)
@@ -67,13 +69,19 @@ def _drawn_columns(z0_max, n_z0, factors, n_cots, drawn, cot_lo, fine_width):
     for f in range(len(factors)):
         if drawn[f]:
             n_z0_f = n_z0 // factors[f]
-            for iz in range(n_z0_f):
+            for iz in range(_words_of(n_z0_f) * 2):
                 dz0[c] = 2.0 * z0_max / n_z0_f
                 z0a[c] = -z0_max + iz * dz0[c]
                 inv_w[c] = 1.0 / (fine_width * factors[f])
-                n_cot[c] = n_cots[f]
+                n_cot[c] = n_cots[f] if iz < n_z0_f else 0
                 c += 1
     return z0a, dz0, inv_w, n_cot
+
+
+@numba.njit(inline="always")
+def _words_of(n_ranges):
+    """64-bit words of a pass's masks: two z0 ranges a word."""
+    return (n_ranges + 1) // 2
 
 
 @numba.njit(inline="always")
@@ -100,7 +108,7 @@ def draw_cell_masks(offsets, rows, r, z, coarse, tol, coarse_tol, aq_top, z0_max
             n_local += 1
     z0a, dz0, inv_w, n_cot = _drawn_columns(z0_max, n_z0, factors, n_cots, drawn, cot_lo, fine_width)
     n_columns = len(z0a)
-    masks = np.empty((max(n_local, 1), max(n_columns, 1)), dtype=np.uint32)
+    masks = np.empty((max(n_local, 1), max(n_columns, 2)), dtype=np.uint32)
     for i in range(n_local):
         p = touched[i]
         tol_p = coarse_tol if coarse[p] == COARSE_Z else tol
@@ -119,30 +127,42 @@ def draw_cell_masks(offsets, rows, r, z, coarse, tol, coarse_tol, aq_top, z0_max
             c1 = (lo - cot_lo) * inv_w[c] - 1e-6
             c2 = (hi - cot_lo) * inv_w[c] + 1e-6
             mask = np.uint64(0)
-            if c2 >= 0.0 and c1 < n_cot[c]:
+            if n_cot[c] > 0 and c2 >= 0.0 and c1 < n_cot[c]:
                 mask = bits_between(max(int(math.floor(c1)), 0), min(int(math.floor(c2)), n_cot[c] - 1))
             out[np.uint64(c)] = np.uint32(mask)
-    return masks, n_local
+    # two z0 ranges a 64-bit word (range 2k in the low half): a peak's pass ORs and
+    # counts both at once
+    return masks.view(np.uint64), n_local
 
 
 @numba.njit(inline="always")
-def _drawn_pass_top(runs, n_runs, run_of, lidx, m, masks, at, n_z0_f, enough, every_range):
+def _drawn_pass_top(runs, n_runs, run_of, lidx, m, words, at, n_z0_f, enough, every_range):
     """(the most layers in one cell of a drawn pass, or the first count of at least
     ``enough``; with ``every_range``, the z0 ranges where a cell reaches ``enough`` as
-    bits): the peak's points OR-ed per run of one layer, the runs counted bit-sliced.
-    A layer in two runs counts twice, which only lets more through."""
+    bits): the peak's points OR-ed per run of one layer, the runs counted bit-sliced,
+    two z0 ranges at a time. A layer in two runs counts twice, which only lets more
+    through."""
     top = 0
     reached = np.uint64(0)
-    for iz in range(n_z0_f):
+    low = np.uint64(0xFFFFFFFF)
+    for k in range(_words_of(n_z0_f)):
         for q in range(n_runs):
             runs[q] = 0
         for t in range(m):
-            runs[run_of[t]] |= masks[lidx[t], at + iz]
-        count = max_bit_count(runs, n_runs)
-        top = max(top, count)
-        if count >= enough:
-            reached |= np.uint64(1) << np.uint64(iz)
-            if not every_range:
+            runs[run_of[t]] |= words[lidx[t], at + k]
+        if every_range:
+            cells = bits_reaching(runs, n_runs, enough)
+            if cells == 0:
+                top = max(top, max_bit_count(runs, n_runs))
+                continue
+            top = max(top, enough)
+            if cells & low:
+                reached |= np.uint64(1) << np.uint64(2 * k)
+            if cells >> np.uint64(32):
+                reached |= np.uint64(1) << np.uint64(2 * k + 1)
+        else:
+            top = max(top, max_bit_count(runs, n_runs))
+            if top >= enough:
                 break
     return top, reached
 
@@ -192,7 +212,7 @@ def drawn_passes(rows, a, m, layer, local, masks, drawn, last_drawn, factors, n_
             if every:
                 z0_ranges = reached
                 per_range = factors[f]
-            at += n_z0_f
+            at += _words_of(n_z0_f)
             if top < threshold:
                 break
     return top, z0_ranges, per_range
