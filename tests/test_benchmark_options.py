@@ -24,8 +24,8 @@ def test_options_after_double_dash_go_to_process():
 
 
 def _runs(totals, fill):
-    return [{"events": [{"total_s": t, "stages_s": {"fill": f}, "updates": 1000} for t, f in zip(ts, fs)]}
-            for ts, fs in zip(totals, fill)]
+    return [{"events": [{"total_s": t, "stages_s": {"fill": f}, "updates": 1000} for t, f in zip(ts, fs, strict=True)]}
+            for ts, fs in zip(totals, fill, strict=True)]
 
 
 def test_engine_compare_takes_each_events_minimum_and_the_mean_ratio():

@@ -73,7 +73,7 @@ def test_slice_rows_are_the_masks_members(rng):
 def test_slice_inputs_are_the_wrap_copies_by_layer(rng):
     # the compiled slice inputs against numpy's: the wrap copies, a stable sort by layer,
     # one bit per layer of the slice
-    from acts_hough.hough.fill import _with_wrap_copies, layer_bits
+    from acts_hough.hough.fill import _with_wrap_copies
     from acts_hough.hough.pipeline import slice_inputs
     from acts_hough.hough.plane import AccumulatorConfig
 
@@ -96,7 +96,8 @@ def test_slice_inputs_are_the_wrap_copies_by_layer(rng):
         np.testing.assert_array_equal(got.phi[part], p[order])
         np.testing.assert_array_equal(got.r[part], rr[order])
         np.testing.assert_array_equal(got.source[part], rows[source[order]])
-        np.testing.assert_array_equal(got.bit[part], layer_bits(lay[order]).astype(got.bit.dtype))
+        rank = np.unique(lay[order], return_inverse=True)[1]  # one bit per layer of the slice
+        np.testing.assert_array_equal(got.bit[part], (1 << rank).astype(got.bit.dtype))
         assert got.pad[s] == pad
     assert len(got.phi) > sum(len(m) for m in members)  # copies were made
 

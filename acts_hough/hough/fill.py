@@ -23,7 +23,7 @@ import math
 import numba
 import numpy as np
 
-from acts_hough.hough.bits import load_word, mask_dtype, popcount_narrow, store_word
+from acts_hough.hough.bits import load_word, popcount_narrow, store_word
 from acts_hough.hough.buffers import room
 from acts_hough.hough.maxima import (
     BUCKET_SHIFT,
@@ -293,14 +293,6 @@ def _clear(masks):
         masks[np.uint64(j)] = 0
 
 
-def layer_bits(layer: np.ndarray) -> np.ndarray:
-    """One bit per distinct layer of these points, in the narrowest dtype that holds
-    them (a slice crosses at most a few tens of layers)."""
-    present, rank = np.unique(layer, return_inverse=True)
-    dtype = mask_dtype(len(present))
-    return (dtype(1) << rank.astype(dtype)).astype(dtype)
-
-
 def curve_arguments(qpt_edges, config: AccumulatorConfig) -> tuple:
     """How the kernels draw the curves: (q/pT samples, A, exact form, extra phi bins,
     centre-only), in their argument order."""
@@ -317,25 +309,15 @@ def _run_fill(phi, r, layer, qpt_edges, config, threshold=0, neighbourhood=1):
     if len(phi) == 0:
         empty = np.zeros(0, np.int32)
         return plane, empty, empty, np.zeros(1, np.int64), np.zeros(0, np.int64)
-    phi, r, layer, source, pad = _with_wrap_copies(phi, r, layer, config)
-    # by layer (stable): the points of a maximum come out grouped by layer, in row order
-    order = np.argsort(layer, kind="stable")
-    bit = np.ascontiguousarray(layer_bits(layer[order]))
-    spread, lane_masks = word_lanes(bit.dtype)
-    qi, pj, offsets, rows = _fill_kernel(
-        np.ascontiguousarray(phi[order]),
-        np.ascontiguousarray(r[order]),
-        bit,
-        bit.astype(np.uint64) * spread,
-        lane_masks,
-        np.ascontiguousarray(source[order]),
-        *curve_arguments(qpt_edges, config),
-        pad,
-        threshold,
-        neighbourhood,
-        plane,
-        np.empty(max(4096, 64 * len(phi)), np.int64),
-    )
+    # the pipeline's slice inputs, for one slice of all these points (imported here:
+    # the pipeline imports this module)
+    from acts_hough.hough.pipeline import slice_inputs
+
+    inputs = slice_inputs(phi, r, layer, [np.arange(len(phi))], config)
+    qi, pj, offsets, rows = _fill_kernel(inputs.phi, inputs.r, inputs.bit, inputs.spread_bit, inputs.lane_masks,
+                                         inputs.source, *curve_arguments(qpt_edges, config), int(inputs.pad[0]),
+                                         threshold, neighbourhood, plane,
+                                         np.empty(max(4096, 64 * len(inputs.phi)), np.int64))
     return plane, qi, pj, offsets, rows[: offsets[-1]].copy()
 
 

@@ -71,30 +71,28 @@ def slice_members(mask: np.ndarray, s: int) -> np.ndarray:
 
 def slice_rows(rows, r, z, config: EtaSliceConfig = EtaSliceConfig()) -> list[np.ndarray]:
     """The rows of ``rows`` (event rows; ``r``, ``z``: the event's columns) in each slice,
-    in row order: ``slice_members`` of ``eta_slice_mask`` for every slice, in one pass."""
+    in row order: ``slice_members`` of ``eta_slice_mask`` for every slice, in one pass
+    over the mask."""
     rows = np.asarray(rows, np.int64)
-    eta_lo, eta_hi = point_eta_range(np.asarray(r)[rows], np.asarray(z)[rows], config.z0_max_mm)
-    bounds = np.array([config.eta_range(s) for s in range(config.n_slices)], np.float64).reshape(-1, 2)
-    start, members = _slice_rows_kernel(rows, eta_lo, eta_hi, bounds[:, 0].copy(), bounds[:, 1].copy())
+    mask = eta_slice_mask(np.asarray(r)[rows], np.asarray(z)[rows], config)
+    start, members = _members_kernel(rows, mask, config.n_slices)
     return np.split(members, start[1:-1])
 
 
 @numba.njit(cache=True)
-def _slice_rows_kernel(rows, eta_lo, eta_hi, lo, hi):
-    """(start of each slice, its rows) as CSR: a row is in slice s when its eta range
-    meets [lo[s], hi[s]] (eta_slice_mask's test)."""
-    n_slices = len(lo)
+def _members_kernel(rows, mask, n_slices):
+    """(start of each slice, its rows) as CSR, from each row's slice bits."""
     start = np.zeros(n_slices + 1, np.int64)
     for t in range(len(rows)):
         for s in range(n_slices):
-            start[s + 1] += (eta_hi[t] >= lo[s]) & (eta_lo[t] <= hi[s])
+            start[s + 1] += (mask[t] >> np.uint64(s)) & np.uint64(1)
     for s in range(n_slices):
         start[s + 1] += start[s]
     members = np.empty(start[-1], np.int64)
     at = start[:-1].copy()
     for t in range(len(rows)):
         for s in range(n_slices):
-            if (eta_hi[t] >= lo[s]) & (eta_lo[t] <= hi[s]):
+            if (mask[t] >> np.uint64(s)) & np.uint64(1):
                 members[at[s]] = rows[t]
                 at[s] += 1
     return start, members
