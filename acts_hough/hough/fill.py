@@ -90,7 +90,7 @@ def _with_wrap_copies(phi, r, layer, config):
     return phi[source] + shift, r[source], layer[source], source, pad
 
 
-@numba.njit(inline="always")
+@numba.njit(nogil=True, cache=True)
 def _row_bins(phi, r_a, ra_max, qpt, exact, inv_dphi, pad, ext, width, out):
     """The padded phi bin of every point's curve at ``qpt``, clamped to
     [ext, width - 1 - ext] (NO_BIN: unreachable); returns whether any is NO_BIN.
@@ -103,6 +103,9 @@ def _row_bins(phi, r_a, ra_max, qpt, exact, inv_dphi, pad, ext, width, out):
     keeps every span, widened by ``ext``, inside the padded row, so the fill needs no
     bounds test; what it moves lies in the padding, whose bins are neither counted nor
     collected (the wrap copies stand in for them).
+
+    Not inlined, as _fill_row: inside the fill kernel the vectorized loop reloaded
+    the series' constants from memory on every step.
     """
     top = width - 1 - ext
     if exact and ra_max * abs(qpt) < 0.6:
@@ -121,7 +124,7 @@ def _row_bins(phi, r_a, ra_max, qpt, exact, inv_dphi, pad, ext, width, out):
     return unreachable
 
 
-@numba.njit(inline="always")
+@numba.njit(nogil=True, cache=True)
 def _fill_row(row_bits, lower, upper, bit, spread_bit, lane_masks, ext, unreachable):
     """OR each point's layer bit into the bins of its span.
 
@@ -132,8 +135,13 @@ def _fill_row(row_bits, lower, upper, bit, spread_bit, lane_masks, ext, unreacha
     of a longer span loops. ``row_bits`` has room for a word past its last bin.
     Bins come clamped (_row_bins), so a span needs no bounds test; only a row with
     unreachable curves tests for them.
+
+    A function of its own (one call per row), not inlined: inside the fill kernel's
+    many live values, the loop's invariants spilled to the stack and were reloaded
+    for every point; on its own it keeps them in registers.
     """
     lanes = len(lane_masks)
+    top = np.uint64(lanes - 1)
     for p in range(len(bit)):
         a = lower[p]
         b = upper[p]
@@ -143,11 +151,11 @@ def _fill_row(row_bits, lower, upper, bit, spread_bit, lane_masks, ext, unreacha
         # series of asin falls short of asin, so its hand-over at 0.6 jumps up too)
         jlo = a - ext
         jhi = b + ext
-        extra = jhi - jlo
+        extra = np.uint64(jhi - jlo)
         # unsigned indices: numba then emits no negative-index wrap-around per access
         u = np.uint64(jlo)
-        store_word(row_bits, u, load_word(row_bits, u) | (spread_bit[p] & lane_masks[min(extra, lanes - 1)]))
-        if extra >= lanes:
+        store_word(row_bits, u, load_word(row_bits, u) | (spread_bit[p] & lane_masks[min(extra, top)]))
+        if extra > top:
             m = bit[p]
             for j in range(jlo + lanes, jhi + 1):
                 row_bits[np.uint64(j)] |= m
