@@ -187,7 +187,7 @@ def _count_agreement(k, m, pairs, pair_ends, t_ref, theta_tol, sigma, coarse_z, 
             agree[b] += 1
 
 
-@numba.njit(cache=True)
+@numba.njit(inline="always")
 def outliers_into(r, z, layer, coarse, rows, n, tolerances, min_layers, scratch):
     """Flag outliers among rows[:n] in ``bad[:n]`` of ``scratch``; its ``quality[:n]``:
     each point's agreeing fraction. ``tolerances``: (theta, position sigma, coarse z, coarse r).
@@ -196,6 +196,9 @@ def outliers_into(r, z, layer, coarse, rows, n, tolerances, min_layers, scratch)
     about a direction). The worst point goes first, one at a time, until every
     point agrees with at least half of its pairs: a peak shared by two tracks
     loses the minority one point at a time instead of both at once.
+
+    Inlined into its callers: called once per peak, a compiled call of its own paid
+    the reference counts of its dozen array arguments on every peak.
     """
     theta_tol, sigma, coarse_z, coarse_r = tolerances
     bad, quality, agree, others, alive, pairs, pair_ends, layer_mark, hist = scratch
