@@ -243,15 +243,17 @@ def _collect_by_layer(first_cand, end_cand, cand_p, masks, pad, ext, lower, uppe
             mask &= mask - np.uint64(1)
             g_lo = min(max(big_j + window[0, k], 0) >> BUCKET_SHIFT, last_group)
             g_hi = min(max(big_j + window[1, k], 0) >> BUCKET_SHIFT, last_group)
-            base = k * n_groups
-            for t in range(start[base + g_lo], start[base + g_hi + 1]):
+            # unsigned: no negative-index wrap-around on these reads
+            base = np.uint64(k * n_groups)
+            for t in range(start[base + np.uint64(g_lo)], start[base + np.uint64(g_hi) + np.uint64(1)]):
                 p = order[np.uint64(t)]
                 u = np.uint64(p)
                 x = lower[u]
                 y = upper[u]
                 # written whatever the outcome (about half of them hit, unpredictably)
                 found[np.uint64(m)] = p
-                hit = min(x, y) - ext <= big_j <= max(x, y) + ext
+                # x <= y: a span's ends come ordered (fill._fill_row)
+                hit = (x - ext <= big_j) & (big_j <= y + ext)
                 if gaps:
                     hit = hit and x != NO_BIN and y != NO_BIN
                 m += hit
