@@ -97,6 +97,18 @@ def _find_root(parent, a):
 
 
 @numba.njit(inline="always")
+def _union(parent, a, b):
+    """Join the sets of a and b (the root: the lower index, the first in scan order)."""
+    ra = _find_root(parent, a)
+    rb = _find_root(parent, b)
+    if ra != rb:
+        if ra < rb:
+            parent[rb] = ra
+        else:
+            parent[ra] = rb
+
+
+@numba.njit(inline="always")
 def wrap_phi_bin(j, n_phi):
     """A phi bin index one window away from the plane, back into 0..n_phi-1 (phi is periodic)."""
     if j < 0:
@@ -147,21 +159,27 @@ def _union_touching(plane, qi, pj, cand_map, w):
                 if ii >= n_qpt:
                     break
                 r = ii % ring
-                for dj in range(-w, w + 1):
-                    jj = wrap_phi_bin(j + dj, n_phi)
+                # in its own row a candidate joins only those after it: on its right
+                # here, across -pi below
+                for dj in range(-w if di else 1, w + 1):
+                    # unsigned: no negative-index wrap-around on the two reads
+                    jj = np.uint64(wrap_phi_bin(j + dj, n_phi))
                     # the height first: a maximum's neighbours are mostly lower, and the
                     # plane's row is in cache where the map's is not
-                    if plane[ii, jj] != v:
+                    if plane[np.uint64(ii), jj] != v:
                         continue
-                    o = cand_map[r, jj]
+                    o = cand_map[np.uint64(r), jj]
                     if o > c:
-                        ra = _find_root(parent, c)
-                        rb = _find_root(parent, o)
-                        if ra != rb:
-                            if ra < rb:
-                                parent[rb] = ra
-                            else:
-                                parent[ra] = rb
+                        _union(parent, c, o)
+        # the row's first candidates join the last ones of the same row across -pi
+        for c in range(row_start[i], row_start[i + 1]):
+            j = pj[c]
+            if j >= w:
+                break
+            for jj in range(j - w + n_phi, n_phi):
+                o = cand_map[i % ring, jj]
+                if o > c and plane[i, jj] == plane[i, j]:
+                    _union(parent, c, o)
         for c in range(row_start[i], row_start[i + 1]):  # row i leaves the ring
             cand_map[i % ring, pj[c]] = -1
     return parent
