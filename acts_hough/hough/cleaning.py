@@ -91,7 +91,7 @@ def _densest_of(values, bins, n, hist, width, n_coarse_z, n_coarse_r, only_preci
         if only_precise and n_coarse_z[a] + n_coarse_r[a] > 0:
             continue
         b = bins[a]
-        hist[b] += 1
+        hist[np.uint64(b)] += 1  # unsigned: no negative-index wrap-around
         first = min(first, b)
         last = max(last, b)
     best = first
@@ -126,8 +126,9 @@ def _alive_points(rows, n, layer, bad, alive, layer_mark):
         if not bad[a]:
             alive[m] = a
             m += 1
-            if layer_mark[layer[rows[a]]] != tag:
-                layer_mark[layer[rows[a]]] = tag
+            lay = np.uint64(layer[np.uint64(rows[a])])  # unsigned: no wrap-around
+            if layer_mark[lay] != tag:
+                layer_mark[lay] = tag
                 n_layers += 1
     layer_mark[-1] = tag
     return m, n_layers
@@ -142,10 +143,12 @@ def _pair_directions(r, z, layer, coarse, rows, alive, m, pairs, pair_ends):
     k = 0
     n_precise = 0
     for a in range(m):
-        pa = rows[alive[a]]
+        # unsigned: no negative-index wrap-around on the gathers
+        pa = np.uint64(rows[np.uint64(alive[a])])
+        la = layer[pa]
         for b in range(a + 1, m):
-            pb = rows[alive[b]]
-            if layer[pa] == layer[pb]:
+            pb = np.uint64(rows[np.uint64(alive[b])])
+            if la == layer[pb]:
                 continue
             pair_ends[0, k] = a
             pair_ends[1, k] = b
@@ -174,8 +177,8 @@ def _count_agreement(k, m, pairs, pair_ends, t_ref, theta_tol, sigma, coarse_z, 
     for q in range(k):
         # |sin(angle to the reference)| * distance within theta_tol * distance + sigma
         cross = dr[q] * ref_z - dz[q] * ref_r
-        a = pair_ends[0, q]
-        b = pair_ends[1, q]
+        a = np.uint64(pair_ends[0, q])
+        b = np.uint64(pair_ends[1, q])
         others[a] += 1
         others[b] += 1
         # a coarse z moves the pair across the reference by up to coarse_z * sin(theta),

@@ -34,7 +34,11 @@ def _crop_kernel(plane, qi, pj, size, out):
             if i < 0 or i >= n_qpt:
                 out[k, a, :] = 0
             elif contiguous:
-                out[k, a, :] = plane[i, j0 : j0 + size]
+                # explicit unsigned loops: a slice assignment costs index arithmetic per bin
+                src = plane[np.uint64(i)]
+                dst = out[np.uint64(k), np.uint64(a)]
+                for b in range(np.uint64(size)):
+                    dst[b] = src[np.uint64(j0) + b]
             else:
                 for b in range(size):
                     j = j0 + b
