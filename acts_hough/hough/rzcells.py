@@ -101,7 +101,7 @@ def draw_cell_masks(offsets, rows, r, z, coarse, tol, coarse_tol, aq_top, z0_max
     """
     n_local = 0
     for e in range(offsets[-1]):
-        p = rows[np.uint64(e)]
+        p = np.uint64(rows[np.uint64(e)])  # unsigned: no negative-index wrap-around
         if local[p] < 0:
             local[p] = n_local
             touched[n_local] = p
@@ -110,7 +110,7 @@ def draw_cell_masks(offsets, rows, r, z, coarse, tol, coarse_tol, aq_top, z0_max
     n_columns = len(z0a)
     masks = np.empty((max(n_local, 1), max(n_columns, 2)), dtype=np.uint32)
     for i in range(n_local):
-        p = touched[i]
+        p = np.uint64(touched[i])
         tol_p = coarse_tol if coarse[p] == COARSE_Z else tol
         zp = z[p]
         # s between its values at q/pT = 0 and the largest |q/pT| (or pi r / 2 between)
@@ -148,8 +148,9 @@ def _drawn_pass_top(runs, n_runs, run_of, lidx, m, words, at, n_z0_f, enough, ev
     for k in range(_words_of(n_z0_f)):
         for q in range(n_runs):
             runs[q] = 0
+        column = np.uint64(at + k)
         for t in range(m):
-            runs[run_of[t]] |= words[lidx[t], at + k]
+            runs[np.uint64(run_of[t])] |= words[np.uint64(lidx[t]), column]
         if every_range:
             cells = bits_reaching(runs, n_runs, enough)
             if cells == 0:
@@ -192,11 +193,14 @@ def drawn_passes(rows, a, m, layer, local, masks, drawn, last_drawn, factors, n_
     those ranges holds fewer layers than the threshold, so the fine pass need not look
     there for a count that reaches it."""
     n_runs = 0
+    previous = -1
     for t in range(m):
-        p = rows[a + t]
+        # unsigned: no negative-index wrap-around on the gathers
+        p = np.uint64(rows[np.uint64(a + t)])
         lidx[t] = local[p]
-        if t == 0 or layer[p] != layer[rows[a + t - 1]]:
-            n_runs += 1
+        lay = layer[p]
+        n_runs += lay != previous
+        previous = lay
         run_of[t] = n_runs - 1
     top = threshold
     z0_ranges = ~np.uint64(0)

@@ -132,7 +132,7 @@ def _cells_top_words(u_hi, u_step, u_tol, slot, m, n_slots, n_z0, n_cot, low, hi
             j1, j2 = _cells_of(u_hi[t], u_step[t], u_tol[t], iz, n_cot)
             if j1 > j2:
                 continue
-            q = slot[t]
+            q = np.uint64(slot[t])  # unsigned: no negative-index wrap-around
             if j1 < 64:
                 low[q] |= bits_between(j1, min(j2, 63))
             if j2 >= 64:
@@ -151,13 +151,13 @@ def _number_slots(layer, rows, a, m, slot, slot_of):
     ``slot_of`` is a 64-entry table of -1, left so."""
     n = 0
     for t in range(m):
-        key = layer[rows[a + t]] & 63
+        key = np.uint64(layer[np.uint64(rows[a + t])] & 63)  # unsigned: no wrap-around
         if slot_of[key] < 0:
             slot_of[key] = n
             n += 1
         slot[t] = slot_of[key]
     for t in range(m):
-        slot_of[layer[rows[a + t]] & 63] = -1
+        slot_of[np.uint64(layer[np.uint64(rows[a + t])] & 63)] = -1
     return n
 
 
@@ -186,7 +186,7 @@ def _pass_intervals(exact, rows, a, m, r, z, coarse, aq, z0_max, n_z0, cot_lo, w
     inv_w = 1.0 / width
     dz0 = 2.0 * z0_max / n_z0
     for t in range(m):
-        p = rows[a + t]
+        p = np.uint64(rows[a + t])  # unsigned: no negative-index wrap-around
         tol_p = coarse_tol if coarse[p] == COARSE_Z else tol
         if exact:  # exactly the arithmetic of the fine pass
             x = r[p] * aq
