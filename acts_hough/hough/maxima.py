@@ -18,7 +18,7 @@ import numba
 import numpy as np
 
 from acts_hough.hough.bits import lowest_bit
-from acts_hough.hough.buffers import room
+from acts_hough.hough.buffers import room, sort_run
 from acts_hough.hough.plane import NO_BIN, _curve_offset
 
 
@@ -259,13 +259,7 @@ def _collect_by_layer(first_cand, end_cand, cand_p, masks, pad, ext, lower, uppe
                 m += hit
         # in point order: layers come in point order, each layer's groups one after the
         # other, each group in point order; only a layer's second group can be out of it
-        for s in range(1, m):
-            p = found[np.uint64(s)]
-            q = s
-            while q > 0 and found[np.uint64(q - 1)] > p:
-                found[np.uint64(q)] = found[np.uint64(q - 1)]
-                q -= 1
-            found[np.uint64(q)] = p
+        sort_run(found, 0, m)
         rows = room(rows, pos, pos + m)
         for t in range(m):
             rows[np.uint64(pos + t)] = source[np.uint64(found[np.uint64(t)])]

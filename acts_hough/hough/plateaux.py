@@ -196,7 +196,7 @@ def _plateau_representatives(parent, qi, pj, n_phi):
     sum_i = np.zeros(n, dtype=np.float64)
     sum_j = np.zeros(n, dtype=np.float64)
     for c in range(n):
-        rt = _find_root(parent, c)
+        rt = np.uint64(_find_root(parent, c))  # unsigned: no negative-index wrap-around
         root[c] = rt
         dj = pj[c] - pj[rt]
         if dj > n_phi // 2:
@@ -209,7 +209,7 @@ def _plateau_representatives(parent, qi, pj, n_phi):
     best = np.full(n, -1, dtype=np.int64)
     best_d = np.full(n, np.inf)
     for c in range(n):
-        rt = root[c]
+        rt = np.uint64(root[c])
         ci = sum_i[rt] / size[rt]
         cj = sum_j[rt] / size[rt]
         dj = pj[c] - pj[rt]

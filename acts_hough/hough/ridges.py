@@ -23,6 +23,7 @@ import numba
 import numpy as np
 
 from acts_hough.hough.bits import bit_window, lowest_bit, popcount
+from acts_hough.hough.buffers import sort_run
 
 
 @dataclass(frozen=True)
@@ -88,7 +89,7 @@ def _merge_kernel(qi, pj, rank, offsets, rows, kept_map, row_lo, row_hi, wp, min
     size = offsets[1:] - offsets[:-1]
     srt = rows.copy()
     for k in range(n):
-        srt[offsets[k]:offsets[k + 1]] = np.sort(rows[offsets[k]:offsets[k + 1]])
+        sort_run(srt, offsets[k], offsets[k + 1])
     # highest first; then the smaller point set; then scan order
     key = np.empty(n, dtype=np.int64)
     for k in range(n):
