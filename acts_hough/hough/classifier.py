@@ -371,10 +371,13 @@ class OnnxPeakClassifier:
         return images[:, lo : lo + self.window, lo : lo + self.window]
 
     def normalize(self, images: np.ndarray, qpt: np.ndarray):
-        img = images.astype(np.float32, copy=False)[:, None, :, :]
-        img = img * np.float32(self.image_scale) + np.float32(self.image_offset)
+        # one contiguous float32 copy, scaled in place (not three temporaries)
+        img = np.empty((len(images), 1, *images.shape[1:]), np.float32)
+        img[:, 0] = images
+        img *= np.float32(self.image_scale)
+        img += np.float32(self.image_offset)
         q = (np.asarray(qpt, np.float32) * np.float32(self.qpt_scale) + np.float32(self.qpt_offset))
-        return np.ascontiguousarray(img, np.float32), np.ascontiguousarray(q[:, None], np.float32)
+        return img, np.ascontiguousarray(q[:, None], np.float32)
 
     def __call__(self, windows: WindowBatch) -> np.ndarray:
         n = len(windows)
