@@ -371,9 +371,7 @@ class OnnxPeakClassifier:
         return images[:, lo : lo + self.window, lo : lo + self.window]
 
     def normalize(self, images: np.ndarray, qpt: np.ndarray):
-        # one contiguous float32 copy, scaled in place (not three temporaries)
-        img = np.empty((len(images), 1, *images.shape[1:]), np.float32)
-        img[:, 0] = images
+        img = images[:, None].astype(np.float32, order="C")  # one copy, scaled in place
         img *= np.float32(self.image_scale)
         img += np.float32(self.image_offset)
         q = (np.asarray(qpt, np.float32) * np.float32(self.qpt_scale) + np.float32(self.qpt_offset))
