@@ -88,3 +88,23 @@ def test_read_only_or_strided_columns_run_the_engine_compiled_for_plain_arrays()
     assert cols["x"].base is table and not cols["z"].flags.writeable  # the caller's arrays untouched
     assert [again.seeds.points_of(k).tolist() for k in range(len(again.seeds))] == \
         [plain.seeds.points_of(k).tolist() for k in range(len(plain.seeds))]
+
+
+def test_seed_container_holds_each_seeds_points_and_score():
+    # the ACTS adapter's writer, on a real acts.SpacePointContainer
+    acts = pytest.importorskip("acts")
+    from acts_hough.acts.algorithm import make_seed_container
+
+    container = acts.SpacePointContainer()
+    for _ in range(10):
+        container.createSpacePoint()
+    points = SpacePoints(**_points(n=10)).take(np.arange(9, -1, -1))  # rows map back to 9..0
+    offsets, rows = np.array([0, 3, 7]), np.array([0, 1, 2, 3, 4, 5, 6])
+    for scores in (np.array([0.25, 0.75], np.float32), None):
+        seeds = make_seed_container(container, offsets, rows, points, scores)
+        got = [(list(map(int, s.spacePointIndices)), s.quality) for s in seeds]
+        assert [g[0] for g in got] == [[9, 8, 7], [6, 5, 4, 3]]
+        if scores is not None:
+            assert [g[1] for g in got] == [0.25, 0.75]
+    with pytest.raises(ValueError, match="3..255 space points"):
+        make_seed_container(container, np.array([0, 2]), rows[:2], points)

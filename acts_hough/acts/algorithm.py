@@ -134,16 +134,13 @@ def make_seed_container(container, offsets, rows, points: SpacePoints, scores=No
         )
     src_list = src.tolist()
     off_list = offsets.tolist()
+    q = [None] * len(sizes) if scores is None else np.asarray(scores, dtype=np.float64).tolist()
     create = seeds.createSeed  # bound once: the loop is a few pybind calls per seed
-    if scores is None:
-        for a, b in zip(off_list[:-1], off_list[1:], strict=True):
-            create().assignSpacePointIndices(src_list[a:b])
-        return seeds
-    q = np.asarray(scores, dtype=np.float64).tolist()
     for a, b, quality in zip(off_list[:-1], off_list[1:], q, strict=True):
         s = create()
         s.assignSpacePointIndices(src_list[a:b])
-        s.quality = quality
+        if quality is not None:
+            s.quality = quality
     return seeds
 
 
