@@ -10,7 +10,9 @@ ttbar event). Two facts make this cheap:
   out with non-decreasing layer keys (and non-decreasing measurement indices, since
   digitization creates measurements in geometry order).
 * So the key column is a step function of the point index and is found exactly by
-  bisection: O(n_layers * log n) source-link reads instead of n.
+  bisection: O(n_layers * log n) source-link reads instead of n. The points read while
+  looking for one run's end bound the search for the next ones (a third fewer reads
+  on a ttbar event's ~50 runs: NOTES.md).
 
 Whether the assumption holds is checked on every event with a sample of points (and
 the first and last); if it fails, the converter falls back to the per-point loop and
@@ -19,6 +21,7 @@ says so once. ``method="loop"`` forces the loop.
 
 from __future__ import annotations
 
+import bisect
 import logging
 
 import numpy as np
@@ -26,14 +29,19 @@ import numpy as np
 log = logging.getLogger(__name__)
 
 
-def _point_info(container, i: int) -> tuple[int, int, int]:
-    """(volume, layer, measurement index) of the first source link of point i."""
+def _point_reader(container):
+    """A function of i: (volume, layer, measurement index) of the first source link of
+    point i (the binding's methods looked up once, not per point)."""
     import acts.examples
 
-    sl = next(iter(container[i].sourceLinks))
-    isl = acts.examples.IndexSourceLink.fromSourceLink(sl)
-    g = isl.geometryId()
-    return g.volume, g.layer, isl.index()
+    from_source_link = acts.examples.IndexSourceLink.fromSourceLink
+
+    def read(i: int) -> tuple[int, int, int]:
+        isl = from_source_link(next(iter(container[i].sourceLinks)))
+        g = isl.geometryId()
+        return g.volume, g.layer, isl.index()
+
+    return read
 
 
 def _key(info) -> int:
@@ -79,31 +87,40 @@ class SpacePointConverter:
 
     @staticmethod
     def _loop(container, n):
+        read = _point_reader(container)
         vol = np.empty(n, dtype=np.int32)
         lay = np.empty(n, dtype=np.int32)
         meas = np.empty(n, dtype=np.int64)
         for i in range(n):
-            vol[i], lay[i], meas[i] = _point_info(container, i)
+            vol[i], lay[i], meas[i] = read(i)
         return vol, lay, meas
 
     def _bisect(self, container, n):
-        cache = {}
+        read = _point_reader(container)
+        known = {}  # point -> (volume, layer, measurement index), every point read
+        positions = []  # the points read, in order
 
         def info(i):
-            v = cache.get(i)
+            v = known.get(i)
             if v is None:
-                v = cache[i] = _point_info(container, i)
+                v = known[i] = read(i)
+                bisect.insort(positions, i)
             return v
 
-        # starts of each run of equal keys, found by bisection between known points
+        # starts of each run of equal keys, found by bisection between known points;
+        # the points read for one run narrow the search for the next ones
         starts = [0]
         lo = 0
-        while True:
-            k_lo = _key(info(lo))
-            if _key(info(n - 1)) == k_lo:
-                break
-            # first index with key != k_lo in (lo, n-1]
-            a, b = lo, n - 1
+        last_key = _key(info(n - 1))
+        while (k_lo := _key(info(lo))) != last_key:
+            # first index with key != k_lo in (lo, n-1]: between the last point known to
+            # be in lo's run and the first known past it (n - 1 at worst)
+            j = bisect.bisect_right(positions, lo)
+            a = lo
+            while _key(known[positions[j]]) == k_lo:
+                a = positions[j]
+                j += 1
+            b = positions[j]
             while b - a > 1:
                 m = (a + b) // 2
                 if _key(info(m)) == k_lo:
@@ -115,7 +132,7 @@ class SpacePointConverter:
         starts = np.asarray(starts, dtype=np.int64)
         bounds = np.append(starts, n)
         run_len = np.diff(bounds)
-        run_info = np.array([info(int(s)) for s in starts], dtype=np.int64)
+        run_info = np.array([known[int(s)] for s in starts], dtype=np.int64)
         keys = (run_info[:, 0] << 16) | run_info[:, 1]
         if np.any(np.diff(keys) <= 0):
             return None
@@ -124,14 +141,14 @@ class SpacePointConverter:
         # measurement index: consecutive within a run if one point per measurement
         offset = np.repeat(run_info[:, 2] - starts, run_len)
         meas = np.arange(n, dtype=np.int64) + offset
-        # check a sample (and every point already read)
-        sample = set(self._rng.integers(0, n, size=min(self.n_check, n)).tolist())
-        sample.update((0, n - 1))
-        sample.update(int(b) - 1 for b in bounds[1:])
-        for i in sorted(sample | set(cache)):
-            v, l_, m = info(i)
-            if v != vol[i] or l_ != lay[i] or m != meas[i]:
-                return None
+        # check a sample (and every point already read), the last of each run included
+        for i in self._rng.integers(0, n, size=min(self.n_check, n)).tolist() + (bounds[1:] - 1).tolist():
+            info(i)
+        idx = np.fromiter(known, dtype=np.int64, count=len(known))
+        seen = np.array(list(known.values()), dtype=np.int64).reshape(-1, 3)
+        if not (np.array_equal(seen[:, 0], vol[idx]) and np.array_equal(seen[:, 1], lay[idx])
+                and np.array_equal(seen[:, 2], meas[idx])):
+            return None
         return vol, lay, meas
 
 
