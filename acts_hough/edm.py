@@ -313,7 +313,10 @@ class Seeds:
 
 @dataclass
 class WindowBatch:
-    """Classifier input: images (N, size, size) float32 of layer counts, and q/pT (N,).
+    """Classifier input: images (N, size, size) of layer counts, and q/pT (N,) float32.
+
+    The seeder's images are its plane's uint8 counts, not copied: a classifier takes
+    them to its own input type (any numeric images are accepted).
 
     ``peak`` is the index of each window's peak in the event's Peaks (None when
     the batch is not tied to an event); ``features`` (N, F) are the peaks' seed
@@ -332,10 +335,10 @@ class WindowBatch:
     def concatenate(batches, size: int = 32) -> WindowBatch:
         batches = list(batches)
         if not batches:
-            return WindowBatch(np.zeros((0, size, size), np.float32), np.zeros(0, np.float32))
+            return WindowBatch(np.zeros((0, size, size), np.uint8), np.zeros(0, np.float32))
         with_features = all(b.features is not None for b in batches)
         return WindowBatch(
-            np.concatenate([b.images for b in batches]).astype(np.float32, copy=False),
+            np.concatenate([b.images for b in batches]),
             np.concatenate([b.qpt for b in batches]).astype(np.float32, copy=False),
             features=np.concatenate([b.features for b in batches]).astype(np.float32, copy=False)
             if with_features else None,

@@ -23,5 +23,6 @@ def test_other_size_and_batch():
     w = extract_windows(plane, [5], [5], WindowConfig(size=8))
     assert w.shape == (1, 8, 8)
     batch = WindowBatch.concatenate([WindowBatch(w, np.array([0.1])), WindowBatch(w, np.array([0.2]))], 8)
-    assert batch.images.dtype == np.float32 and batch.images.shape == (2, 8, 8) and len(batch) == 2
+    # the counts keep their type (the seeder's: uint8)
+    assert batch.images.dtype == np.uint8 and batch.images.shape == (2, 8, 8) and len(batch) == 2
     assert len(WindowBatch.concatenate([])) == 0

@@ -344,7 +344,7 @@ class HoughSeeder:
                 "input? (SeedConfig.max_peak_points)", UserWarning, stacklevel=3)
         windows = None
         if windows_for != WINDOWS_NONE:
-            windows = WindowBatch(out.windows.astype(np.float32), np.zeros(0, np.float32), out.window_peak)
+            windows = WindowBatch(out.windows, np.zeros(0, np.float32), out.window_peak)
             windows.qpt = peaks.qpt[windows.peak].astype(np.float32)
         return peaks, seeds, windows
 
