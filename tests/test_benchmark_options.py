@@ -42,3 +42,12 @@ def test_engine_compare_takes_each_events_minimum_and_the_mean_ratio():
     assert "speed-up per event: 2.000 +- 0.000" in text
     with pytest.raises(SystemExit, match="is not an acts-hough source tree"):
         ec.main([str(REPO / "tests"), str(REPO), "--dataset", "x.parquet"])
+
+
+def test_conversion_benchmark_checks_the_bisection_against_the_loop(capsys):
+    import pytest
+
+    pytest.importorskip("acts")
+    assert _import("conversion_speed").main(["--points", "400", "--runs", "9", "--repeat", "1"]) == 0
+    out = capsys.readouterr().out
+    assert "400 space points in 9 layer runs" in out and "columns agree: True" in out
