@@ -11,8 +11,8 @@ ttbar event). Two facts make this cheap:
   digitization creates measurements in geometry order).
 * So the key column is a step function of the point index and is found exactly by
   bisection: O(n_layers * log n) source-link reads instead of n. The points read while
-  looking for one run's end bound the search for the next ones (a third fewer reads
-  on a ttbar event's ~50 runs: NOTES.md).
+  looking for one run's end bound the search for the next ones
+  (``benchmarks/conversion_speed.py`` counts the reads).
 
 Whether the assumption holds is checked on every event with a sample of points (and
 the first and last); if it fails, the converter falls back to the per-point loop and
