@@ -27,49 +27,21 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from engine_speed import cpu_name  # noqa: E402
 
 
-def layer_runs_container(n_points: int, n_runs: int, seed: int):
-    """A real acts.SpacePointContainer of ``n_points`` in ``n_runs`` runs of one layer key."""
-    import acts
-    import acts.examples
-
+def random_runs(n_points: int, n_runs: int, seed: int) -> list:
+    """((volume, layer), size) of ``n_runs`` runs of random sizes (a seeded Dirichlet split)."""
     rng = np.random.default_rng(seed)
     sizes = rng.multinomial(n_points, rng.dirichlet(np.full(n_runs, 0.7)))
-    columns = acts.SpacePointColumns.SourceLinks | acts.SpacePointColumns.X | acts.SpacePointColumns.Y \
-        | acts.SpacePointColumns.Z
-    container = acts.SpacePointContainer(columns)
-    index = 0
-    for k, size in enumerate(sizes):
-        g = acts.GeometryIdentifier()
-        g.volume, g.layer = 8 + k // 10, 2 * (k % 10 + 1)
-        for _ in range(size):
-            container.createSpacePoint().assignSourceLinks([acts.examples.IndexSourceLink(g, index).toSourceLink()])
-            index += 1
-    return container
+    return [((8 + k // 10, 2 * (k % 10 + 1)), int(size)) for k, size in enumerate(sizes)]
 
 
-def counted(method: str, container) -> tuple[tuple, int, float]:
+def timed(method: str, container) -> tuple[tuple, int, float]:
     """(columns, source-link reads, seconds) of one conversion by ``method``."""
-    from acts_hough.acts import convert
+    from acts_hough.acts.convert import SpacePointConverter
 
-    reader = convert._point_reader
-    reads = [0]
-
-    def counting(c):
-        read = reader(c)
-
-        def one(i):
-            reads[0] += 1
-            return read(i)
-
-        return one
-
-    convert._point_reader = counting
-    try:
-        t0 = time.perf_counter()
-        out = convert.SpacePointConverter(method).convert(container)
-        return out, reads[0], time.perf_counter() - t0
-    finally:
-        convert._point_reader = reader
+    converter = SpacePointConverter(method)
+    t0 = time.perf_counter()
+    out = converter.convert(container)
+    return out, converter.reads, time.perf_counter() - t0
 
 
 def main(argv=None) -> int:
@@ -82,11 +54,11 @@ def main(argv=None) -> int:
     args = ap.parse_args(argv)
     if not 1 <= args.runs <= args.points:
         ap.error("need 1 <= --runs <= --points")
-    from acts_hough.acts.convert import SpacePointConverter
+    from acts_hough.acts.convert import SpacePointConverter, layer_run_container
 
-    container = layer_runs_container(args.points, args.runs, args.seed)
-    loop, loop_reads, loop_s = counted("loop", container)
-    fast, fast_reads, _ = counted("bisect", container)
+    container = layer_run_container(random_runs(args.points, args.runs, args.seed))
+    loop, loop_reads, loop_s = timed("loop", container)
+    fast, fast_reads, _ = timed("bisect", container)
     agree = all(np.array_equal(a, b) for a, b in zip(fast, loop, strict=True))
     times = []
     for _ in range(args.repeat):

@@ -110,34 +110,16 @@ def test_seed_container_holds_each_seeds_points_and_score():
         make_seed_container(container, np.array([0, 2]), rows[:2], points)
 
 
-def _acts_container(keys_and_sizes):
-    """A real acts.SpacePointContainer whose points carry index source links: runs of
-    (volume, layer) of the given sizes, measurement indices counting up."""
-    acts = pytest.importorskip("acts")
-    examples = pytest.importorskip("acts.examples")
-
-    cols = acts.SpacePointColumns.SourceLinks | acts.SpacePointColumns.X | acts.SpacePointColumns.Y \
-        | acts.SpacePointColumns.Z
-    container = acts.SpacePointContainer(cols)
-    index = 0
-    for (volume, layer), size in keys_and_sizes:
-        g = acts.GeometryIdentifier()
-        g.volume, g.layer = volume, layer
-        for _ in range(size):
-            container.createSpacePoint().assignSourceLinks([examples.IndexSourceLink(g, index).toSourceLink()])
-            index += 1
-    return container
-
-
 def test_conversion_by_bisection_reads_the_layers_the_loop_reads(caplog):
     # runs of very different sizes, single points at both ends and in the middle
-    from acts_hough.acts.convert import SpacePointConverter
+    pytest.importorskip("acts")
+    from acts_hough.acts.convert import SpacePointConverter, layer_run_container
 
     rng = np.random.default_rng(3)
     keys = [(v, 2 * k) for v in (8, 16, 17, 23) for k in range(1, 6)]
     sizes = [1, *rng.integers(1, 400, len(keys) - 3).tolist(), 1, 1]
     sizes[7] = 1
-    container = _acts_container(list(zip(keys, sizes, strict=True)))
+    container = layer_run_container(list(zip(keys, sizes, strict=True)))
     loop = SpacePointConverter("loop").convert(container)
     converter = SpacePointConverter()
     fast = converter.convert(container)
@@ -146,7 +128,7 @@ def test_conversion_by_bisection_reads_the_layers_the_loop_reads(caplog):
         np.testing.assert_array_equal(a, b)
     assert sorted(set(zip(fast[3].tolist(), fast[4].tolist(), strict=True))) == sorted(keys)
     # points out of layer order: the loop's answer, and the reason said once
-    unordered = _acts_container([((16, 2), 50), ((8, 2), 50), ((16, 2), 50)])
+    unordered = layer_run_container([((16, 2), 50), ((8, 2), 50), ((16, 2), 50)])
     with caplog.at_level("WARNING"):
         out = converter.convert(unordered)
     assert converter.fallbacks == 1 and "not ordered by layer key" in caplog.text

@@ -48,6 +48,27 @@ def _key(info) -> int:
     return (int(info[0]) << 16) | int(info[1])
 
 
+def layer_run_container(runs):
+    """An ``acts.SpacePointContainer`` as ``SpacePointMaker`` writes one for a geometry
+    selection sorted by layer: ``runs`` of ((volume, layer), number of points), each
+    point with one index source link, measurement indices counting up (positions 0).
+    For the tests and the benchmark of the conversion."""
+    import acts
+    import acts.examples
+
+    columns = acts.SpacePointColumns.SourceLinks | acts.SpacePointColumns.X | acts.SpacePointColumns.Y \
+        | acts.SpacePointColumns.Z
+    container = acts.SpacePointContainer(columns)
+    index = 0
+    for (volume, layer), size in runs:
+        g = acts.GeometryIdentifier()
+        g.volume, g.layer = volume, layer
+        for _ in range(size):
+            container.createSpacePoint().assignSourceLinks([acts.examples.IndexSourceLink(g, index).toSourceLink()])
+            index += 1
+    return container
+
+
 class SpacePointConverter:
     """Converts an ``acts.SpacePointContainer`` into columns for the engine."""
 
@@ -58,6 +79,8 @@ class SpacePointConverter:
         self.n_check = n_check
         self._rng = np.random.default_rng(seed)
         self.fallbacks = 0
+        #: source-link reads of the last conversion (the bisection reads each point once)
+        self.reads = 0
 
     def convert(self, container):
         """Columns x, y, z (float64), volume, layer (int32), measurement index (int64).
@@ -70,6 +93,7 @@ class SpacePointConverter:
         x = np.asarray(container.x, dtype=np.float64)
         y = np.asarray(container.y, dtype=np.float64)
         z = np.asarray(container.z, dtype=np.float64)
+        self.reads = 0
         if n == 0:
             e = np.zeros(0, dtype=np.int32)
             return x, y, z, e, e.copy(), np.zeros(0, dtype=np.int64)
@@ -83,6 +107,7 @@ class SpacePointConverter:
                     "space points are not ordered by layer key: converting with the "
                     "per-point loop (slow); is the space-point geometry selection sorted?"
                 )
+        self.reads += n
         return (x, y, z, *self._loop(container, n))
 
     @staticmethod
@@ -135,6 +160,7 @@ class SpacePointConverter:
         run_info = np.array([known[int(s)] for s in starts], dtype=np.int64)
         keys = (run_info[:, 0] << 16) | run_info[:, 1]
         if np.any(np.diff(keys) <= 0):
+            self.reads = len(known)
             return None
         vol = np.repeat(run_info[:, 0], run_len).astype(np.int32)
         lay = np.repeat(run_info[:, 1], run_len).astype(np.int32)
@@ -144,6 +170,7 @@ class SpacePointConverter:
         # check a sample (and every point already read), the last of each run included
         for i in self._rng.integers(0, n, size=min(self.n_check, n)).tolist() + (bounds[1:] - 1).tolist():
             info(i)
+        self.reads = len(known)
         idx = np.fromiter(known, dtype=np.int64, count=len(known))
         seen = np.array(list(known.values()), dtype=np.int64).reshape(-1, 3)
         if not (np.array_equal(seen[:, 0], vol[idx]) and np.array_equal(seen[:, 1], lay[idx])
